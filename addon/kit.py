@@ -1,0 +1,297 @@
+"""Blender helpers shared by recipes: input checks, the main light, materials from node groups, demo stages."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+
+from .registry import RecipeError
+
+RECIPE_KEY = "urp_recipe"
+SOURCE_KEY = "urp_source"
+GROUP_NODE = "URP"
+
+# A white diffuse surface facing a sun of strength S reflects S / pi (both engines): the "light colour".
+INV_PI = 1.0 / math.pi
+# Group inputs that bind_main_light drives, when a group has them.
+LIGHT_INPUTS = ("Light Direction", "Light Color")
+
+
+def require_meshes(objects) -> list:
+    meshes = [ob for ob in objects if ob is not None and ob.type == "MESH"]
+    if not meshes:
+        raise RecipeError("Select at least one mesh object")
+    linked = [ob.name for ob in meshes if ob.library is not None or ob.data.library is not None]
+    if linked:
+        raise RecipeError(f"Linked objects can't be changed: {', '.join(linked)} (make them local first)")
+    return meshes
+
+
+def main_light(scene):
+    """The sun with the greatest strength that renders (Unity: the directional light of greatest intensity)."""
+    suns = [
+        ob
+        for ob in scene.objects
+        if ob.type == "LIGHT" and ob.data.type == "SUN" and not ob.hide_render
+    ]
+    if not suns:
+        return None
+    return max(suns, key=lambda ob: (ob.data.energy, ob.name))
+
+
+def require_main_light(scene):
+    sun = main_light(scene)
+    if sun is None:
+        raise RecipeError("The scene has no Sun light to shade with: add one (Add > Light > Sun)")
+    return sun
+
+
+def _driver(tree, path: str, index: int, expression: str, variables: list[tuple]):
+    fcurve = tree.driver_add(path, index)
+    drv = fcurve.driver
+    drv.type = "SCRIPTED"
+    drv.expression = expression
+    while drv.variables:
+        drv.variables.remove(drv.variables[0])
+    for name, kind, target_id, setting in variables:
+        var = drv.variables.new()
+        var.name = name
+        var.type = kind
+        tgt = var.targets[0]
+        if kind == "TRANSFORMS":
+            tgt.id = target_id
+            tgt.transform_type = setting
+            tgt.rotation_mode = "QUATERNION"
+            tgt.transform_space = "WORLD_SPACE"
+        else:
+            tgt.id_type = "LIGHT"
+            tgt.id = target_id
+            tgt.data_path = setting
+    return drv
+
+
+def bind_main_light(tree, node, sun, direction: str | None = "Light Direction", color: str | None = "Light Color"):
+    """Drive a group node's light inputs from ``sun`` with simple expressions.
+
+    Simple-expression drivers are evaluated without Python, so the file renders the same with the add-on
+    absent and with auto-run scripts off. The direction is the sun's world -Z axis from its world rotation
+    quaternion, so parenting and any rotation mode work.
+    """
+    base = f'nodes["{node.name}"].inputs'
+    if direction:
+        index = [s.name for s in node.inputs].index(direction)
+        quat = [(c, "TRANSFORMS", sun, "ROT_" + c.upper()) for c in "wxyz"]
+        for axis, expr in enumerate(("-2*(x*z+w*y)", "-2*(y*z-w*x)", "2*(x*x+y*y)-1")):
+            _driver(tree, f"{base}[{index}].default_value", axis, expr, quat)
+    if color:
+        index = [s.name for s in node.inputs].index(color)
+        for channel in range(3):
+            variables = [("c", "SINGLE_PROP", sun.data, f"color[{channel}]"), ("e", "SINGLE_PROP", sun.data, "energy")]
+            _driver(tree, f"{base}[{index}].default_value", channel, f"c*e*{INV_PI:.9f}", variables)
+
+
+def _principled(material):
+    if material is None or material.node_tree is None:
+        return None
+    for node in material.node_tree.nodes:
+        if node.bl_idname == "ShaderNodeBsdfPrincipled":
+            return node
+    return None
+
+
+def copy_base_color(source, tree, target_socket):
+    """Carry the source material's base colour, or the image texture feeding it, into a URP material."""
+    if source is None:
+        return
+    principled = _principled(source)
+    if principled is None:
+        target_socket.default_value = tuple(source.diffuse_color)
+        return
+    base = principled.inputs["Base Color"]
+    if base.is_linked and base.links[0].from_node.bl_idname == "ShaderNodeTexImage":
+        src_tex = base.links[0].from_node
+        tex = tree.nodes.new("ShaderNodeTexImage")
+        tex.name = "Base Texture"
+        for attr in ("image", "interpolation", "projection", "extension"):
+            setattr(tex, attr, getattr(src_tex, attr))
+        tex.location = (target_socket.node.location.x - 320, target_socket.node.location.y)
+        tree.links.new(tex.outputs["Color"], target_socket)
+    else:
+        target_socket.default_value = tuple(base.default_value)
+
+
+def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], source=None):
+    """Make (or reuse) a material whose tree is one group node feeding a Material Output per engine target.
+
+    ``outputs`` maps a Material Output target ('ALL', 'EEVEE', 'CYCLES') to the group output socket name.
+    """
+    mat = bpy.data.materials.get(name)
+    if mat is None or mat.library is not None or mat.get(RECIPE_KEY) != recipe_id:
+        mat = bpy.data.materials.new(name)
+    tree = mat.node_tree
+    if tree.animation_data:
+        for fc in list(tree.animation_data.drivers):
+            tree.animation_data.drivers.remove(fc)
+    tree.nodes.clear()
+    node = tree.nodes.new("ShaderNodeGroup")
+    node.name = GROUP_NODE
+    node.node_tree = group
+    node.width = 240
+    for i, (target, socket) in enumerate(outputs.items()):
+        out = tree.nodes.new("ShaderNodeOutputMaterial")
+        out.name = f"Material Output {target}"
+        out.target = target
+        out.location = (340, -160 * i)
+        out.is_active_output = i == 0
+        tree.links.new(node.outputs[socket], out.inputs["Surface"])
+    mat[RECIPE_KEY] = recipe_id
+    if source is not None:
+        mat[SOURCE_KEY] = source
+        copy_base_color(source, tree, node.inputs["Base Color"])
+        mat.diffuse_color = source.diffuse_color  # viewport solid colour stays recognisable
+    return mat, node
+
+
+def original_material(material):
+    """Walk back from a URP material to the material it was made from."""
+    seen = set()
+    while material is not None and material.get(RECIPE_KEY) and material.name not in seen:
+        seen.add(material.name)
+        material = material.get(SOURCE_KEY)
+    return material
+
+
+def replace_materials(objects, make):
+    """Give every material slot of ``objects`` the URP material ``make(original)`` returns (cached per original).
+
+    Objects without slots get one. The original materials stay in the file (and are remembered on the new
+    ones), so applying another recipe later starts again from them.
+    """
+    made = {}
+    for ob in objects:
+        if not ob.material_slots:
+            ob.data.materials.append(None)
+        for slot in ob.material_slots:
+            src = original_material(slot.material)
+            key = src.name if src is not None else None
+            if key not in made:
+                made[key] = make(src)
+            slot.material = made[key]
+    return list(made.values())
+
+
+# ---------------------------------------------------------------------------------------------- demo stages
+
+
+def _principled_material(name, color):
+    mat = bpy.data.materials.new(name)
+    bsdf = mat.node_tree.nodes.get("Principled BSDF")
+    bsdf.inputs["Base Color"].default_value = (*color, 1.0)
+    mat.diffuse_color = (*color, 1.0)
+    return mat
+
+
+def _mesh_object(scene, name, mesh, location, material):
+    ob = bpy.data.objects.new(name, mesh)
+    ob.location = location
+    mesh.materials.append(material)
+    scene.collection.objects.link(ob)
+    return ob
+
+
+def _uv_sphere(name, radius=1.0, segments=64, rings=32):
+    import bmesh
+
+    bm = bmesh.new()
+    bmesh.ops.create_uvsphere(bm, u_segments=segments, v_segments=rings, radius=radius, calc_uvs=True)
+    mesh = bpy.data.meshes.new(name)
+    bm.to_mesh(mesh)
+    bm.free()
+    mesh.shade_smooth()
+    return mesh
+
+
+def _torus(name, major=0.8, minor=0.3, major_segments=64, minor_segments=24):
+    verts, faces = [], []
+    for i in range(major_segments):
+        a = 2 * math.pi * i / major_segments
+        for j in range(minor_segments):
+            b = 2 * math.pi * j / minor_segments
+            r = major + minor * math.cos(b)
+            verts.append((r * math.cos(a), r * math.sin(a), minor * math.sin(b)))
+    for i in range(major_segments):
+        for j in range(minor_segments):
+            i2, j2 = (i + 1) % major_segments, (j + 1) % minor_segments
+            faces.append((i * minor_segments + j, i2 * minor_segments + j, i2 * minor_segments + j2,
+                          i * minor_segments + j2))
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, [], faces)
+    mesh.shade_smooth()
+    return mesh
+
+
+def _monkey(name):
+    import bmesh
+
+    bm = bmesh.new()
+    bmesh.ops.create_monkey(bm)
+    bmesh.ops.subdivide_edges(bm, edges=bm.edges[:], cuts=1, use_smooth_even=True, smooth=1.0)
+    mesh = bpy.data.meshes.new(name)
+    bm.to_mesh(mesh)
+    bm.free()
+    mesh.shade_smooth()
+    return mesh
+
+
+def _plane(name, size):
+    h = size / 2
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata([(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0)], [], [(0, 1, 2, 3)])
+    return mesh
+
+
+def demo_stage(scene):
+    """The e-book's toon scene in miniature: sphere, torus and a monkey on a ground plane, one sun, a camera.
+
+    Returns (objects, ground): the three shapes and the ground plane.
+    """
+    sphere = _mesh_object(scene, "Sphere", _uv_sphere("Sphere"), (-2.4, 0, 1), _principled_material("Coral", (0.9, 0.3, 0.2)))
+    torus = _mesh_object(scene, "Torus", _torus("Torus"), (0, 0, 0.9), _principled_material("Teal", (0.1, 0.6, 0.55)))
+    torus.rotation_euler = (math.radians(70), 0, math.radians(15))
+    monkey = _mesh_object(scene, "Suzanne", _monkey("Suzanne"), (2.4, 0, 1), _principled_material("Gold", (0.95, 0.7, 0.15)))
+    monkey.rotation_euler = (0, 0, math.radians(-20))
+    ground = _mesh_object(scene, "Ground", _plane("Ground", 14), (0, 0, 0), _principled_material("Ground", (0.7, 0.7, 0.72)))
+
+    sun_data = bpy.data.lights.new("Sun", "SUN")
+    sun_data.energy = 3.0
+    sun_data.angle = math.radians(2.0)
+    sun = bpy.data.objects.new("Sun", sun_data)
+    sun.rotation_euler = (math.radians(40), 0, math.radians(-55))
+    scene.collection.objects.link(sun)
+
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = (0, -9.5, 4.2)
+    cam.rotation_euler = (math.radians(70), 0, 0)
+    cam.data.lens = 40
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+
+    world = bpy.data.worlds.new("URP Demo World")
+    world.color = (0.05, 0.05, 0.06)
+    bg = world.node_tree.nodes.get("Background")
+    bg.inputs["Color"].default_value = (0.05, 0.05, 0.06, 1.0)
+    # The background is seen but lights nothing, as Unity's toon recipes take only the main light.
+    path = world.node_tree.nodes.new("ShaderNodeLightPath")
+    path.location = (bg.location.x - 220, bg.location.y)
+    world.node_tree.links.new(path.outputs["Is Camera Ray"], bg.inputs["Strength"])
+    scene.world = world
+
+    scene.render.resolution_x, scene.render.resolution_y = 640, 360
+    scene.render.resolution_percentage = 100
+    # Toon bands are display values: keep them as they are instead of tone mapping them.
+    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.look = "None"
+    scene.cycles.samples = 32
+    scene.eevee.taa_render_samples = 16
+    return [sphere, torus, monkey], ground
