@@ -130,6 +130,11 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
     if mat is None or mat.library is not None or mat.get(RECIPE_KEY) != recipe_id:
         mat = bpy.data.materials.new(name)
     tree = mat.node_tree
+    node = tree.nodes.get(GROUP_NODE)
+    if node is not None and node.bl_idname == "ShaderNodeGroup" and node.node_tree == group:
+        # Applying again only changes input values: EEVEE keeps its compiled shader (a rebuilt tree would
+        # recompile, and a render started meanwhile can still show the old one).
+        return mat, node
     if tree.animation_data:
         for fc in list(tree.animation_data.drivers):
             tree.animation_data.drivers.remove(fc)

@@ -121,8 +121,7 @@ _RECIPES: dict[str, Recipe] = {}
 
 
 def register_recipe(recipe: Recipe) -> Recipe:
-    if recipe.id in _RECIPES and _RECIPES[recipe.id] is not recipe:
-        raise ValueError(f"recipe id {recipe.id!r} registered twice")
+    """Add a recipe; a module reloaded by Blender replaces its own recipes by id."""
     _RECIPES[recipe.id] = recipe
     return recipe
 

@@ -91,7 +91,7 @@ TOON_SIMPLE = register_recipe(
 def _ramp_inputs(p):
     if p["mid_threshold"] >= p["lit_threshold"]:
         raise RecipeError(
-            f"Mid Threshold ({p['mid_threshold']}) must be below Lit Threshold ({p['lit_threshold']})"
+            f"Mid Threshold ({p['mid_threshold']:.3g}) must be below Lit Threshold ({p['lit_threshold']:.3g})"
         )
     return {
         "Shadow Value": p["shadow_value"],
@@ -181,7 +181,7 @@ def _outline_apply(scene, objects, params):
         mod[_modifier_input(mod, "Color")] = (*params["color"], 1.0)
         mod[_modifier_input(mod, "Material")] = mat
         ob.update_tag()
-    return f"URP Outline: {len(meshes)} object(s), thickness {params['thickness']}"
+    return f"URP Outline: {len(meshes)} object(s), thickness {params['thickness']:.3g}"
 
 
 OUTLINE_HULL = register_recipe(

@@ -1,0 +1,103 @@
+"""The 3D View sidebar tab "URP" (a section per recipe) and the Add > URP menus, all read from the registry."""
+
+import bpy
+
+from . import registry
+
+
+class VIEW3D_PT_urp(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "URP"
+    bl_label = "URP Cookbook"
+
+    def draw(self, context):
+        layout = self.layout
+        count = len([ob for ob in context.selected_objects if ob.type == "MESH"])
+        layout.label(text=f"{count} mesh(es) selected", icon="MESH_DATA")
+
+
+def recipe_panel_class(recipe: registry.Recipe):
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        settings = getattr(context.scene.urp, recipe.id)
+        col = layout.column()
+        for p in recipe.params:
+            col.prop(settings, p.id)
+        row = layout.row(align=True)
+        op = row.operator("urp.apply_" + recipe.id, text="Apply to Selected", icon="CHECKMARK")
+        for p in recipe.params:  # the panel's values go in; the redo panel can change them afterwards
+            setattr(op, p.id, getattr(settings, p.id))
+        layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id
+        layout.label(text=f"Engines: {', '.join(e.upper() if e == 'eevee' else e.title() for e in recipe.engines)}")
+
+    return type(
+        "VIEW3D_PT_urp_" + recipe.id,
+        (bpy.types.Panel,),
+        {
+            "bl_space_type": "VIEW_3D",
+            "bl_region_type": "UI",
+            "bl_category": "URP",
+            "bl_parent_id": "VIEW3D_PT_urp",
+            "bl_label": recipe.title,
+            "bl_options": {"DEFAULT_CLOSED"},
+            "bl_description": recipe.chapter,
+            "draw": draw,
+        },
+    )
+
+
+class VIEW3D_MT_urp_add(bpy.types.Menu):
+    bl_idname = "VIEW3D_MT_urp_add"
+    bl_label = "URP"
+
+    def draw(self, context):
+        layout = self.layout
+        for r in registry.recipes():
+            layout.operator("urp.create_demo_scene", text=f"{r.title} Demo Scene", icon="SCENE_DATA").recipe = r.id
+
+
+class NODE_MT_urp_add(bpy.types.Menu):
+    bl_idname = "NODE_MT_urp_add"
+    bl_label = "URP"
+
+    def draw(self, context):
+        tree = context.space_data.edit_tree
+        for r in registry.recipes():
+            for spec in r.groups():
+                if tree is not None and spec.tree_type == tree.bl_idname:
+                    self.layout.operator("urp.add_node_group", text=spec.name, icon="NODETREE").group = spec.name
+
+
+def _draw_view3d_add(self, context):
+    self.layout.separator()
+    self.layout.menu(VIEW3D_MT_urp_add.bl_idname, icon="SHADING_RENDERED")
+
+
+def _draw_node_add(self, context):
+    tree = getattr(context.space_data, "edit_tree", None)
+    if tree is not None and tree.bl_idname in {"ShaderNodeTree", "GeometryNodeTree", "CompositorNodeTree"}:
+        self.layout.separator()
+        self.layout.menu(NODE_MT_urp_add.bl_idname, icon="SHADING_RENDERED")
+
+
+classes = []
+
+
+def register():
+    classes[:] = [VIEW3D_PT_urp, *(recipe_panel_class(r) for r in registry.recipes()), VIEW3D_MT_urp_add,
+                  NODE_MT_urp_add]
+    for cls in classes:
+        bpy.utils.register_class(cls)
+    bpy.types.VIEW3D_MT_add.append(_draw_view3d_add)
+    bpy.types.NODE_MT_add.append(_draw_node_add)
+
+
+def unregister():
+    bpy.types.NODE_MT_add.remove(_draw_node_add)
+    bpy.types.VIEW3D_MT_add.remove(_draw_view3d_add)
+    for cls in reversed(classes):
+        bpy.utils.unregister_class(cls)
+    classes.clear()

@@ -1,0 +1,79 @@
+"""Test harness: build the extension zip, install it like a user into a sandboxed user folder, test that copy.
+
+BLENDER_USER_RESOURCES must point at the sandbox before bpy is imported, so this runs at import time.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PKG_ID = "urp_cookbook"
+MODULE = f"bl_ext.user_default.{PKG_ID}"
+
+_SANDBOX = tempfile.mkdtemp(prefix="urp_user_")
+os.environ["BLENDER_USER_RESOURCES"] = _SANDBOX
+
+import bpy  # noqa: E402
+
+sys.path.insert(0, str(ROOT / "tests"))
+
+
+def blender_ext_cli() -> pathlib.Path:
+    return pathlib.Path(bpy.utils.system_resource("SCRIPTS")) / "addons_core" / "bl_pkg" / "cli" / "blender_ext.py"
+
+
+@pytest.fixture(scope="session")
+def extension_zip(tmp_path_factory) -> pathlib.Path:
+    out = tmp_path_factory.mktemp("dist")
+    cli = str(blender_ext_cli())
+    for cmd in ([sys.executable, cli, "validate", str(ROOT)],
+                [sys.executable, cli, "build", "--source-dir", str(ROOT), "--output-dir", str(out)]):
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        assert run.returncode == 0, run.stdout + run.stderr
+    (zip_path,) = out.glob(f"{PKG_ID}-*.zip")
+    return zip_path
+
+
+@pytest.fixture(scope="session")
+def urp(extension_zip):
+    """The installed and enabled add-on's package (bl_ext.user_default.urp_cookbook)."""
+    import importlib
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    result = bpy.ops.extensions.package_install_files(
+        filepath=str(extension_zip), repo="user_default", enable_on_install=True
+    )
+    assert result == {"FINISHED"}
+    installed = pathlib.Path(_SANDBOX)
+    assert any(installed.rglob("blender_manifest.toml")), "the zip did not land in the sandboxed user folder"
+    module = importlib.import_module(MODULE)
+    assert pathlib.Path(module.__file__).is_relative_to(installed), module.__file__
+    return module
+
+
+@pytest.fixture
+def fresh(urp):
+    """An empty file for each test, with the add-on still enabled (read_homefile keeps preferences)."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    yield bpy.context.scene
+
+
+@pytest.fixture(scope="session")
+def registry(urp):
+    import importlib
+
+    return importlib.import_module(f"{MODULE}.addon.registry")
+
+
+@pytest.fixture(scope="session")
+def builder(urp):
+    import importlib
+
+    return importlib.import_module(f"{MODULE}.node_groups.builder")

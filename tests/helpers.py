@@ -1,0 +1,127 @@
+"""Small scenes with known geometry, rendering to linear float pixels, and pixel statistics."""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import tempfile
+
+import bpy
+import numpy as np
+import OpenImageIO as oiio
+
+ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
+_OUT = pathlib.Path(tempfile.mkdtemp(prefix="urp_renders_"))
+
+
+def sun(scene, rotation, strength=math.pi, color=(1.0, 1.0, 1.0), angle=0.0):
+    data = bpy.data.lights.new("Sun", "SUN")
+    data.energy = strength
+    data.color = color
+    data.angle = angle
+    ob = bpy.data.objects.new("Sun", data)
+    ob.rotation_euler = rotation
+    scene.collection.objects.link(ob)
+    return ob
+
+
+def ortho_camera(scene, location, rotation, scale):
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.data.type = "ORTHO"
+    cam.data.ortho_scale = scale
+    cam.location = location
+    cam.rotation_euler = rotation
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    return cam
+
+
+def black_world(scene):
+    world = bpy.data.worlds.new("Black")
+    world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
+    scene.world = world
+
+
+def mesh_object(scene, name, kind="sphere", location=(0, 0, 0), size=1.0, color=None):
+    if kind == "sphere":
+        bpy.ops.mesh.primitive_uv_sphere_add(segments=64, ring_count=32, radius=size, location=location)
+    elif kind == "plane":
+        bpy.ops.mesh.primitive_plane_add(size=size, location=location)
+    elif kind == "cube":
+        bpy.ops.mesh.primitive_cube_add(size=size, location=location)
+    ob = bpy.context.active_object
+    ob.name = name
+    if kind == "sphere":
+        ob.data.shade_smooth()
+    if color is not None:
+        mat = bpy.data.materials.new(name)
+        mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (*color, 1.0)
+        ob.data.materials.append(mat)
+    if ob.users_collection[0] is not scene.collection:
+        for coll in ob.users_collection:
+            coll.objects.unlink(ob)
+        scene.collection.objects.link(ob)
+    return ob
+
+
+def side_lit_sphere(scene, size=96):
+    """Unit sphere seen from -Y by an orthographic camera, lit from +X, so N·L runs from -1 to 1 across it."""
+    black_world(scene)
+    sphere = mesh_object(scene, "Sphere", "sphere")
+    sun(scene, (0.0, math.radians(90), 0.0))
+    ortho_camera(scene, (0, -10, 0), (math.radians(90), 0, 0), 2.4)
+    setup(scene, size, size)
+    return sphere
+
+
+def setup(scene, width, height):
+    scene.render.resolution_x, scene.render.resolution_y = width, height
+    scene.render.resolution_percentage = 100
+    scene.render.film_transparent = True
+    scene.view_settings.view_transform = "Standard"
+
+
+def render(scene, engine, samples=8, name="render"):
+    """Render ``scene`` to a float EXR and return linear RGBA pixels, shape (H, W, 4)."""
+    scene.render.engine = ENGINES[engine]
+    if engine == "cycles":
+        scene.cycles.samples = samples
+        scene.cycles.use_denoising = False
+        scene.cycles.device = "CPU"
+    else:
+        scene.eevee.taa_render_samples = samples
+    settings = scene.render.image_settings
+    settings.media_type = "IMAGE"
+    settings.file_format = "OPEN_EXR"
+    settings.color_depth = "32"
+    path = _OUT / f"{name}_{engine}.exr"
+    scene.render.filepath = str(path)
+    scene.render.use_file_extension = False
+    bpy.ops.render.render(write_still=True, scene=scene.name)
+    return read(path)
+
+
+def read(path) -> np.ndarray:
+    buf = oiio.ImageBuf(str(path))
+    pixels = buf.get_pixels(oiio.FLOAT)
+    assert pixels is not None and pixels.size, oiio.geterror()
+    return pixels
+
+
+def levels(values: np.ndarray, tolerance=0.02, min_share=0.01) -> list[float]:
+    """Distinct brightness levels: histogram peaks holding at least ``min_share`` of the values."""
+    bins = np.round(values / tolerance).astype(int)
+    ids, counts = np.unique(bins, return_counts=True)
+    peaks = []
+    for i, c in sorted(zip(ids, counts), key=lambda t: -t[1]):
+        if c < min_share * len(values):
+            break
+        if all(abs(i - p) > 1 for p in peaks):
+            peaks.append(i)
+    return sorted(p * tolerance for p in peaks)
+
+
+def share_near(values: np.ndarray, targets, tolerance=0.02) -> float:
+    """Fraction of values within ``tolerance`` of one of ``targets``: 1.0 means no gradient in between."""
+    d = np.min(np.abs(values[:, None] - np.asarray(targets)[None, :]), axis=1)
+    return float(np.mean(d <= tolerance))

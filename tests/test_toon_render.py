@@ -1,0 +1,108 @@
+"""What a user sees: toon bands, cast shadows in the darkest band, an outline rim, in EEVEE and Cycles."""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+import helpers
+
+ENGINES = ["cycles", "eevee"]
+
+
+def sphere_values(pixels):
+    """Brightness of the sphere's fully covered pixels (edge pixels mix with the background)."""
+    mask = pixels[..., 3] > 0.999
+    return pixels[..., 0][mask]
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_toon_simple_shows_shades_levels_and_no_gradient(fresh, registry, engine):
+    scene = fresh
+    sphere = helpers.side_lit_sphere(scene)
+    recipe = registry.get("toon_simple")
+    counts = {}
+    for shades in (3, 5):
+        recipe.apply(scene, [sphere], recipe.resolve({"shades": shades}))
+        values = sphere_values(helpers.render(scene, engine, samples=4, name=f"simple{shades}"))
+        expected = [k / shades for k in range(shades + 1)]
+        # Unity's graph: level = round(remap(N·L) * Shades) / Shades. Lit levels are the non-black ones.
+        assert helpers.share_near(values, expected) > 0.9, "smooth gradient between the toon steps"
+        lit = [v for v in helpers.levels(values, min_share=0.03) if v > 0.5 / shades]
+        assert np.allclose(lit, expected[1:], atol=0.02), (shades, lit)
+        counts[shades] = len(lit)
+    assert counts == {3: 3, 5: 5}
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_toon_ramp_cast_shadow_in_darkest_band(fresh, registry, engine):
+    scene = fresh
+    helpers.black_world(scene)
+    ground = helpers.mesh_object(scene, "Ground", "plane", size=8, color=(0.8, 0.8, 0.8))
+    ball = helpers.mesh_object(scene, "Ball", "sphere", location=(0, 0, 1.5), size=0.5, color=(0.2, 0.4, 0.9))
+    tilt = math.radians(30)
+    helpers.sun(scene, (tilt, 0, 0), strength=math.pi, color=(1.0, 0.9, 0.8))
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 6.0)
+    helpers.setup(scene, 96, 96)
+    recipe = registry.get("toon_ramp")
+    params = recipe.resolve()
+    recipe.apply(scene, [ground, ball], params)
+    px = helpers.render(scene, engine, samples=16, name="ramp")
+
+    def at(x, y):  # world x, y on the ground -> pixel (the camera sees x, y in [-3, 3])
+        return px[int((3 - y) / 6 * 96), int((x + 3) / 6 * 96), :3]
+
+    light = np.array([1.0, 0.9, 0.8])  # colour x strength / pi
+    base = np.array([0.8, 0.8, 0.8])
+    # Ground N·L = cos 30° = 0.87: the lit band. The ball's shadow falls 1.5 tan 30° = 0.87 along +y.
+    lit = at(2.0, -2.0)
+    shadow = at(0.0, 1.1)
+    assert np.allclose(lit, base * light * params["lit_value"], atol=0.03), lit
+    assert np.allclose(shadow, base * light * params["shadow_value"], atol=0.015), shadow
+    # Around the ball the ground shows the lit band and the shadow band only: no gradient, no middle band.
+    yy, xx = np.mgrid[0:96, 0:96] + 0.5
+    ground_px = px[..., 1][np.hypot(xx - 48, yy - 48) > 9]
+    bands = base[1] * light[1] * np.array([params["shadow_value"], params["lit_value"]])
+    assert helpers.share_near(ground_px, bands) > 0.97
+    assert helpers.share_near(ground_px, bands[:1]) > 0.01, "no shadow on the ground"
+
+
+def _outline_scene(scene, registry, thickness, engine):
+    sphere = helpers.mesh_object(scene, "Sphere", "sphere")
+    mat = bpy.data.materials.new("White")
+    tree = mat.node_tree
+    tree.nodes.clear()
+    emit = tree.nodes.new("ShaderNodeEmission")
+    out = tree.nodes.new("ShaderNodeOutputMaterial")
+    tree.links.new(emit.outputs[0], out.inputs[0])
+    sphere.data.materials.append(mat)
+    helpers.black_world(scene)
+    helpers.sun(scene, (math.radians(45), 0, math.radians(30)))
+    helpers.ortho_camera(scene, (0, -10, 0), (math.radians(90), 0, 0), 4.0)
+    helpers.setup(scene, 160, 160)  # 40 px per object unit
+    plain = helpers.render(scene, engine, samples=4, name="no_outline")
+    recipe = registry.get("outline_hull")
+    recipe.apply(scene, [sphere], recipe.resolve({"thickness": thickness}))
+    return sphere, plain, helpers.render(scene, engine, samples=4, name="outline")
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_outline_hull_rim_width_matches_thickness(fresh, registry, engine):
+    thickness = 0.1
+    sphere, plain, outlined = _outline_scene(fresh, registry, thickness, engine)
+    px_per_unit = 40.0
+    r_plain = math.sqrt((plain[..., 3] > 0.5).sum() / math.pi)
+    r_outlined = math.sqrt((outlined[..., 3] > 0.5).sum() / math.pi)
+    assert r_outlined - r_plain == pytest.approx(thickness * px_per_unit, abs=0.6)
+
+    yy, xx = np.mgrid[0:160, 0:160] + 0.5
+    r = np.hypot(xx - 80, yy - 80)
+    rim = (r > r_plain + 1) & (r < r_outlined - 1)
+    assert outlined[rim][:, 3].min() > 0.95 and outlined[rim][:, :3].max() < 0.05, "rim is not solid black"
+    face = r < r_plain - 2
+    assert np.abs(outlined[face] - plain[face]).max() < 0.02, "the outline shows across the object's face"
+    # The mesh itself is untouched: the shell exists only in the evaluated mesh.
+    assert len(sphere.data.vertices) == 64 * 31 + 2
+    evaluated = sphere.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
+    assert len(evaluated.vertices) == 2 * len(sphere.data.vertices)
