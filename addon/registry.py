@@ -38,15 +38,15 @@ class Param:
         if self.type == "COLOR":
             if isinstance(value, str):
                 text = value.strip()
-                if text.startswith("#") and len(text) == 7:
-                    # Hex colours are sRGB display values, as in Blender's colour picker.
-                    chans = [int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
-                    value = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans]
-                else:
-                    try:
+                try:
+                    if text.startswith("#") and len(text) == 7:
+                        # Hex colours are sRGB display values, as in Blender's colour picker.
+                        chans = [int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
+                        value = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans]
+                    else:
                         value = [float(v) for v in text.split(",")]
-                    except ValueError:
-                        raise ValueError(f"{self.id} must be R,G,B in 0..1 or #RRGGBB, not {value!r}") from None
+                except ValueError:
+                    raise ValueError(f"{self.id} must be R,G,B in 0..1 or #RRGGBB, not {value!r}") from None
             value = tuple(float(v) for v in value)
             if len(value) != 3 or not all(0.0 <= v <= 1.0 for v in value):
                 raise ValueError(f"{self.id} must be three values R,G,B in 0..1 or #RRGGBB")

@@ -1,0 +1,126 @@
+"""scripts/render.py as a pipeline uses it: listing, exit codes, one-line errors, real renders."""
+
+import json
+import math
+import subprocess
+import sys
+
+import bpy
+import OpenImageIO as oiio
+import pytest
+
+import helpers
+from conftest import ROOT
+
+CLI = str(ROOT / "scripts" / "render.py")
+
+
+def cli(*args, timeout=300):
+    return subprocess.run([sys.executable, CLI, *args], capture_output=True, text=True, timeout=timeout)
+
+
+def test_list_json_describes_every_recipe(registry):
+    run = cli("--list", "--json")
+    assert run.returncode == 0, run.stderr
+    listed = {r["id"]: r for r in json.loads(run.stdout)}
+    assert set(listed) == {r.id for r in registry.recipes()}
+    simple = listed["toon_simple"]
+    assert simple["engines"] == ["eevee", "cycles"]
+    shades = next(p for p in simple["parameters"] if p["id"] == "shades")
+    assert (shades["type"], shades["default"], shades["min"], shades["max"]) == ("int", 3, 1, 32)
+    outline = {p["id"]: p for p in listed["outline_hull"]["parameters"]}
+    assert outline["thickness"]["default"] == pytest.approx(0.02)
+    assert outline["color"]["default"] == [0.0, 0.0, 0.0]
+
+
+def test_list_plain_names_recipes_and_parameters():
+    run = cli("--list")
+    assert run.returncode == 0
+    assert "toon_ramp" in run.stdout and "shades=3" in run.stdout
+
+
+@pytest.mark.parametrize(
+    "args, names",
+    [
+        (["--recipe", "toon_nope", "--out", "x.png"], ["toon_simple", "toon_ramp", "outline_hull"]),
+        (["--recipe", "toon_simple", "--set", "colour=1", "--out", "x.png"], ["shades"]),
+        (["--recipe", "toon_simple", "--set", "shades=0", "--out", "x.png"], ["between 1 and 32"]),
+        (["--recipe", "toon_simple", "--set", "shades=many", "--out", "x.png"], ["integer"]),
+        (["--recipe", "outline_hull", "--set", "color=red", "--out", "x.png"], ["R,G,B"]),
+        (["--recipe", "toon_simple", "--engine", "workbench", "--out", "x.png"], ["cycles", "eevee"]),
+        (["--recipe", "toon_simple", "--resolution", "big", "--out", "x.png"], ["WxH"]),
+        (["--recipe", "toon_simple", "--out", "x.gif"], [".png"]),
+        (["--recipe", "toon_simple"], ["--out"]),
+        (["--recipe", "toon_simple", "--blend", "/no/such.blend", "--out", "x.png"], ["not a file"]),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line_naming_the_choices(args, names, tmp_path):
+    run = cli(*args)
+    assert run.returncode == 2, run.stdout + run.stderr
+    lines = [line for line in run.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1, run.stderr
+    for name in names:
+        assert name in lines[0]
+    assert not list(tmp_path.iterdir())
+
+
+def test_render_demo_writes_the_image(tmp_path):
+    out = tmp_path / "ramp.png"
+    run = cli("--recipe", "toon_ramp", "--engine", "cycles", "--samples", "2", "--resolution", "64x36",
+              "--set", "mid_value=0.5", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert "[1/4]" in run.stdout and "[4/4]" in run.stdout
+    spec = oiio.ImageBuf(str(out)).spec()
+    assert (spec.width, spec.height) == (64, 36)
+
+
+def _user_file(path, with_sun=True):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    helpers.black_world(scene)
+    left = helpers.mesh_object(scene, "Left", "sphere", location=(-1.2, 0, 0), size=1.0, color=(1, 1, 1))
+    right = helpers.mesh_object(scene, "Right", "sphere", location=(1.2, 0, 0), size=1.0, color=(1, 1, 1))
+    if with_sun:
+        helpers.sun(scene, (0.0, math.radians(90), 0.0))
+    helpers.ortho_camera(scene, (0, -10, 0), (math.radians(90), 0, 0), 5.0)
+    helpers.setup(scene, 200, 80)
+    for ob in scene.objects:
+        ob.select_set(ob is left)
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+
+
+def test_blend_applies_to_selected_meshes_only(fresh, tmp_path):
+    blend = tmp_path / "user.blend"
+    _user_file(blend)
+    out = tmp_path / "user.exr"
+    run = cli("--recipe", "toon_simple", "--blend", str(blend), "--samples", "4", "--engine", "cycles",
+              "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert "1 mesh(es)" in run.stdout
+    px = helpers.read(out)
+    left, right = px[:, :100], px[:, 100:]
+
+    def share(side):
+        values = side[..., 0][side[..., 3] > 0.999]
+        return helpers.share_near(values, [0, 1 / 3, 2 / 3, 1])
+
+    assert share(left) > 0.9, "the selected sphere is not toon shaded"
+    assert share(right) < 0.6, "the unselected sphere was changed"
+
+
+def test_scene_without_sun_exits_1_with_a_message(fresh, tmp_path):
+    blend = tmp_path / "dark.blend"
+    _user_file(blend, with_sun=False)
+    run = cli("--recipe", "toon_simple", "--blend", str(blend), "--out", str(tmp_path / "x.png"))
+    assert run.returncode == 1
+    assert "Sun" in run.stderr and "Traceback" not in run.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_failed_render_exits_1(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    run = cli("--recipe", "toon_simple", "--samples", "1", "--resolution", "16x16", "--engine", "cycles",
+              "--out", str(blocker / "x.png"))
+    assert run.returncode == 1
+    assert "error" in run.stderr and "Traceback" not in run.stderr
