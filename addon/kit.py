@@ -276,8 +276,8 @@ def demo_stage(scene):
     scene.collection.objects.link(sun)
 
     cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0, -9.5, 4.2)
-    cam.rotation_euler = (math.radians(70), 0, 0)
+    cam.location = (0, -9.0, 3.2)
+    cam.rotation_euler = (math.radians(76), 0, 0)
     cam.data.lens = 40
     scene.collection.objects.link(cam)
     scene.camera = cam
