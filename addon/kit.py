@@ -151,6 +151,7 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
         out.is_active_output = i == 0
         tree.links.new(node.outputs[socket], out.inputs["Surface"])
     mat[RECIPE_KEY] = recipe_id
+    mat.cycles.emission_sampling = "NONE"  # the emission is a look, not a lamp: keep it out of light sampling
     if source is not None:
         mat[SOURCE_KEY] = source
         copy_base_color(source, tree, node.inputs["Base Color"])

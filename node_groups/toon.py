@@ -43,6 +43,9 @@ def toon_simple() -> GroupSpec:
             "level": Node("ShaderNodeMath", "÷ Shades", "steps", {"operation": "DIVIDE"}),
             "tint": Node("ShaderNodeVectorMath", "Base × Level", "color", {"operation": "SCALE"}),
             "emission": Node("ShaderNodeEmission", frame="color", inputs={"Strength": 1.0}),
+            # Unlit like Unity's graph: seen by the camera and in reflections, but it lights nothing else.
+            "light_path": Node("ShaderNodeLightPath", frame="color", hide_unused=True),
+            "no_bounce": Node("ShaderNodeMixShader", "Black to diffuse rays", "color"),
         },
         links=[
             ("geometry:Normal", "n_dot_l:Vector"),
@@ -56,7 +59,9 @@ def toon_simple() -> GroupSpec:
             ("in:Base Color", "tint:Vector"),
             ("level:Value", "tint:Scale"),
             ("tint:Vector", "emission:Color"),
-            ("emission:Emission", "out:Shader"),
+            ("emission:Emission", "no_bounce:Shader"),
+            ("light_path:Is Diffuse Ray", "no_bounce:Fac"),
+            ("no_bounce:Shader", "out:Shader"),
             ("level:Value", "out:Level"),
         ],
     )
