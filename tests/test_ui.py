@@ -1,0 +1,103 @@
+"""The sidebar, the Add menus and the node-editor operator, driven the way Blender's UI drives them."""
+
+import bpy
+import pytest
+
+import helpers
+
+
+class Recorder:
+    """Stands in for a UILayout: records what a panel or menu would show."""
+
+    def __init__(self, log):
+        self.log = log
+
+    def __getattr__(self, name):
+        if name in {"column", "row", "box", "split"}:
+            return lambda *a, **k: self
+        return lambda *a, **k: self._record(name, a, k)
+
+    def __setattr__(self, name, value):
+        if name == "log":
+            object.__setattr__(self, name, value)
+        # use_property_split and friends: layout flags, nothing to show
+
+    def _record(self, kind, args, kwargs):
+        self.log.append((kind, args, kwargs))
+        return OperatorProps(self.log) if kind == "operator" else None
+
+
+class OperatorProps:
+    def __init__(self, log):
+        object.__setattr__(self, "log", log)
+
+    def __setattr__(self, name, value):
+        self.log.append(("set", name, value))
+
+
+def _draw(cls, context):
+    log = []
+    fake = type("Fake", (), {"layout": Recorder(log)})()
+    cls.draw(fake, context)
+    return log
+
+
+def test_each_recipe_section_shows_its_parameters_and_buttons(fresh, registry):
+    context = bpy.context
+    for recipe in registry.recipes():
+        log = _draw(getattr(bpy.types, "VIEW3D_PT_urp_" + recipe.id), context)
+        shown = [args[1] for kind, args, _ in log if kind == "prop"]
+        assert shown == [p.id for p in recipe.params]
+        operators = [args[0] for kind, args, _ in log if kind == "operator"]
+        assert operators == ["urp.apply_" + recipe.id, "urp.create_demo_scene"]
+        assert ("set", "recipe", recipe.id) in log
+    # The tab lives in the 3D View sidebar under "URP".
+    panel = bpy.types.VIEW3D_PT_urp
+    assert (panel.bl_space_type, panel.bl_region_type, panel.bl_category) == ("VIEW_3D", "UI", "URP")
+
+
+def test_add_menu_offers_every_demo_scene(fresh, registry):
+    log = _draw(bpy.types.VIEW3D_MT_urp_add, bpy.context)
+    assert [value for kind, name, value in log if kind == "set" and name == "recipe"] == [
+        r.id for r in registry.recipes()
+    ]
+    assert any(getattr(f, "__name__", "") == "_draw_view3d_add" for f in bpy.types.VIEW3D_MT_add._dyn_ui_initialize())
+
+
+@pytest.fixture
+def node_editor(fresh):
+    scene = fresh
+    ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 1, 1))
+    bpy.context.view_layer.objects.active = ob
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
+    area.type = "NODE_EDITOR"
+    area.ui_type = "ShaderNodeTree"
+    space = area.spaces.active
+    space.pin = True
+    space.node_tree = ob.active_material.node_tree
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    try:
+        with bpy.context.temp_override(window=window, area=area, region=region, space_data=space):
+            yield ob.active_material.node_tree
+    finally:
+        area.type = "VIEW_3D"
+
+
+def test_add_node_group_adds_a_built_group_node(node_editor):
+    tree = node_editor
+    assert bpy.ops.urp.add_node_group(group="URP Toon Ramp") == {"FINISHED"}
+    added = tree.nodes.active
+    assert added.bl_idname == "ShaderNodeGroup" and added.node_tree.name == "URP Toon Ramp"
+    assert added.node_tree.get("urp_version") == 1
+    # Adding it again reuses the group.
+    bpy.ops.urp.add_node_group(group="URP Toon Ramp")
+    assert "URP Toon Ramp.001" not in bpy.data.node_groups
+
+
+def test_add_node_group_refuses_the_wrong_tree_type(node_editor):
+    tree = node_editor
+    count = len(tree.nodes)
+    with pytest.raises(RuntimeError, match="GeometryNodeTree"):
+        bpy.ops.urp.add_node_group(group="URP Outline Hull")
+    assert len(tree.nodes) == count and "URP Outline Hull" not in bpy.data.node_groups
