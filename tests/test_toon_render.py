@@ -106,3 +106,25 @@ def test_outline_hull_rim_width_matches_thickness(fresh, registry, engine):
     assert len(sphere.data.vertices) == 64 * 31 + 2
     evaluated = sphere.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
     assert len(evaluated.vertices) == 2 * len(sphere.data.vertices)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_outline_shell_casts_no_shadow(fresh, registry, engine):
+    scene = fresh
+    helpers.black_world(scene)
+    ground = helpers.mesh_object(scene, "Ground", "plane", size=8, color=(0.8, 0.8, 0.8))
+    ball = helpers.mesh_object(scene, "Ball", "sphere", location=(0, 0, 1.5), size=0.5, color=(0.2, 0.4, 0.9))
+    helpers.sun(scene, (math.radians(30), 0, 0))
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 6.0)
+    helpers.setup(scene, 96, 96)
+    ramp = registry.get("toon_ramp")
+    ramp.apply(scene, [ground, ball], ramp.resolve())
+    without = helpers.render(scene, engine, samples=16, name="shell_off")
+    outline = registry.get("outline_hull")
+    outline.apply(scene, [ball], outline.resolve({"thickness": 0.1}))
+    with_outline = helpers.render(scene, engine, samples=16, name="shell_on")
+    yy, xx = np.mgrid[0:96, 0:96] + 0.5
+    beyond_rim = np.hypot(xx - 48, yy - 48) > (0.5 + 0.1) / 6 * 96 + 1
+    changed = np.abs(with_outline - without)[..., :3].max(axis=2)[beyond_rim] > 0.1
+    # The ball's shadow on the ground keeps its size: the shell is transparent to shadow rays.
+    assert changed.mean() < 0.005, f"{changed.sum()} ground pixels changed"
