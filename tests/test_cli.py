@@ -124,3 +124,24 @@ def test_failed_render_exits_1(tmp_path):
               "--out", str(blocker / "x.png"))
     assert run.returncode == 1
     assert "error" in run.stderr and "Traceback" not in run.stderr
+
+
+def test_file_opened_by_blender_counts_as_blend(fresh, tmp_path):
+    # What "blender -b user.blend --python scripts/render.py -- ..." does: the file is open, args follow "--".
+    blend = tmp_path / "user.blend"
+    _user_file(blend)
+    out = tmp_path / "opened.exr"
+    script = f"""
+import sys, bpy
+bpy.ops.wm.open_mainfile(filepath={str(blend)!r})
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import render
+sys.exit(render.main(["blender", "-b", {str(blend)!r}, "--python", "scripts/render.py", "--",
+                      "--recipe", "toon_simple", "--engine", "cycles", "--samples", "4", "--out", {str(out)!r}]))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert "using the open file" in run.stdout and "1 mesh(es)" in run.stdout
+    px = helpers.read(out)
+    values = px[:, :100][..., 0][px[:, :100][..., 3] > 0.999]
+    assert helpers.share_near(values, [0, 1 / 3, 2 / 3, 1]) > 0.9
