@@ -31,14 +31,16 @@ def _toon_apply(recipe_id, title, spec_name, outputs, inputs_of):
     def apply(scene, objects, params):
         from .. import kit
 
+        # Every check comes before the first change.
         meshes = kit.require_meshes(objects)
         sun = kit.require_main_light(scene)
+        values = inputs_of(params)
         group = _build(spec_name)
 
         def make(source):
             name = f"{source.name} ({title})" if source is not None else title
             mat, node = kit.group_material(name, group, recipe_id, outputs, source)
-            _set_inputs(node, inputs_of(params))
+            _set_inputs(node, values)
             kit.bind_main_light(mat.node_tree, node, sun, *(n if n in node.inputs else None for n in kit.LIGHT_INPUTS))
             return mat
 
@@ -102,20 +104,6 @@ def _ramp_inputs(p):
     }
 
 
-_ramp_apply = _toon_apply(
-    "toon_ramp",
-    "URP Toon Ramp",
-    "toon_ramp",
-    {"EEVEE": "EEVEE", "CYCLES": "Cycles"},
-    _ramp_inputs,
-)
-
-
-def _checked_ramp_apply(scene, objects, params):
-    _ramp_inputs(params)  # refuse bad thresholds before any material is touched
-    return _ramp_apply(scene, objects, params)
-
-
 TOON_RAMP = register_recipe(
     Recipe(
         id="toon_ramp",
@@ -133,7 +121,13 @@ TOON_RAMP = register_recipe(
                   "FACTOR"),
             Param("lit_value", "Lit Value", "FLOAT", 1.0, 0.0, 1.0, "Lit band", "FACTOR"),
         ),
-        apply=_checked_ramp_apply,
+        apply=_toon_apply(
+            "toon_ramp",
+            "URP Toon Ramp",
+            "toon_ramp",
+            {"EEVEE": "EEVEE", "CYCLES": "Cycles"},
+            _ramp_inputs,
+        ),
         build_demo=_demo("toon_ramp"),
         groups=lambda: [_specs().toon_ramp()],
     )
