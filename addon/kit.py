@@ -198,10 +198,10 @@ def _principled_material(name, color):
     return mat
 
 
-def _mesh_object(scene, name, mesh, location, material):
+def _mesh_object(scene, name, mesh, location, material_name, color):
     ob = bpy.data.objects.new(name, mesh)
     ob.location = location
-    mesh.materials.append(material)
+    mesh.materials.append(_principled_material(material_name, color))
     scene.collection.objects.link(ob)
     return ob
 
@@ -262,12 +262,12 @@ def demo_stage(scene):
 
     Returns (objects, ground): the three shapes and the ground plane.
     """
-    sphere = _mesh_object(scene, "Sphere", _uv_sphere("Sphere"), (-2.4, 0, 1), _principled_material("Coral", (0.9, 0.3, 0.2)))
-    torus = _mesh_object(scene, "Torus", _torus("Torus"), (0, 0, 0.9), _principled_material("Teal", (0.1, 0.6, 0.55)))
+    sphere = _mesh_object(scene, "Sphere", _uv_sphere("Sphere"), (-2.4, 0, 1), "Coral", (0.9, 0.3, 0.2))
+    torus = _mesh_object(scene, "Torus", _torus("Torus"), (0, 0, 0.9), "Teal", (0.1, 0.6, 0.55))
     torus.rotation_euler = (math.radians(70), 0, math.radians(15))
-    monkey = _mesh_object(scene, "Suzanne", _monkey("Suzanne"), (2.4, 0, 1), _principled_material("Gold", (0.95, 0.7, 0.15)))
+    monkey = _mesh_object(scene, "Suzanne", _monkey("Suzanne"), (2.4, 0, 1), "Gold", (0.95, 0.7, 0.15))
     monkey.rotation_euler = (0, 0, math.radians(-20))
-    ground = _mesh_object(scene, "Ground", _plane("Ground", 14), (0, 0, 0), _principled_material("Ground", (0.7, 0.7, 0.72)))
+    ground = _mesh_object(scene, "Ground", _plane("Ground", 14), (0, 0, 0), "Ground", (0.7, 0.7, 0.72))
 
     sun_data = bpy.data.lights.new("Sun", "SUN")
     sun_data.energy = 3.0

@@ -53,7 +53,8 @@ def register():
         (bpy.types.PropertyGroup,),
         {
             "__annotations__": {
-                r.id: bpy.props.PointerProperty(type=cls, name=r.title) for r, cls in zip(registry.recipes(), per_recipe)
+                r.id: bpy.props.PointerProperty(type=cls, name=r.title)
+                for r, cls in zip(registry.recipes(), per_recipe)
             },
             "__doc__": "URP Cookbook settings of this scene",
         },
