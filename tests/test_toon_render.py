@@ -128,3 +128,25 @@ def test_outline_shell_casts_no_shadow(fresh, registry, engine):
     changed = np.abs(with_outline - without)[..., :3].max(axis=2)[beyond_rim] > 0.1
     # The ball's shadow on the ground keeps its size: the shell is transparent to shadow rays.
     assert changed.mean() < 0.005, f"{changed.sum()} ground pixels changed"
+
+
+def test_toon_keeps_the_original_base_color_texture(fresh, registry):
+    scene = fresh
+    sphere = helpers.side_lit_sphere(scene, size=64)
+    image = bpy.data.images.new("Leaf", 8, 8)
+    image.pixels.foreach_set(np.tile([0.1, 0.8, 0.2, 1.0], 64).astype(np.float32))
+    image.pack()
+    mat = bpy.data.materials.new("Leaf")
+    tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
+    tex.image = image
+    mat.node_tree.links.new(tex.outputs["Color"], mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"])
+    sphere.data.materials.append(mat)
+    recipe = registry.get("toon_simple")
+    recipe.apply(scene, [sphere], recipe.resolve())
+    px = helpers.render(scene, "cycles", samples=4, name="textured")
+    brightest = px[px[..., 3] > 0.999][:, :3]
+    brightest = brightest[brightest.sum(axis=1) > 0.9 * brightest.sum(axis=1).max()]
+    # The lit band shows the texture's colour: its sRGB pixels, linearised as Blender reads them.
+    srgb = np.array(image.pixels[:3])
+    linear = np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
+    assert np.allclose(np.median(brightest, axis=0), linear, atol=0.02)
