@@ -137,12 +137,49 @@ class NODE_OT_urp_add_node_group(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def outdated_groups():
+    """Groups in the file that an older add-on built: (group, spec) pairs."""
+    from ..node_groups import builder
+
+    found = []
+    for name, spec in _group_specs().items():
+        group = bpy.data.node_groups.get(name)
+        if group is not None and group.bl_idname == spec.tree_type and group.get(builder.VERSION_KEY, 0) < spec.version:
+            found.append((group, spec))
+    return found
+
+
+class NODE_OT_urp_update_node_groups(bpy.types.Operator):
+    """Rebuild the URP node groups that an older version of the add-on made, in place: materials and
+    modifiers keep using them and keep their values"""
+
+    bl_idname = "urp.update_node_groups"
+    bl_label = "Update URP Node Groups"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        if not outdated_groups():
+            cls.poll_message_set("All URP node groups in this file are up to date")
+            return False
+        return True
+
+    def execute(self, context):
+        from ..node_groups import builder
+
+        groups = outdated_groups()
+        for _group, spec in groups:
+            builder.build(spec)
+        self.report({"INFO"}, f"Updated {len(groups)} node group(s): {', '.join(s.name for _, s in groups)}")
+        return {"FINISHED"}
+
+
 classes = []
 
 
 def register():
     classes[:] = [apply_operator_class(r) for r in registry.recipes()]
-    classes.extend((SCENE_OT_urp_create_demo_scene, NODE_OT_urp_add_node_group))
+    classes.extend((SCENE_OT_urp_create_demo_scene, NODE_OT_urp_add_node_group, NODE_OT_urp_update_node_groups))
     for cls in classes:
         bpy.utils.register_class(cls)
 

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import registry
+from . import operators, registry
 
 
 class VIEW3D_PT_urp(bpy.types.Panel):
@@ -15,6 +15,9 @@ class VIEW3D_PT_urp(bpy.types.Panel):
         layout = self.layout
         count = len([ob for ob in context.selected_objects if ob.type == "MESH"])
         layout.label(text=f"{count} mesh(es) selected", icon="MESH_DATA")
+        outdated = operators.outdated_groups()
+        if outdated:
+            layout.operator("urp.update_node_groups", text=f"Update {len(outdated)} Node Group(s)", icon="FILE_REFRESH")
 
 
 def recipe_panel_class(recipe: registry.Recipe):

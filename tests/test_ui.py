@@ -101,3 +101,21 @@ def test_add_node_group_refuses_the_wrong_tree_type(node_editor):
     with pytest.raises(RuntimeError, match="GeometryNodeTree"):
         bpy.ops.urp.add_node_group(group="URP Outline Hull")
     assert len(tree.nodes) == count and "URP Outline Hull" not in bpy.data.node_groups
+
+
+def test_update_node_groups_rebuilds_outdated_groups_in_place(fresh, registry):
+    scene = fresh
+    helpers.sun(scene, (0.5, 0, 0))
+    ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 0, 0))
+    registry.get("toon_simple").apply(scene, [ob], registry.get("toon_simple").resolve())
+    assert not bpy.ops.urp.update_node_groups.poll()
+    group = bpy.data.node_groups["URP Toon Simple"]
+    pointer = group.as_pointer()
+    group.nodes.remove(group.nodes["round"])
+    group["urp_version"] = 0
+    log = _draw(bpy.types.VIEW3D_PT_urp, bpy.context)
+    assert ("operator", ("urp.update_node_groups",), {"text": "Update 1 Node Group(s)", "icon": "FILE_REFRESH"}) in log
+    assert bpy.ops.urp.update_node_groups() == {"FINISHED"}
+    group = bpy.data.node_groups["URP Toon Simple"]
+    assert group.as_pointer() == pointer and "round" in group.nodes and group["urp_version"] >= 1
+    assert ob.active_material.node_tree.nodes["URP"].node_tree == group
