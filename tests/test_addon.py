@@ -127,3 +127,13 @@ def test_create_demo_scene_adds_a_scene_and_keeps_the_current_one(fresh):
     meshes = [ob for ob in demo.objects if ob.type == "MESH"]
     assert len(meshes) == 4 and demo.camera is not None
     assert sum(1 for ob in meshes if "URP Outline" in ob.modifiers) == 3
+
+
+def test_package_holds_only_the_extension(extension_zip):
+    import zipfile
+
+    names = zipfile.ZipFile(extension_zip).namelist()
+    top = {name.split("/")[0] for name in names}
+    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE"}, top
+    assert {"addon/registry.py", "node_groups/builder.py", "blender_manifest.toml"} <= set(names)
+    assert not any(name.endswith(".pyc") or "__pycache__" in name for name in names)

@@ -150,3 +150,22 @@ def test_toon_keeps_the_original_base_color_texture(fresh, registry):
     srgb = np.array(image.pixels[:3])
     linear = np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
     assert np.allclose(np.median(brightest, axis=0), linear, atol=0.02)
+
+
+def _lit_side(px):
+    """-1 when the brightest pixels are on the image's left half, +1 when on the right."""
+    bright = (px[..., 0] > 0.9) & (px[..., 3] > 0.999)
+    cols = np.nonzero(bright)[1]
+    return int(np.sign(cols.mean() - px.shape[1] / 2))
+
+
+def test_toon_follows_the_strongest_sun_live(fresh, registry):
+    scene = fresh
+    sphere = helpers.side_lit_sphere(scene, size=64)  # a strength-pi sun lighting from +x (image right)
+    strong = helpers.sun(scene, (0.0, math.radians(-90), 0.0), strength=5.0)  # lights from -x (image left)
+    recipe = registry.get("toon_simple")
+    recipe.apply(scene, [sphere], recipe.resolve())
+    assert _lit_side(helpers.render(scene, "cycles", samples=2, name="strongest")) == -1
+    # The light direction is driven: turning the sun turns the bands, with no re-apply.
+    strong.rotation_euler = (0.0, math.radians(90), 0.0)
+    assert _lit_side(helpers.render(scene, "cycles", samples=2, name="turned")) == 1
