@@ -74,6 +74,18 @@ def side_lit_sphere(scene, size=96):
     return sphere
 
 
+def ball_over_ground(scene, sun_color=(1.0, 1.0, 1.0)):
+    """A 0.5 ball 1.5 above an 8 x 8 ground, a strength-pi sun tilted 30° about x (the shadow falls
+    1.5 tan 30° = 0.87 along +y), seen from above by an orthographic camera covering x, y in [-3, 3]."""
+    black_world(scene)
+    ground = mesh_object(scene, "Ground", "plane", size=8, color=(0.8, 0.8, 0.8))
+    ball = mesh_object(scene, "Ball", "sphere", location=(0, 0, 1.5), size=0.5, color=(0.2, 0.4, 0.9))
+    sun(scene, (math.radians(30), 0, 0), strength=math.pi, color=sun_color)
+    ortho_camera(scene, (0, 0, 10), (0, 0, 0), 6.0)
+    setup(scene, 96, 96)
+    return ground, ball
+
+
 def setup(scene, width, height):
     scene.render.resolution_x, scene.render.resolution_y = width, height
     scene.render.resolution_percentage = 100

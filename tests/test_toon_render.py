@@ -38,13 +38,7 @@ def test_toon_simple_shows_shades_levels_and_no_gradient(fresh, registry, engine
 @pytest.mark.parametrize("engine", ENGINES)
 def test_toon_ramp_cast_shadow_in_darkest_band(fresh, registry, engine):
     scene = fresh
-    helpers.black_world(scene)
-    ground = helpers.mesh_object(scene, "Ground", "plane", size=8, color=(0.8, 0.8, 0.8))
-    ball = helpers.mesh_object(scene, "Ball", "sphere", location=(0, 0, 1.5), size=0.5, color=(0.2, 0.4, 0.9))
-    tilt = math.radians(30)
-    helpers.sun(scene, (tilt, 0, 0), strength=math.pi, color=(1.0, 0.9, 0.8))
-    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 6.0)
-    helpers.setup(scene, 96, 96)
+    ground, ball = helpers.ball_over_ground(scene, sun_color=(1.0, 0.9, 0.8))
     recipe = registry.get("toon_ramp")
     params = recipe.resolve()
     recipe.apply(scene, [ground, ball], params)
@@ -111,12 +105,7 @@ def test_outline_hull_rim_width_matches_thickness(fresh, registry, engine):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_outline_shell_casts_no_shadow(fresh, registry, engine):
     scene = fresh
-    helpers.black_world(scene)
-    ground = helpers.mesh_object(scene, "Ground", "plane", size=8, color=(0.8, 0.8, 0.8))
-    ball = helpers.mesh_object(scene, "Ball", "sphere", location=(0, 0, 1.5), size=0.5, color=(0.2, 0.4, 0.9))
-    helpers.sun(scene, (math.radians(30), 0, 0))
-    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 6.0)
-    helpers.setup(scene, 96, 96)
+    ground, ball = helpers.ball_over_ground(scene)
     ramp = registry.get("toon_ramp")
     ramp.apply(scene, [ground, ball], ramp.resolve())
     without = helpers.render(scene, engine, samples=16, name="shell_off")
