@@ -55,8 +55,13 @@ def apply_operator_class(recipe: registry.Recipe):
     )
 
 
+# Blender needs Python to keep the strings of dynamic enum items alive, so the lists are kept here.
+_ENUM_CACHE = {}
+
+
 def _recipe_items(self, context):
-    return [(r.id, r.title, r.description) for r in registry.recipes()]
+    _ENUM_CACHE["recipes"] = [(r.id, r.title, r.description) for r in registry.recipes()]
+    return _ENUM_CACHE["recipes"]
 
 
 class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
@@ -94,7 +99,8 @@ def _group_specs():
 
 
 def _group_items(self, context):
-    return [(name, name, spec.description) for name, spec in _group_specs().items()]
+    _ENUM_CACHE["groups"] = [(name, name, spec.description) for name, spec in _group_specs().items()]
+    return _ENUM_CACHE["groups"]
 
 
 class NODE_OT_urp_add_node_group(bpy.types.Operator):
