@@ -41,7 +41,7 @@ def timed(fn, repeat):
 
 def row(label, seconds, anchor_label, anchor_seconds):
     ratio = seconds / anchor_seconds if anchor_seconds > 0 else float("inf")
-    print(f"{label:<22} {seconds * 1000:9.2f} ms   {anchor_label:<28} {anchor_seconds * 1000:9.2f} ms   "
+    print(f"{label:<22} {seconds * 1000:9.3f} ms   {anchor_label:<28} {anchor_seconds * 1000:9.3f} ms   "
           f"ratio {ratio:8.3f}")
 
 
