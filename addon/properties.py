@@ -9,10 +9,9 @@ def _class_name(recipe_id: str, suffix: str) -> str:
     return "URP" + "".join(part.title() for part in recipe_id.split("_")) + suffix
 
 
-def bpy_property(param: registry.Param, **overrides):
+def bpy_property(param: registry.Param):
     """The bpy property for a registry parameter (shared by settings groups and operator redo panels)."""
     common = dict(name=param.name, description=param.description, default=param.default)
-    common.update(overrides)
     if param.type == "INT":
         return bpy.props.IntProperty(min=int(param.min), max=int(param.max), **common)
     if param.type == "FLOAT":

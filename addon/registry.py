@@ -9,6 +9,10 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 
+# The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
+ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
+
+
 class RecipeError(Exception):
     """Bad input for a recipe (wrong selection, missing light, bad value): shown to the user, nothing changed."""
 
@@ -80,7 +84,7 @@ class Recipe:
     title: str
     chapter: str  # the e-book chapter and section it reproduces
     description: str
-    engines: tuple[str, ...]  # subset of ('eevee', 'cycles')
+    engines: tuple[str, ...]  # keys of ENGINES
     params: tuple[Param, ...]
     # apply(scene, objects, params) -> str: changes the objects, returns a report line; raises RecipeError first.
     apply: Callable = field(compare=False)

@@ -15,7 +15,6 @@ import time
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
 
-ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
 LABEL_HEIGHT = 28
 
 
@@ -90,7 +89,7 @@ def main(argv=None) -> int:
         print(f"saved {blend}", flush=True)
         for engine in recipe.engines:
             done += 1
-            scene.render.engine = ENGINES[engine]
+            scene.render.engine = registry.ENGINES[engine]
             if args.samples:
                 scene.cycles.samples = args.samples
                 scene.eevee.taa_render_samples = args.samples

@@ -19,7 +19,6 @@ import time
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
 
-ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
 FORMATS = {".png": "PNG", ".exr": "OPEN_EXR", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF"}
 
 
@@ -59,7 +58,7 @@ def parse(argv, registry):
     parser.add_argument("--list", action="store_true", help="list the recipes and their parameters")
     parser.add_argument("--json", action="store_true", help="with --list: print JSON")
     parser.add_argument("--recipe", help="recipe id")
-    parser.add_argument("--engine", choices=sorted(ENGINES), help="render engine (default: the recipe's first)")
+    parser.add_argument("--engine", choices=sorted(registry.ENGINES), help="engine (default: the recipe's first)")
     parser.add_argument("--samples", type=int, help="render samples")
     parser.add_argument("--resolution", help="WxH in pixels")
     parser.add_argument("--frame", type=int, help="frame to render")
@@ -143,7 +142,7 @@ def run(args, registry):
         recipe.build_demo(scene, args.params)
 
     render = scene.render
-    render.engine = ENGINES[args.engine]
+    render.engine = registry.ENGINES[args.engine]
     if args.samples:
         if args.engine == "cycles":
             scene.cycles.samples = args.samples

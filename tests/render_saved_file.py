@@ -12,6 +12,7 @@ os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="urp_clean_user_"
 
 import bpy  # noqa: E402
 import addon_utils  # noqa: E402  (importable once bpy is)
+import helpers  # noqa: E402  (this folder is on sys.path: the script runs from it)
 
 blend, out_dir, *engines = sys.argv[1:]
 bpy.ops.wm.open_mainfile(filepath=blend)
@@ -20,7 +21,7 @@ assert not any("urp" in name for name in enabled), enabled
 assert not hasattr(bpy.types.Scene, "urp")
 scene = bpy.context.scene
 for engine in engines:
-    scene.render.engine = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}[engine]
+    scene.render.engine = helpers.ENGINES[engine]
     scene.render.filepath = os.path.join(out_dir, f"reopened_{engine}.exr")
     bpy.ops.render.render(write_still=True)
 print("RENDERED", *engines)
