@@ -116,11 +116,8 @@ def _sync_interface(group, spec: GroupSpec):
             item = group.interface.new_socket(s.name, in_out=in_out, socket_type=stype)
         keep.append(item)
         item.description = s.description
-        if hasattr(item, "subtype") and s.subtype != "NONE":
-            try:
-                item.subtype = s.subtype
-            except TypeError:
-                pass
+        if s.subtype != "NONE":
+            item.subtype = s.subtype  # a subtype the socket type lacks is a spec error: let it raise
         if s.default is not None and hasattr(item, "default_value"):
             item.default_value = s.default
         if s.min is not None and hasattr(item, "min_value"):
