@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 
 import bpy
 
@@ -71,6 +72,12 @@ def _driver(tree, path: str, index: int, expression: str, variables: list[tuple]
     return drv
 
 
+def _socket_path(node, name: str) -> str:
+    """Driver path of a group node input by its identifier, so a socket inserted before it later (a newer
+    spec) does not move the driver to another input, as an index would."""
+    return f'nodes["{node.name}"].inputs["{node.inputs[name].identifier}"].default_value'
+
+
 def bind_main_light(tree, node, sun, direction: str | None = "Light Direction", color: str | None = "Light Color"):
     """Drive a group node's light inputs from ``sun`` with simple expressions.
 
@@ -78,17 +85,14 @@ def bind_main_light(tree, node, sun, direction: str | None = "Light Direction", 
     absent and with auto-run scripts off. The direction is the sun's world -Z axis from its world rotation
     quaternion, so parenting and any rotation mode work.
     """
-    base = f'nodes["{node.name}"].inputs'
     if direction:
-        index = [s.name for s in node.inputs].index(direction)
         quat = [(c, "TRANSFORMS", sun, "ROT_" + c.upper()) for c in "wxyz"]
         for axis, expr in enumerate(("-2*(x*z+w*y)", "-2*(y*z-w*x)", "2*(x*x+y*y)-1")):
-            _driver(tree, f"{base}[{index}].default_value", axis, expr, quat)
+            _driver(tree, _socket_path(node, direction), axis, expr, quat)
     if color:
-        index = [s.name for s in node.inputs].index(color)
         for channel in range(3):
             variables = [("c", "SINGLE_PROP", sun.data, f"color[{channel}]"), ("e", "SINGLE_PROP", sun.data, "energy")]
-            _driver(tree, f"{base}[{index}].default_value", channel, f"c*e*{INV_PI:.9f}", variables)
+            _driver(tree, _socket_path(node, color), channel, f"c*e*{INV_PI:.9f}", variables)
 
 
 def _principled(material):
@@ -121,13 +125,31 @@ def copy_base_color(source, tree, target_socket):
         target_socket.default_value = tuple(base.default_value)
 
 
+def require_inputs(group, names) -> None:
+    """Refuse, before any change, a group that lacks an input the recipe sets (made by a newer add-on)."""
+    have = {it.name for it in group.interface.items_tree if it.item_type == "SOCKET" and it.in_out == "INPUT"}
+    missing = [n for n in names if n not in have]
+    if missing:
+        raise RecipeError(f"The node group {group.name!r} has no input {', '.join(map(repr, missing))}: it was made "
+                          "by another version of the add-on. Update the add-on, or delete the group to rebuild it")
+
+
+def find_material(recipe_id: str, source=None):
+    """The URP material made for ``recipe_id`` from ``source``, recognised by its markers, not its name."""
+    for mat in bpy.data.materials:
+        if mat.library is None and mat.get(RECIPE_KEY) == recipe_id and mat.get(SOURCE_KEY) == source:
+            return mat
+    return None
+
+
 def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], source=None):
     """Make (or reuse) a material whose tree is one group node feeding a Material Output per engine target.
 
     ``outputs`` maps a Material Output target ('ALL', 'EEVEE', 'CYCLES') to the group output socket name.
+    Our materials are found by their markers; a user's material of the same name is never touched.
     """
-    mat = bpy.data.materials.get(name)
-    if mat is None or mat.library is not None or mat.get(RECIPE_KEY) != recipe_id:
+    mat = find_material(recipe_id, source)
+    if mat is None:
         mat = bpy.data.materials.new(name)
     tree = mat.node_tree
     node = tree.nodes.get(GROUP_NODE)
@@ -159,6 +181,11 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
     return mat, node
 
 
+def set_inputs(node, values: dict) -> None:
+    for name, value in values.items():
+        node.inputs[name].default_value = value
+
+
 def original_material(material):
     """Walk back from a URP material to the material it was made from."""
     seen = set()
@@ -185,6 +212,98 @@ def replace_materials(objects, make):
                 made[key] = make(src)
             slot.material = made[key]
     return list(made.values())
+
+
+# ---------------------------------------------------------------------------------------- applying a recipe
+
+# Datablock collections a recipe may add to; objects first, so data they use is free when it is removed.
+_ID_COLLECTIONS = ("objects", "scenes", "meshes", "materials", "node_groups", "lights", "cameras", "worlds",
+                   "images", "collections", "textures", "curves", "pointclouds", "volumes", "lightprobes", "actions")
+
+
+@contextmanager
+def transaction(objects=(), view_layers=()):
+    """All or nothing: if the body raises, the datablocks it made are removed, and the given objects' material
+    slots and modifiers and the view layers' pass settings are put back, so a failed apply leaves the file as
+    it was. Checks still come first: this is the safety net under them."""
+    before = {name: {i.as_pointer() for i in getattr(bpy.data, name)} for name in _ID_COLLECTIONS}
+    slots = [(ob, len(ob.data.materials), [s.material for s in ob.material_slots], [m.name for m in ob.modifiers])
+             for ob in objects]
+    passes = [(layer, {p.identifier: getattr(layer, p.identifier) for p in layer.bl_rna.properties
+                       if p.identifier.startswith("use_pass_")}) for layer in view_layers]
+    try:
+        yield
+    except BaseException:
+        for ob, count, materials, modifiers in slots:
+            for mod in [m for m in ob.modifiers if m.name not in modifiers]:
+                ob.modifiers.remove(mod)
+            while len(ob.data.materials) > count:
+                ob.data.materials.pop()
+            for slot, mat in zip(ob.material_slots, materials):
+                slot.material = mat
+        for layer, values in passes:
+            for key, value in values.items():
+                setattr(layer, key, value)
+        for name in _ID_COLLECTIONS:
+            coll = getattr(bpy.data, name)
+            for made in [i for i in coll if i.as_pointer() not in before[name]]:
+                coll.remove(made)
+        raise
+
+
+def require_objects(recipe, params) -> None:
+    """OBJECT parameters name objects that exist and are of an accepted type (checked before any change)."""
+    for p in recipe.params:
+        if p.type != "OBJECT" or not params.get(p.id):
+            continue
+        ob = bpy.data.objects.get(params[p.id])
+        if ob is None:
+            raise RecipeError(f"{p.name}: no object named {params[p.id]!r}")
+        if p.object_types and ob.type not in p.object_types:
+            raise RecipeError(f"{p.name}: {ob.name!r} is a {ob.type.lower()}, not a "
+                              f"{' or '.join(t.lower() for t in p.object_types)}")
+
+
+def render_layers(scene) -> list:
+    return [layer for layer in scene.view_layers if layer.use]
+
+
+def apply_recipe(recipe, scene, objects, params) -> str:
+    """Apply ``recipe`` with checked ``params`` (from ``recipe.resolve``): every check, then the change, all or
+    nothing. Object recipes take the meshes among ``objects``; scene recipes ignore them."""
+    require_objects(recipe, params)
+    targets = require_meshes(objects) if recipe.target == "OBJECTS" else []
+    passes = recipe.hook("passes")
+    layers = render_layers(scene) if passes else []
+    with transaction(targets, layers):
+        for layer in layers:
+            for name in passes(params):
+                setattr(layer, name, True)
+        return recipe.apply(scene, targets, params)
+
+
+def build_demo(recipe, scene, params) -> None:
+    """Fill ``scene`` with the recipe's demo; on failure nothing it made is left behind."""
+    with transaction():
+        recipe.build_demo(scene, params)
+
+
+def create_demo_scene(recipe, params, name: str):
+    """A new scene holding the recipe's demo; on failure the scene and all it made are removed."""
+    with transaction():
+        scene = bpy.data.scenes.new(name)
+        recipe.build_demo(scene, params)
+    return scene
+
+
+def run_bake(recipe, scene, params, report=print) -> None:
+    """Run a recipe's bake to the end outside the UI, one progress line per step (background mode, CLI)."""
+    steps = recipe.hook("bake")(scene, params)
+    try:
+        for done, total, text in steps:
+            report(f"[{done}/{total}] {text}")
+    finally:
+        steps.close()
 
 
 # ---------------------------------------------------------------------------------------------- demo stages

@@ -1,53 +1,64 @@
-"""Operators under bpy.ops.urp: apply a recipe to the selection, create a demo scene, add a URP node group."""
+"""Operators under bpy.ops.urp: apply a recipe, bake and clear scene recipes, create a demo scene, add and update
+URP node groups. Every one checks its input before changing anything and reports what is wrong."""
 
 import bpy
 
-from . import properties, registry
+from . import properties
+from . import recipes as _recipes  # noqa: F401  (importing the recipe modules fills the registry)
+from . import registry
+
+ERRORS = (registry.RecipeError, ValueError, KeyError)
 
 
 def _selected_meshes(context):
     return [ob for ob in context.selected_objects if ob.type == "MESH"]
 
 
+def _base_dir():
+    """Folder of the saved .blend, for PATH parameters written Blender's relative way (//file.cube)."""
+    return bpy.path.abspath("//") if bpy.data.filepath else None
+
+
 def apply_operator_class(recipe: registry.Recipe):
     """One operator per recipe, so its redo panel shows that recipe's parameters."""
+    on_scene = recipe.target == "SCENE"
 
     def poll(cls, context):
         if context.mode != "OBJECT":
             cls.poll_message_set("Switch to Object Mode first")
             return False
-        if recipe.needs_mesh and not _selected_meshes(context):
+        if not on_scene and not _selected_meshes(context):
             cls.poll_message_set("Select one or more mesh objects")
             return False
         return True
 
     def invoke(self, context, event):
         # Start from the panel's values; the redo panel then tweaks this run only.
-        settings = getattr(context.scene.urp, recipe.id)
-        for p in recipe.params:
-            if not self.properties.is_property_set(p.id):
-                setattr(self, p.id, getattr(settings, p.id))
+        properties.set_values(self.properties, getattr(context.scene.urp, recipe.id), recipe, only_unset=True)
         return self.execute(context)
 
     def execute(self, context):
+        from . import kit
+
         try:
-            params = recipe.resolve(properties.values_of(self, recipe))
-            message = recipe.apply(context.scene, _selected_meshes(context), params)
-        except (registry.RecipeError, ValueError) as exc:
-            self.report({"ERROR"}, str(exc))
+            params = recipe.resolve(properties.values_of(self, recipe), _base_dir())
+            message = kit.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
+        except ERRORS as exc:
+            self.report({"ERROR"}, str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))
             return {"CANCELLED"}
         self.report({"INFO"}, message)
         return {"FINISHED"}
 
+    target = "the scene" if on_scene else "the selected meshes"
     return type(
-        "OBJECT_OT_urp_apply_" + recipe.id,
+        ("SCENE" if on_scene else "OBJECT") + "_OT_urp_apply_" + recipe.id,
         (bpy.types.Operator,),
         {
             "bl_idname": "urp.apply_" + recipe.id,
             "bl_label": "Apply " + recipe.title,
-            "bl_description": recipe.description,
+            "bl_description": f"{recipe.description}. Applies to {target}",
             "bl_options": {"REGISTER", "UNDO"},
-            "__annotations__": {p.id: properties.bpy_property(p) for p in recipe.params},
+            "__annotations__": {p.id: properties.bpy_property(p, operator=True) for p in recipe.params},
             "poll": classmethod(poll),
             "invoke": invoke,
             "execute": execute,
@@ -64,6 +75,19 @@ def _recipe_items(self, context):
     return _ENUM_CACHE["recipes"]
 
 
+def _hooked_items(hook):
+    def items(self, context):
+        _ENUM_CACHE[hook] = [(r.id, r.title, r.description) for r in registry.recipes() if r.hook(hook)]
+        return _ENUM_CACHE[hook] or [("NONE", "None", "No recipe offers this")]
+
+    return items
+
+
+def _scene_params(context, recipe):
+    settings = getattr(context.scene.urp, recipe.id, None) if hasattr(context.scene, "urp") else None
+    return recipe.resolve(properties.values_of(settings, recipe) if settings else None, _base_dir())
+
+
 class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
     """Create a new scene with the recipe's demo (the e-book's scene) and switch to it"""
 
@@ -74,18 +98,12 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
     recipe: bpy.props.EnumProperty(name="Recipe", items=_recipe_items, description="Recipe to demonstrate")
 
     def execute(self, context):
-        recipe = registry.get(self.recipe)
-        settings = getattr(context.scene.urp, recipe.id, None) if hasattr(context.scene, "urp") else None
+        from . import kit
+
         try:
-            params = recipe.resolve(properties.values_of(settings, recipe) if settings else None)
-        except (KeyError, ValueError) as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
-        scene = bpy.data.scenes.new(f"URP Demo: {recipe.title}")
-        try:
-            recipe.build_demo(scene, params)
-        except registry.RecipeError as exc:
-            bpy.data.scenes.remove(scene)
+            recipe = registry.get(self.recipe)
+            scene = kit.create_demo_scene(recipe, _scene_params(context, recipe), f"URP Demo: {recipe.title}")
+        except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
         if context.window is not None:
@@ -94,12 +112,126 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
         return {"FINISHED"}
 
 
-def _group_specs():
-    return {spec.name: spec for r in registry.recipes() for spec in r.groups()}
+class SCENE_OT_urp_bake(bpy.types.Operator):
+    """Bake the recipe's long work (simulations, probes) with progress; Esc cancels and keeps the previous bake"""
+
+    bl_idname = "urp.bake"
+    bl_label = "Bake"
+    bl_options = {"REGISTER", "UNDO"}
+
+    recipe: bpy.props.EnumProperty(name="Recipe", items=_hooked_items("bake"), description="Recipe to bake")
+
+    @classmethod
+    def poll(cls, context):
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Switch to Object Mode first")
+            return False
+        return True
+
+    def _start(self, context):
+        self._recipe = registry.get(self.recipe)
+        if self._recipe.hook("bake") is None:
+            raise registry.RecipeError(f"{self._recipe.title} has nothing to bake")
+        self._steps = self._recipe.hook("bake")(context.scene, _scene_params(context, self._recipe))
+
+    def execute(self, context):
+        """Without a window (background mode, scripts): the whole bake, one line per step on stdout."""
+        from . import kit
+
+        try:
+            recipe = registry.get(self.recipe)
+            if recipe.hook("bake") is None:
+                raise registry.RecipeError(f"{recipe.title} has nothing to bake")
+            kit.run_bake(recipe, context.scene, _scene_params(context, recipe))
+        except ERRORS as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Baked {recipe.title}")
+        return {"FINISHED"}
+
+    def invoke(self, context, event):
+        if context.window is None:
+            return self.execute(context)
+        try:
+            self._start(context)
+        except ERRORS as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.01, window=context.window)
+        self._started = False
+        wm.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def _finish(self, context, cancelled):
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
+        self._steps.close()  # a bake that did not reach its end discards its staged results
+        context.workspace.status_text_set(None)
+        if cancelled:
+            self.report({"WARNING"}, f"{self._recipe.title}: bake cancelled, the previous bake is kept")
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Baked {self._recipe.title}")
+        return {"FINISHED"}
+
+    def modal(self, context, event):
+        if event.type == "ESC":
+            return self._finish(context, cancelled=True)
+        if event.type != "TIMER":
+            return {"RUNNING_MODAL"}
+        try:
+            done, total, text = next(self._steps)
+        except StopIteration:
+            return self._finish(context, cancelled=False)
+        except ERRORS as exc:
+            self.report({"ERROR"}, str(exc))
+            return self._finish(context, cancelled=True)
+        wm = context.window_manager
+        if not self._started:
+            wm.progress_begin(0, max(total, 1))
+            self._started = True
+        wm.progress_update(done)
+        context.workspace.status_text_set(f"{self._recipe.title}: {text} ({done}/{total}), Esc to cancel")
+        return {"RUNNING_MODAL"}
+
+
+class SCENE_OT_urp_clear(bpy.types.Operator):
+    """Remove what the recipe added to the scene (its compositor node, its baked data)"""
+
+    bl_idname = "urp.clear"
+    bl_label = "Clear"
+    bl_options = {"REGISTER", "UNDO"}
+
+    recipe: bpy.props.EnumProperty(name="Recipe", items=_hooked_items("clear"), description="Recipe to clear")
+
+    def execute(self, context):
+        try:
+            recipe = registry.get(self.recipe)
+            if recipe.hook("clear") is None:
+                raise registry.RecipeError(f"{recipe.title} has nothing to clear")
+            message = recipe.hook("clear")(context.scene)
+        except ERRORS as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, message or f"Cleared {recipe.title}")
+        return {"FINISHED"}
+
+
+def group_specs() -> dict:
+    """Every recipe's node-group specs by name, nested groups included (made once: specs are plain data)."""
+    if "specs" not in _ENUM_CACHE:
+        found = {}
+        for r in registry.recipes():
+            for spec in r.groups():
+                for s in spec.nested() + [spec]:
+                    found.setdefault(s.name, s)
+        _ENUM_CACHE["specs"] = found
+    return _ENUM_CACHE["specs"]
 
 
 def _group_items(self, context):
-    _ENUM_CACHE["groups"] = [(name, name, spec.description) for name, spec in _group_specs().items()]
+    _ENUM_CACHE["groups"] = [(name, name, spec.description) for name, spec in group_specs().items()]
     return _ENUM_CACHE["groups"]
 
 
@@ -123,10 +255,15 @@ class NODE_OT_urp_add_node_group(bpy.types.Operator):
     def execute(self, context):
         from ..node_groups import builder
 
-        spec = _group_specs()[self.group]
+        spec = group_specs()[self.group]
         tree = context.space_data.edit_tree
         if tree.bl_idname != spec.tree_type:
             self.report({"ERROR"}, f"{spec.name} belongs in a {spec.tree_type}, not a {tree.bl_idname}")
+            return {"CANCELLED"}
+        owner = tree.id_data
+        if tree.library is not None or owner.library is not None or getattr(owner, "override_library", None):
+            self.report({"ERROR"}, f"{tree.name!r} is linked from another file and can't be changed here "
+                        "(make it local first)")
             return {"CANCELLED"}
         try:
             group = builder.build(spec)
@@ -143,21 +280,35 @@ class NODE_OT_urp_add_node_group(bpy.types.Operator):
         return {"FINISHED"}
 
 
-def outdated_groups():
-    """Groups in the file that an older add-on built: (group, spec) pairs."""
+_STATUS_CACHE: dict = {}
+
+
+def stale_groups(cached: bool = False):
+    """Our groups in the file that need a rebuild, as (group, spec, status): 'outdated' (an older add-on made
+    them) or 'modified' (edited since they were built). ``cached`` (the panel's redraws) reuses a group's
+    status while its version and its node, link and socket counts stay the same."""
     from ..node_groups import builder
 
     found = []
-    for name, spec in _group_specs().items():
-        group = bpy.data.node_groups.get(name)
-        if group is not None and group.bl_idname == spec.tree_type and group.get(builder.VERSION_KEY, 0) < spec.version:
-            found.append((group, spec))
+    for spec in group_specs().values():
+        group = builder.find(spec)
+        if group is None:
+            continue
+        key = (group.as_pointer(), spec.version, group.get(builder.VERSION_KEY), group.get(builder.FINGERPRINT_KEY),
+               len(group.nodes), len(group.links), len(group.interface.items_tree))
+        state = _STATUS_CACHE.get(key) if cached else None
+        if state is None:
+            state = _STATUS_CACHE[key] = builder.status(group, spec)
+        if state in ("outdated", "modified"):
+            found.append((group, spec, state))
+    if len(_STATUS_CACHE) > 1024:
+        _STATUS_CACHE.clear()
     return found
 
 
 class NODE_OT_urp_update_node_groups(bpy.types.Operator):
-    """Rebuild the URP node groups that an older version of the add-on made, in place: materials and
-    modifiers keep using them and keep their values"""
+    """Rebuild the URP node groups that an older version of the add-on made, or that were edited, in place:
+    materials and modifiers keep using them and keep their values"""
 
     bl_idname = "urp.update_node_groups"
     bl_label = "Update URP Node Groups"
@@ -165,7 +316,7 @@ class NODE_OT_urp_update_node_groups(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not outdated_groups():
+        if not stale_groups(cached=True):
             cls.poll_message_set("All URP node groups in this file are up to date")
             return False
         return True
@@ -173,10 +324,10 @@ class NODE_OT_urp_update_node_groups(bpy.types.Operator):
     def execute(self, context):
         from ..node_groups import builder
 
-        groups = outdated_groups()
-        for _group, spec in groups:
-            builder.build(spec)
-        self.report({"INFO"}, f"Updated {len(groups)} node group(s): {', '.join(s.name for _, s in groups)}")
+        groups = stale_groups()
+        for _group, spec, _state in groups:
+            builder.build(spec, force=True)
+        self.report({"INFO"}, f"Updated {len(groups)} node group(s): {', '.join(s.name for _, s, _ in groups)}")
         return {"FINISHED"}
 
 
@@ -184,8 +335,10 @@ classes = []
 
 
 def register():
+    _ENUM_CACHE.clear()
     classes[:] = [apply_operator_class(r) for r in registry.recipes()]
-    classes.extend((SCENE_OT_urp_create_demo_scene, NODE_OT_urp_add_node_group, NODE_OT_urp_update_node_groups))
+    classes.extend((SCENE_OT_urp_create_demo_scene, SCENE_OT_urp_bake, SCENE_OT_urp_clear,
+                    NODE_OT_urp_add_node_group, NODE_OT_urp_update_node_groups))
     for cls in classes:
         bpy.utils.register_class(cls)
 
@@ -194,3 +347,5 @@ def unregister():
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)
     classes.clear()
+    _ENUM_CACHE.clear()
+    _STATUS_CACHE.clear()

@@ -2,6 +2,7 @@
 
 import bpy
 
+from . import recipes as _recipes  # noqa: F401  (importing the recipe modules fills the registry)
 from . import registry
 
 
@@ -9,20 +10,52 @@ def _class_name(recipe_id: str, suffix: str) -> str:
     return "URP" + "".join(part.title() for part in recipe_id.split("_")) + suffix
 
 
-def bpy_property(param: registry.Param):
-    """The bpy property for a registry parameter (shared by settings groups and operator redo panels)."""
-    common = dict(name=param.name, description=param.description, default=param.default)
-    if param.type == "INT":
-        return bpy.props.IntProperty(min=int(param.min), max=int(param.max), **common)
-    if param.type == "FLOAT":
-        return bpy.props.FloatProperty(
-            min=param.min, max=param.max, subtype=param.subtype, precision=3, step=1, **common
-        )
-    if param.type == "BOOL":
-        return bpy.props.BoolProperty(**common)
-    if param.type == "COLOR":
-        return bpy.props.FloatVectorProperty(subtype="COLOR", size=3, min=0.0, max=1.0, **common)
-    raise TypeError(f"parameter type {param.type!r}")
+def _object_poll(param):
+    def poll(self, ob):
+        return not param.object_types or ob.type in param.object_types
+
+    return poll
+
+
+def _object_search(param):
+    def search(self, context, edit_text):
+        return [ob.name for ob in bpy.data.objects
+                if (not param.object_types or ob.type in param.object_types) and edit_text.lower() in ob.name.lower()]
+
+    return search
+
+
+def bpy_property(param: registry.Param, operator: bool = False):
+    """The bpy property for a registry parameter, for a settings group or (``operator``) a redo panel.
+
+    Operators cannot hold ID pointers, so an OBJECT parameter is an object picker in the panel and a searchable
+    name in the redo panel.
+    """
+    common = dict(name=param.name, description=param.description)
+    kind = param.type
+    if kind == "INT":
+        limits = {k: int(v) for k, v in (("min", param.min), ("max", param.max)) if v is not None}
+        return bpy.props.IntProperty(default=param.default, **limits, **common)
+    if kind == "FLOAT":
+        limits = {k: v for k, v in (("min", param.min), ("max", param.max)) if v is not None}
+        return bpy.props.FloatProperty(default=param.default, subtype=param.subtype, precision=3, step=1,
+                                       **limits, **common)
+    if kind == "BOOL":
+        return bpy.props.BoolProperty(default=param.default, **common)
+    if kind == "COLOR":
+        return bpy.props.FloatVectorProperty(default=param.default, subtype="COLOR", size=3, min=0.0, max=1.0,
+                                             **common)
+    if kind == "ENUM":
+        return bpy.props.EnumProperty(items=[tuple(c) for c in param.choices], default=param.default, **common)
+    if kind == "PATH":
+        return bpy.props.StringProperty(default=param.default, subtype="FILE_PATH", **common)
+    if kind == "STRING":
+        return bpy.props.StringProperty(default=param.default, **common)
+    if kind == "OBJECT":
+        if operator:
+            return bpy.props.StringProperty(default=param.default, search=_object_search(param), **common)
+        return bpy.props.PointerProperty(type=bpy.types.Object, poll=_object_poll(param), **common)
+    raise TypeError(f"parameter type {kind!r}")
 
 
 def settings_class(recipe: registry.Recipe):
@@ -35,11 +68,24 @@ def settings_class(recipe: registry.Recipe):
 
 
 def values_of(settings, recipe: registry.Recipe) -> dict:
+    """Parameter values held by a settings group or an operator, as ``recipe.resolve`` takes them."""
     out = {}
     for p in recipe.params:
         value = getattr(settings, p.id)
-        out[p.id] = tuple(value) if p.type == "COLOR" else value
+        if p.type == "COLOR":
+            value = tuple(value)
+        elif p.type == "OBJECT" and not isinstance(value, str):
+            value = value.name if value is not None else ""
+        out[p.id] = value
     return out
+
+
+def set_values(target, settings, recipe: registry.Recipe, only_unset: bool = False) -> None:
+    """Copy a settings group's values onto an operator (``target``), OBJECT pointers as names."""
+    for p, value in values_of(settings, recipe).items():
+        if only_unset and target.is_property_set(p):
+            continue
+        setattr(target, p, value)
 
 
 classes = []

@@ -1,36 +1,76 @@
 """The one description of every recipe: the panel, Add menu, operators, CLI, gallery and tests all read it.
 
-This module imports no ``bpy`` so the CLI can list recipes and check arguments before Blender does any work.
+A leaf: this module imports nothing from the package and no ``bpy``, so the CLI can list recipes and check
+arguments before Blender does any work. Recipe modules fill it when imported; whoever needs every recipe
+imports ``addon.recipes``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+import os
+from dataclasses import KW_ONLY, dataclass, field
+from functools import cached_property
 from typing import Any, Callable
-
 
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
 ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
+
+# What a recipe changes: the selected objects, or the scene (compositor, passes, view layers, probes, bakes).
+TARGETS = ("OBJECTS", "SCENE")
+
+PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "ENUM", "PATH", "OBJECT", "STRING")
+
+# Hooks a recipe may offer (looked up by name on ``Recipe.hooks``; a recipe without them needs nothing):
+#   validate(params)            raise ValueError on a rule across parameters (checked with the arguments)
+#   passes(params) -> [str]     view-layer pass settings the recipe needs on, e.g. "use_pass_normal"
+#   bake(scene, params)         a generator of (done, total, text) steps; it commits after its last step,
+#                               so closing it early (cancel) keeps the previous bake
+#   clear(scene)                remove what the recipe (and its bake) added
+HOOKS = ("validate", "passes", "bake", "clear")
+
+STRING_MAX = 1024
 
 
 class RecipeError(Exception):
     """Bad input for a recipe (wrong selection, missing light, bad value): shown to the user, nothing changed."""
 
 
+def _finite(number, pid):
+    if not math.isfinite(number):
+        raise ValueError(f"{pid} must be a finite number, not {number}")
+    return number
+
+
 @dataclass(frozen=True)
 class Param:
     id: str
     name: str
-    type: str  # 'INT', 'FLOAT', 'COLOR', 'BOOL'
+    type: str  # one of PARAM_TYPES
     default: Any
+    _: KW_ONLY
     min: float | None = None
     max: float | None = None
     description: str = ""
     subtype: str = "NONE"  # e.g. 'DISTANCE', 'FACTOR' for floats
+    socket: str | None = None  # the group input this parameter sets, when it comes from one
+    choices: tuple[tuple[str, str, str], ...] = ()  # ENUM: (id, label, description)
+    extensions: tuple[str, ...] = ()  # PATH: accepted file endings, lower case with the dot
+    object_types: tuple[str, ...] = ()  # OBJECT: accepted Blender object types ('MESH', ...); empty: any
 
-    def coerce(self, value):
-        """Turn ``value`` (a Python value or CLI text) into this parameter's type, or raise ValueError."""
-        if self.type == "BOOL":
+    def __post_init__(self):
+        if self.type not in PARAM_TYPES:
+            raise TypeError(f"parameter {self.id}: type {self.type!r}; types: {', '.join(PARAM_TYPES)}")
+        if self.type == "ENUM" and self.default not in [c[0] for c in self.choices]:
+            raise TypeError(f"parameter {self.id}: default {self.default!r} is not one of its choices")
+
+    def coerce(self, value, base_dir: str | None = None):
+        """Turn ``value`` (a Python value or CLI text) into this parameter's type, or raise ValueError.
+
+        ``base_dir`` is the folder of the open .blend file: PATH values starting with ``//`` are relative to it.
+        """
+        kind = self.type
+        if kind == "BOOL":
             if isinstance(value, str):
                 low = value.strip().lower()
                 if low in {"1", "true", "yes", "on"}:
@@ -39,35 +79,78 @@ class Param:
                     return False
                 raise ValueError(f"{self.id} must be true or false, not {value!r}")
             return bool(value)
-        if self.type == "COLOR":
-            if isinstance(value, str):
-                text = value.strip()
-                try:
-                    if text.startswith("#") and len(text) == 7:
-                        # Hex colours are sRGB display values, as in Blender's colour picker.
-                        chans = [int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
-                        value = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans]
-                    else:
-                        value = [float(v) for v in text.split(",")]
-                except ValueError:
-                    raise ValueError(f"{self.id} must be R,G,B in 0..1 or #RRGGBB, not {value!r}") from None
-            value = tuple(float(v) for v in value)
-            if len(value) != 3 or not all(0.0 <= v <= 1.0 for v in value):
-                raise ValueError(f"{self.id} must be three values R,G,B in 0..1 or #RRGGBB")
-            return value
+        if kind == "COLOR":
+            return self._color(value)
+        if kind == "ENUM":
+            text = str(value).strip()
+            for cid, label, _desc in self.choices:
+                if text.lower() in (cid.lower(), label.lower()):
+                    return cid
+            raise ValueError(f"{self.id} must be one of {', '.join(c[0] for c in self.choices)}, not {value!r}")
+        if kind in ("STRING", "OBJECT"):
+            if not isinstance(value, str):
+                raise ValueError(f"{self.id} must be text, not {value!r}")
+            if len(value) > STRING_MAX or any(ord(ch) < 32 for ch in value):
+                raise ValueError(f"{self.id} must be one line of at most {STRING_MAX} characters")
+            return value.strip() if kind == "OBJECT" else value
+        if kind == "PATH":
+            return self._path(value, base_dir)
         try:
-            number = int(value) if self.type == "INT" else float(value)
-            if self.type == "INT" and isinstance(value, (str, float)) and float(value) != number:
+            number = int(value) if kind == "INT" else _finite(float(value), self.id)
+            if kind == "INT" and isinstance(value, (str, float)) and float(value) != number:
                 raise ValueError
-        except (TypeError, ValueError):
-            kind = "an integer" if self.type == "INT" else "a number"
-            raise ValueError(f"{self.id} must be {kind}, not {value!r}") from None
+        except (TypeError, ValueError, OverflowError) as exc:
+            if "finite" in str(exc):
+                raise
+            what = "an integer" if kind == "INT" else "a number"
+            raise ValueError(f"{self.id} must be {what}, not {value!r}") from None
         if (self.min is not None and number < self.min) or (self.max is not None and number > self.max):
             raise ValueError(f"{self.id} must be between {self.min} and {self.max}, not {number}")
         return number
 
+    def _color(self, value):
+        if isinstance(value, str):
+            text = value.strip()
+            try:
+                if text.startswith("#") and len(text) == 7:
+                    # Hex colours are sRGB display values, as in Blender's colour picker.
+                    chans = [int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
+                    value = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans]
+                else:
+                    value = [float(v) for v in text.split(",")]
+            except ValueError:
+                raise ValueError(f"{self.id} must be R,G,B in 0..1 or #RRGGBB, not {value!r}") from None
+        try:
+            value = tuple(float(v) for v in value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{self.id} must be R,G,B in 0..1 or #RRGGBB, not {value!r}") from None
+        if len(value) != 3 or not all(0.0 <= v <= 1.0 for v in value):  # NaN fails the comparison too
+            raise ValueError(f"{self.id} must be three values R,G,B in 0..1 or #RRGGBB")
+        return value
+
+    def _path(self, value, base_dir):
+        if not isinstance(value, str):
+            raise ValueError(f"{self.id} must be a file path, not {value!r}")
+        text = value.strip()
+        if not text:
+            if self.default == "":
+                return ""  # an optional file left empty
+            raise ValueError(f"{self.id} needs a file")
+        if text.startswith("//"):  # Blender's relative-to-the-.blend convention
+            if not base_dir:
+                raise ValueError(f"{self.id} {text!r} is relative to the .blend file: save the file first")
+            text = os.path.join(base_dir, text[2:])
+        path = os.path.abspath(os.path.expanduser(text))
+        if self.extensions and not path.lower().endswith(self.extensions):
+            raise ValueError(f"{self.id} must be a {' or '.join(self.extensions)} file, not {value!r}")
+        if not os.path.isfile(path):
+            raise ValueError(f"{self.id}: no file at {path}")
+        if not os.access(path, os.R_OK):
+            raise ValueError(f"{self.id}: {path} cannot be read")
+        return path
+
     def describe(self) -> dict:
-        return {
+        out = {
             "id": self.id,
             "name": self.name,
             "type": self.type.lower(),
@@ -76,6 +159,41 @@ class Param:
             "max": self.max,
             "description": self.description,
         }
+        if self.type == "ENUM":
+            out["choices"] = [c[0] for c in self.choices]
+        if self.extensions:
+            out["extensions"] = list(self.extensions)
+        if self.object_types:
+            out["object_types"] = list(self.object_types)
+        return out
+
+
+def snake(name: str) -> str:
+    """'Shadow Value' -> 'shadow_value': the parameter id of a group input."""
+    return "_".join("".join(ch if ch.isalnum() else " " for ch in name).lower().split())
+
+
+# Group input kinds that become parameters, and their parameter type.
+_SOCKET_PARAMS = {"FLOAT": "FLOAT", "INT": "INT", "BOOL": "BOOL", "COLOR": "COLOR", "MENU": "ENUM",
+                  "STRING": "STRING", "OBJECT": "OBJECT"}
+
+
+def param_from_socket(sock) -> Param:
+    """A recipe parameter from a node-group input socket spec (name, default, range, subtype, tooltip)."""
+    kind = _SOCKET_PARAMS[sock.kind]
+    default = sock.default
+    choices = ()
+    if kind == "COLOR":
+        default = tuple(float(v) for v in (default or (0.0, 0.0, 0.0))[:3])
+    elif kind == "ENUM":
+        choices = tuple((c, c, "") for c in sock.choices)
+        default = default if default is not None else sock.choices[0]
+    elif kind in ("STRING", "OBJECT"):
+        default = default or ""
+    elif kind == "BOOL":
+        default = bool(default)
+    return Param(snake(sock.name), sock.name, kind, default, min=sock.min, max=sock.max,
+                 description=sock.description, subtype=sock.subtype, socket=sock.name, choices=choices)
 
 
 @dataclass(frozen=True)
@@ -85,14 +203,55 @@ class Recipe:
     chapter: str  # the e-book chapter and section it reproduces
     description: str
     engines: tuple[str, ...]  # keys of ENGINES
-    params: tuple[Param, ...]
-    # apply(scene, objects, params) -> str: changes the objects, returns a report line; raises RecipeError first.
+    _: KW_ONLY
+    # apply(scene, objects, params) -> str: changes the objects (or the scene), returns a report line; raises
+    # RecipeError before changing anything.
     apply: Callable = field(compare=False)
     # build_demo(scene, params) -> None: fills an empty scene with the recipe's demo and applies the recipe.
     build_demo: Callable = field(compare=False)
-    # The node groups the recipe builds (specs), so benchmarks and tests can reach them.
-    groups: Callable = field(compare=False, default=lambda: ())
-    needs_mesh: bool = True
+    # The node groups the recipe builds, as bpy-free spec factories. The first one's inputs are the recipe's
+    # parameters, except the kinds that are no parameter (geometry, shaders, vectors...) and those in ``skip``.
+    specs: tuple[Callable, ...] = field(compare=False, default=())
+    skip: tuple[str, ...] = ()
+    extra_params: tuple[Param, ...] = ()  # parameters with no group input (files, objects, bake settings)
+    target: str = "OBJECTS"  # one of TARGETS
+    hooks: Any = field(compare=False, default=None)
+
+    def __post_init__(self):
+        if self.target not in TARGETS:
+            raise TypeError(f"recipe {self.id}: target {self.target!r}; targets: {', '.join(TARGETS)}")
+        unknown = set(self.engines) - set(ENGINES)
+        if unknown:
+            raise TypeError(f"recipe {self.id}: engines {sorted(unknown)}; engines: {', '.join(ENGINES)}")
+
+    def groups(self) -> list:
+        """The recipe's group specs, made once."""
+        return list(self._groups)
+
+    @cached_property
+    def _groups(self) -> tuple:
+        return tuple(factory() for factory in self.specs)
+
+    @cached_property
+    def params(self) -> tuple[Param, ...]:
+        derived = ()
+        if self.specs:
+            main = self._groups[0]
+            missing = [name for name in self.skip if name not in [s.name for s in main.inputs]]
+            if missing:
+                raise TypeError(f"recipe {self.id}: skip names no input of {main.name}: {missing}")
+            derived = tuple(param_from_socket(s) for s in main.inputs
+                            if s.kind in _SOCKET_PARAMS and s.name not in self.skip)
+        out = derived + tuple(self.extra_params)
+        ids = [p.id for p in out]
+        if len(set(ids)) != len(ids):
+            raise TypeError(f"recipe {self.id}: parameter ids repeat: {ids}")
+        return out
+
+    def hook(self, name: str):
+        if name not in HOOKS:
+            raise KeyError(f"unknown hook {name!r}; hooks: {', '.join(HOOKS)}")
+        return getattr(self.hooks, name, None)
 
     def param(self, pid: str) -> Param:
         for p in self.params:
@@ -100,14 +259,29 @@ class Recipe:
                 return p
         raise KeyError(pid)
 
-    def resolve(self, values: dict | None = None) -> dict:
-        """Defaults overlaid with ``values``, each checked; unknown names raise KeyError naming the choices."""
+    def resolve(self, values: dict | None = None, base_dir: str | None = None) -> dict:
+        """Defaults overlaid with ``values``, each checked, then the rules across parameters.
+
+        Unknown names raise KeyError naming the choices; bad values ValueError naming the rule.
+        """
         out = {p.id: p.default for p in self.params}
         for key, value in (values or {}).items():
             if key not in out:
                 choices = ", ".join(out) or "none"
                 raise KeyError(f"unknown parameter {key!r} for recipe {self.id}; choices: {choices}")
-            out[key] = self.param(key).coerce(value)
+            out[key] = self.param(key).coerce(value, base_dir)
+        validate = self.hook("validate")
+        if validate is not None:
+            validate(out)
+        return out
+
+    def socket_values(self, params: dict) -> dict:
+        """Group input name -> value for the parameters that come from group inputs (colours get alpha 1)."""
+        out = {}
+        for p in self.params:
+            if p.socket is not None:
+                value = params[p.id]
+                out[p.socket] = (*value, 1.0) if p.type == "COLOR" else value
         return out
 
     def describe(self) -> dict:
@@ -117,6 +291,8 @@ class Recipe:
             "chapter": self.chapter,
             "description": self.description,
             "engines": list(self.engines),
+            "target": self.target.lower(),
+            "hooks": [h for h in HOOKS if self.hook(h) is not None],
             "parameters": [p.describe() for p in self.params],
         }
 
@@ -130,14 +306,15 @@ def register_recipe(recipe: Recipe) -> Recipe:
     return recipe
 
 
-def recipes() -> list[Recipe]:
-    from . import recipes as _modules  # noqa: F401  (importing the modules fills the registry)
+def unregister_recipe(recipe_id: str) -> None:
+    _RECIPES.pop(recipe_id, None)
 
+
+def recipes() -> list[Recipe]:
     return list(_RECIPES.values())
 
 
 def get(recipe_id: str) -> Recipe:
-    found = {r.id: r for r in recipes()}
-    if recipe_id not in found:
-        raise KeyError(f"unknown recipe {recipe_id!r}; choices: {', '.join(found)}")
-    return found[recipe_id]
+    if recipe_id not in _RECIPES:
+        raise KeyError(f"unknown recipe {recipe_id!r}; choices: {', '.join(_RECIPES) or 'none'}")
+    return _RECIPES[recipe_id]

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import operators, registry
+from . import operators, properties, registry
 
 
 class VIEW3D_PT_urp(bpy.types.Panel):
@@ -15,9 +15,9 @@ class VIEW3D_PT_urp(bpy.types.Panel):
         layout = self.layout
         count = len([ob for ob in context.selected_objects if ob.type == "MESH"])
         layout.label(text=f"{count} mesh(es) selected", icon="MESH_DATA")
-        outdated = operators.outdated_groups()
-        if outdated:
-            layout.operator("urp.update_node_groups", text=f"Update {len(outdated)} Node Group(s)", icon="FILE_REFRESH")
+        stale = operators.stale_groups(cached=True)
+        if stale:
+            layout.operator("urp.update_node_groups", text=f"Update {len(stale)} Node Group(s)", icon="FILE_REFRESH")
 
 
 def recipe_panel_class(recipe: registry.Recipe):
@@ -30,9 +30,15 @@ def recipe_panel_class(recipe: registry.Recipe):
         for p in recipe.params:
             col.prop(settings, p.id)
         row = layout.row(align=True)
-        op = row.operator("urp.apply_" + recipe.id, text="Apply to Selected", icon="CHECKMARK")
-        for p in recipe.params:  # the panel's values go in; the redo panel can change them afterwards
-            setattr(op, p.id, getattr(settings, p.id))
+        text = "Apply to Scene" if recipe.target == "SCENE" else "Apply to Selected"
+        op = row.operator("urp.apply_" + recipe.id, text=text, icon="CHECKMARK")
+        properties.set_values(op, settings, recipe)  # the panel's values go in; the redo panel can change them
+        if recipe.hook("bake") or recipe.hook("clear"):
+            row = layout.row(align=True)
+            if recipe.hook("bake"):
+                row.operator("urp.bake", icon="RENDER_ANIMATION").recipe = recipe.id
+            if recipe.hook("clear"):
+                row.operator("urp.clear", icon="TRASH").recipe = recipe.id
         layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id
         layout.label(text=f"Engines: {', '.join(e.upper() if e == 'eevee' else e.title() for e in recipe.engines)}")
 
@@ -68,10 +74,9 @@ class NODE_MT_urp_add(bpy.types.Menu):
 
     def draw(self, context):
         tree = context.space_data.edit_tree
-        for r in registry.recipes():
-            for spec in r.groups():
-                if tree is not None and spec.tree_type == tree.bl_idname:
-                    self.layout.operator("urp.add_node_group", text=spec.name, icon="NODETREE").group = spec.name
+        for spec in operators.group_specs().values():
+            if tree is not None and spec.tree_type == tree.bl_idname:
+                self.layout.operator("urp.add_node_group", text=spec.name, icon="NODETREE").group = spec.name
 
 
 def _draw_view3d_add(self, context):

@@ -1,20 +1,24 @@
-"""Turn declarative node-group specs into Blender node groups.
+"""Turn declarative specs (node_groups/spec.py) into Blender node groups, of every tree kind.
 
-A spec lists interface sockets, nodes (with settings, input defaults and a frame) and links addressed by
-socket name. ``build()`` is idempotent: it reuses the group of the same name, leaves it alone when its stored
-``urp_version`` is current and rebuilds it in place (same datablock, so materials and modifiers keep using
-it, and values set on group nodes survive) when the version is older.
+``build()`` is idempotent and owns only what it made: a group is ours when it carries the ``urp_spec`` marker
+(or, for files from 0.1, our version key under the spec's own name), never because of its name alone, so a
+user's tree called "URP Toon Simple" is left alone and ours is built beside it. Our group is rebuilt in place
+(same datablock, so materials and modifiers keep using it and values on group nodes survive) when its stored
+version is older than the spec's, or when its fingerprint shows it was edited; a group from a newer add-on is
+never downgraded.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any
+import hashlib
 
 import bpy
 
+from .spec import SOCKET_TYPES, ZONE_TYPES, GroupSpec, Node, Socket, SpecError, Zone, resolve  # noqa: F401
+
 VERSION_KEY = "urp_version"
 SPEC_KEY = "urp_spec"
+FINGERPRINT_KEY = "urp_fingerprint"
 
 # Grid used by the automatic layout. Heights are estimates: node.dimensions is 0 until a node editor draws.
 COLUMN_WIDTH = 240.0
@@ -22,63 +26,8 @@ ROW_GAP = 30.0
 FRAME_GAP = 80.0
 NODE_WIDTH = 180.0
 
-
-@dataclass
-class Socket:
-    """One interface socket. ``kind`` is the short socket type: FLOAT, INT, BOOL, VECTOR, COLOR, SHADER..."""
-
-    name: str
-    kind: str
-    default: Any = None
-    min: float | None = None
-    max: float | None = None
-    subtype: str = "NONE"
-    description: str = ""
-    hide_value: bool = False
-
-
-SOCKET_TYPES = {
-    "FLOAT": "NodeSocketFloat",
-    "INT": "NodeSocketInt",
-    "BOOL": "NodeSocketBool",
-    "VECTOR": "NodeSocketVector",
-    "COLOR": "NodeSocketColor",
-    "SHADER": "NodeSocketShader",
-    "GEOMETRY": "NodeSocketGeometry",
-    "MATERIAL": "NodeSocketMaterial",
-    "OBJECT": "NodeSocketObject",
-}
-
-
-@dataclass
-class Node:
-    """One node: ``type`` is the bl_idname, ``props`` node attributes, ``inputs`` socket defaults by name."""
-
-    type: str
-    label: str = ""
-    frame: str = ""
-    props: dict = field(default_factory=dict)
-    inputs: dict = field(default_factory=dict)
-    hide_unused: bool = False
-
-
-@dataclass
-class GroupSpec:
-    name: str
-    tree_type: str  # 'ShaderNodeTree', 'GeometryNodeTree' or 'CompositorNodeTree'
-    version: int
-    description: str = ""
-    inputs: list[Socket] = field(default_factory=list)
-    outputs: list[Socket] = field(default_factory=list)
-    nodes: dict[str, Node] = field(default_factory=dict)
-    # (from, to): "node_key:Socket" where node_key "in"/"out" are the group's own input/output nodes.
-    links: list[tuple[str, str]] = field(default_factory=list)
-    frames: dict[str, str] = field(default_factory=dict)  # frame key -> label, in reading order
-    modifier: bool = False  # geometry groups: offer the group in the modifier list
-
-
-class SpecError(ValueError):
-    pass
+# Zone and node item kinds use Blender's item socket type names.
+_ITEM_TYPES = {"BOOL": "BOOLEAN", "COLOR": "RGBA"}
 
 
 def find_socket(sockets, ref: str):
@@ -94,8 +43,52 @@ def find_socket(sockets, ref: str):
     raise SpecError(f"no socket {ref!r}; choices: {', '.join(sorted({s.name for s in sockets}))}")
 
 
-def _interface_items(group, in_out):
+def interface_sockets(group, in_out: str) -> list:
     return [it for it in group.interface.items_tree if it.item_type == "SOCKET" and it.in_out == in_out]
+
+
+# ------------------------------------------------------------------------------------------------ ownership
+
+
+def is_ours(group, spec: GroupSpec) -> bool:
+    if group.library is not None or group.bl_idname != spec.tree_type:
+        return False
+    if group.get(SPEC_KEY) == spec.name:
+        return True
+    # Add-on 0.1 stored only the version: its groups carry the spec's name exactly.
+    return SPEC_KEY not in group and VERSION_KEY in group and group.name == spec.name
+
+
+def find(spec: GroupSpec):
+    """Our group for ``spec`` in the open file, or None. The one under the spec's own name wins."""
+    found = [g for g in bpy.data.node_groups if is_ours(g, spec)]
+    found.sort(key=lambda g: (g.name != spec.name, g.name))
+    return found[0] if found else None
+
+
+def fingerprint(group) -> str:
+    """A hash of what a group is made of: its interface, its nodes and their links (not their positions)."""
+    parts = [(it.in_out, it.name, it.socket_type) for it in group.interface.items_tree if it.item_type == "SOCKET"]
+    parts += sorted((n.name, n.bl_idname, getattr(getattr(n, "node_tree", None), "name", "")) for n in group.nodes
+                    if n.bl_idname != "NodeFrame")
+    parts += sorted((lk.from_node.name, lk.from_socket.identifier, lk.to_node.name, lk.to_socket.identifier)
+                    for lk in group.links)
+    return hashlib.sha1(repr(parts).encode()).hexdigest()[:16]
+
+
+def status(group, spec: GroupSpec) -> str:
+    """'current', 'outdated' (an older add-on made it), 'modified' (edited since it was built) or 'newer'."""
+    stored = group.get(VERSION_KEY, 0)
+    if stored > spec.version:
+        return "newer"
+    if stored < spec.version:
+        return "outdated"
+    if group.get(FINGERPRINT_KEY) != fingerprint(group):
+        return "modified"
+    return "current"
+
+
+# ------------------------------------------------------------------------------------------------ interface
 
 
 def _sync_interface(group, spec: GroupSpec):
@@ -104,21 +97,22 @@ def _sync_interface(group, spec: GroupSpec):
     keep = []
     for in_out, s in wanted:
         stype = SOCKET_TYPES[s.kind]
-        item = next(
-            (
-                it
-                for it in _interface_items(group, in_out)
-                if it.name == s.name and it.socket_type == stype and it not in keep
-            ),
-            None,
-        )
+        item = next((it for it in interface_sockets(group, in_out)
+                     if it.name == s.name and it.socket_type == stype and it not in keep), None)
         if item is None:
-            item = group.interface.new_socket(s.name, in_out=in_out, socket_type=stype)
+            try:
+                item = group.interface.new_socket(s.name, in_out=in_out, socket_type=stype)
+            except (TypeError, RuntimeError) as exc:
+                raise SpecError(f"{spec.name}: socket {s.name!r} of kind {s.kind} is not allowed in a "
+                                f"{spec.tree_type}: {exc}") from exc
         keep.append(item)
         item.description = s.description
         if s.subtype != "NONE":
-            item.subtype = s.subtype  # a subtype the socket type lacks is a spec error: let it raise
-        if s.default is not None and hasattr(item, "default_value"):
+            try:
+                item.subtype = s.subtype
+            except TypeError as exc:
+                raise SpecError(f"{spec.name}: socket {s.name!r}: {exc}") from exc
+        if s.default is not None and hasattr(item, "default_value") and s.kind != "MENU":
             item.default_value = s.default
         if s.min is not None and hasattr(item, "min_value"):
             item.min_value = s.min
@@ -137,12 +131,17 @@ def _sync_interface(group, spec: GroupSpec):
         group.interface.move(it, position)
 
 
+# ------------------------------------------------------------------------------------------------ layout
+
+
 def _depths(spec: GroupSpec) -> dict[str, int]:
     """Column of each node: the longest chain of links leading to it (group input is column 0)."""
     preds: dict[str, set[str]] = {key: set() for key in spec.nodes}
     preds["out"] = set()
     for src, dst in spec.links:
         preds.setdefault(dst.split(":")[0], set()).add(src.split(":")[0])
+    for zone in spec.zones:  # the output of a zone sits right of its input even when nothing links them
+        preds.setdefault(zone.output, set()).add(zone.input)
     depth: dict[str, int] = {"in": 0}
 
     def visit(key, stack=()):
@@ -161,24 +160,22 @@ def _depths(spec: GroupSpec) -> dict[str, int]:
 def estimated_height(node) -> float:
     """A generous height for a node as Blender draws it, from its visible sockets and buttons."""
     visible = [s for s in list(node.inputs) + list(node.outputs) if s.enabled and not s.hide]
-    extra = 120.0 if node.bl_idname in {"ShaderNodeValToRGB", "CompositorNodeValToRGB"} else 0.0
+    extra = 120.0 if hasattr(node, "color_ramp") else 0.0
+    extra += 200.0 if hasattr(node, "mapping") else 0.0
     props = 30.0 * sum(1 for p in node.bl_rna.properties if p.identifier in {"operation", "data_type", "blend_type"})
     return 40.0 + 22.0 * len(visible) + props + extra
 
 
-def _layout(group, spec: GroupSpec, made: dict):
+def _layout(spec: GroupSpec, made: dict):
     """Place nodes in columns by link depth; each frame takes its own horizontal band, so nothing overlaps."""
     depth = _depths(spec)
     bands = list(spec.frames) + [""]
     y_top = 0.0
-    max_col = max(depth.values())
-    depth["out"] = max_col
+    depth["out"] = max(depth.values())
     for band in bands:
         keys = [k for k, n in spec.nodes.items() if n.frame == band]
         if band == "":
             keys = ["in"] + keys + ["out"]
-        if not keys:
-            continue
         col_y: dict[int, float] = {}
         lowest = y_top
         for key in keys:
@@ -192,25 +189,126 @@ def _layout(group, spec: GroupSpec, made: dict):
         y_top = lowest - FRAME_GAP
 
 
-def build(spec: GroupSpec, force: bool = False):
-    """Return the node group for ``spec``, creating it or rebuilding it in place when it is outdated."""
-    group = bpy.data.node_groups.get(spec.name)
-    if group is not None and group.bl_idname != spec.tree_type:
-        raise SpecError(
-            f"A node group named {spec.name!r} exists but is a {group.bl_idname}; rename it to let URP build its own"
-        )
-    if group is not None and not force:
-        stored = group.get(VERSION_KEY, 0)
-        if stored >= spec.version:
-            return group  # current, or made by a newer add-on: never downgrade
+# ------------------------------------------------------------------------------------------------ building
+
+
+def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
+    """Return our node group for ``spec``, creating it, or rebuilding it in place when outdated or edited.
+
+    Groups the spec uses as nodes are built first, once per call.
+    """
+    built = {} if _built is None else _built
+    if spec.name in built:
+        return built[spec.name]
+    for child in spec.nested():
+        build(child, force, built)
+    group = find(spec)
+    if group is not None and not force and status(group, spec) in ("current", "newer"):
+        built[spec.name] = group
+        return group
     if group is None:
-        group = bpy.data.node_groups.new(spec.name, spec.tree_type)
-    _fill(group, spec)
+        group = bpy.data.node_groups.new(spec.name, spec.tree_type)  # Blender appends .001 beside a user's own
+    try:
+        _fill(group, spec, built)
+    except Exception:
+        if SPEC_KEY not in group:  # a group that never built: do not leave it in the file
+            bpy.data.node_groups.remove(group)
+        raise
+    group[SPEC_KEY] = spec.name
     group[VERSION_KEY] = spec.version
+    group[FINGERPRINT_KEY] = fingerprint(group)
+    built[spec.name] = group
     return group
 
 
-def _fill(group, spec: GroupSpec):
+def _set(node, key: str, value, spec_name: str):
+    """A setting by attribute, else the input socket of that name (Blender 5.0 moved many settings there)."""
+    if "#" not in key and key in node.bl_rna.properties and not node.bl_rna.properties[key].is_readonly:
+        setattr(node, key, value)
+        return
+    try:
+        find_socket(node.inputs, key).default_value = value
+    except SpecError:
+        raise SpecError(f"{spec_name}: node {node.name!r} ({node.bl_idname}) has no setting or input {key!r}; "
+                        f"inputs: {', '.join(s.name for s in node.inputs)}") from None
+
+
+def _items(node, nspec: Node, spec_name: str):
+    kinds = [_ITEM_TYPES.get(kind, kind) for kind, _name in nspec.items]
+    if hasattr(node, "capture_items"):
+        node.capture_items.clear()
+        for kind, (_k, name) in zip(kinds, nspec.items):
+            node.capture_items.new(kind, name)
+    elif hasattr(node, "bake_items"):
+        node.bake_items.clear()
+        for kind, (_k, name) in zip(kinds, nspec.items):
+            node.bake_items.new(kind, name)
+    elif hasattr(node, "enum_items"):
+        node.enum_items.clear()
+        for _kind, name in nspec.items:
+            node.enum_items.new(name)
+    elif hasattr(node, "index_switch_items"):
+        node.index_switch_items.clear()
+        for _ in nspec.items:
+            node.index_switch_items.new()
+    else:
+        raise SpecError(f"{spec_name}: node {node.name!r} ({node.bl_idname}) takes no items")
+
+
+def _ramp(node, nspec: Node, spec_name: str):
+    ramp = getattr(node, "color_ramp", None)
+    if ramp is None:
+        raise SpecError(f"{spec_name}: node {node.name!r} has no colour ramp")
+    if nspec.ramp_interpolation:
+        ramp.interpolation = nspec.ramp_interpolation
+    if not nspec.ramp:
+        return
+    elements = ramp.elements
+    while len(elements) > len(nspec.ramp):
+        elements.remove(elements[-1])
+    while len(elements) < len(nspec.ramp):
+        elements.new(1.0)
+    # Positions are set from the right so elements never swap order while they move.
+    for element, (position, color) in sorted(zip(elements, nspec.ramp), key=lambda t: -t[1][0]):
+        element.position = position
+    for element, (position, color) in zip(sorted(elements, key=lambda e: e.position), sorted(nspec.ramp)):
+        element.color = color if len(color) == 4 else (*color, 1.0)
+
+
+def _curves(node, nspec: Node, spec_name: str):
+    mapping = getattr(node, "mapping", None)
+    if mapping is None or len(mapping.curves) < len(nspec.curves):
+        raise SpecError(f"{spec_name}: node {node.name!r} has no curve mapping for {len(nspec.curves)} curve(s)")
+    for curve, points in zip(mapping.curves, nspec.curves):
+        if len(points) < 2:
+            raise SpecError(f"{spec_name}: node {node.name!r}: a curve needs at least two points")
+        while len(curve.points) > 2:
+            curve.points.remove(curve.points[-1])
+        while len(curve.points) < len(points):
+            curve.points.new(0.5, 0.5)
+        for point, (x, y) in zip(curve.points, sorted(points)):
+            point.location = (x, y)
+    mapping.update()
+
+
+def _zone(group, zone: Zone, made: dict, spec: GroupSpec):
+    in_type, out_type, collection = ZONE_TYPES[zone.kind]
+    zin, zout = made.get(zone.input), made.get(zone.output)
+    if zin is None or zout is None or (zin.bl_idname, zout.bl_idname) != (in_type, out_type):
+        raise SpecError(f"{spec.name}: a {zone.kind} zone needs nodes {zone.input!r} ({in_type}) and "
+                        f"{zone.output!r} ({out_type})")
+    zin.pair_with_output(zout)
+    items = getattr(zout, collection)
+    for kind, name in zone.items:
+        try:
+            items.new(_ITEM_TYPES.get(kind, kind), name)
+        except (TypeError, RuntimeError) as exc:
+            raise SpecError(f"{spec.name}: zone item {name!r} of kind {kind}: {exc}") from exc
+    if zone.iterations is not None:
+        zin.inputs["Iterations"].default_value = zone.iterations
+
+
+def _fill(group, spec: GroupSpec, built: dict):
     group.description = spec.description
     if spec.tree_type == "GeometryNodeTree":
         group.is_modifier = spec.modifier
@@ -221,7 +319,7 @@ def _fill(group, spec: GroupSpec):
     group.nodes.clear()
     _sync_interface(group, spec)
 
-    made = {}
+    # Order: frames, nodes with their settings and items, zones and their items, then links, layout, parents.
     frames = {}
     for key, label in spec.frames.items():
         fr = group.nodes.new("NodeFrame")
@@ -229,8 +327,7 @@ def _fill(group, spec: GroupSpec):
         fr.label = label
         fr.label_size = 20
         frames[key] = fr
-    made["in"] = group.nodes.new("NodeGroupInput")
-    made["out"] = group.nodes.new("NodeGroupOutput")
+    made = {"in": group.nodes.new("NodeGroupInput"), "out": group.nodes.new("NodeGroupOutput")}
     for key, nspec in spec.nodes.items():
         try:
             node = group.nodes.new(nspec.type)
@@ -239,26 +336,46 @@ def _fill(group, spec: GroupSpec):
         node.name = key
         if nspec.label:
             node.label = nspec.label
+        if nspec.group is not None:
+            child = built[resolve(nspec.group).name]
+            node.node_tree = child
+            if node.node_tree != child:  # Blender ignores a wrong tree type or a cycle without an error
+                raise SpecError(f"{spec.name}: node {key!r} ({nspec.type}) cannot hold the group {child.name!r}")
+        if nspec.items:
+            _items(node, nspec, spec.name)
+        if nspec.ramp or nspec.ramp_interpolation:
+            _ramp(node, nspec, spec.name)
+        if nspec.curves:
+            _curves(node, nspec, spec.name)
         for attr, value in nspec.props.items():
-            setattr(node, attr, value)
-        for ref, value in nspec.inputs.items():
-            find_socket(node.inputs, ref).default_value = value
+            _set(node, attr, value, spec.name)
         made[key] = node
+    for zone in spec.zones:
+        _zone(group, zone, made, spec)
+    for key, nspec in spec.nodes.items():  # input defaults last: zone items and node items made their sockets
+        for ref, value in nspec.inputs.items():
+            _set(made[key], ref, value, spec.name)
     for src, dst in spec.links:
         skey, _, sref = src.partition(":")
         dkey, _, dref = dst.partition(":")
         if skey not in made or dkey not in made:
             raise SpecError(f"{spec.name}: link {src} -> {dst} names an unknown node")
-        group.links.new(find_socket(made[skey].outputs, sref), find_socket(made[dkey].inputs, dref))
-    _layout(group, spec, made)
+        try:
+            group.links.new(find_socket(made[skey].outputs, sref), find_socket(made[dkey].inputs, dref))
+        except SpecError as exc:
+            raise SpecError(f"{spec.name}: link {src} -> {dst}: {exc}") from None
+    _layout(spec, made)
     for key, nspec in spec.nodes.items():
         if nspec.hide_unused:
             for s in list(made[key].inputs) + list(made[key].outputs):
                 if not s.is_linked:
                     s.hide = True
         if nspec.frame:
+            if nspec.frame not in frames:
+                raise SpecError(f"{spec.name}: node {key!r} names an unknown frame {nspec.frame!r}")
             made[key].parent = frames[nspec.frame]
 
 
 def build_all(specs):
-    return [build(s) for s in specs]
+    built: dict = {}
+    return [build(s, _built=built) for s in specs]

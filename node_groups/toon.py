@@ -1,6 +1,6 @@
 """Node groups of the "Toon and outline shading" chapter: simple toon, toon ramp, inverted-hull outline."""
 
-from .builder import GroupSpec, Node, Socket
+from .spec import GroupSpec, Node, Socket
 
 LUMA = (0.2126, 0.7152, 0.0722)
 HALF_PI = 1.5707963267948966
@@ -15,12 +15,12 @@ def toon_simple() -> GroupSpec:
         description="Simple toon: N·L of the main light remapped to 0..1 and rounded to Shades steps, "
         "times the base colour. Unlit, so it looks the same in EEVEE and Cycles",
         inputs=[
-            Socket("Base Color", "COLOR", (1.0, 1.0, 1.0, 1.0), description="Colour or texture to shade"),
-            Socket("Shades", "INT", 3, min=1, max=32, description="Number of lit steps between black and full"),
+            Socket("Base Color", "COLOR", default=(1.0, 1.0, 1.0, 1.0), description="Colour or texture to shade"),
+            Socket("Shades", "INT", default=3, min=1, max=32, description="Number of lit steps between black and full"),
             Socket(
                 "Light Direction",
                 "VECTOR",
-                (0.0, 0.0, -1.0),
+                default=(0.0, 0.0, -1.0),
                 subtype="DIRECTION",
                 description="World-space direction the main light travels (Unity's Main Light Direction); "
                 "driven by the sun the recipe was applied with",
@@ -30,22 +30,22 @@ def toon_simple() -> GroupSpec:
         frames={"lambert": "Lambert term", "steps": "Quantise to Shades steps", "color": "Colour"},
         nodes={
             "geometry": Node("ShaderNodeNewGeometry", frame="lambert", hide_unused=True),
-            "n_dot_l": Node("ShaderNodeVectorMath", "N · L", "lambert", {"operation": "DOT_PRODUCT"}),
+            "n_dot_l": Node("ShaderNodeVectorMath", label="N · L", frame="lambert", props={"operation": "DOT_PRODUCT"}),
             "remap": Node(
                 "ShaderNodeMapRange",
-                "Remap [-1, 1] → [1, 0]",
-                "lambert",
-                {"clamp": True},
-                {"From Min": -1.0, "From Max": 1.0, "To Min": 1.0, "To Max": 0.0},
+                label="Remap [-1, 1] → [1, 0]",
+                frame="lambert",
+                props={"clamp": True},
+                inputs={"From Min": -1.0, "From Max": 1.0, "To Min": 1.0, "To Max": 0.0},
             ),
-            "times_shades": Node("ShaderNodeMath", "× Shades", "steps", {"operation": "MULTIPLY"}),
-            "round": Node("ShaderNodeMath", "Round", "steps", {"operation": "ROUND"}),
-            "level": Node("ShaderNodeMath", "÷ Shades", "steps", {"operation": "DIVIDE"}),
-            "tint": Node("ShaderNodeVectorMath", "Base × Level", "color", {"operation": "SCALE"}),
+            "times_shades": Node("ShaderNodeMath", label="× Shades", frame="steps", props={"operation": "MULTIPLY"}),
+            "round": Node("ShaderNodeMath", label="Round", frame="steps", props={"operation": "ROUND"}),
+            "level": Node("ShaderNodeMath", label="÷ Shades", frame="steps", props={"operation": "DIVIDE"}),
+            "tint": Node("ShaderNodeVectorMath", label="Base × Level", frame="color", props={"operation": "SCALE"}),
             "emission": Node("ShaderNodeEmission", frame="color", inputs={"Strength": 1.0}),
             # Unlit like Unity's graph: seen by the camera and in reflections, but it lights nothing else.
             "light_path": Node("ShaderNodeLightPath", frame="color", hide_unused=True),
-            "no_bounce": Node("ShaderNodeMixShader", "Black to diffuse rays", "color"),
+            "no_bounce": Node("ShaderNodeMixShader", label="Black to diffuse rays", frame="color"),
         },
         links=[
             ("geometry:Normal", "n_dot_l:Vector"),
@@ -68,11 +68,45 @@ def toon_simple() -> GroupSpec:
 
 
 RAMP_INPUTS = [
-    Socket("Shadow Value", "FLOAT", 0.094, 0.0, 1.0, "FACTOR", "Ramp value below Mid Threshold (and in shadow)"),
-    Socket("Mid Threshold", "FLOAT", 0.118, 0.0, 1.0, "FACTOR", "Light level where the middle band starts"),
-    Socket("Mid Value", "FLOAT", 0.604, 0.0, 1.0, "FACTOR", "Ramp value of the middle band"),
-    Socket("Lit Threshold", "FLOAT", 0.656, 0.0, 1.0, "FACTOR", "Light level where the lit band starts"),
-    Socket("Lit Value", "FLOAT", 1.0, 0.0, 1.0, "FACTOR", "Ramp value of the lit band"),
+    Socket(
+        "Shadow Value",
+        "FLOAT",
+        default=0.094,
+        min=0.0,
+        max=1.0,
+        subtype="FACTOR",
+        description="Ramp value below Mid Threshold (and in shadow)",
+    ),
+    Socket(
+        "Mid Threshold",
+        "FLOAT",
+        default=0.118,
+        min=0.0,
+        max=1.0,
+        subtype="FACTOR",
+        description="Light level where the middle band starts",
+    ),
+    Socket(
+        "Mid Value",
+        "FLOAT",
+        default=0.604,
+        min=0.0,
+        max=1.0,
+        subtype="FACTOR",
+        description="Ramp value of the middle band",
+    ),
+    Socket(
+        "Lit Threshold",
+        "FLOAT",
+        default=0.656,
+        min=0.0,
+        max=1.0,
+        subtype="FACTOR",
+        description="Light level where the lit band starts",
+    ),
+    Socket(
+        "Lit Value", "FLOAT", default=1.0, min=0.0, max=1.0, subtype="FACTOR", description="Ramp value of the lit band"
+    ),
 ]
 
 
@@ -92,11 +126,11 @@ def toon_ramp() -> GroupSpec:
         description="Toon with main light colour and cast shadows stepped through a three-band ramp. "
         "Connect EEVEE to an EEVEE Material Output and Cycles to a Cycles one",
         inputs=[
-            Socket("Base Color", "COLOR", (1.0, 1.0, 1.0, 1.0), description="Colour or texture to shade"),
+            Socket("Base Color", "COLOR", default=(1.0, 1.0, 1.0, 1.0), description="Colour or texture to shade"),
             Socket(
                 "Light Color",
                 "COLOR",
-                (1.0, 1.0, 1.0, 1.0),
+                default=(1.0, 1.0, 1.0, 1.0),
                 description="Main light colour × strength / π (the light a white diffuse surface facing it "
                 "reflects); driven by the sun the recipe was applied with",
             ),
@@ -110,50 +144,109 @@ def toon_ramp() -> GroupSpec:
         },
         nodes={
             # Ramp deltas, used by both engines.
-            "mid_delta": Node("ShaderNodeMath", "Mid − Shadow", "ramp", {"operation": "SUBTRACT"}),
-            "lit_delta": Node("ShaderNodeMath", "Lit − Mid", "ramp", {"operation": "SUBTRACT"}),
-            "base_light": Node("ShaderNodeMix", "Base × Light", "ramp",
-                               {"data_type": "RGBA", "blend_type": "MULTIPLY"}, {"Factor": 1.0}),
+            "mid_delta": Node("ShaderNodeMath", label="Mid − Shadow", frame="ramp", props={"operation": "SUBTRACT"}),
+            "lit_delta": Node("ShaderNodeMath", label="Lit − Mid", frame="ramp", props={"operation": "SUBTRACT"}),
+            "base_light": Node(
+                "ShaderNodeMix",
+                label="Base × Light",
+                frame="ramp",
+                props={"data_type": "RGBA", "blend_type": "MULTIPLY"},
+                inputs={"Factor": 1.0},
+            ),
             # EEVEE.
             "diffuse": Node("ShaderNodeBsdfDiffuse", frame="eevee", inputs={"Color": (1.0, 1.0, 1.0, 1.0)}),
             "to_rgb": Node("ShaderNodeShaderToRGB", frame="eevee"),
-            "light_luma": Node("ShaderNodeVectorMath", "Luminance", "eevee", {"operation": "DOT_PRODUCT"},
-                               {"Vector#2": LUMA}),
-            "source_luma": Node("ShaderNodeVectorMath", "Light luminance", "eevee", {"operation": "DOT_PRODUCT"},
-                                {"Vector#2": LUMA}),
-            "level": Node("ShaderNodeMath", "Shadow × N·L", "eevee", {"operation": "DIVIDE", "use_clamp": True}),
-            "step_mid": Node("ShaderNodeMath", "≥ Mid", "eevee", {"operation": "GREATER_THAN"}),
-            "step_lit": Node("ShaderNodeMath", "≥ Lit", "eevee", {"operation": "GREATER_THAN"}),
-            "ramp_mid": Node("ShaderNodeMath", "Add mid step", "eevee", {"operation": "MULTIPLY_ADD"}),
-            "ramp_lit": Node("ShaderNodeMath", "Add lit step", "eevee", {"operation": "MULTIPLY_ADD"}),
-            "eevee_color": Node("ShaderNodeVectorMath", "Colour × Ramp", "eevee", {"operation": "SCALE"}),
+            "light_luma": Node(
+                "ShaderNodeVectorMath",
+                label="Luminance",
+                frame="eevee",
+                props={"operation": "DOT_PRODUCT"},
+                inputs={"Vector#2": LUMA},
+            ),
+            "source_luma": Node(
+                "ShaderNodeVectorMath",
+                label="Light luminance",
+                frame="eevee",
+                props={"operation": "DOT_PRODUCT"},
+                inputs={"Vector#2": LUMA},
+            ),
+            "level": Node(
+                "ShaderNodeMath", label="Shadow × N·L", frame="eevee", props={"operation": "DIVIDE", "use_clamp": True}
+            ),
+            "step_mid": Node("ShaderNodeMath", label="≥ Mid", frame="eevee", props={"operation": "GREATER_THAN"}),
+            "step_lit": Node("ShaderNodeMath", label="≥ Lit", frame="eevee", props={"operation": "GREATER_THAN"}),
+            "ramp_mid": Node(
+                "ShaderNodeMath", label="Add mid step", frame="eevee", props={"operation": "MULTIPLY_ADD"}
+            ),
+            "ramp_lit": Node(
+                "ShaderNodeMath", label="Add lit step", frame="eevee", props={"operation": "MULTIPLY_ADD"}
+            ),
+            "eevee_color": Node(
+                "ShaderNodeVectorMath", label="Colour × Ramp", frame="eevee", props={"operation": "SCALE"}
+            ),
             "eevee_emit": Node("ShaderNodeEmission", frame="eevee"),
             # Cycles.
-            "shadow_color": Node("ShaderNodeVectorMath", "× Shadow Value", "cycles", {"operation": "SCALE"}),
-            "shadow_emit": Node("ShaderNodeEmission", "Shadow band", "cycles"),
-            "mid_angle": Node("ShaderNodeMath", "acos", "cycles", {"operation": "ARCCOSINE"}),
-            "mid_size": Node("ShaderNodeMath", "Angle → Size", "cycles", {"operation": "DIVIDE"},
-                             {"Value#2": HALF_PI}),
-            "lit_angle": Node("ShaderNodeMath", "acos", "cycles", {"operation": "ARCCOSINE"}),
-            "lit_size": Node("ShaderNodeMath", "Angle → Size", "cycles", {"operation": "DIVIDE"},
-                             {"Value#2": HALF_PI}),
-            "mid_gain": Node("ShaderNodeMath", "2 (1 − t)", "cycles", {"operation": "MULTIPLY_ADD"},
-                             {"Value#2": -2.0, "Value#3": 2.0}),
-            "lit_gain": Node("ShaderNodeMath", "2 (1 − t)", "cycles", {"operation": "MULTIPLY_ADD"},
-                             {"Value#2": -2.0, "Value#3": 2.0}),
-            "mid_weight": Node("ShaderNodeMath", "Step weight", "cycles", {"operation": "MULTIPLY"}),
-            "lit_weight": Node("ShaderNodeMath", "Step weight", "cycles", {"operation": "MULTIPLY"}),
-            "mid_color": Node("ShaderNodeVectorMath", "Base × weight", "cycles", {"operation": "SCALE"}),
-            "lit_color": Node("ShaderNodeVectorMath", "Base × weight", "cycles", {"operation": "SCALE"}),
-            "mid_toon": Node("ShaderNodeBsdfToon", "Mid band", "cycles", {"component": "DIFFUSE"},
-                             {"Smooth": 0.0}),
-            "lit_toon": Node("ShaderNodeBsdfToon", "Lit band", "cycles", {"component": "DIFFUSE"},
-                             {"Smooth": 0.0}),
+            "shadow_color": Node(
+                "ShaderNodeVectorMath", label="× Shadow Value", frame="cycles", props={"operation": "SCALE"}
+            ),
+            "shadow_emit": Node("ShaderNodeEmission", label="Shadow band", frame="cycles"),
+            "mid_angle": Node("ShaderNodeMath", label="acos", frame="cycles", props={"operation": "ARCCOSINE"}),
+            "mid_size": Node(
+                "ShaderNodeMath",
+                label="Angle → Size",
+                frame="cycles",
+                props={"operation": "DIVIDE"},
+                inputs={"Value#2": HALF_PI},
+            ),
+            "lit_angle": Node("ShaderNodeMath", label="acos", frame="cycles", props={"operation": "ARCCOSINE"}),
+            "lit_size": Node(
+                "ShaderNodeMath",
+                label="Angle → Size",
+                frame="cycles",
+                props={"operation": "DIVIDE"},
+                inputs={"Value#2": HALF_PI},
+            ),
+            "mid_gain": Node(
+                "ShaderNodeMath",
+                label="2 (1 − t)",
+                frame="cycles",
+                props={"operation": "MULTIPLY_ADD"},
+                inputs={"Value#2": -2.0, "Value#3": 2.0},
+            ),
+            "lit_gain": Node(
+                "ShaderNodeMath",
+                label="2 (1 − t)",
+                frame="cycles",
+                props={"operation": "MULTIPLY_ADD"},
+                inputs={"Value#2": -2.0, "Value#3": 2.0},
+            ),
+            "mid_weight": Node("ShaderNodeMath", label="Step weight", frame="cycles", props={"operation": "MULTIPLY"}),
+            "lit_weight": Node("ShaderNodeMath", label="Step weight", frame="cycles", props={"operation": "MULTIPLY"}),
+            "mid_color": Node(
+                "ShaderNodeVectorMath", label="Base × weight", frame="cycles", props={"operation": "SCALE"}
+            ),
+            "lit_color": Node(
+                "ShaderNodeVectorMath", label="Base × weight", frame="cycles", props={"operation": "SCALE"}
+            ),
+            "mid_toon": Node(
+                "ShaderNodeBsdfToon",
+                label="Mid band",
+                frame="cycles",
+                props={"component": "DIFFUSE"},
+                inputs={"Smooth": 0.0},
+            ),
+            "lit_toon": Node(
+                "ShaderNodeBsdfToon",
+                label="Lit band",
+                frame="cycles",
+                props={"component": "DIFFUSE"},
+                inputs={"Smooth": 0.0},
+            ),
             "add_mid": Node("ShaderNodeAddShader", frame="cycles"),
             "add_lit": Node("ShaderNodeAddShader", frame="cycles"),
             # Unity's toon takes only the main light: toon surfaces bounce no light onto diffuse surfaces.
             "light_path": Node("ShaderNodeLightPath", frame="cycles", hide_unused=True),
-            "no_bounce": Node("ShaderNodeMixShader", "Black to diffuse rays", "cycles"),
+            "no_bounce": Node("ShaderNodeMixShader", label="Black to diffuse rays", frame="cycles"),
         },
         links=[
             ("in:Mid Value", "mid_delta:Value"),
@@ -226,19 +319,34 @@ def outline_hull() -> GroupSpec:
         "faces, so only its back faces show around the silhouette. The original mesh is kept as it is",
         inputs=[
             Socket("Geometry", "GEOMETRY"),
-            Socket("Thickness", "FLOAT", 0.02, 0.0, 10.0, "DISTANCE", "Outline width in object units"),
-            Socket("Color", "COLOR", (0.0, 0.0, 0.0, 1.0), description="Outline colour"),
+            Socket(
+                "Thickness",
+                "FLOAT",
+                default=0.02,
+                min=0.0,
+                max=10.0,
+                subtype="DISTANCE",
+                description="Outline width in object units",
+            ),
+            Socket("Color", "COLOR", default=(0.0, 0.0, 0.0, 1.0), description="Outline colour"),
             Socket("Material", "MATERIAL", description="Material of the shell (URP Outline)"),
         ],
         outputs=[Socket("Geometry", "GEOMETRY")],
         frames={"shell": "Shell pushed out along the normals", "look": "Outline look"},
         nodes={
             "normal": Node("GeometryNodeInputNormal", frame="shell"),
-            "offset": Node("ShaderNodeVectorMath", "Normal × Thickness", "shell", {"operation": "SCALE"}),
+            "offset": Node(
+                "ShaderNodeVectorMath", label="Normal × Thickness", frame="shell", props={"operation": "SCALE"}
+            ),
             "push": Node("GeometryNodeSetPosition", frame="shell"),
             "flip": Node("GeometryNodeFlipFaces", frame="shell"),
-            "color": Node("GeometryNodeStoreNamedAttribute", "Store outline colour", "look",
-                          {"data_type": "FLOAT_COLOR", "domain": "POINT"}, {"Name": "urp_outline_color"}),
+            "color": Node(
+                "GeometryNodeStoreNamedAttribute",
+                label="Store outline colour",
+                frame="look",
+                props={"data_type": "FLOAT_COLOR", "domain": "POINT"},
+                inputs={"Name": "urp_outline_color"},
+            ),
             "material": Node("GeometryNodeSetMaterial", frame="look"),
             "join": Node("GeometryNodeJoinGeometry"),
         },
@@ -271,15 +379,23 @@ def outline_surface() -> GroupSpec:
         outputs=[Socket("Shader", "SHADER")],
         frames={"mask": "Show only the shell's back side, to camera rays"},
         nodes={
-            "attribute": Node("ShaderNodeAttribute", "Outline colour",
-                              props={"attribute_type": "GEOMETRY", "attribute_name": "urp_outline_color"}),
+            "attribute": Node(
+                "ShaderNodeAttribute",
+                label="Outline colour",
+                props={"attribute_type": "GEOMETRY", "attribute_name": "urp_outline_color"},
+            ),
             "emission": Node("ShaderNodeEmission", inputs={"Strength": 1.0}),
             "transparent": Node("ShaderNodeBsdfTransparent", inputs={"Color": (1.0, 1.0, 1.0, 1.0)}),
             "geometry": Node("ShaderNodeNewGeometry", frame="mask"),
             "light_path": Node("ShaderNodeLightPath", frame="mask"),
-            "not_camera": Node("ShaderNodeMath", "1 − camera ray", "mask", {"operation": "SUBTRACT"},
-                               {"Value": 1.0}),
-            "hidden": Node("ShaderNodeMath", "Hidden", "mask", {"operation": "MAXIMUM"}),
+            "not_camera": Node(
+                "ShaderNodeMath",
+                label="1 − camera ray",
+                frame="mask",
+                props={"operation": "SUBTRACT"},
+                inputs={"Value": 1.0},
+            ),
+            "hidden": Node("ShaderNodeMath", label="Hidden", frame="mask", props={"operation": "MAXIMUM"}),
             "mix": Node("ShaderNodeMixShader"),
         },
         links=[

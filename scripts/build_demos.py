@@ -69,9 +69,12 @@ def main(argv=None) -> int:
     pkg = _package.load()
     from importlib import import_module
 
+    import_module(f"{pkg.__name__}.addon.recipes")  # fills the registry
     registry = import_module(f"{pkg.__name__}.addon.registry")
     args = parse(sys.argv[1:] if argv is None else argv, registry)
     import bpy
+
+    kit = import_module(f"{pkg.__name__}.addon.kit")
 
     renders, blends = pathlib.Path(args.renders), pathlib.Path(args.blends)
     renders.mkdir(parents=True, exist_ok=True)
@@ -82,7 +85,7 @@ def main(argv=None) -> int:
     for recipe in args.recipes:
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
-        recipe.build_demo(scene, recipe.resolve())
+        kit.build_demo(recipe, scene, recipe.resolve())
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         blend = blends / f"{recipe.id}.blend"
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))

@@ -5,13 +5,18 @@
     python scripts/render.py --recipe toon_ramp --engine cycles --out renders/toon.png
     blender -b scene.blend --python-exit-code 1 --python scripts/render.py -- --recipe toon_simple --out x.png
 
-Exit status: 0 done, 1 the run failed (bad scene, render error), 2 bad arguments.
+Object recipes change the file's selected meshes (all meshes if none is selected); scene recipes change the
+file's scene. A recipe with a bake runs it after applying, one progress line per step.
+
+Exit status: 0 done, 1 the run failed (bad scene, render error), 2 bad arguments. Every argument is checked
+before any work, including values Blender would silently clamp.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 import time
@@ -41,14 +46,18 @@ def _script_args(argv):
 def _recipe_help(registry):
     lines = ["recipes:"]
     for r in registry.recipes():
-        lines.append(f"  {r.id:<14} {r.title} ({', '.join(r.engines)})")
+        lines.append(f"  {r.id:<14} {r.title} ({', '.join(r.engines)}; acts on the {r.target.lower()})")
         for p in r.params:
             rng = f" [{p.min}..{p.max}]" if p.min is not None else ""
+            if p.type == "ENUM":
+                rng = f" [{'|'.join(c[0] for c in p.choices)}]"
+            elif p.type in ("PATH", "OBJECT", "STRING"):
+                rng = f" ({p.type.lower()})"
             lines.append(f"      {p.id}={p.default}{rng}  {p.description}")
     return "\n".join(lines)
 
 
-def parse(argv, registry):
+def parse(argv, registry, opened=""):
     parser = _Parser(
         prog="render.py",
         description="Render a URP Cookbook recipe headless.",
@@ -86,30 +95,71 @@ def parse(argv, registry):
             raise ArgumentError(f"--set needs KEY=VALUE, not {item!r}; keys: "
                                 + ", ".join(p.id for p in args.recipe.params))
         values[key.strip()] = value
+    if args.blend and not pathlib.Path(args.blend).is_file():
+        raise ArgumentError(f"--blend {args.blend!r} is not a file")
+    # PATH parameters written Blender's way (//lut.cube) are relative to the .blend the recipe acts on.
+    blend = args.blend or opened
+    base_dir = str(pathlib.Path(blend).resolve().parent) if blend else None
     try:
-        args.params = args.recipe.resolve(values)
+        args.params = args.recipe.resolve(values, base_dir)
     except KeyError as exc:
         raise ArgumentError(exc.args[0]) from None
     except ValueError as exc:
         raise ArgumentError(str(exc)) from None
+    limits = _limits(args.engine)
     if args.resolution is not None:
+        low, high = limits["resolution"]
         try:
             w, h = (int(v) for v in args.resolution.lower().split("x"))
-            if not (0 < w <= 16384 and 0 < h <= 16384):
+            if not (low <= w <= high and low <= h <= high):
                 raise ValueError
         except ValueError:
-            raise ArgumentError(f"--resolution must be WxH with sizes 1..16384, e.g. 320x180, not {args.resolution!r}")
+            raise ArgumentError(f"--resolution must be WxH with sizes {low}..{high}, e.g. 320x180, "
+                                f"not {args.resolution!r}") from None
         args.resolution = (w, h)
-    if args.samples is not None and args.samples < 1:
-        raise ArgumentError("--samples must be at least 1")
+    if args.samples is not None and not (limits["samples"][0] <= args.samples <= limits["samples"][1]):
+        raise ArgumentError(f"--samples must be between {limits['samples'][0]} and {limits['samples'][1]} for "
+                            f"{args.engine}, not {args.samples}")
+    if args.frame is not None and not (limits["frame"][0] <= args.frame <= limits["frame"][1]):
+        raise ArgumentError(f"--frame must be between {limits['frame'][0]} and {limits['frame'][1]}, "
+                            f"not {args.frame}")
     if not args.out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
     args.out = pathlib.Path(args.out).resolve()
     if args.out.suffix.lower() not in FORMATS:
         raise ArgumentError(f"--out must end in one of {', '.join(FORMATS)}, not {args.out.name!r}")
-    if args.blend and not pathlib.Path(args.blend).is_file():
-        raise ArgumentError(f"--blend {args.blend!r} is not a file")
+    _check_writable(args.out)
     return args
+
+
+def _limits(engine):
+    """What Blender accepts, from its own property definitions, so nothing is silently clamped."""
+    import bpy
+
+    render = bpy.types.RenderSettings.bl_rna.properties
+    scene = bpy.types.Scene.bl_rna.properties
+    if engine == "cycles":
+        samples = bpy.context.scene.cycles.bl_rna.properties["samples"]
+    else:
+        samples = bpy.types.SceneEEVEE.bl_rna.properties["taa_render_samples"]
+    return {
+        "resolution": (max(render["resolution_x"].hard_min, render["resolution_y"].hard_min),
+                       min(render["resolution_x"].hard_max, render["resolution_y"].hard_max)),
+        "samples": (max(1, samples.hard_min), samples.hard_max),
+        "frame": (scene["frame_current"].hard_min, scene["frame_current"].hard_max),
+    }
+
+
+def _check_writable(out: pathlib.Path):
+    if out.is_dir():
+        raise ArgumentError(f"--out {str(out)!r} is a folder; give a file name such as {str(out / 'render.png')!r}")
+    folder = out.parent
+    while not folder.exists():
+        folder = folder.parent
+    if not folder.is_dir():
+        raise ArgumentError(f"--out {str(out)!r} cannot be written: {str(folder)!r} is a file, not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
+        raise ArgumentError(f"--out {str(out)!r} cannot be written: no permission in {str(folder)!r}")
 
 
 def step(n, total, text):
@@ -119,27 +169,39 @@ def step(n, total, text):
 def run(args, registry):
     import bpy
 
+    kit = _kit(registry)
     recipe = args.recipe
     opened = bpy.data.filepath  # "blender -b FILE --python render.py": the open file counts as --blend
-    total = 4
+    bake = recipe.hook("bake")
+    total = 5 if bake else 4
     if args.blend:
         step(1, total, f"opening {args.blend}")
         bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(args.blend).resolve()))
     if args.blend or opened:
         scene = bpy.context.scene
-        meshes = [ob for ob in bpy.context.view_layer.objects if ob.type == "MESH"]
-        selected = [ob for ob in meshes if ob.select_get()]
-        targets = selected or meshes
+        try:  # an OBJECT parameter can only be checked once the file is open: still an argument error
+            kit.require_objects(recipe, args.params)
+        except registry.RecipeError as exc:
+            raise ArgumentError(str(exc)) from None
         if not args.blend:
             step(1, total, f"using the open file {opened}")
-        step(2, total, f"applying {recipe.id} to {len(targets)} mesh(es)")
-        print("       " + recipe.apply(scene, targets, args.params), flush=True)
+        if recipe.target == "SCENE":
+            targets = []
+            step(2, total, f"applying {recipe.id} to the scene {scene.name!r}")
+        else:
+            meshes = [ob for ob in bpy.context.view_layer.objects if ob.type == "MESH"]
+            targets = [ob for ob in meshes if ob.select_get()] or meshes
+            step(2, total, f"applying {recipe.id} to {len(targets)} mesh(es)")
+        print("       " + kit.apply_recipe(recipe, scene, targets, args.params), flush=True)
     else:
         step(1, total, f"building the {recipe.id} demo scene")
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
         step(2, total, f"applying {recipe.id}")
-        recipe.build_demo(scene, args.params)
+        kit.build_demo(recipe, scene, args.params)
+    if bake:
+        step(3, total, f"baking {recipe.id}")
+        kit.run_bake(recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
 
     render = scene.render
     render.engine = registry.ENGINES[args.engine]
@@ -158,22 +220,31 @@ def run(args, registry):
     args.out.parent.mkdir(parents=True, exist_ok=True)
     render.filepath = str(args.out)
     render.use_file_extension = False
-    step(3, total, f"rendering with {args.engine} at {render.resolution_x}x{render.resolution_y}")
+    step(total - 1, total, f"rendering with {args.engine} at {render.resolution_x}x{render.resolution_y}")
     start = time.perf_counter()
     bpy.ops.render.render(write_still=True)
     if not args.out.is_file():
         raise RuntimeError(f"the render wrote no file at {args.out}")
-    step(4, total, f"wrote {args.out} in {time.perf_counter() - start:.1f} s")
+    step(total, total, f"wrote {args.out} in {time.perf_counter() - start:.1f} s")
+
+
+def _kit(registry):
+    from importlib import import_module
+
+    return import_module(registry.__name__.rsplit(".", 1)[0] + ".kit")
 
 
 def main(argv=None) -> int:
     pkg = _package.load()
     from importlib import import_module
 
+    import_module(f"{pkg.__name__}.addon.recipes")  # fills the registry
     registry = import_module(f"{pkg.__name__}.addon.registry")
     argv = sys.argv if argv is None else argv
     try:
-        args = parse(_script_args(argv), registry)
+        import bpy
+
+        args = parse(_script_args(argv), registry, opened=bpy.data.filepath)
     except ArgumentError as exc:
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 2
@@ -186,6 +257,9 @@ def main(argv=None) -> int:
         return 0
     try:
         run(args, registry)
+    except ArgumentError as exc:
+        print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
+        return 2
     except registry.RecipeError as exc:
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 1

@@ -23,6 +23,30 @@ os.environ["BLENDER_USER_RESOURCES"] = _SANDBOX
 import bpy  # noqa: E402
 
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "scripts"))
+
+import _package  # noqa: E402
+
+
+def source_package():
+    """The repository's own package (``urp_cookbook``, not the installed copy): its registry and specs load
+    without building or installing anything, for the pure-Python tier and for parametrising over recipes."""
+    from importlib import import_module
+
+    pkg = _package.load()
+    import_module(f"{pkg.__name__}.addon.recipes")
+    return pkg
+
+
+def _source_registry():
+    from importlib import import_module
+
+    return import_module(f"{source_package().__name__}.addon.registry")
+
+
+# Every (recipe, engine) the registry lists: tests parametrised over these need no edit for a new recipe.
+RECIPE_IDS = [r.id for r in _source_registry().recipes()]
+RECIPE_ENGINES = [(r.id, e) for r in _source_registry().recipes() for e in r.engines]
 
 
 def blender_ext_cli() -> pathlib.Path:
@@ -66,6 +90,15 @@ def fresh(urp):
 
 
 @pytest.fixture(scope="session")
+def source():
+    """(registry, spec module loader) of the repository's package, without bpy and without installing."""
+    from importlib import import_module
+
+    pkg = source_package()
+    return import_module(f"{pkg.__name__}.addon.registry")
+
+
+@pytest.fixture(scope="session")
 def registry(urp):
     import importlib
 
@@ -77,3 +110,17 @@ def builder(urp):
     import importlib
 
     return importlib.import_module(f"{MODULE}.node_groups.builder")
+
+
+@pytest.fixture(scope="session")
+def kit(urp):
+    import importlib
+
+    return importlib.import_module(f"{MODULE}.addon.kit")
+
+
+@pytest.fixture(scope="session")
+def spec(urp):
+    import importlib
+
+    return importlib.import_module(f"{MODULE}.node_groups.spec")

@@ -1,9 +1,12 @@
-"""Run in a fresh process without the add-on: open a .blend and render it in the given engines.
+"""Run in a fresh process without the add-on: open .blend files and render each in the given engines.
 
-    python tests/render_saved_file.py FILE OUTDIR eevee cycles
+    python tests/render_saved_file.py OUTDIR FILE=eevee,cycles [FILE=cycles ...]
+
+Writes OUTDIR/reopened_<file stem>_<engine>.<the file's own image format extension>.
 """
 
 import os
+import pathlib
 import sys
 import tempfile
 
@@ -14,14 +17,17 @@ import bpy  # noqa: E402
 import addon_utils  # noqa: E402  (importable once bpy is)
 import helpers  # noqa: E402  (this folder is on sys.path: the script runs from it)
 
-blend, out_dir, *engines = sys.argv[1:]
-bpy.ops.wm.open_mainfile(filepath=blend)
-enabled = [m.__name__ for m in addon_utils.modules() if addon_utils.check(m.__name__)[1]]
-assert not any("urp" in name for name in enabled), enabled
-assert not hasattr(bpy.types.Scene, "urp")
-scene = bpy.context.scene
-for engine in engines:
-    scene.render.engine = helpers.ENGINES[engine]
-    scene.render.filepath = os.path.join(out_dir, f"reopened_{engine}.exr")
-    bpy.ops.render.render(write_still=True)
-print("RENDERED", *engines)
+out_dir, *jobs = sys.argv[1:]
+for job in jobs:
+    blend, _, engines = job.partition("=")
+    bpy.ops.wm.open_mainfile(filepath=blend)
+    enabled = [m.__name__ for m in addon_utils.modules() if addon_utils.check(m.__name__)[1]]
+    assert not any("urp" in name for name in enabled), enabled
+    assert not hasattr(bpy.types.Scene, "urp")
+    scene = bpy.context.scene
+    ext = {"PNG": "png", "OPEN_EXR": "exr"}[scene.render.image_settings.file_format]
+    for engine in engines.split(","):
+        scene.render.engine = helpers.ENGINES[engine]
+        scene.render.filepath = os.path.join(out_dir, f"reopened_{pathlib.Path(blend).stem}_{engine}.{ext}")
+        bpy.ops.render.render(write_still=True)
+    print("RENDERED", blend, engines, flush=True)

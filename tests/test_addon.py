@@ -96,7 +96,7 @@ def test_bad_ramp_thresholds_report_and_change_nothing(fresh):
     helpers.sun(scene, (0.5, 0, 0))
     ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 0, 0))
     ob.select_set(True)
-    with pytest.raises(RuntimeError, match="must be below Lit Threshold"):
+    with pytest.raises(RuntimeError, match="must be below lit_threshold"):
         bpy.ops.urp.apply_toon_ramp(mid_threshold=0.9, lit_threshold=0.5)
     assert ob.active_material.name == "Ball" and not bpy.data.node_groups
 

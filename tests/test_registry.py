@@ -1,24 +1,61 @@
-"""The registry's parameter checks, which the panel, operators and CLI all rely on (no rendering)."""
+"""Pure-Python tier: the registry, parameter checks and group specs, read from the repository without bpy and
+without building or installing the extension."""
+
+import json
+import subprocess
+import sys
 
 import pytest
 
+from conftest import RECIPE_IDS, ROOT
 
-def test_every_recipe_is_complete(registry):
-    ids = [r.id for r in registry.recipes()]
-    assert ids == ["toon_simple", "toon_ramp", "outline_hull"]
-    for r in registry.recipes():
-        assert r.title and r.chapter.startswith("Toon and outline shading") and set(r.engines) <= {"eevee", "cycles"}
+
+def test_every_recipe_is_complete(source):
+    assert RECIPE_IDS and [r.id for r in source.recipes()] == RECIPE_IDS
+    for r in source.recipes():
+        assert r.title and r.chapter and r.description and set(r.engines) <= set(source.ENGINES)
+        assert r.target in source.TARGETS
         for p in r.params:
-            assert p.coerce(p.default) == p.default, p.id
-            assert p.description, p.id
+            assert p.coerce(p.default) == p.default or p.type == "PATH", p.id
+            assert p.description, f"{r.id}.{p.id} has no tooltip"
+        assert r.resolve() == {p.id: p.default for p in r.params}
 
 
-def test_defaults_are_the_sample_projects(registry):
-    assert registry.get("toon_simple").resolve() == {"shades": 3}
-    ramp = registry.get("toon_ramp").resolve()
+@pytest.mark.parametrize("recipe_id", RECIPE_IDS)
+def test_parameters_come_from_the_groups_inputs(source, recipe_id):
+    """One source of truth: a parameter that sets a group input has that input's name, default and range."""
+    recipe = source.get(recipe_id)
+    if not recipe.specs:
+        pytest.skip("no node group")
+    main = recipe.groups()[0]
+    for p in recipe.params:
+        if p.socket is None:
+            continue
+        sock = main.input(p.socket)
+        assert (p.name, p.min, p.max, p.description) == (sock.name, sock.min, sock.max, sock.description)
+        default = sock.default[:3] if p.type == "COLOR" else sock.default
+        assert p.default == pytest.approx(default)
+    assert recipe.groups() is not recipe.groups() and recipe.groups()[0] is main  # specs are made once
+
+
+@pytest.mark.parametrize("recipe_id", RECIPE_IDS)
+@pytest.mark.parametrize("bad", ["nan", "inf", "-inf", float("nan"), float("inf")])
+def test_numbers_refuse_nan_and_infinity(source, recipe_id, bad):
+    numeric = [p for p in source.get(recipe_id).params if p.type in ("INT", "FLOAT")]
+    for p in numeric:
+        with pytest.raises(ValueError, match=p.id):
+            p.coerce(bad)
+    for p in [p for p in source.get(recipe_id).params if p.type == "COLOR"]:
+        with pytest.raises(ValueError, match=p.id):
+            p.coerce((bad, 0, 0) if isinstance(bad, float) else f"{bad},0,0")
+
+
+def test_defaults_are_the_sample_projects(source):
+    assert source.get("toon_simple").resolve() == {"shades": 3}
+    ramp = source.get("toon_ramp").resolve()
     assert ramp == {"shadow_value": 0.094, "mid_threshold": 0.118, "mid_value": 0.604, "lit_threshold": 0.656,
                     "lit_value": 1.0}
-    assert registry.get("outline_hull").resolve() == {"thickness": 0.02, "color": (0.0, 0.0, 0.0)}
+    assert source.get("outline_hull").resolve() == {"thickness": 0.02, "color": (0.0, 0.0, 0.0)}
 
 
 @pytest.mark.parametrize(
@@ -30,23 +67,78 @@ def test_defaults_are_the_sample_projects(registry):
         ("outline_hull", {"thickness": -1}, "between"),
         ("outline_hull", {"color": "1,0"}, "three values"),
         ("outline_hull", {"color": "#zz0000"}, "R,G,B"),
+        ("toon_ramp", {"mid_threshold": 0.7}, "must be below lit_threshold"),
     ],
 )
-def test_bad_values_are_refused_with_the_reason(registry, recipe, values, message):
+def test_bad_values_are_refused_with_the_reason(source, recipe, values, message):
     with pytest.raises((KeyError, ValueError), match=message):
-        registry.get(recipe).resolve(values)
+        source.get(recipe).resolve(values)
 
 
-def test_text_values_from_the_cli(registry):
-    outline = registry.get("outline_hull")
+def test_text_values_from_the_cli(source):
+    outline = source.get("outline_hull")
     assert outline.resolve({"color": "1,0.5,0"})["color"] == (1.0, 0.5, 0.0)
-    red = outline.resolve({"color": "#FF0000"})["color"]
-    assert red == pytest.approx((1.0, 0.0, 0.0))
+    assert outline.resolve({"color": "#FF0000"})["color"] == pytest.approx((1.0, 0.0, 0.0))
     grey = outline.resolve({"color": "#808080"})["color"]  # sRGB 128 is linear 0.216
     assert grey[0] == pytest.approx(0.2158, abs=1e-3)
-    assert registry.get("toon_simple").resolve({"shades": "7"})["shades"] == 7
+    assert source.get("toon_simple").resolve({"shades": "7"})["shades"] == 7
 
 
-def test_unknown_recipe_names_the_choices(registry):
-    with pytest.raises(KeyError, match="toon_simple, toon_ramp, outline_hull"):
-        registry.get("sobel")
+def test_enum_path_object_and_string_parameters(source, tmp_path):
+    Param = source.Param
+    look = Param("look", "Look", "ENUM", "day", choices=(("day", "Day", ""), ("night", "Night", "")),
+                 description="Scenario")
+    assert look.coerce("NIGHT") == "night" and look.coerce("Day") == "day"
+    with pytest.raises(ValueError, match="one of day, night"):
+        look.coerce("dusk")
+    lut = Param("lut", "LUT", "PATH", "", extensions=(".cube", ".png"), description="Strip or .cube file")
+    cube = tmp_path / "grade.cube"
+    cube.write_text("LUT_3D_SIZE 2\n")
+    assert lut.coerce(str(cube)) == str(cube) and lut.coerce("") == ""
+    assert lut.coerce("//grade.cube", base_dir=str(tmp_path)) == str(cube)
+    with pytest.raises(ValueError, match="save the file first"):
+        lut.coerce("//grade.cube")
+    with pytest.raises(ValueError, match="no file at"):
+        lut.coerce(str(tmp_path / "missing.cube"))
+    with pytest.raises(ValueError, match=r"\.cube or \.png"):
+        lut.coerce(str(tmp_path))
+    bed = Param("bed", "Bed", "OBJECT", "", object_types=("MESH",), description="Bed mesh")
+    assert bed.coerce(" Ground ") == "Ground"
+    with pytest.raises(ValueError, match="one line"):
+        bed.coerce("a\nb")
+    name = Param("label", "Label", "STRING", "x", description="Text")
+    assert name.coerce("Hello") == "Hello"
+    described = look.describe()
+    assert described["choices"] == ["day", "night"] and described["type"] == "enum"
+    with pytest.raises(TypeError, match="not one of its choices"):
+        Param("bad", "Bad", "ENUM", "x", choices=(("a", "A", ""),))
+
+
+def test_unknown_recipe_names_the_choices(source):
+    with pytest.raises(KeyError, match=", ".join(RECIPE_IDS)):
+        source.get("sobel")
+
+
+def test_registry_specs_and_recipes_load_without_bpy():
+    """The CLI and tools read recipes and specs without Blender: no bpy import on the way."""
+    script = f"""
+import builtins, json, sys
+real = builtins.__import__
+def guard(name, *a, **k):
+    if name.split(".")[0] == "bpy":
+        raise ImportError("bpy imported while loading recipes")
+    return real(name, *a, **k)
+builtins.__import__ = guard
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import _package
+from importlib import import_module
+pkg = _package.load()
+import_module(pkg.__name__ + ".addon.recipes")
+registry = import_module(pkg.__name__ + ".addon.registry")
+print(json.dumps([[r.id, len(r.params), [s.name for s in r.groups()]] for r in registry.recipes()]))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr[-2000:]
+    listed = json.loads(run.stdout)
+    assert [row[0] for row in listed] == RECIPE_IDS
+

@@ -1,3 +1,6 @@
-"""Recipe modules: importing one registers its recipes. Add a module here to add a chapter."""
+"""Recipe modules: importing this package imports each one, and each registers its recipes in the registry.
+
+To add a chapter, add a module here and one import line below.
+"""
 
 from . import toon  # noqa: F401

@@ -1,0 +1,130 @@
+"""One compositor tree that every post-processing recipe shares, chained in URP's order.
+
+Each recipe is one group node in the tree on ``scene.compositing_node_group``, marked with its recipe id and its
+stage. The chain of our nodes sits right in front of the tree's Group Output: whatever fed the output before
+(Render Layers, or the user's own nodes) feeds the first of ours. Placing a recipe adds or updates its node and
+relinks the chain in stage order; removing one takes its node out and reconnects the rest. Nodes the user added
+are kept as they are.
+"""
+
+from __future__ import annotations
+
+import bpy
+
+TREE_NAME = "URP Compositing"
+RECIPE_KEY = "urp_recipe"
+STAGE_KEY = "urp_stage"
+
+# URP's post-processing order: ambient occlusion first, then outlines, masks, colour grading last.
+STAGES = {"ambient_occlusion": 100, "outline": 200, "stencil": 300, "color_grading": 400}
+
+_SPACING = 260.0
+
+
+def _output(tree):
+    outputs = [n for n in tree.nodes if n.bl_idname == "NodeGroupOutput"]
+    out = next((n for n in outputs if n.is_active_output), outputs[0] if outputs else None)
+    if out is None:
+        out = tree.nodes.new("NodeGroupOutput")
+        out.location = (600, 0)
+    if not [it for it in tree.interface.items_tree if it.item_type == "SOCKET" and it.in_out == "OUTPUT"]:
+        tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+    return out
+
+
+def render_layers(tree, scene):
+    """The tree's Render Layers node for ``scene`` (made when there is none)."""
+    for node in tree.nodes:
+        if node.bl_idname == "CompositorNodeRLayers" and node.scene in (scene, None):
+            return node
+    node = tree.nodes.new("CompositorNodeRLayers")
+    node.scene = scene
+    node.location = (-400, 0)
+    return node
+
+
+def ensure_tree(scene):
+    """The scene's compositor tree: the user's own if there is one, else a new one rendering the image."""
+    tree = scene.compositing_node_group
+    if tree is None:
+        tree = bpy.data.node_groups.new(TREE_NAME, "CompositorNodeTree")
+        out = _output(tree)
+        tree.links.new(render_layers(tree, scene).outputs["Image"], out.inputs[0])
+        scene.compositing_node_group = tree
+    return tree
+
+
+def _ours(node) -> bool:
+    return node.bl_idname == "CompositorNodeGroup" and RECIPE_KEY in node
+
+
+def find(tree, recipe_id: str):
+    if tree is None:
+        return None
+    return next((n for n in tree.nodes if _ours(n) and n[RECIPE_KEY] == recipe_id), None)
+
+
+def chain(tree):
+    """(source socket, our nodes from first to last) feeding the Group Output's first input."""
+    target = _output(tree).inputs[0]
+    nodes = []
+    source = target.links[0].from_socket if target.is_linked else None
+    while source is not None and _ours(source.node):
+        nodes.insert(0, source.node)
+        first = source.node.inputs[0]
+        source = first.links[0].from_socket if first.is_linked else None
+    return source, nodes
+
+
+def _relink(tree, source, nodes):
+    out = _output(tree)
+    previous = source
+    x = out.location.x - _SPACING * len(nodes)
+    for node in nodes:
+        if previous is not None:
+            tree.links.new(previous, node.inputs[0])
+        elif node.inputs[0].is_linked:
+            tree.links.remove(node.inputs[0].links[0])
+        previous = node.outputs[0]
+        node.location = (x, out.location.y)
+        x += _SPACING
+    if previous is not None:
+        tree.links.new(previous, out.inputs[0])
+
+
+def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | None = None):
+    """Add or update the recipe's group node in the chain; ``passes`` links group inputs to render passes
+    (group input name -> Render Layers output name). Returns the node."""
+    tree = ensure_tree(scene)
+    source, nodes = chain(tree)
+    node = find(tree, recipe_id)
+    if node is None:
+        node = tree.nodes.new("CompositorNodeGroup")
+        node[RECIPE_KEY] = recipe_id
+    elif node in nodes:
+        nodes.remove(node)
+    node.node_tree = group
+    node.label = group.name
+    node[STAGE_KEY] = stage
+    nodes.append(node)
+    nodes.sort(key=lambda n: n[STAGE_KEY])
+    _relink(tree, source, nodes)
+    if passes:
+        layers = render_layers(tree, scene)
+        for group_input, pass_name in passes.items():
+            tree.links.new(layers.outputs[pass_name], node.inputs[group_input])
+    return node
+
+
+def remove(scene, recipe_id: str) -> bool:
+    """Take the recipe's node out of the chain and reconnect the rest; False when it was not there."""
+    tree = scene.compositing_node_group
+    node = find(tree, recipe_id)
+    if node is None:
+        return False
+    source, nodes = chain(tree)
+    if node in nodes:
+        nodes.remove(node)
+    tree.nodes.remove(node)
+    _relink(tree, source, nodes)
+    return True
