@@ -1,21 +1,48 @@
 #!/usr/bin/env python3
 """Benchmarks. Each figure is printed next to an anchor measured in the same run, as a ratio, because
-absolute times depend on the machine.
+absolute times depend on the machine. Every time is the median of ``--repeat`` runs.
 
-    python scripts/bench.py [--repeat N]
+    python scripts/bench.py [--repeat N] [--only GROUP [GROUP ...]] [--json]
+    python scripts/bench.py --list
 
-Figures:
-  node groups, cold   building every recipe's node groups in an empty file
-                      anchor: copying the same finished groups (Blender's own datablock copy)
-  node groups, warm   building them again when they are current (the no-op path every apply takes)
-                      anchor: the cold build
-  enable add-on       enabling the installed extension (zip built and installed into a temporary user folder)
-                      anchor: enabling the bundled Node Wrangler add-on
+Output: by default a table, one row per figure (label, value, anchor label, anchor value, ratio, sizes).
+``--json`` writes one JSON object per figure and line instead (keys: group, name, value, unit, anchor,
+anchor_value, ratio, sizes); ``ratio`` is null when the anchor took no measurable time. ``--list`` writes the
+group names, one a line, without starting Blender. Only figures go to stdout: progress and everything Blender
+prints go to stderr.
+
+Groups and their figures (``sizes`` in each figure says how much work it measured):
+
+  node_groups   sizes: recipes, groups (nested groups included), nodes
+    node groups, cold       building every recipe's node groups in an empty file
+                            anchor: copying the same finished groups (Blender's own datablock copy)
+    node groups, warm       building them again when they are current (the no-op path every apply takes)
+                            anchor: node groups, cold
+  enable        sizes: recipes, modules (the add-on's Python modules loaded)
+    enable add-on, first    enabling the installed extension (zip built and installed into a temporary user
+                            folder) the first time, which also imports its modules
+                            anchor: enabling the bundled Node Wrangler add-on
+    enable add-on, again    enabling it again (modules already imported)
+                            anchor: enabling the bundled Node Wrangler add-on
+  panel         sizes: recipes, panels, groups (URP groups in the file)
+    panel draw              one draw of the URP sidebar tab: VIEW3D_PT_urp and every recipe's sub-panel, with
+                            every recipe's node groups built in the file and their statuses cached (a redraw)
+                            anchor: the same draw in a file with no URP groups
+    panel draw, first       the same draw right after the groups changed (the status cache empty, so every
+                            group's status is worked out again)
+                            anchor: the same draw in a file with no URP groups
+                            The panels' draw functions run with a stand-in layout (as tests/test_ui.py does, so
+                            this works in background mode): the figures are the add-on's Python side of a draw,
+                            not Blender's layout and drawing.
+
+A new group is a function ``fn(ctx) -> list[Figure]`` decorated with ``@group("name")``; groups run in the order
+they are defined here. Each group sets up the state it needs itself (empty file, add-on enabled or not).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import pathlib
 import statistics
@@ -23,65 +50,139 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import asdict, dataclass, field, replace
+from importlib import import_module
+from typing import Callable
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-import _package  # noqa: E402
+import _package  # noqa: E402  (bpy-free: loading the package imports nothing from Blender)
 
-os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="urp_bench_user_"))
-
-
-def timed(fn, repeat):
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+EXTENSION = f"bl_ext.user_default.{_package.NAME}"
 
 
-def row(label, seconds, anchor_label, anchor_seconds):
-    ratio = seconds / anchor_seconds if anchor_seconds > 0 else float("inf")
-    print(f"{label:<22} {seconds * 1000:9.3f} ms   {anchor_label:<28} {anchor_seconds * 1000:9.3f} ms   "
-          f"ratio {ratio:8.3f}")
+@dataclass(frozen=True)
+class Figure:
+    """One measured figure next to its anchor, measured in the same run."""
+
+    name: str
+    value: float
+    anchor: str
+    anchor_value: float
+    unit: str = "ms"
+    sizes: dict = field(default_factory=dict)  # how much work was measured, e.g. {"groups": 4, "nodes": 95}
+    group: str = ""  # the group that measured it (filled in by the runner)
+    ratio: float | None = field(init=False)  # value / anchor_value; None when the anchor is zero
+
+    def __post_init__(self):
+        object.__setattr__(self, "ratio", self.value / self.anchor_value if self.anchor_value > 0 else None)
 
 
-def bench_node_groups(pkg, repeat):
+def timing(name: str, seconds: float, anchor: str, anchor_seconds: float, **sizes) -> Figure:
+    """A figure from two times in seconds, shown in milliseconds."""
+    return Figure(name, seconds * 1000.0, anchor, anchor_seconds * 1000.0, "ms", dict(sizes))
+
+
+GROUPS: dict[str, Callable[["Context"], list[Figure]]] = {}
+
+
+def group(name: str):
+    """Register ``fn(ctx) -> list[Figure]`` as the benchmark group ``name``."""
+
+    def add(fn):
+        if name in GROUPS:
+            raise ValueError(f"benchmark group {name!r} defined twice")
+        GROUPS[name] = fn
+        return fn
+
+    return add
+
+
+class Context:
+    """What the groups share: the repeat count, and the package and extension, each loaded once."""
+
+    def __init__(self, repeat: int):
+        self.repeat = repeat
+        self._extension: str | None = None
+
+    def measure(self, fn: Callable[[], object], setup: Callable[[], object] | None = None) -> float:
+        """Median seconds of ``repeat`` runs of ``fn``; ``setup`` runs untimed before each."""
+        times = []
+        for _ in range(self.repeat):
+            if setup is not None:
+                setup()
+            start = time.perf_counter()
+            fn()
+            times.append(time.perf_counter() - start)
+        return statistics.median(times)
+
+    def source(self, module: str):
+        """A module of the repository's own package (``urp_cookbook``, not installed), every recipe loaded."""
+        pkg = _package.load()
+        import_module(f"{pkg.__name__}.addon.recipes")  # the registry is a leaf: the recipe modules fill it
+        return import_module(f"{pkg.__name__}.{module}")
+
+    def extension(self) -> str:
+        """Build the extension zip and install it (disabled) into the temporary user folder, once; its module."""
+        if self._extension is None:
+            import bpy
+
+            cli = pathlib.Path(bpy.utils.system_resource("SCRIPTS")) / "addons_core" / "bl_pkg" / "cli" / "blender_ext.py"
+            out = tempfile.mkdtemp(prefix="urp_bench_dist_")
+            subprocess.run([sys.executable, str(cli), "build", "--source-dir", str(_package.ROOT), "--output-dir", out],
+                           check=True, capture_output=True)
+            (zip_path,) = pathlib.Path(out).glob(f"{_package.NAME}-*.zip")
+            bpy.ops.wm.read_factory_settings(use_empty=True)
+            bpy.ops.extensions.package_install_files(filepath=str(zip_path), repo="user_default",
+                                                     enable_on_install=False)
+            self._extension = EXTENSION
+        return self._extension
+
+
+def _all_specs(specs):
+    """The specs and the groups they use, each once, in build order."""
+    found = {}
+    for spec in specs:
+        for s in spec.nested() + [spec]:
+            found.setdefault(s.name, s)
+    return list(found.values())
+
+
+@group("node_groups")
+def bench_node_groups(ctx: Context) -> list[Figure]:
     import bpy
-    from importlib import import_module
 
-    registry = import_module(f"{pkg.__name__}.addon.registry")
-    builder = import_module(f"{pkg.__name__}.node_groups.builder")
-    specs = [spec for r in registry.recipes() for spec in r.groups()]
+    registry = ctx.source("addon.registry")
+    builder = ctx.source("node_groups.builder")
+    recipes = registry.recipes()
+    specs = [spec for r in recipes for spec in r.groups()]
+    every = _all_specs(specs)
+    sizes = {"recipes": len(recipes), "groups": len(every), "nodes": sum(len(s.nodes) for s in every)}
 
-    def cold():
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        start = time.perf_counter()
+    def build():
         for spec in specs:
             builder.build(spec)
-        return time.perf_counter() - start
 
-    cold_times = [cold() for _ in range(repeat)]
-    cold_s = statistics.median(cold_times)
-    warm_s = timed(lambda: [builder.build(spec) for spec in specs], repeat)
-    groups = [bpy.data.node_groups[spec.name] for spec in specs]
-    copy_s = timed(lambda: [g.copy() for g in groups], repeat)
-    print(f"{len(specs)} node groups, {sum(len(spec.nodes) for spec in specs)} nodes")
-    row("node groups, cold", cold_s, "copy of the same groups", copy_s)
-    row("node groups, warm", warm_s, "node groups, cold", cold_s)
+    cold = ctx.measure(build, setup=lambda: bpy.ops.wm.read_factory_settings(use_empty=True))
+    warm = ctx.measure(build)
+    originals = [bpy.data.node_groups[s.name] for s in every]
+
+    def drop_copies():
+        for g in [g for g in bpy.data.node_groups if g not in originals]:
+            bpy.data.node_groups.remove(g)
+
+    copy = ctx.measure(lambda: [g.copy() for g in originals], setup=drop_copies)
+    drop_copies()
+    return [
+        timing("node groups, cold", cold, "copy of the same groups", copy, **sizes),
+        timing("node groups, warm", warm, "node groups, cold", cold, **sizes),
+    ]
 
 
-def bench_enable(repeat):
+@group("enable")
+def bench_enable(ctx: Context) -> list[Figure]:
     import addon_utils
-    import bpy
 
-    cli = pathlib.Path(bpy.utils.system_resource("SCRIPTS")) / "addons_core" / "bl_pkg" / "cli" / "blender_ext.py"
-    out = tempfile.mkdtemp(prefix="urp_bench_dist_")
-    subprocess.run([sys.executable, str(cli), "build", "--source-dir", str(_package.ROOT), "--output-dir", out],
-                   check=True, capture_output=True)
-    (zip_path,) = pathlib.Path(out).glob("urp_cookbook-*.zip")
-    bpy.ops.wm.read_factory_settings(use_empty=True)
-    bpy.ops.extensions.package_install_files(filepath=str(zip_path), repo="user_default", enable_on_install=False)
-    module = "bl_ext.user_default.urp_cookbook"
+    module = ctx.extension()
 
     def cycle(name):
         start = time.perf_counter()
@@ -91,20 +192,139 @@ def bench_enable(repeat):
         return took
 
     first = cycle(module)  # the first enable also imports the modules
-    ours = statistics.median([cycle(module) for _ in range(repeat)])
+    registry = import_module(f"{module}.addon.registry")
+    sizes = {"recipes": len(registry.recipes()),
+             "modules": len([m for m in sys.modules if m == module or m.startswith(module + ".")])}
+    ours = statistics.median([cycle(module) for _ in range(ctx.repeat)])
     cycle("node_wrangler")
-    anchor = statistics.median([cycle("node_wrangler") for _ in range(repeat)])
-    row("enable add-on, first", first, "enable Node Wrangler", anchor)
-    row("enable add-on, again", ours, "enable Node Wrangler", anchor)
+    anchor = statistics.median([cycle("node_wrangler") for _ in range(ctx.repeat)])
+    return [
+        timing("enable add-on, first", first, "enable Node Wrangler", anchor, **sizes),
+        timing("enable add-on, again", ours, "enable Node Wrangler", anchor, **sizes),
+    ]
+
+
+class _Layout:
+    """Stands in for a UILayout (as tests/test_ui.py's Recorder does): takes every call, shows nothing."""
+
+    def __getattr__(self, name):
+        if name in {"column", "row", "box", "split", "grid_flow", "column_flow"}:
+            return lambda *a, **k: self
+        if name == "operator":
+            return lambda *a, **k: _OperatorProps()
+        return lambda *a, **k: None
+
+    def __setattr__(self, name, value):
+        pass  # use_property_split and friends: layout flags
+
+
+class _OperatorProps:
+    def __setattr__(self, name, value):
+        pass
+
+
+@group("panel")
+def bench_panel(ctx: Context) -> list[Figure]:
+    import addon_utils
+    import bpy
+
+    module = ctx.extension()
+    addon_utils.enable(module, default_set=True)
+    try:
+        bpy.ops.wm.read_homefile(use_empty=True)  # an empty file; the add-on stays enabled
+        registry = import_module(f"{module}.addon.registry")
+        operators = import_module(f"{module}.addon.operators")
+        builder = import_module(f"{module}.node_groups.builder")
+        recipes = registry.recipes()
+        panels = [bpy.types.VIEW3D_PT_urp] + [getattr(bpy.types, "VIEW3D_PT_urp_" + r.id) for r in recipes]
+        owners = [type(cls.__name__, (), {"layout": _Layout()})() for cls in panels]  # stands in for `self`
+        context = bpy.context
+
+        def draw():
+            for cls, owner in zip(panels, owners):
+                cls.draw(owner, context)
+
+        draw()  # warm up (the add-on's spec cache)
+        empty = ctx.measure(draw)
+        specs = [spec for r in recipes for spec in r.groups()]
+        for spec in specs:
+            builder.build(spec)
+        built = [s for s in _all_specs(specs) if builder.find(s) is not None]
+        sizes = {"recipes": len(recipes), "panels": len(panels), "groups": len(built)}
+        draw()  # fills the status cache, as the first redraw after building does
+        redraw = ctx.measure(draw)
+        # The status cache is keyed on each group's pointer, version and counts: emptying it is what a change to
+        # the groups does to the next draw.
+        first = ctx.measure(draw, setup=operators._STATUS_CACHE.clear)
+    finally:
+        addon_utils.disable(module, default_set=True)
+    return [
+        timing("panel draw", redraw, "panel draw, no URP groups", empty, **sizes),
+        timing("panel draw, first", first, "panel draw, no URP groups", empty, **sizes),
+    ]
+
+
+# ------------------------------------------------------------------------------------------------ output
+
+
+def _ms(value: float) -> str:
+    return f"{value:9.3f} ms"
+
+
+def table_row(fig: Figure) -> str:
+    ratio = "inf" if fig.ratio is None else f"{fig.ratio:8.3f}"
+    value = _ms(fig.value) if fig.unit == "ms" else f"{fig.value:9.3f} {fig.unit}"
+    anchor = _ms(fig.anchor_value) if fig.unit == "ms" else f"{fig.anchor_value:9.3f} {fig.unit}"
+    sizes = ", ".join(f"{k} {v}" for k, v in fig.sizes.items())
+    return f"{fig.name:<22} {value}   {fig.anchor:<28} {anchor}   ratio {ratio:>8}   ({sizes})"
+
+
+def json_record(fig: Figure) -> str:
+    return json.dumps(asdict(fig))
+
+
+def _claim_stdout():
+    """Point fd 1 at stderr for the rest of the process (Blender and its add-ons print there, some from C, some
+    buffered until exit) and return a text file on the original stdout, for the figures alone."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    os.dup2(2, 1)
+    return os.fdopen(saved, "w", buffering=1)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description="URP Cookbook benchmarks")
     parser.add_argument("--repeat", type=int, default=5, help="runs per figure (the median is printed)")
+    parser.add_argument("--list", action="store_true", help="print the group names, one a line, and stop")
+    parser.add_argument("--only", nargs="+", metavar="GROUP", help="run just these groups")
+    parser.add_argument("--json", action="store_true", help="print one JSON object per figure and line")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    pkg = _package.load()
-    bench_node_groups(pkg, args.repeat)
-    bench_enable(args.repeat)
+
+    if args.list:
+        for name in GROUPS:
+            print(name)
+        return 0
+    if args.repeat < 1:
+        print(f"bench.py: --repeat must be at least 1, not {args.repeat}", file=sys.stderr)
+        return 2
+    if args.only:
+        unknown = [name for name in args.only if name not in GROUPS]
+        if unknown:
+            print(f"bench.py: unknown group {', '.join(map(repr, unknown))}; choices: {', '.join(GROUPS)}",
+                  file=sys.stderr)
+            return 2
+    selected = [name for name in GROUPS if not args.only or name in args.only]  # always in the defined order
+
+    # Before bpy is imported: install into a throwaway user folder, never the user's own.
+    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="urp_bench_user_"))
+    out = _claim_stdout()
+    ctx = Context(args.repeat)
+    for name in selected:
+        print(f"bench: {name} ...", file=sys.stderr, flush=True)
+        for fig in GROUPS[name](ctx):
+            fig = replace(fig, group=name)
+            out.write((json_record(fig) if args.json else table_row(fig)) + "\n")
+            out.flush()
     return 0
 
 

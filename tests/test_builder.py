@@ -82,19 +82,201 @@ def test_rebuild_keeps_values_set_on_group_nodes(fresh, builder, specs):
 
 
 def test_group_from_a_newer_addon_is_left_alone(fresh, builder, specs):
-    spec = specs[0]
-    group = builder.build(spec)
+    toon = specs[0]
+    group = builder.build(toon)
     group.nodes.remove(group.nodes["round"])
-    group["urp_version"] = spec.version + 5
-    builder.build(spec)
-    assert "round" not in group.nodes and group["urp_version"] == spec.version + 5
+    group["urp_version"] = toon.version + 5
+    builder.build(toon)
+    assert "round" not in group.nodes and group["urp_version"] == toon.version + 5
 
 
-def test_name_clash_with_another_tree_type_is_a_clear_error(fresh, builder, specs):
-    spec = specs[0]
-    bpy.data.node_groups.new(spec.name, "GeometryNodeTree")
-    with pytest.raises(builder.SpecError, match="rename it"):
-        builder.build(spec)
+def test_a_users_tree_with_our_name_is_never_touched(fresh, registry, builder):
+    scene = fresh
+    sphere = helpers.side_lit_sphere(scene, size=64)
+    mine = bpy.data.node_groups.new("URP Toon Simple", "ShaderNodeTree")
+    mine.nodes.new("ShaderNodeMath").name = "my math"
+    other = bpy.data.node_groups.new("URP Outline Hull", "ShaderNodeTree")  # another tree type, same name
+    recipe = registry.get("toon_simple")
+    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    assert [n.name for n in mine.nodes] == ["my math"] and builder.SPEC_KEY not in mine
+    ours = sphere.active_material.node_tree.nodes["URP"].node_tree
+    assert ours != mine and ours[builder.SPEC_KEY] == "URP Toon Simple"
+    values = helpers.render(scene, "cycles", samples=4, name="beside_users")
+    covered = values[..., 0][values[..., 3] > 0.999]
+    assert helpers.share_near(covered, [k / 4 for k in range(5)]) > 0.9
+    hull = builder.build(registry.get("outline_hull").groups()[0])
+    assert hull != other and hull.bl_idname == "GeometryNodeTree" and len(other.nodes) == 0
+
+
+def test_an_edited_group_is_noticed_and_rebuilt(fresh, registry, builder, urp):
+    import importlib
+
+    operators = importlib.import_module(urp.__name__ + ".addon.operators")
+    scene = fresh
+    sphere = helpers.side_lit_sphere(scene, size=64)
+    recipe = registry.get("toon_simple")
+    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    group = sphere.active_material.node_tree.nodes["URP"].node_tree
+    assert operators.stale_groups(cached=True) == []
+    group.nodes.remove(group.nodes["round"])  # same version, different contents
+    assert [(g.name, state) for g, _s, state in operators.stale_groups(cached=True)] == [(group.name, "modified")]
+    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    assert "round" in group.nodes and operators.stale_groups() == []
+    values = helpers.render(scene, "cycles", samples=4, name="edited_rebuilt")
+    covered = values[..., 0][values[..., 3] > 0.999]
+    assert helpers.share_near(covered, [k / 4 for k in range(5)]) > 0.9
+
+
+def _points_object(scene, count=3):
+    mesh = bpy.data.meshes.new("Points")
+    mesh.from_pydata([(float(i), 0.0, 0.0) for i in range(count)], [], [])
+    ob = bpy.data.objects.new("Points", mesh)
+    scene.collection.objects.link(ob)
+    return ob
+
+
+def _evaluated_positions(ob):
+    evaluated = ob.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    return [tuple(v.co) for v in evaluated.data.vertices]
+
+
+def test_simulation_zone_moves_points_frame_by_frame(fresh, builder, spec):
+    """Points fall under gravity: velocity is zone state, position += velocity × Δt, velocity += g × Δt."""
+    S, N, Z = spec.Socket, spec.Node, spec.Zone
+    falling = spec.GroupSpec(
+        "URP Test Falling", "GeometryNodeTree", 1, modifier=True,
+        inputs=[S("Geometry", "GEOMETRY"), S("Gravity", "FLOAT", default=-9.81)],
+        outputs=[S("Geometry", "GEOMETRY")],
+        nodes={
+            "sim_in": N("GeometryNodeSimulationInput"),
+            "sim_out": N("GeometryNodeSimulationOutput"),
+            "g": N("ShaderNodeCombineXYZ", label="(0, 0, g)"),
+            "dv": N("ShaderNodeVectorMath", label="g Δt", props={"operation": "SCALE"}),
+            "v": N("ShaderNodeVectorMath", label="v + g Δt", props={"operation": "ADD"}),
+            "dx": N("ShaderNodeVectorMath", label="v Δt", props={"operation": "SCALE"}),
+            "move": N("GeometryNodeSetPosition"),
+        },
+        zones=[Z("SIMULATION", "sim_in", "sim_out", items=[("VECTOR", "Velocity")])],
+        links=[
+            ("in:Geometry", "sim_in:Geometry"),
+            ("in:Gravity", "g:Z"),
+            ("g:Vector", "dv:Vector"), ("sim_in:Delta Time", "dv:Scale"),
+            ("sim_in:Velocity", "v:Vector"), ("dv:Vector", "v:Vector#2"),
+            ("v:Vector", "dx:Vector"), ("sim_in:Delta Time", "dx:Scale"),
+            ("sim_in:Geometry", "move:Geometry"), ("dx:Vector", "move:Offset"),
+            ("move:Geometry", "sim_out:Geometry"), ("v:Vector", "sim_out:Velocity"),
+            ("sim_out:Geometry", "out:Geometry"),
+        ],
+    )
+    scene = fresh
+    scene.render.fps = 24
+    ob = _points_object(scene)
+    mod = ob.modifiers.new("Falling", "NODES")
+    mod.node_group = builder.build(falling)
+    dt, z, v = 1 / 24, 0.0, 0.0
+    for frame in range(1, 7):
+        scene.frame_set(frame)
+        if frame > 1:  # the start frame is the initial state
+            v += -9.81 * dt
+            z += v * dt
+        got = _evaluated_positions(ob)
+        assert [p[0] for p in got] == pytest.approx([0.0, 1.0, 2.0])
+        assert [p[2] for p in got] == pytest.approx([z] * 3, abs=1e-5), frame
+    assert z < -0.2
+
+
+def test_items_ramps_curves_and_nested_groups_work(fresh, builder, spec):
+    S, N = spec.Socket, spec.Node
+    lift = spec.GroupSpec(
+        "URP Test Lift", "GeometryNodeTree", 1,
+        inputs=[S("Geometry", "GEOMETRY"), S("Height", "FLOAT", default=1.0)],
+        outputs=[S("Geometry", "GEOMETRY")],
+        nodes={"z": N("ShaderNodeCombineXYZ"), "move": N("GeometryNodeSetPosition")},
+        links=[("in:Height", "z:Z"), ("in:Geometry", "move:Geometry"), ("z:Vector", "move:Offset"),
+               ("move:Geometry", "out:Geometry")],
+    )
+    outer = spec.GroupSpec(
+        "URP Test Outer", "GeometryNodeTree", 1, modifier=True,
+        inputs=[S("Geometry", "GEOMETRY")], outputs=[S("Geometry", "GEOMETRY")],
+        nodes={
+            "menu": N("GeometryNodeMenuSwitch", props={"data_type": "FLOAT"},
+                      items=[("", "Low"), ("", "High"), ("", "Higher")], inputs={"Menu": "High", "High": 2.0}),
+            "index": N("GeometryNodeIndexSwitch", props={"data_type": "FLOAT"}, items=[("", "")] * 3,
+                       inputs={"Index": 2, "2": 0.5}),
+            "sum": N("ShaderNodeMath", props={"operation": "ADD"}),
+            "lift": N("GeometryNodeGroup", group=lift),
+            "capture": N("GeometryNodeCaptureAttribute", items=[("FLOAT", "Height"), ("VECTOR", "Where")]),
+            "bake": N("GeometryNodeBake", items=[("GEOMETRY", "Geometry")]),
+        },
+        links=[("menu:Output", "sum:Value"), ("index:Output", "sum:Value#2"),
+               ("in:Geometry", "capture:Geometry"), ("capture:Geometry", "lift:Geometry"),
+               ("sum:Value", "lift:Height"), ("lift:Geometry", "bake:Geometry"), ("bake:Geometry", "out:Geometry")],
+    )
+    shader = spec.GroupSpec(
+        "URP Test Ramp", "ShaderNodeTree", 1, outputs=[S("Color", "COLOR")],
+        nodes={
+            "ramp": N("ShaderNodeValToRGB", ramp=[(0.0, (0, 0, 0, 1)), (0.3, (0.5, 0.5, 0.5, 1)), (0.8, (1, 1, 1, 1))],
+                      ramp_interpolation="CONSTANT"),
+            "curve": N("ShaderNodeFloatCurve", curves=[[(0.0, 1.0), (0.5, 0.5), (1.0, 0.0)]]),
+        },
+        links=[("curve:Value", "ramp:Factor"), ("ramp:Color", "out:Color")],
+    )
+    scene = fresh
+    ob = _points_object(scene, 2)
+    mod = ob.modifiers.new("Outer", "NODES")
+    mod.node_group = builder.build(outer)
+    assert [p[2] for p in _evaluated_positions(ob)] == pytest.approx([2.5, 2.5])  # menu "High" + index 2
+    assert [g.name for g in bpy.data.node_groups].count("URP Test Lift") == 1
+    capture = mod.node_group.nodes["capture"]
+    assert [s.name for s in capture.outputs][1:3] == ["Height", "Where"]
+    group = builder.build(shader)
+    ramp = group.nodes["ramp"].color_ramp
+    assert [round(ramp.evaluate(x)[0], 3) for x in (0.1, 0.5, 0.9)] == [0.0, 0.5, 1.0]
+    mapping = group.nodes["curve"].mapping
+    assert mapping.evaluate(mapping.curves[0], 0.5) == pytest.approx(0.5, abs=1e-3)
+    assert mapping.evaluate(mapping.curves[0], 0.0) == pytest.approx(1.0, abs=1e-3)
+
+
+def test_every_socket_kind_builds_or_is_a_clear_spec_error(fresh, builder, spec):
+    built, refused = set(), set()
+    for tree_type in spec.TREE_TYPES:
+        for kind in spec.SOCKET_TYPES:
+            s = spec.GroupSpec(f"URP Test {kind} {tree_type}", tree_type, 1, inputs=[spec.Socket("X", kind)])
+            try:
+                group = builder.build(s)
+            except builder.SpecError as exc:
+                assert kind in str(exc) and tree_type in str(exc)
+                refused.add((kind, tree_type))
+            else:
+                assert [it.socket_type for it in builder.interface_sockets(group, "INPUT")] == [spec.SOCKET_TYPES[kind]]
+                built.add((kind, tree_type))
+    assert {("ROTATION", "GeometryNodeTree"), ("MATRIX", "GeometryNodeTree"), ("MENU", "GeometryNodeTree"),
+            ("COLLECTION", "GeometryNodeTree"), ("IMAGE", "GeometryNodeTree"), ("STRING", "CompositorNodeTree"),
+            ("SHADER", "ShaderNodeTree")} <= built
+    assert ("GEOMETRY", "CompositorNodeTree") in refused and ("ROTATION", "ShaderNodeTree") in refused
+    assert not [g for g in bpy.data.node_groups if builder.SPEC_KEY not in g], "a failed build left a group behind"
+    with pytest.raises(spec.SpecError, match="unknown kind 'QUATERNION'"):
+        spec.Socket("Q", "QUATERNION")
+
+
+def test_compositor_settings_as_attributes_or_input_sockets(fresh, builder, spec):
+    N = spec.Node
+    blur = spec.GroupSpec(
+        "URP Test Blur", "CompositorNodeTree", 1,
+        inputs=[spec.Socket("Image", "COLOR")], outputs=[spec.Socket("Image", "COLOR")],
+        nodes={"blur": N("CompositorNodeBlur", props={"Size": (3.0, 4.0), "Type": "Gaussian"}),
+               "mix": N("ShaderNodeMix", props={"data_type": "RGBA", "blend_type": "MULTIPLY"},
+                        inputs={"Factor_Float": 1.0})},
+        links=[("in:Image", "blur:Image"), ("blur:Image", "mix:A_Color"), ("mix:Result_Color", "out:Image")],
+    )
+    group = builder.build(blur)
+    assert tuple(group.nodes["blur"].inputs["Size"].default_value) == pytest.approx((3.0, 4.0))
+    assert group.nodes["blur"].inputs["Type"].default_value == "Gaussian"
+    assert group.nodes["mix"].blend_type == "MULTIPLY"
+    wrong = spec.GroupSpec("URP Test Wrong", "CompositorNodeTree", 1,
+                           nodes={"blur": N("CompositorNodeBlur", props={"Radius": 3})})
+    with pytest.raises(builder.SpecError, match="no setting or input 'Radius'"):
+        builder.build(wrong)
 
 
 def _absolute(node):
