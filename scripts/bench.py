@@ -180,6 +180,7 @@ def bench_node_groups(ctx: Context) -> list[Figure]:
 
 @group("enable")
 def bench_enable(ctx: Context) -> list[Figure]:
+    import bpy  # noqa: F401  (addon_utils is importable once bpy is)
     import addon_utils
 
     module = ctx.extension()
@@ -225,8 +226,8 @@ class _OperatorProps:
 
 @group("panel")
 def bench_panel(ctx: Context) -> list[Figure]:
-    import addon_utils
     import bpy
+    import addon_utils
 
     module = ctx.extension()
     addon_utils.enable(module, default_set=True)
@@ -280,7 +281,9 @@ def table_row(fig: Figure) -> str:
 
 
 def json_record(fig: Figure) -> str:
-    return json.dumps(asdict(fig))
+    record = asdict(fig)
+    keys = ("group", "name", "value", "unit", "anchor", "anchor_value", "ratio", "sizes")
+    return json.dumps({k: record[k] for k in keys})
 
 
 def _claim_stdout():
@@ -310,7 +313,7 @@ def main(argv=None) -> int:
     if args.only:
         unknown = [name for name in args.only if name not in GROUPS]
         if unknown:
-            print(f"bench.py: unknown group {', '.join(map(repr, unknown))}; choices: {', '.join(GROUPS)}",
+            print(f"bench.py: unknown group{'s' if len(unknown) > 1 else ''} {', '.join(map(repr, unknown))}; choices: {', '.join(GROUPS)}",
                   file=sys.stderr)
             return 2
     selected = [name for name in GROUPS if not args.only or name in args.only]  # always in the defined order
