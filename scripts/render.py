@@ -126,9 +126,9 @@ def parse(argv, registry, opened=""):
     if not args.out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
     args.out = pathlib.Path(args.out).resolve()
+    _check_writable(args.out)
     if args.out.suffix.lower() not in FORMATS:
         raise ArgumentError(f"--out must end in one of {', '.join(FORMATS)}, not {args.out.name!r}")
-    _check_writable(args.out)
     return args
 
 

@@ -52,16 +52,27 @@ def test_list_plain_names_recipes_and_parameters():
         (["--recipe", "toon_simple", "--out", "x.gif"], [".png"]),
         (["--recipe", "toon_simple"], ["--out"]),
         (["--recipe", "toon_simple", "--blend", "/no/such.blend", "--out", "x.png"], ["not a file"]),
+        (["--recipe", "toon_ramp", "--set", "shadow_value=nan", "--out", "x.png"], ["finite"]),
+        (["--recipe", "outline_hull", "--set", "thickness=inf", "--out", "x.png"], ["finite"]),
+        (["--recipe", "toon_ramp", "--set", "mid_threshold=0.8", "--out", "x.png"], ["below lit_threshold"]),
+        (["--recipe", "toon_simple", "--engine", "cycles", "--samples", "99999999", "--out", "x.png"],
+         ["--samples", "16777216"]),
+        (["--recipe", "toon_simple", "--resolution", "2x3", "--out", "x.png"], ["4..65536"]),
+        (["--recipe", "toon_simple", "--frame", "2000000", "--out", "x.png"], ["--frame", "1048574"]),
+        (["--recipe", "toon_simple", "--out", "{tmp}"], ["is a folder"]),
+        (["--recipe", "toon_simple", "--out", "{tmp}/file/x.png"], ["is a file, not a folder"]),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line_naming_the_choices(args, names, tmp_path):
-    run = cli(*args)
+    (tmp_path / "file").write_text("not a folder")
+    run = cli(*[a.replace("{tmp}", str(tmp_path)) for a in args])
     assert run.returncode == 2, run.stdout + run.stderr
+    assert "[1/" not in run.stdout, "work started before the arguments were checked"
     lines = [line for line in run.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, run.stderr
     for name in names:
         assert name in lines[0]
-    assert not list(tmp_path.iterdir())
+    assert [p.name for p in tmp_path.iterdir()] == ["file"]
 
 
 def test_render_demo_writes_the_image(tmp_path):
@@ -117,13 +128,29 @@ def test_scene_without_sun_exits_1_with_a_message(fresh, tmp_path):
     assert not (tmp_path / "x.png").exists()
 
 
-def test_failed_render_exits_1(tmp_path):
-    blocker = tmp_path / "file"
-    blocker.write_text("not a folder")
-    run = cli("--recipe", "toon_simple", "--samples", "1", "--resolution", "16x16", "--engine", "cycles",
-              "--out", str(blocker / "x.png"))
-    assert run.returncode == 1
-    assert "error" in run.stderr and "Traceback" not in run.stderr
+def test_missing_object_parameter_in_the_file_exits_2(fresh, tmp_path):
+    """An OBJECT parameter is checked once the file is open, before the recipe changes it."""
+    blend = tmp_path / "user.blend"
+    _user_file(blend)
+    script = f"""
+import sys
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import _package, render
+from importlib import import_module
+pkg = _package.load()
+import_module(pkg.__name__ + ".addon.recipes")
+registry = import_module(pkg.__name__ + ".addon.registry")
+toon = registry.get("toon_simple")
+registry.register_recipe(registry.Recipe("test_picks", "Picks", "Test", "Picks an object", ("cycles",),
+    extra_params=(registry.Param("bed", "Bed", "OBJECT", "", object_types=("MESH",), description="A mesh"),),
+    apply=toon.apply, build_demo=toon.build_demo))
+sys.exit(render.main(["render.py", "--recipe", "test_picks", "--blend", {str(blend)!r}, "--set", "bed=Nowhere",
+                      "--out", {str(tmp_path / "x.png")!r}]))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert "no object named 'Nowhere'" in run.stderr and "applying" not in run.stdout
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_file_opened_by_blender_counts_as_blend(fresh, tmp_path):
