@@ -172,3 +172,56 @@ sys.exit(render.main(["blender", "-b", {str(blend)!r}, "--python", "scripts/rend
     px = helpers.read(out)
     values = px[:, :100][..., 0][px[:, :100][..., 3] > 0.999]
     assert helpers.share_near(values, [0, 1 / 3, 2 / 3, 1]) > 0.9
+
+
+def test_scene_recipe_acts_on_the_files_scene_and_bakes(fresh, tmp_path):
+    """A scene recipe through --blend: it changes the file's scene (a compositor node halving the image), and
+    its bake runs after the apply with one progress line per step."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    card = helpers.mesh_object(scene, "Card", "plane", size=4)
+    mat = bpy.data.materials.new("White")
+    mat.node_tree.nodes.clear()
+    emit = mat.node_tree.nodes.new("ShaderNodeEmission")
+    mat.node_tree.links.new(emit.outputs[0], mat.node_tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
+    card.data.materials.append(mat)
+    helpers.black_world(scene)
+    helpers.ortho_camera(scene, (0, 0, 5), (0, 0, 0), 2.0)
+    helpers.setup(scene, 8, 8)
+    scene.cycles.use_denoising = False
+    blend = tmp_path / "card.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    out = tmp_path / "card.exr"
+    script = f"""
+import sys
+from types import SimpleNamespace
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import _package, render
+from importlib import import_module
+pkg = _package.load()
+import_module(pkg.__name__ + ".addon.recipes")
+registry = import_module(pkg.__name__ + ".addon.registry")
+spec = import_module(pkg.__name__ + ".node_groups.spec")
+half = spec.GroupSpec("URP Test Half", "CompositorNodeTree", 1,
+    inputs=[spec.Socket("Image", "COLOR", default=(0, 0, 0, 1))], outputs=[spec.Socket("Image", "COLOR")],
+    nodes={{"mix": spec.Node("ShaderNodeMix", props={{"data_type": "RGBA", "blend_type": "MULTIPLY"}},
+                            inputs={{"Factor_Float": 1.0, "B_Color": (0.5, 0.5, 0.5, 1.0)}})}},
+    links=[("in:Image", "mix:A_Color"), ("mix:Result_Color", "out:Image")])
+def apply(scene, objects, params):
+    builder = import_module(pkg.__name__ + ".node_groups.builder")
+    compositor = import_module(pkg.__name__ + ".addon.compositor")
+    compositor.place(scene, "test_half", builder.build(half), compositor.STAGES["color_grading"])
+    return "halved " + scene.name
+def bake(scene, params):
+    for i in range(3):
+        yield i + 1, 3, "baking"
+registry.register_recipe(registry.Recipe("test_half", "Half", "Test", "Halves the image", ("cycles",),
+    target="SCENE", apply=apply, build_demo=lambda s, p: None, hooks=SimpleNamespace(bake=bake)))
+sys.exit(render.main(["render.py", "--recipe", "test_half", "--blend", {str(blend)!r}, "--engine", "cycles",
+                      "--samples", "1", "--out", {str(out)!r}]))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert "applying test_half to the scene 'Scene'" in run.stdout and "halved Scene" in run.stdout
+    assert "[3/3] baking" in run.stdout and "[5/5]" in run.stdout
+    assert float(helpers.read(out)[..., 0].mean()) == pytest.approx(0.5, abs=1e-3)

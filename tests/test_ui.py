@@ -119,3 +119,22 @@ def test_update_node_groups_rebuilds_outdated_groups_in_place(fresh, registry):
     group = bpy.data.node_groups["URP Toon Simple"]
     assert group.as_pointer() == pointer and "round" in group.nodes and group["urp_version"] >= 1
     assert ob.active_material.node_tree.nodes["URP"].node_tree == group
+
+
+def test_a_scene_recipe_section_offers_apply_to_scene_bake_and_clear(urp, registry):
+    import importlib
+    from types import SimpleNamespace
+
+    ui = importlib.import_module(urp.__name__ + ".addon.ui")
+    recipe = registry.Recipe(
+        "test_scene", "Test Scene", "Test", "A scene recipe", ("cycles",), target="SCENE",
+        extra_params=(registry.Param("count", "Count", "INT", 2, min=1, description="How many"),),
+        apply=lambda *a: "", build_demo=lambda *a: None,
+        hooks=SimpleNamespace(bake=lambda scene, params: iter(()), clear=lambda scene: None))
+    panel = ui.recipe_panel_class(recipe)
+    context = SimpleNamespace(scene=SimpleNamespace(urp=SimpleNamespace(test_scene=SimpleNamespace(count=5))))
+    log = _draw(panel, context)
+    buttons = [(args[0], kwargs.get("text")) for kind, args, kwargs in log if kind == "operator"]
+    assert buttons == [("urp.apply_test_scene", "Apply to Scene"), ("urp.bake", None), ("urp.clear", None),
+                       ("urp.create_demo_scene", None)]
+    assert ("set", "count", 5) in log and ("set", "recipe", "test_scene") in log
