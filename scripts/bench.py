@@ -42,6 +42,7 @@ they are defined here. Each group sets up the state it needs itself (empty file,
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import pathlib
@@ -224,6 +225,9 @@ class _OperatorProps:
         pass
 
 
+TWENTY = 20
+
+
 @group("panel")
 def bench_panel(ctx: Context) -> list[Figure]:
     import bpy
@@ -257,11 +261,36 @@ def bench_panel(ctx: Context) -> list[Figure]:
         # The status cache is keyed on each group's pointer, version and counts: emptying it is what a change to
         # the groups does to the next draw.
         first = ctx.measure(draw, setup=operators._STATUS_CACHE.clear)
+
+        # Twenty recipes: the recipes' groups copied under other names until there are twenty recipes' worth,
+        # known to the add-on's spec table, built in the file, and a recipe section drawn per recipe.
+        copies = -(-TWENTY // len(recipes))
+        table = operators.group_specs()
+        extra = {}
+        for i in range(1, copies):
+            for spec in _all_specs(specs):
+                clone = dataclasses.replace(spec, name=f"{spec.name} (copy {i})")
+                extra[clone.name] = clone
+        table.update(extra)
+        for spec in extra.values():
+            builder.build(spec)
+        many = ([panels[0]] + (panels[1:] * copies)[:TWENTY], [owners[0]] + (owners[1:] * copies)[:TWENTY])
+
+        def draw_twenty():
+            for cls, owner in zip(*many):
+                cls.draw(owner, context)
+
+        draw_twenty()
+        twenty = ctx.measure(draw_twenty)
+        twenty_sizes = {"recipes": TWENTY, "panels": len(many[0]), "groups": len(built) + len(extra)}
+        for name in extra:
+            del table[name]
     finally:
         addon_utils.disable(module, default_set=True)
     return [
         timing("panel draw", redraw, "panel draw, no URP groups", empty, **sizes),
         timing("panel draw, first", first, "panel draw, no URP groups", empty, **sizes),
+        timing("panel draw, 20 recipes", twenty, "panel draw, no URP groups", empty, **twenty_sizes),
     ]
 
 
