@@ -31,6 +31,9 @@ Groups and their figures (``sizes`` in each figure says how much work it measure
     panel draw, first       the same draw right after the groups changed (the status cache empty, so every
                             group's status is worked out again)
                             anchor: the same draw in a file with no URP groups
+    panel draw, 20 recipes  the redraw with twenty recipes' worth of groups in the file (the recipes' groups
+                            copied under other names) and twenty recipe sections drawn
+                            anchor: the same draw in a file with no URP groups (the real recipes' sections)
                             The panels' draw functions run with a stand-in layout (as tests/test_ui.py does, so
                             this works in background mode): the figures are the add-on's Python side of a draw,
                             not Blender's layout and drawing.
