@@ -271,15 +271,23 @@ def render_layers(scene) -> list:
 def apply_recipe(recipe, scene, objects, params) -> str:
     """Apply ``recipe`` with checked ``params`` (from ``recipe.resolve``): every check, then the change, all or
     nothing. Object recipes take the meshes among ``objects``; scene recipes ignore them."""
+    from ..node_groups import builder
+
     require_objects(recipe, params)
     targets = require_meshes(objects) if recipe.target == "OBJECTS" else []
     passes = recipe.hook("passes")
     layers = render_layers(scene) if passes else []
+    # Our groups edited by hand are rebuilt by the apply: say so, since the edit is gone.
+    edited = [spec.name for spec in recipe.groups()
+              if (group := builder.find(spec)) is not None and builder.status(group, spec) == "modified"]
     with transaction(targets, layers):
         for layer in layers:
             for name in passes(params):
                 setattr(layer, name, True)
-        return recipe.apply(scene, targets, params)
+        message = recipe.apply(scene, targets, params)
+    if edited:
+        message += f"; rebuilt the edited node group(s) {', '.join(edited)} from the add-on's spec"
+    return message
 
 
 def build_demo(recipe, scene, params) -> None:

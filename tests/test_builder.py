@@ -120,7 +120,9 @@ def test_an_edited_group_is_noticed_and_rebuilt(fresh, registry, builder, urp):
     assert operators.stale_groups(cached=True) == []
     group.nodes.remove(group.nodes["round"])  # same version, different contents
     assert [(g.name, state) for g, _s, state in operators.stale_groups(cached=True)] == [(group.name, "modified")]
-    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    kit = importlib.import_module(urp.__name__ + ".addon.kit")
+    message = kit.apply_recipe(recipe, scene, [sphere], recipe.resolve({"shades": 4}))
+    assert "rebuilt the edited node group(s) URP Toon Simple" in message
     assert "round" in group.nodes and operators.stale_groups() == []
     values = helpers.render(scene, "cycles", samples=4, name="edited_rebuilt")
     covered = values[..., 0][values[..., 3] > 0.999]
