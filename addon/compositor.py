@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import bpy
 
+from ..node_groups.builder import interface_sockets
+
 TREE_NAME = "URP Compositing"
 RECIPE_KEY = "urp_recipe"
 STAGE_KEY = "urp_stage"
@@ -27,7 +29,7 @@ def _output(tree):
     if out is None:
         out = tree.nodes.new("NodeGroupOutput")
         out.location = (600, 0)
-    if not [it for it in tree.interface.items_tree if it.item_type == "SOCKET" and it.in_out == "OUTPUT"]:
+    if not interface_sockets(tree, "OUTPUT"):
         tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
     return out
 

@@ -127,7 +127,9 @@ def copy_base_color(source, tree, target_socket):
 
 def require_inputs(group, names) -> None:
     """Refuse, before any change, a group that lacks an input the recipe sets (made by a newer add-on)."""
-    have = {it.name for it in group.interface.items_tree if it.item_type == "SOCKET" and it.in_out == "INPUT"}
+    from ..node_groups.builder import interface_sockets
+
+    have = {it.name for it in interface_sockets(group, "INPUT")}
     missing = [n for n in names if n not in have]
     if missing:
         raise RecipeError(f"The node group {group.name!r} has no input {', '.join(map(repr, missing))}: it was made "

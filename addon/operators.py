@@ -83,6 +83,14 @@ def _hooked_items(hook):
     return items
 
 
+def _hooked(recipe_id: str, hook: str):
+    """(recipe, its hook) or a RecipeError saying the recipe has no such step."""
+    recipe = registry.get(recipe_id)
+    if recipe.hook(hook) is None:
+        raise registry.RecipeError(f"{recipe.title} has nothing to {hook}")
+    return recipe, recipe.hook(hook)
+
+
 def _scene_params(context, recipe):
     settings = getattr(context.scene.urp, recipe.id, None) if hasattr(context.scene, "urp") else None
     return recipe.resolve(properties.values_of(settings, recipe) if settings else None, _base_dir())
@@ -129,19 +137,15 @@ class SCENE_OT_urp_bake(bpy.types.Operator):
         return True
 
     def _start(self, context):
-        self._recipe = registry.get(self.recipe)
-        if self._recipe.hook("bake") is None:
-            raise registry.RecipeError(f"{self._recipe.title} has nothing to bake")
-        self._steps = self._recipe.hook("bake")(context.scene, _scene_params(context, self._recipe))
+        self._recipe, bake = _hooked(self.recipe, "bake")
+        self._steps = bake(context.scene, _scene_params(context, self._recipe))
 
     def execute(self, context):
         """Without a window (background mode, scripts): the whole bake, one line per step on stdout."""
         from . import kit
 
         try:
-            recipe = registry.get(self.recipe)
-            if recipe.hook("bake") is None:
-                raise registry.RecipeError(f"{recipe.title} has nothing to bake")
+            recipe, _bake = _hooked(self.recipe, "bake")
             kit.run_bake(recipe, context.scene, _scene_params(context, recipe))
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
@@ -207,10 +211,8 @@ class SCENE_OT_urp_clear(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            recipe = registry.get(self.recipe)
-            if recipe.hook("clear") is None:
-                raise registry.RecipeError(f"{recipe.title} has nothing to clear")
-            message = recipe.hook("clear")(context.scene)
+            recipe, clear = _hooked(self.recipe, "clear")
+            message = clear(context.scene)
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

@@ -234,20 +234,17 @@ def _set(node, key: str, value, spec_name: str):
 
 
 def _items(node, nspec: Node, spec_name: str):
-    kinds = [_ITEM_TYPES.get(kind, kind) for kind, _name in nspec.items]
-    if hasattr(node, "capture_items"):
-        node.capture_items.clear()
-        for kind, (_k, name) in zip(kinds, nspec.items):
-            node.capture_items.new(kind, name)
-    elif hasattr(node, "bake_items"):
-        node.bake_items.clear()
-        for kind, (_k, name) in zip(kinds, nspec.items):
-            node.bake_items.new(kind, name)
-    elif hasattr(node, "enum_items"):
+    typed = next((c for c in ("capture_items", "bake_items") if hasattr(node, c)), None)
+    if typed is not None:  # items with a socket type and a name
+        items = getattr(node, typed)
+        items.clear()
+        for kind, name in nspec.items:
+            items.new(_ITEM_TYPES.get(kind, kind), name)
+    elif hasattr(node, "enum_items"):  # names only
         node.enum_items.clear()
         for _kind, name in nspec.items:
             node.enum_items.new(name)
-    elif hasattr(node, "index_switch_items"):
+    elif hasattr(node, "index_switch_items"):  # one unnamed entry each
         node.index_switch_items.clear()
         for _ in nspec.items:
             node.index_switch_items.new()

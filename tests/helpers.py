@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import pathlib
 import tempfile
@@ -137,3 +138,21 @@ def share_near(values: np.ndarray, targets, tolerance=0.02) -> float:
     """Fraction of values within ``tolerance`` of one of ``targets``: 1.0 means no gradient in between."""
     d = np.min(np.abs(values[:, None] - np.asarray(targets)[None, :]), axis=1)
     return float(np.mean(d <= tolerance))
+
+
+@contextlib.contextmanager
+def node_editor(tree):
+    """Run operators as from a shader node editor showing ``tree`` (the 3D View's area, turned and turned back)."""
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
+    area.type = "NODE_EDITOR"
+    area.ui_type = "ShaderNodeTree"
+    space = area.spaces.active
+    space.pin = True
+    space.node_tree = tree
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    try:
+        with bpy.context.temp_override(window=window, area=area, region=region, space_data=space):
+            yield tree
+    finally:
+        area.type = "VIEW_3D"

@@ -112,19 +112,8 @@ def test_add_node_group_refuses_a_linked_tree(fresh, tmp_path):
         dst.materials = ["Shared"]
     linked = bpy.data.materials["Shared"]
     assert linked.library is not None
-    window = bpy.context.window_manager.windows[0]
-    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
-    area.type = "NODE_EDITOR"
-    area.ui_type = "ShaderNodeTree"
-    space = area.spaces.active
-    space.pin = True
-    space.node_tree = linked.node_tree
-    region = next(r for r in area.regions if r.type == "WINDOW")
-    try:
-        with bpy.context.temp_override(window=window, area=area, region=region, space_data=space):
-            count = len(linked.node_tree.nodes)
-            with pytest.raises(RuntimeError, match="linked from another file"):
-                bpy.ops.urp.add_node_group(group="URP Toon Ramp")
-            assert len(linked.node_tree.nodes) == count and "URP Toon Ramp" not in bpy.data.node_groups
-    finally:
-        area.type = "VIEW_3D"
+    with helpers.node_editor(linked.node_tree):
+        count = len(linked.node_tree.nodes)
+        with pytest.raises(RuntimeError, match="linked from another file"):
+            bpy.ops.urp.add_node_group(group="URP Toon Ramp")
+        assert len(linked.node_tree.nodes) == count and "URP Toon Ramp" not in bpy.data.node_groups

@@ -102,6 +102,5 @@ def test_groups_build_once_and_again_change_nothing(fresh, registry, builder, re
     assert [(g.as_pointer(), builder.fingerprint(g), len(g.nodes)) for g in second] == state
     assert sorted(bpy.data.node_groups.keys()) == names
     assert all(builder.status(g, s) == "current" for g, s in zip(second, specs))
-    builder.build_all([s for s in specs])
     [builder.build(s, force=True) for s in specs]  # a forced rebuild reuses the datablocks too
     assert sorted(bpy.data.node_groups.keys()) == names

@@ -69,19 +69,8 @@ def node_editor(fresh):
     scene = fresh
     ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 1, 1))
     bpy.context.view_layer.objects.active = ob
-    window = bpy.context.window_manager.windows[0]
-    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
-    area.type = "NODE_EDITOR"
-    area.ui_type = "ShaderNodeTree"
-    space = area.spaces.active
-    space.pin = True
-    space.node_tree = ob.active_material.node_tree
-    region = next(r for r in area.regions if r.type == "WINDOW")
-    try:
-        with bpy.context.temp_override(window=window, area=area, region=region, space_data=space):
-            yield ob.active_material.node_tree
-    finally:
-        area.type = "VIEW_3D"
+    with helpers.node_editor(ob.active_material.node_tree) as tree:
+        yield tree
 
 
 def test_add_node_group_adds_a_built_group_node(node_editor):
