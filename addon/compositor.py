@@ -16,6 +16,8 @@ from ..node_groups.builder import interface_sockets
 TREE_NAME = "URP Compositing"
 RECIPE_KEY = "urp_recipe"
 STAGE_KEY = "urp_stage"
+# Helper nodes a recipe's group node reads from (an Image node with a LUT strip): "recipe id:group input".
+HELPER_KEY = "urp_helper"
 
 # URP's post-processing order: ambient occlusion first, then outlines, masks, colour grading last.
 STAGES = {"ambient_occlusion": 100, "outline": 200, "stencil": 300, "color_grading": 400}
@@ -94,9 +96,22 @@ def _relink(tree, source, nodes):
         tree.links.new(previous, out.inputs[0])
 
 
-def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | None = None):
-    """Add or update the recipe's group node in the chain; ``passes`` links group inputs to render passes
-    (group input name -> Render Layers output name). Returns the node."""
+def _image_node(tree, recipe_id: str, group_input: str, node):
+    key = f"{recipe_id}:{group_input}"
+    helper = next((n for n in tree.nodes if n.get(HELPER_KEY) == key), None)
+    if helper is None:
+        helper = tree.nodes.new("CompositorNodeImage")
+        helper[HELPER_KEY] = key
+        helper.label = f"{group_input} ({node.label})"
+    helper.location = (node.location.x - 60, node.location.y - 260)
+    return helper
+
+
+def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | None = None,
+          images: dict | None = None):
+    """Add or update the recipe's group node in the chain. ``passes`` links group inputs to render passes
+    (group input name -> Render Layers output name); ``images`` feeds group inputs from Image nodes showing
+    the given images (group input name -> bpy Image). Returns the node."""
     tree = ensure_tree(scene)
     source, nodes = chain(tree)
     node = find(tree, recipe_id)
@@ -115,6 +130,10 @@ def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | Non
         layers = render_layers(tree, scene)
         for group_input, pass_name in passes.items():
             tree.links.new(layers.outputs[pass_name], node.inputs[group_input])
+    for group_input, image in (images or {}).items():
+        helper = _image_node(tree, recipe_id, group_input, node)
+        helper.image = image
+        tree.links.new(helper.outputs["Image"], node.inputs[group_input])
     return node
 
 
@@ -128,5 +147,7 @@ def remove(scene, recipe_id: str) -> bool:
     if node in nodes:
         nodes.remove(node)
     tree.nodes.remove(node)
+    for helper in [n for n in tree.nodes if str(n.get(HELPER_KEY, "")).startswith(recipe_id + ":")]:
+        tree.nodes.remove(helper)
     _relink(tree, source, nodes)
     return True

@@ -336,11 +336,21 @@ class NODE_OT_urp_update_node_groups(bpy.types.Operator):
 classes = []
 
 
+def recipe_operators() -> list:
+    """The operators recipes bring through their ``operators`` hook, in registry order."""
+    out = []
+    for recipe in registry.recipes():
+        if recipe.hook("operators"):
+            out.extend(cls for cls in recipe.hook("operators")() if cls not in out)
+    return out
+
+
 def register():
     _ENUM_CACHE.clear()
     classes[:] = [apply_operator_class(r) for r in registry.recipes()]
     classes.extend((SCENE_OT_urp_create_demo_scene, SCENE_OT_urp_bake, SCENE_OT_urp_clear,
                     NODE_OT_urp_add_node_group, NODE_OT_urp_update_node_groups))
+    classes.extend(recipe_operators())
     for cls in classes:
         bpy.utils.register_class(cls)
 

@@ -27,7 +27,9 @@ PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "ENUM", "PATH", "OBJECT", "STRIN
 #   bake(scene, params)         a generator of (done, total, text) steps; it commits after its last step,
 #                               so closing it early (cancel) keeps the previous bake
 #   clear(scene)                remove what the recipe (and its bake) added
-HOOKS = ("validate", "passes", "bake", "clear")
+#   operators() -> [classes]    the recipe's own operators (import bpy inside): registered with the add-on and
+#                               shown in its sidebar section (e.g. exporting a LUT strip)
+HOOKS = ("validate", "passes", "bake", "clear", "operators")
 
 STRING_MAX = 1024
 

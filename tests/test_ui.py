@@ -49,7 +49,10 @@ def test_each_recipe_section_shows_its_parameters_and_buttons(fresh, registry):
         shown = [args[1] for kind, args, _ in log if kind == "prop"]
         assert shown == [p.id for p in recipe.params]
         operators = [args[0] for kind, args, _ in log if kind == "operator"]
-        assert operators == ["urp.apply_" + recipe.id, "urp.create_demo_scene"]
+        steps = [f"urp.{hook}" for hook in ("bake", "clear") if recipe.hook(hook)]
+        own = [cls.bl_idname for cls in recipe.hook("operators")()] if recipe.hook("operators") else []
+        assert operators == ["urp.apply_" + recipe.id, *steps, *own, "urp.create_demo_scene"]
+        assert all(hasattr(bpy.types, cls.__name__) for cls in (recipe.hook("operators") or list)())
         assert ("set", "recipe", recipe.id) in log
     # The tab lives in the 3D View sidebar under "URP".
     panel = bpy.types.VIEW3D_PT_urp

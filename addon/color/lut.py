@@ -1,0 +1,205 @@
+"""3D LUTs as numpy tables, Unity's strip layout, example looks, and .cube files through colour-science.
+
+No bpy here: the recipe moves pixels between these arrays and Blender images, and the tests and the benchmark
+use the same functions.
+
+A table has shape (N, N, N, 3) and is indexed ``table[r, g, b]`` (colour-science's ``LUT3D.table`` layout).
+Unity's strip (the e-book's NeutralLUT.png) is N blocks of N x N side by side: the block is blue, x inside a
+block is red, y is green with green 0 on the bottom row. Strips here are arrays of shape (N, N * N, 3) whose
+row 0 is that bottom row (Blender's pixel order); image files store the top row first, so readers and writers
+flip. Values are display values, read without any colour-space conversion (Unity: sRGB (Color Texture) off).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+
+import numpy as np
+
+from . import CUBE_SIZE_RANGE, DEFAULT_SIZE, LOOKS, STRIP_SIZES  # noqa: F401  (constants without numpy)
+
+# Rec. 709 luma weights, applied to display values as a paint program's gradient map does.
+_LUMA = np.array([0.2126, 0.7152, 0.0722])
+
+
+class LUTError(ValueError):
+    """A LUT file or strip that cannot be used; the message names the file and, for .cube, the line."""
+
+
+def neutral(size: int = DEFAULT_SIZE) -> np.ndarray:
+    """The identity table: ``table[r, g, b] = (r, g, b) / (size - 1)``."""
+    axis = np.linspace(0.0, 1.0, size)
+    r, g, b = np.meshgrid(axis, axis, axis, indexing="ij")
+    return np.stack([r, g, b], axis=-1)
+
+
+def _smoothstep(x, lo, hi):
+    t = np.clip((x - lo) / (hi - lo), 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+def grade(rgb: np.ndarray, look: str) -> np.ndarray:
+    """Apply an example look to display RGB values in [0, 1] (any shape ending in 3)."""
+    rgb = np.asarray(rgb, dtype=np.float64)
+    if look == "NEUTRAL":
+        return rgb.copy()
+    luma = rgb @ _LUMA
+    if look == "BLACK_WHITE":
+        return np.repeat(_smoothstep(luma, 0.25, 0.75)[..., None], 3, axis=-1)
+    if look == "NIGHT":
+        # Half the saturation, darker through a gamma, tinted blue: near the sample project's NightLUT.png.
+        desaturated = luma[..., None] + 0.5 * (rgb - luma[..., None])
+        dark = np.clip(desaturated, 0.0, 1.0) ** 1.2
+        return np.clip(dark * np.array([0.19, 0.33, 0.64]) + np.array([0.0, 0.0, 0.02]), 0.0, 1.0)
+    raise LUTError(f"unknown look {look!r}; looks: {', '.join(LOOKS)}")
+
+
+def look_table(look: str, size: int = DEFAULT_SIZE) -> np.ndarray:
+    return grade(neutral(size), look)
+
+
+# --------------------------------------------------------------------------------------------------- strips
+
+
+def strip_size(width: int, height: int, sizes=STRIP_SIZES) -> int:
+    """N for a strip of N blocks of N x N (width N * N, height N), or LUTError naming what is accepted."""
+    if height in sizes and width == height * height:
+        return height
+    accepted = " or ".join(f"{n * n} x {n}" for n in sizes)
+    raise LUTError(f"a LUT strip is {accepted} pixels ({' or '.join(map(str, sizes))} blocks), not "
+                   f"{width} x {height}")
+
+
+def table_to_strip(table: np.ndarray) -> np.ndarray:
+    """(N, N, N, 3) table -> (N, N * N, 3) strip, row 0 = green 0: ``strip[g, b * N + r] = table[r, g, b]``."""
+    n = table.shape[0]
+    return np.ascontiguousarray(table.transpose(1, 2, 0, 3).reshape(n, n * n, 3))
+
+
+def strip_to_table(strip: np.ndarray) -> np.ndarray:
+    """The inverse of ``table_to_strip``; extra channels (alpha) are dropped."""
+    strip = np.asarray(strip)
+    n = strip_size(strip.shape[1], strip.shape[0], sizes=range(2, 257))
+    return np.ascontiguousarray(strip[..., :3].reshape(n, n, n, 3).transpose(2, 0, 1, 3))
+
+
+def neutral_strip(size: int = DEFAULT_SIZE) -> np.ndarray:
+    return table_to_strip(neutral(size))
+
+
+def apply_trilinear(table: np.ndarray, rgb: np.ndarray) -> np.ndarray:
+    """Trilinear lookup of display RGB (clamped to [0, 1]) in ``table``: what the compositor group computes."""
+    n = table.shape[0]
+    pos = np.clip(np.asarray(rgb, dtype=np.float64), 0.0, 1.0) * (n - 1)
+    lo = np.minimum(np.floor(pos).astype(np.intp), n - 2)
+    f = pos - lo
+    out = 0.0
+    for corner in range(8):
+        bits = [(corner >> axis) & 1 for axis in range(3)]
+        weight = np.prod([f[..., a] if bit else 1.0 - f[..., a] for a, bit in enumerate(bits)], axis=0)
+        idx = tuple(lo[..., a] + bit for a, bit in enumerate(bits))
+        out = out + weight[..., None] * table[idx]
+    return out
+
+
+# ------------------------------------------------------------------------------------------------ .cube files
+
+
+def _colour():
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # colour-science warns about optional packages it does not need here
+            import colour
+    except ImportError:
+        raise LUTError(".cube files need the colour-science package, which this Blender's Python lacks "
+                       "(install it with Blender's Python: python -m pip install colour-science)") from None
+    return colour
+
+
+_CUBE_KEYWORDS = {"TITLE": None, "LUT_3D_SIZE": 1, "LUT_1D_SIZE": 1, "DOMAIN_MIN": 3, "DOMAIN_MAX": 3,
+                  "LUT_3D_INPUT_RANGE": 2, "LUT_1D_INPUT_RANGE": 2}
+
+
+def check_cube(path: str) -> int:
+    """Check a .cube file line by line before colour-science reads it; returns its 3D size.
+
+    Raises LUTError naming the line at fault: colour-science's own errors do not say where the file is wrong.
+    """
+    name = os.path.basename(path)
+    try:
+        with open(path, encoding="utf-8", errors="strict") as fh:
+            lines = fh.read().splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LUTError(f"{name}: cannot read it ({exc})") from None
+    size, rows = None, 0
+    for number, raw in enumerate(lines, 1):
+        line = raw.strip()
+        if not line or line.startswith("#"):
+            continue
+        where = f"{name}, line {number}"
+        words = line.split()
+        keyword = words[0].upper()
+        if keyword in _CUBE_KEYWORDS:
+            count = _CUBE_KEYWORDS[keyword]
+            if count is not None:
+                if len(words) != count + 1:
+                    raise LUTError(f"{where}: {keyword} takes {count} value(s): {line!r}")
+                try:
+                    values = [float(w) for w in words[1:]]
+                except ValueError:
+                    raise LUTError(f"{where}: {keyword} takes numbers: {line!r}") from None
+                if keyword == "LUT_1D_SIZE":
+                    raise LUTError(f"{where}: a 1D LUT; use a 3D LUT (LUT_3D_SIZE)")
+                if keyword == "LUT_3D_SIZE":
+                    if rows:
+                        raise LUTError(f"{where}: LUT_3D_SIZE comes after table rows")
+                    if values[0] != int(values[0]) or not CUBE_SIZE_RANGE[0] <= values[0] <= CUBE_SIZE_RANGE[1]:
+                        raise LUTError(f"{where}: LUT_3D_SIZE must be a whole number from {CUBE_SIZE_RANGE[0]} to "
+                                       f"{CUBE_SIZE_RANGE[1]}: {line!r}")
+                    size = int(values[0])
+            continue
+        if len(words) != 3:
+            raise LUTError(f"{where}: a table row has three numbers: {line!r}")
+        try:
+            values = [float(w) for w in words]
+        except ValueError:
+            raise LUTError(f"{where}: not a number in {line!r}") from None
+        if not all(math.isfinite(v) for v in values):
+            raise LUTError(f"{where}: not a finite number in {line!r}")
+        if size is None:
+            raise LUTError(f"{where}: a table row before LUT_3D_SIZE")
+        rows += 1
+        if rows > size**3:
+            raise LUTError(f"{where}: more rows than LUT_3D_SIZE {size} allows ({size ** 3})")
+    if size is None:
+        raise LUTError(f"{name}: no LUT_3D_SIZE line: not a 3D .cube LUT")
+    if rows != size**3:
+        raise LUTError(f"{name}, line {len(lines)}: {rows} table rows, LUT_3D_SIZE {size} needs {size ** 3}")
+    return size
+
+
+def read_cube(path: str) -> np.ndarray:
+    """A .cube file's table, read by colour-science after ``check_cube``; its domain must be [0, 1]."""
+    check_cube(path)
+    colour = _colour()
+    try:
+        lut = colour.io.read_LUT(path)
+    except Exception as exc:  # colour-science raises plain errors of several kinds
+        raise LUTError(f"{os.path.basename(path)}: colour-science cannot read it ({exc})") from None
+    if not isinstance(lut, colour.LUT3D):
+        raise LUTError(f"{os.path.basename(path)}: not a single 3D LUT ({type(lut).__name__})")
+    if not np.allclose(lut.domain, [[0, 0, 0], [1, 1, 1]]):
+        raise LUTError(f"{os.path.basename(path)}: its domain is {lut.domain.tolist()}; only [0, 1] is supported "
+                       "(display-referred LUTs)")
+    return np.asarray(lut.table, dtype=np.float64)
+
+
+def write_cube(path: str, table: np.ndarray, title: str = "URP Cookbook LUT") -> None:
+    colour = _colour()
+    lut = colour.LUT3D(np.asarray(table, dtype=np.float64), name=title)
+    try:
+        colour.io.write_LUT(lut, path, method="Iridas Cube")
+    except OSError as exc:
+        raise LUTError(f"{os.path.basename(path)}: cannot write it ({exc})") from None

@@ -1,0 +1,66 @@
+"""The LUT recipe's operator: write a neutral or example LUT strip (or .cube), or convert between the two."""
+
+from __future__ import annotations
+
+import os
+
+import bpy
+from bpy_extras.io_utils import ExportHelper
+
+from .. import color
+from ..registry import RecipeError
+from . import lut as recipe
+
+
+class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
+    """Write a LUT strip to grade in Krita or Photoshop (Unity's layout), or a .cube for DaVinci Resolve.
+    With a source file, convert it: a graded strip to .cube, or a .cube to a strip"""
+
+    bl_idname = "urp.export_lut"
+    bl_label = "Export LUT"
+    bl_options = {"REGISTER"}
+    urp_icon = "EXPORT"
+
+    filename_ext = ".png"
+    filter_glob: bpy.props.StringProperty(default="*.png;*.exr;*.cube", options={"HIDDEN"})
+    look: bpy.props.EnumProperty(
+        name="Look", items=[(k, v[0], v[1]) for k, v in color.LOOKS.items()], default="NEUTRAL",
+        description="What to write when no source file is given: Neutral is the strip to grade in a paint program")
+    size: bpy.props.EnumProperty(
+        name="LUT Size", items=[(str(n), f"{n} ({n * n} x {n})", f"{n} blocks of {n} x {n}") for n in color.STRIP_SIZES],
+        default=str(color.DEFAULT_SIZE), description="Blocks in the strip (URP Asset > Post-processing > LUT size)")
+    source: bpy.props.StringProperty(
+        name="Source", subtype="FILE_PATH", default="",
+        description="Optional LUT to convert (a strip image or a .cube); empty writes Look")
+
+    def check(self, context):
+        # Keep the extension the user typed (.png, .exr or .cube) instead of forcing filename_ext.
+        return False
+
+    def execute(self, context):
+        path = bpy.path.abspath(self.filepath)
+        try:
+            if self.source:
+                source = bpy.path.abspath(self.source)
+                if not os.path.isfile(source):
+                    raise RecipeError(f"Source: no file at {source}")
+                table = recipe.read_table(source)
+                if not path.lower().endswith(".cube"):
+                    n = table.shape[0]
+                    if n not in color.STRIP_SIZES:
+                        raise RecipeError(f"{os.path.basename(source)} is a {n}³ LUT: strips hold "
+                                          f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a .cube instead")
+            else:
+                from ..color import lut
+
+                table = lut.look_table(self.look, int(self.size))
+            recipe.export_lut(path, table)
+        except (RecipeError, ValueError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Wrote {path} ({table.shape[0]}³ LUT)")
+        return {"FINISHED"}
+
+
+def classes():
+    return [URP_OT_export_lut]

@@ -1,0 +1,214 @@
+"""LUT colour grading: the compositor group against colour-science's own trilinear apply, the neutral strips as
+the identity, Unity's strip layout, .cube round trips, and bad LUT files refused before anything changes.
+
+These run the compositor on an image (no Render Layers node), so no engine renders: each grade takes a moment.
+"""
+
+import importlib
+import os
+
+import bpy
+import colour
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+import helpers
+
+RNG = np.random.default_rng(7)
+
+
+@pytest.fixture(scope="module")
+def lutmod(urp):
+    return importlib.import_module(urp.__name__ + ".addon.color.lut")
+
+
+@pytest.fixture(scope="module")
+def recipe_module(urp):
+    return importlib.import_module(urp.__name__ + ".addon.recipes.lut")
+
+
+def _display_to_linear(display):
+    return colour.cctf_decoding(display, function="sRGB")
+
+
+def _linear_to_display(linear):
+    return colour.cctf_encoding(np.clip(linear, 0, None), function="sRGB")
+
+
+def _write_exr(path, rgb):
+    h, w = rgb.shape[:2]
+    rgba = np.concatenate([rgb, np.ones((h, w, 1))], axis=-1).astype(np.float32)
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(w, h, 4, oiio.FLOAT))
+    out.write_image(rgba)
+    out.close()
+
+
+def _write_png(path, rgb):
+    h, w = rgb.shape[:2]
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(w, h, 3, oiio.UINT8))
+    out.write_image(np.round(np.clip(rgb, 0, 1) * 255).astype(np.uint8))
+    out.close()
+
+
+def _image_scene(scene, display, tmp_path):
+    """The compositor reads a float image of the given display values (no render): returns the input node."""
+    path = tmp_path / "input.exr"
+    _write_exr(path, _display_to_linear(display)[::-1])  # file rows top first, Blender rows bottom first
+    image = bpy.data.images.load(str(path))
+    tree = bpy.data.node_groups.new("User Compositing", "CompositorNodeTree")
+    tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+    source = tree.nodes.new("CompositorNodeImage")
+    source.image = image
+    out = tree.nodes.new("NodeGroupOutput")
+    tree.links.new(source.outputs["Image"], out.inputs[0])
+    scene.compositing_node_group = tree
+    helpers.setup(scene, display.shape[1], display.shape[0])
+    scene.render.film_transparent = False
+    return source
+
+
+def _grade(scene, kit, registry, values, name="lut"):
+    recipe = registry.get("lut_grading")
+    kit.apply_recipe(recipe, scene, [], recipe.resolve(values))
+    linear = helpers.render(scene, "cycles", samples=1, name=name)[::-1, :, :3]
+    return _linear_to_display(linear)
+
+
+def _colours(n=48):
+    return RNG.random((n, n, 3))
+
+
+@pytest.mark.parametrize("size", [16, 32])
+def test_neutral_strip_is_the_identity(fresh, kit, registry, recipe_module, lutmod, tmp_path, size):
+    strip = tmp_path / f"neutral{size}.png"
+    recipe_module.export_lut(str(strip), lutmod.neutral(size))
+    display = _colours()
+    _image_scene(fresh, display, tmp_path)
+    graded = _grade(fresh, kit, registry, {"lut": str(strip), "contribution": 1.0})
+    print(f"neutral {size}: max abs error {np.abs(graded - display).max() * 255:.3f}/255")
+    assert np.abs(graded - display).max() <= 1 / 255
+
+
+def test_compositor_matches_colour_science_trilinear(fresh, kit, registry, tmp_path):
+    # A smooth random LUT, written and applied by colour-science as the reference.
+    rng = np.random.default_rng(3)
+    table = colour.LUT3D.linear_table(17)
+    phases = rng.random((3, 3)) * 2 * np.pi
+    for c in range(3):
+        table[..., c] += 0.08 * np.sin(2 * np.pi * table[..., (c + 1) % 3] + phases[c, 0]) * np.cos(
+            np.pi * table[..., (c + 2) % 3] + phases[c, 1])
+    reference = colour.LUT3D(np.clip(table, 0, 1), name="smooth random")
+    path = tmp_path / "random.cube"
+    colour.io.write_LUT(reference, str(path))
+    display = _colours()
+    _image_scene(fresh, display, tmp_path)
+    graded = _grade(fresh, kit, registry, {"lut": str(path), "contribution": 1.0})
+    expected = reference.apply(display, interpolator=colour.algebra.table_interpolation_trilinear)
+    print(f"colour-science trilinear: max abs error {np.abs(graded - expected).max() * 255:.4f}/255")
+    assert np.abs(graded - expected).max() <= 2 / 255
+    assert np.abs(display - expected).max() > 0.05  # the LUT does change the image
+
+
+def test_contribution_mixes_and_zero_is_the_identity(fresh, kit, registry):
+    import tempfile, pathlib
+
+    tmp = pathlib.Path(tempfile.mkdtemp())
+    display = _colours(32)
+    _image_scene(fresh, display, tmp)
+    none = _grade(fresh, kit, registry, {"look": "BLACK_WHITE", "contribution": 0.0}, "c0")
+    full = _grade(fresh, kit, registry, {"look": "BLACK_WHITE", "contribution": 1.0}, "c1")
+    half = _grade(fresh, kit, registry, {"look": "BLACK_WHITE", "contribution": 0.5}, "c5")
+    assert np.abs(none - display).max() < 1e-4
+    assert np.abs(full[..., 0] - full[..., 2]).max() < 1e-4  # black and white
+    assert np.abs(half - (display + full) / 2).max() < 1e-4  # Contribution lerps in display space
+
+
+def test_exported_neutral_strip_has_unitys_layout(fresh, recipe_module, lutmod, tmp_path):
+    path = tmp_path / "NeutralLUT.png"
+    recipe_module.export_lut(str(path), lutmod.neutral(32))
+    buf = oiio.ImageBuf(str(path))
+    assert (buf.spec().width, buf.spec().height) == (1024, 32)
+    px = buf.get_pixels(oiio.UINT8)[..., :3].astype(int)  # file rows: top first
+    step = lambda i: round(255 * i / 31)  # noqa: E731
+    assert px[-1, 0].tolist() == [0, 0, 0]  # bottom-left: black
+    assert px[0, 0].tolist() == [0, 255, 0]  # top row: green 1
+    assert px[-1, 1].tolist() == [step(1), 0, 0]  # red along x inside a block
+    assert px[-1, 32].tolist() == [0, 0, step(1)]  # the next block: blue
+    assert px[-1, -1].tolist() == [255, 0, 255]
+
+
+def test_unity_strip_file_is_read_with_its_layout(fresh, recipe_module, lutmod, tmp_path):
+    # A graded strip as a paint program saves it: 8-bit, top row first; here the grade swaps red and blue.
+    table = lutmod.neutral(16)[..., ::-1]
+    strip = lutmod.table_to_strip(table)
+    path = tmp_path / "swap.png"
+    _write_png(path, strip[::-1])
+    read = recipe_module.read_table(str(path))
+    assert np.abs(read - table).max() <= 0.5 / 255
+
+
+def test_cube_round_trip_and_conversion(fresh, recipe_module, lutmod, tmp_path):
+    table = lutmod.look_table("NIGHT", 33)
+    cube = tmp_path / "night.cube"
+    recipe_module.export_lut(str(cube), table)
+    assert np.abs(recipe_module.read_table(str(cube)) - table).max() < 1e-6
+    assert colour.io.read_LUT(str(cube)).size == 33  # colour-science reads what we wrote
+    # strip -> .cube -> strip keeps the table
+    strip = tmp_path / "night16.exr"
+    recipe_module.export_lut(str(strip), lutmod.look_table("NIGHT", 16))
+    back = tmp_path / "night16.cube"
+    recipe_module.export_lut(str(back), recipe_module.read_table(str(strip)))
+    assert np.abs(recipe_module.read_table(str(back)) - lutmod.look_table("NIGHT", 16)).max() < 1e-6
+
+
+@pytest.mark.parametrize("body, fault", [
+    ("LUT_3D_SIZE 2\n0 0 0\n1 0 0\n0 1 x\n", "line 4"),
+    ("TITLE \"t\"\nLUT_3D_SIZE 2\n0 0 0\n1 0\n", "line 4"),
+    ("LUT_3D_SIZE 2\n" + "0 0 0\n" * 7, "7 table rows"),
+    ("LUT_1D_SIZE 4\n0 0 0\n", "1D LUT"),
+    ("LUT_3D_SIZE 1.5\n", "line 1"),
+])
+def test_malformed_cube_is_refused_with_the_line(fresh, kit, registry, tmp_path, body, fault):
+    path = tmp_path / "bad.cube"
+    path.write_text(body)
+    recipe = registry.get("lut_grading")
+    before = (len(bpy.data.images), len(bpy.data.node_groups))
+    with pytest.raises(registry.RecipeError, match=fault):
+        kit.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
+    assert (len(bpy.data.images), len(bpy.data.node_groups)) == before
+    assert fresh.compositing_node_group is None
+
+
+def test_strip_of_another_size_is_refused_and_nothing_changes(fresh, kit, registry, tmp_path):
+    path = tmp_path / "odd.png"
+    _write_png(path, RNG.random((37, 100, 3)))
+    _image_scene(fresh, _colours(8), tmp_path)
+    tree = fresh.compositing_node_group
+    nodes = sorted(n.name for n in tree.nodes)
+    images = len(bpy.data.images)
+    view = fresh.view_settings.view_transform
+    recipe = registry.get("lut_grading")
+    with pytest.raises(registry.RecipeError, match=r"odd\.png.*256 x 16 or 1024 x 32.*100 x 37"):
+        kit.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
+    assert sorted(n.name for n in tree.nodes) == nodes
+    assert len(bpy.data.images) == images
+    assert fresh.view_settings.view_transform == view
+
+
+def test_lut_is_packed_so_the_file_stands_alone(fresh, kit, registry, recipe_module, lutmod, tmp_path):
+    strip = tmp_path / "bw.png"
+    recipe_module.export_lut(str(strip), lutmod.look_table("BLACK_WHITE", 32))
+    display = _colours(16)
+    _image_scene(fresh, display, tmp_path)
+    before = _grade(fresh, kit, registry, {"lut": str(strip), "contribution": 1.0}, "pack0")
+    blend = tmp_path / "graded.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    os.remove(strip)  # the strip file is gone: the packed copy in the .blend is what renders
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    scene = bpy.context.scene
+    assert [im.packed_file is not None for im in bpy.data.images if im.get("urp_lut")] == [True]
+    after = _linear_to_display(helpers.render(scene, "cycles", samples=1, name="pack1")[::-1, :, :3])
+    assert np.abs(after - before).max() < 1e-6
