@@ -4,4 +4,5 @@ To add a chapter, add a module here and one import line below.
 """
 
 from . import toon  # noqa: F401
+from . import sobel  # noqa: F401
 from . import lut  # noqa: F401

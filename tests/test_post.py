@@ -1,0 +1,142 @@
+"""Post-processing recipes measured in renders of a scene that is not their demo: the Sobel outline against the
+true depth and normal discontinuities of the render's own passes, ambient occlusion, the stencil lens, and the
+three chained in URP's order.
+
+Each render writes a multilayer EXR (the composite and the view layer's passes) read with OpenImageIO.
+"""
+
+import math
+
+import bpy
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+import helpers
+
+SIZE = (96, 64)
+
+
+def render_layers(scene, engine, name, samples=4):
+    """Render and return {'Composite': HxWx4, 'Combined': HxWx4, 'Depth': HxW, 'Normal': HxWx3, ...}, rows top
+    first, from one multilayer EXR."""
+    scene.render.engine = helpers.ENGINES[engine]
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False
+    scene.cycles.seed = 0
+    scene.eevee.taa_render_samples = samples
+    settings = scene.render.image_settings
+    settings.media_type = "MULTI_LAYER_IMAGE"
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
+    path = helpers._OUT / f"{name}_{engine}.exr"
+    scene.render.filepath = str(path)
+    scene.render.use_file_extension = False
+    bpy.ops.render.render(write_still=True, scene=scene.name)
+    settings.media_type = "IMAGE"
+    out = {}
+    inp = oiio.ImageInput.open(str(path))
+    try:
+        index = 0
+        while inp.seek_subimage(index, 0):
+            names = inp.spec().channelnames
+            layer, kind = names[0].split(".")[:2]
+            pixels = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
+            key = kind if layer != "Composite" else "Composite"
+            out[key] = pixels[..., 0] if len(names) == 1 else pixels
+            index += 1
+    finally:
+        inp.close()
+    return out
+
+
+def objects_on_a_floor(scene):
+    """Not the demo: a rotated cube and a ball on a floor, a perspective camera and a sun."""
+    helpers.black_world(scene)
+    floor = helpers.mesh_object(scene, "Floor", "plane", size=12, color=(0.6, 0.6, 0.6))
+    cube = helpers.mesh_object(scene, "Box", "cube", location=(-0.9, 0.4, 0.6), size=1.2, color=(0.8, 0.3, 0.2))
+    cube.rotation_euler = (math.radians(12), 0, math.radians(30))  # a top face parallel to the floor has the
+    # same normal, and a Sobel on normals and colour (the e-book's) cannot see that depth edge
+    ball = helpers.mesh_object(scene, "Ball", "sphere", location=(1.0, -0.2, 0.7), size=0.7, color=(0.2, 0.5, 0.8))
+    helpers.sun(scene, (math.radians(40), 0, math.radians(30)), strength=3.0)
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = (0, -6.5, 3.2)
+    cam.rotation_euler = (math.radians(66), 0, 0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    helpers.setup(scene, *SIZE)
+    scene.render.film_transparent = False
+    scene.view_layers[0].use_pass_z = True  # the tests' ground truth; the recipes enable what they need
+    return floor, cube, ball
+
+
+def _dilate(mask, r=1):
+    out = mask.copy()
+    for dy in range(-r, r + 1):
+        for dx in range(-r, r + 1):
+            out |= np.roll(np.roll(mask, dy, 0), dx, 1)
+    return out
+
+
+def _discontinuities(depth, normal, depth_jump=0.03, normal_jump=0.2):
+    """Pixels on either side of a true depth or normal discontinuity, and the depth (silhouette) ones."""
+    z = np.minimum(depth, 1e4)
+    edge = np.zeros(depth.shape, bool)
+    silhouette = np.zeros(depth.shape, bool)
+    for axis in (0, 1):
+        a = np.take(z, range(0, z.shape[axis] - 1), axis)
+        b = np.take(z, range(1, z.shape[axis]), axis)
+        jump_z = np.abs(a - b) / np.minimum(a, b) > depth_jump
+        na = np.take(normal, range(0, z.shape[axis] - 1), axis)
+        nb = np.take(normal, range(1, z.shape[axis]), axis)
+        jump_n = np.linalg.norm(na - nb, axis=-1) > normal_jump
+        for jump, target in ((jump_z | jump_n, edge), (jump_z, silhouette)):
+            pad = [(0, 0), (0, 0)]
+            pad[axis] = (0, 1)
+            target |= np.pad(jump, pad)
+            pad[axis] = (1, 0)
+            target |= np.pad(jump, pad)
+    return edge, silhouette
+
+
+@pytest.fixture
+def sobel(fresh, kit, registry):
+    objects_on_a_floor(fresh)
+    recipe = registry.get("outline_sobel")
+
+    def apply(**values):
+        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        return fresh
+
+    return apply
+
+
+@pytest.mark.parametrize("engine", ["eevee", "cycles"])
+def test_sobel_lines_follow_true_discontinuities(sobel, engine):
+    scene = sobel(overlay=False, outline_color=(1, 1, 1))
+    layers = render_layers(scene, engine, "sobel1")
+    lines = layers["Composite"][..., 0]
+    on = lines > 0.5
+    # Overlay off: the outline colour on lines and black everywhere else, nothing in between.
+    assert np.all((np.abs(lines) < 1e-6) | (np.abs(lines - 1) < 1e-6))
+    edge, silhouette = _discontinuities(layers["Depth"], layers["Normal"])
+    assert on.sum() > 100
+    near_edge = _dilate(edge)[on].mean()
+    outlined = _dilate(on)[silhouette].mean()
+    print(f"{engine}: {on.sum()} line px, {near_edge:.1%} within 1 px of a discontinuity, {outlined:.1%} of "
+          f"the silhouette outlined")
+    assert near_edge >= 0.9
+    assert outlined >= 0.9
+
+    # Applied again with Thickness 2: the same node, wider lines.
+    wide = render_layers(sobel(overlay=False, outline_color=(1, 1, 1), thickness=2.0), engine, "sobel2")
+    assert (wide["Composite"][..., 0] > 0.5).sum() > 1.4 * on.sum()
+
+
+@pytest.mark.parametrize("engine", ["cycles"])
+def test_sobel_overlay_draws_lines_over_the_image(sobel, engine):
+    layers = render_layers(sobel(outline_color=(1, 0, 0)), engine, "sobel_overlay")
+    composite, image = layers["Composite"][..., :3], layers["Combined"][..., :3]
+    red = np.all(np.abs(composite - [1, 0, 0]) < 1e-5, axis=-1)
+    assert red.sum() > 100
+    assert np.abs(composite - image)[~red].max() < 1e-5
