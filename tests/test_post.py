@@ -140,3 +140,54 @@ def test_sobel_overlay_draws_lines_over_the_image(sobel, engine):
     red = np.all(np.abs(composite - [1, 0, 0]) < 1e-5, axis=-1)
     assert red.sum() > 100
     assert np.abs(composite - image)[~red].max() < 1e-5
+
+
+@pytest.fixture
+def ssao(fresh, kit, registry):
+    floor, cube, ball = objects_on_a_floor(fresh)
+    world = fresh.world.node_tree.nodes["Background"]
+    world.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
+    world.inputs["Strength"].default_value = 1.0  # ambient light for the occlusion to take away
+    fresh.view_layers[0].use_pass_position = True
+    recipe = registry.get("ssao")
+
+    def apply(engine, name, **values):
+        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        layers = render_layers(fresh, engine, name, samples=16)
+        luma = lambda rgb: rgb[..., :3] @ [0.2126, 0.7152, 0.0722]  # noqa: E731
+        darkening = 1 - luma(layers["Composite"]) / np.maximum(luma(layers["Combined"]), 1e-6)
+        return layers, darkening
+
+    return apply
+
+
+@pytest.mark.parametrize("engine", ["eevee", "cycles"])
+def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssao, engine):
+    layers, dark = ssao(engine, "ao", radius=0.5)
+    pos, normal = layers["Position"], layers["Normal"]
+    floor = (normal[..., 2] > 0.99) & (np.abs(pos[..., 2]) < 0.01)
+    from_ball = np.hypot(pos[..., 0] - 1.0, pos[..., 1] + 0.2)
+    from_box = np.hypot(pos[..., 0] + 0.9, pos[..., 1] - 0.4)
+    contact = floor & (from_ball > 0.02) & (from_ball < 0.5)  # under the ball, less than Radius below it
+    open_floor = floor & (from_ball > 2.5) & (from_box > 2.5)
+    assert contact.sum() > 10 and open_floor.sum() > 200
+    print(f"{engine}: darkening at the ball's contact {dark[contact].mean():.3f}, open floor "
+          f"{dark[open_floor].mean():.3f}")
+    assert dark[contact].mean() > dark[open_floor].mean() + 0.15
+    assert dark[open_floor].mean() < 0.05  # EEVEE's horizon scan reads an open floor as 0.99 open, × Intensity 4
+
+    layers, dark = ssao(engine, "ao_off", radius=0.5, intensity=0.0)
+    assert np.abs(layers["Composite"][..., :3] - layers["Combined"][..., :3]).max() < 1e-4
+
+
+@pytest.mark.parametrize("engine", ["cycles"])
+def test_ssao_does_nothing_beyond_the_falloff_distance(ssao, engine):
+    # The ball (about 6.9 m from the camera) is inside the falloff distance, the box (7.5 m) and the floor
+    # behind it are beyond it.
+    layers, dark = ssao(engine, "ao_falloff", radius=0.5, falloff_distance=7.3)
+    depth = layers["Depth"]
+    near = depth < 7.3
+    far = (depth > 7.6) & (depth < 1e3)
+    assert far.sum() > 200 and near.sum() > 200
+    assert np.abs(layers["Composite"][..., :3] - layers["Combined"][..., :3])[far].max() < 1e-4
+    assert dark[near].max() > 0.05

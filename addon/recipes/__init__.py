@@ -6,3 +6,4 @@ To add a chapter, add a module here and one import line below.
 from . import toon  # noqa: F401
 from . import sobel  # noqa: F401
 from . import lut  # noqa: F401
+from . import ssao  # noqa: F401
