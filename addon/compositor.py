@@ -96,15 +96,16 @@ def _relink(tree, source, nodes):
         tree.links.new(previous, out.inputs[0])
 
 
-def _image_node(tree, recipe_id: str, group_input: str, node):
-    key = f"{recipe_id}:{group_input}"
-    helper = next((n for n in tree.nodes if n.get(HELPER_KEY) == key), None)
-    if helper is None:
-        helper = tree.nodes.new("CompositorNodeImage")
-        helper[HELPER_KEY] = key
-        helper.label = f"{group_input} ({node.label})"
-    helper.location = (node.location.x - 60, node.location.y - 260)
-    return helper
+def helper(tree, recipe_id: str, key: str, bl_idname: str, node, row: int = 0):
+    """The recipe's helper node ``key`` (made when missing) of type ``bl_idname``, placed below ``node``."""
+    tag = f"{recipe_id}:{key}"
+    found = next((n for n in tree.nodes if n.get(HELPER_KEY) == tag and n.bl_idname == bl_idname), None)
+    if found is None:
+        found = tree.nodes.new(bl_idname)
+        found[HELPER_KEY] = tag
+        found.label = f"{key} ({node.label})"
+    found.location = (node.location.x - 60, node.location.y - 260 * (row + 1))
+    return found
 
 
 def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | None = None,
@@ -130,10 +131,10 @@ def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | Non
         layers = render_layers(tree, scene)
         for group_input, pass_name in passes.items():
             tree.links.new(layers.outputs[pass_name], node.inputs[group_input])
-    for group_input, image in (images or {}).items():
-        helper = _image_node(tree, recipe_id, group_input, node)
-        helper.image = image
-        tree.links.new(helper.outputs["Image"], node.inputs[group_input])
+    for row, (group_input, image) in enumerate((images or {}).items()):
+        source = helper(tree, recipe_id, group_input, "CompositorNodeImage", node, row)
+        source.image = image
+        tree.links.new(source.outputs["Image"], node.inputs[group_input])
     return node
 
 
@@ -147,7 +148,7 @@ def remove(scene, recipe_id: str) -> bool:
     if node in nodes:
         nodes.remove(node)
     tree.nodes.remove(node)
-    for helper in [n for n in tree.nodes if str(n.get(HELPER_KEY, "")).startswith(recipe_id + ":")]:
-        tree.nodes.remove(helper)
+    for extra in [n for n in tree.nodes if str(n.get(HELPER_KEY, "")).startswith(recipe_id + ":")]:
+        tree.nodes.remove(extra)
     _relink(tree, source, nodes)
     return True

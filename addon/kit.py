@@ -254,8 +254,11 @@ def transaction(objects=(), view_layers=()):
 
 
 def require_objects(recipe, params) -> None:
-    """OBJECT parameters name objects that exist and are of an accepted type (checked before any change)."""
+    """OBJECT and COLLECTION parameters name datablocks that exist, objects of an accepted type (checked before
+    any change)."""
     for p in recipe.params:
+        if p.type == "COLLECTION" and params.get(p.id) and bpy.data.collections.get(params[p.id]) is None:
+            raise RecipeError(f"{p.name}: no collection named {params[p.id]!r}")
         if p.type != "OBJECT" or not params.get(p.id):
             continue
         ob = bpy.data.objects.get(params[p.id])

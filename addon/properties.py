@@ -25,6 +25,10 @@ def _object_search(param):
     return search
 
 
+def _collection_search(self, context, edit_text):
+    return [c.name for c in bpy.data.collections if edit_text.lower() in c.name.lower()]
+
+
 def bpy_property(param: registry.Param, operator: bool = False):
     """The bpy property for a registry parameter, for a settings group or (``operator``) a redo panel.
 
@@ -55,6 +59,10 @@ def bpy_property(param: registry.Param, operator: bool = False):
         if operator:
             return bpy.props.StringProperty(default=param.default, search=_object_search(param), **common)
         return bpy.props.PointerProperty(type=bpy.types.Object, poll=_object_poll(param), **common)
+    if kind == "COLLECTION":
+        if operator:
+            return bpy.props.StringProperty(default=param.default, search=_collection_search, **common)
+        return bpy.props.PointerProperty(type=bpy.types.Collection, **common)
     raise TypeError(f"parameter type {kind!r}")
 
 
@@ -74,7 +82,7 @@ def values_of(settings, recipe: registry.Recipe) -> dict:
         value = getattr(settings, p.id)
         if p.type == "COLOR":
             value = tuple(value)
-        elif p.type == "OBJECT" and not isinstance(value, str):
+        elif p.type in registry.ID_TYPES and not isinstance(value, str):
             value = value.name if value is not None else ""
         out[p.id] = value
     return out

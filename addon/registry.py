@@ -19,7 +19,9 @@ ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
 # What a recipe changes: the selected objects, or the scene (compositor, passes, view layers, probes, bakes).
 TARGETS = ("OBJECTS", "SCENE")
 
-PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "ENUM", "PATH", "OBJECT", "STRING")
+PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "ENUM", "PATH", "OBJECT", "COLLECTION", "STRING")
+# Parameters that name a datablock of the file (a picker in the panel, a name on the CLI).
+ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 
 # Hooks a recipe may offer (looked up by name on ``Recipe.hooks``; a recipe without them needs nothing):
 #   validate(params)            raise ValueError on a rule across parameters (checked with the arguments)
@@ -89,12 +91,12 @@ class Param:
                 if text.lower() in (cid.lower(), label.lower()):
                     return cid
             raise ValueError(f"{self.id} must be one of {', '.join(c[0] for c in self.choices)}, not {value!r}")
-        if kind in ("STRING", "OBJECT"):
+        if kind in ("STRING", "OBJECT", "COLLECTION"):
             if not isinstance(value, str):
                 raise ValueError(f"{self.id} must be text, not {value!r}")
             if len(value) > STRING_MAX or any(ord(ch) < 32 for ch in value):
                 raise ValueError(f"{self.id} must be one line of at most {STRING_MAX} characters")
-            return value.strip() if kind == "OBJECT" else value
+            return value.strip() if kind in ID_TYPES else value
         if kind == "PATH":
             return self._path(value, base_dir)
         try:

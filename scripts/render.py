@@ -51,7 +51,7 @@ def _recipe_help(registry):
             rng = f" [{p.min}..{p.max}]" if p.min is not None else ""
             if p.type == "ENUM":
                 rng = f" [{'|'.join(c[0] for c in p.choices)}]"
-            elif p.type in ("PATH", "OBJECT", "STRING"):
+            elif p.type in ("PATH", "OBJECT", "COLLECTION", "STRING"):
                 rng = f" ({p.type.lower()})"
             lines.append(f"      {p.id}={p.default}{rng}  {p.description}")
     return "\n".join(lines)

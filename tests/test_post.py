@@ -191,3 +191,155 @@ def test_ssao_does_nothing_beyond_the_falloff_distance(ssao, engine):
     assert far.sum() > 200 and near.sum() > 200
     assert np.abs(layers["Composite"][..., :3] - layers["Combined"][..., :3])[far].max() < 1e-4
     assert dark[near].max() > 0.05
+
+
+def _emitter(name, color):
+    mat = bpy.data.materials.new(name)
+    tree = mat.node_tree
+    tree.nodes.clear()
+    emit = tree.nodes.new("ShaderNodeEmission")
+    emit.inputs["Color"].default_value = (*color, 1.0)
+    tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
+    return mat
+
+
+def _plate(scene, name, collection, size, location, color):
+    ob = helpers.mesh_object(scene, name, "plane", location=location, size=size)
+    ob.data.materials.append(_emitter(name, color))
+    scene.collection.objects.unlink(ob)
+    collection.objects.link(ob)
+    return ob
+
+
+@pytest.fixture
+def desk(fresh):
+    """Top view: a green desk plate over a red block, a lens disc above the desk's left half. The view spans
+    x, y in [-2, 2] over 64 x 64 pixels (16 px per metre)."""
+    scene = fresh
+    helpers.black_world(scene)
+    desk = bpy.data.collections.new("Desk")
+    room = bpy.data.collections.new("Room")
+    scene.collection.children.link(desk)
+    scene.collection.children.link(room)
+    _plate(scene, "Desk Top", desk, 3.0, (0, 0, 1.0), (0.0, 0.8, 0.0))
+    _plate(scene, "Block", room, 2.0, (0, 0, 0.3), (0.9, 0.0, 0.0))
+    lens = _plate(scene, "Lens", room, 1.2, (-0.8, 0, 2.0), (1.0, 1.0, 1.0))
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 4.0)
+    helpers.setup(scene, 64, 64)
+    scene.render.film_transparent = False
+    return scene, lens
+
+
+def _regions(lens_x):
+    """Pixel masks (rows top first) well inside the lens square and well outside it, over the red block."""
+    x = (np.arange(64) + 0.5) / 16 - 2
+    gx, gy = np.meshgrid(x, -x)
+    over_block = (np.abs(gx) < 0.9) & (np.abs(gy) < 0.9)
+    inside = (np.abs(gx - lens_x) < 0.5) & (np.abs(gy) < 0.5)
+    outside = over_block & ((np.abs(gx - lens_x) > 0.7) | (np.abs(gy) > 0.7))
+    return inside & over_block, outside
+
+
+@pytest.mark.parametrize("engine", ["eevee", "cycles"])
+def test_stencil_lens_reveals_inside_and_follows_the_lens(desk, kit, registry, engine):
+    scene, lens = desk
+    recipe = registry.get("stencil_xray")
+
+    def look(name, **values):
+        kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk", **values}))
+        return helpers.render(scene, engine, samples=4, name=name)[::-1, :, :3]
+
+    red, green = np.array([0.9, 0, 0]), np.array([0, 0.8, 0])
+    near = lambda px, c: np.abs(px - c).max(axis=-1) < 0.05  # noqa: E731
+
+    image = look("stencil_ne")
+    inside, outside = _regions(-0.8)
+    assert near(image[inside], red).mean() > 0.95  # the hidden block shows through the lens, no desk
+    assert near(image[outside], green).mean() > 0.95  # elsewhere the desk covers it
+    assert not near(image, [1, 1, 1]).any()  # the lens itself never shows
+
+    image = look("stencil_eq", compare="equal")
+    assert near(image[inside], green).mean() > 0.95  # Equal: the desk only inside the lens
+    assert near(image[outside], red).mean() > 0.95
+
+    lens.location.x = 0.8  # moving the lens moves the hole
+    image = look("stencil_moved")
+    inside, outside = _regions(0.8)
+    assert near(image[inside], red).mean() > 0.95
+    assert near(image[outside], green).mean() > 0.95
+
+
+def test_stencil_clear_restores_the_scene(desk, kit, registry):
+    scene, lens = desk
+    before = helpers.render(scene, "cycles", samples=2, name="stencil_before")
+    homes = [c.name for c in lens.users_collection]
+    layers = [layer.name for layer in scene.view_layers]
+    recipe = registry.get("stencil_xray")
+    kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
+    assert len(scene.view_layers) == 3
+    bpy.ops.urp.clear(recipe="stencil_xray")
+    assert [c.name for c in lens.users_collection] == homes
+    assert [layer.name for layer in scene.view_layers] == layers
+    assert "URP Stencil Mask" not in bpy.data.collections
+    after = helpers.render(scene, "cycles", samples=2, name="stencil_after")
+    assert np.abs(after - before).max() < 1e-5
+
+
+def test_stencil_refuses_a_lens_inside_what_it_sees_through(desk, kit, registry):
+    scene, lens = desk
+    bpy.data.collections["Room"].objects.unlink(lens)
+    bpy.data.collections["Desk"].objects.link(lens)
+    recipe = registry.get("stencil_xray")
+    with pytest.raises(registry.RecipeError, match="must be outside"):
+        kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
+    assert len(scene.view_layers) == 1 and scene.compositing_node_group is None
+    with pytest.raises(registry.RecipeError, match="no collection named 'Drawers'"):
+        kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Drawers"}))
+    with pytest.raises(registry.RecipeError, match="Lens: pick"):
+        kit.apply_recipe(recipe, scene, [], recipe.resolve({"see_through": "Desk"}))
+
+
+def test_ao_sobel_and_lut_chain_in_urps_order_and_survive_removal(fresh, kit, registry, urp):
+    import importlib
+
+    lut = importlib.import_module(urp.__name__ + ".addon.color.lut")
+    objects_on_a_floor(fresh)
+    world = fresh.world.node_tree.nodes["Background"]
+    world.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
+    world.inputs["Strength"].default_value = 1.0
+    night = lut.look_table("NIGHT", 32)
+
+    def grade(linear):  # the LUT recipe's grade done in numpy: display space, trilinear, contribution 1
+        display = colour_encode(linear[..., :3])
+        return lut.apply_trilinear(night, display)
+
+    def apply(recipe_id, **values):
+        recipe = registry.get(recipe_id)
+        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+
+    def shot(name):
+        return helpers.render(fresh, "cycles", samples=8, name=name)
+
+    # Applied in the reverse of URP's order, they still run AO -> outline -> grading.
+    apply("lut_grading", contribution=1.0)
+    apply("outline_sobel")
+    apply("ssao", radius=0.5)
+    full = shot("chain_full")
+    bpy.ops.urp.clear(recipe="lut_grading")
+    ao_sobel = shot("chain_ao_sobel")
+    assert np.abs(colour_encode(full[..., :3]) - grade(ao_sobel)).max() < 2 / 255
+
+    apply("lut_grading", contribution=1.0)
+    bpy.ops.urp.clear(recipe="outline_sobel")  # the other two keep working
+    ao_lut = shot("chain_ao_lut")
+    bpy.ops.urp.clear(recipe="lut_grading")
+    ao = shot("chain_ao")
+    assert np.abs(colour_encode(ao_lut[..., :3]) - grade(ao)).max() < 2 / 255
+    lines = np.all(ao_sobel[..., :3] < 1e-6, axis=-1) & ~np.all(ao[..., :3] < 1e-6, axis=-1)
+    assert lines.sum() > 50  # the outline drew over the occluded image
+
+
+def colour_encode(linear):
+    import colour
+
+    return colour.cctf_encoding(np.clip(linear, 0, None), function="sRGB")

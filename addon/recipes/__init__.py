@@ -7,3 +7,4 @@ from . import toon  # noqa: F401
 from . import sobel  # noqa: F401
 from . import lut  # noqa: F401
 from . import ssao  # noqa: F401
+from . import stencil  # noqa: F401
