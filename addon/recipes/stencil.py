@@ -274,7 +274,7 @@ def _demo(scene, params):
     scene.world = world
     scene.render.resolution_x, scene.render.resolution_y = 640, 360
     scene.view_settings.view_transform = "AgX"
-    scene.eevee.taa_render_samples = 8  # three view layers per frame
+    scene.eevee.taa_render_samples = 6  # three view layers per frame
     scene.cycles.samples = 32
     scene.cycles.use_denoising = False  # flat lighting needs none, and it would run once per view layer
     kit.apply_recipe(STENCIL_XRAY, scene, [], {**params, "lens": lens.name, "see_through": desk.name})
