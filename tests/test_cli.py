@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import bpy
+import numpy as np
 import OpenImageIO as oiio
 import pytest
 
@@ -225,3 +226,36 @@ sys.exit(render.main(["render.py", "--recipe", "test_half", "--blend", {str(blen
     assert "applying test_half to the scene 'Scene'" in run.stdout and "halved Scene" in run.stdout
     assert "[3/3] baking" in run.stdout and "[5/5]" in run.stdout
     assert float(helpers.read(out)[..., 0].mean()) == pytest.approx(0.5, abs=1e-3)
+
+
+def test_lut_from_a_cube_file_grades_a_users_file(fresh, tmp_path):
+    """`--set lut=graded.cube --set contribution=1` on a file of the user's: an inverting .cube made with
+    colour-science turns a display colour c into 1 - c."""
+    import colour
+
+    scene = fresh
+    card = helpers.mesh_object(scene, "Card", "plane", size=4)
+    mat = bpy.data.materials.new("Card")
+    tree = mat.node_tree
+    tree.nodes.clear()
+    emit = tree.nodes.new("ShaderNodeEmission")
+    display = [0.2, 0.5, 0.8]
+    emit.inputs["Color"].default_value = (*colour.cctf_decoding(display, function="sRGB"), 1.0)
+    tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
+    card.data.materials.append(mat)
+    helpers.black_world(scene)
+    helpers.ortho_camera(scene, (0, 0, 5), (0, 0, 0), 2.0)
+    helpers.setup(scene, 16, 16)
+    scene.render.film_transparent = False
+    blend = tmp_path / "user.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    cube = tmp_path / "invert.cube"
+    colour.io.write_LUT(colour.LUT3D(1 - colour.LUT3D.linear_table(17), name="invert"), str(cube))
+    out = tmp_path / "graded.exr"
+    run = cli("--recipe", "lut_grading", "--blend", str(blend), "--set", f"lut={cube}", "--set", "contribution=1",
+              "--engine", "cycles", "--samples", "1", "--out", str(out))
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    graded = colour.cctf_encoding(helpers.read(out)[8, 8, :3], function="sRGB")
+    assert np.abs(graded - (1 - np.array(display))).max() < 1 / 255
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    assert bpy.context.scene.compositing_node_group is None  # the file on disk is unchanged

@@ -212,3 +212,21 @@ def test_lut_is_packed_so_the_file_stands_alone(fresh, kit, registry, recipe_mod
     assert [im.packed_file is not None for im in bpy.data.images if im.get("urp_lut")] == [True]
     after = _linear_to_display(helpers.render(scene, "cycles", samples=1, name="pack1")[::-1, :, :3])
     assert np.abs(after - before).max() < 1e-6
+
+
+def test_export_lut_operator_writes_strips_and_converts(fresh, lutmod, recipe_module, tmp_path):
+    png = tmp_path / "neutral16.png"
+    assert bpy.ops.urp.export_lut(filepath=str(png), look="NEUTRAL", size="16") == {"FINISHED"}
+    assert np.abs(recipe_module.read_table(str(png)) - lutmod.neutral(16)).max() < 1e-6  # 16 steps are exact
+    cube = tmp_path / "night.cube"
+    assert bpy.ops.urp.export_lut(filepath=str(cube), look="NIGHT", size="32") == {"FINISHED"}
+    strip = tmp_path / "night.png"
+    assert bpy.ops.urp.export_lut(filepath=str(strip), source=str(cube)) == {"FINISHED"}
+    # 8-bit: within half a step (plus the .cube file's seventh decimal)
+    assert np.abs(recipe_module.read_table(str(strip)) - lutmod.look_table("NIGHT", 32)).max() <= 0.5 / 255 + 1e-6
+    # A 33³ .cube has no strip layout: refused with a message, no file written.
+    big = tmp_path / "big.cube"
+    recipe_module.export_lut(str(big), lutmod.neutral(33))
+    with pytest.raises(RuntimeError, match="33³ LUT"):
+        bpy.ops.urp.export_lut(filepath=str(tmp_path / "big.png"), source=str(big))
+    assert not (tmp_path / "big.png").exists()

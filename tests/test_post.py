@@ -343,3 +343,15 @@ def colour_encode(linear):
     import colour
 
     return colour.cctf_encoding(np.clip(linear, 0, None), function="sRGB")
+
+
+def test_ssao_downsampled_still_darkens_contacts(ssao):
+    full, dark_full = ssao("cycles", "ao_full", radius=0.5)
+    half, dark_half = ssao("cycles", "ao_half", radius=0.5, downsample=True)
+    pos, normal = half["Position"], half["Normal"]
+    floor = (normal[..., 2] > 0.99) & (np.abs(pos[..., 2]) < 0.01)
+    from_ball = np.hypot(pos[..., 0] - 1.0, pos[..., 1] + 0.2)
+    contact, open_floor = floor & (from_ball > 0.02) & (from_ball < 0.5), floor & (from_ball > 2.5)
+    assert dark_half[contact].mean() > dark_half[open_floor].mean() + 0.15
+    assert 0.01 < np.abs(dark_half - dark_full).max()  # computed at half resolution: not the same pixels
+    assert np.abs(dark_half - dark_full).mean() < 0.05  # but the same occlusion
