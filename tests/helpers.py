@@ -142,11 +142,11 @@ def share_near(values: np.ndarray, targets, tolerance=0.02) -> float:
 
 @contextlib.contextmanager
 def node_editor(tree):
-    """Run operators as from a shader node editor showing ``tree`` (the 3D View's area, turned and turned back)."""
+    """Run operators as from a node editor showing ``tree`` (the 3D View's area, turned and turned back)."""
     window = bpy.context.window_manager.windows[0]
     area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
     area.type = "NODE_EDITOR"
-    area.ui_type = "ShaderNodeTree"
+    area.ui_type = tree.bl_idname
     space = area.spaces.active
     space.pin = True
     space.node_tree = tree

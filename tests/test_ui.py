@@ -130,3 +130,14 @@ def test_a_scene_recipe_section_offers_apply_to_scene_bake_and_clear(urp, regist
     assert buttons == [("urp.apply_test_scene", "Apply to Scene"), ("urp.bake", None), ("urp.clear", None),
                        ("urp.create_demo_scene", None)]
     assert ("set", "count", 5) in log and ("set", "recipe", "test_scene") in log
+
+
+def test_post_groups_go_into_a_compositor_tree_of_the_users(fresh):
+    tree = bpy.data.node_groups.new("My Compositing", "CompositorNodeTree")
+    fresh.compositing_node_group = tree
+    with helpers.node_editor(tree):
+        for name in ("URP Color Lookup", "URP Sobel Outline", "URP Ambient Occlusion", "URP Stencil"):
+            assert bpy.ops.urp.add_node_group(group=name) == {"FINISHED"}
+            assert tree.nodes.active.bl_idname == "CompositorNodeGroup" and tree.nodes.active.node_tree.name == name
+        with pytest.raises(RuntimeError, match="ShaderNodeTree"):
+            bpy.ops.urp.add_node_group(group="URP Toon Ramp")
