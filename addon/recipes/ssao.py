@@ -83,6 +83,7 @@ def _demo(scene, params):
     scene.world.node_tree.nodes.remove(path)
     scene.world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.35, 0.4, 0.5, 1.0)
     scene.view_settings.view_transform = "AgX"
+    scene.eevee.taa_render_samples = 12  # eight passes to write: keeps the gallery render under 15 s here
     kit.apply_recipe(SSAO, scene, [], params)
 
 
