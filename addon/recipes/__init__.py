@@ -8,3 +8,4 @@ from . import sobel  # noqa: F401
 from . import lut  # noqa: F401
 from . import ssao  # noqa: F401
 from . import stencil  # noqa: F401
+from . import grass  # noqa: F401
