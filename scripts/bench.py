@@ -47,6 +47,19 @@ Groups and their figures (``sizes`` in each figure says how much work it measure
     lut, max abs difference the compositor's grade against colour-science's, display values
                             anchor: the target, 1e-4
 
+  grass         sizes: blades (--blades N, 62,500 by default: the chapter's field)
+    objects, ...            the blades as separate objects, each with its own copy of the blade mesh (Unity:
+                            a prefab instantiated per blade): create, evaluate (depsgraph), memory (RSS growth),
+                            Cycles 64 x 64 at 1 sample
+    linked duplicates, ...  the same with every object sharing one mesh
+                            anchors: the same figure for geometry-node instances (the recipe's modifier)
+    instances, re-evaluate  the instancer evaluated again (a parameter changed, or a frame of wind)
+                            anchor: the target, 1 s (for 1,000,000 blades)
+    instances, memory       the RSS growth of the instanced field
+                            anchor: 64 bytes per blade, the 4 x 4 float transform every instance stores
+                            Each way runs in a fresh process of its own, so its memory is its own.
+                            Above 250,000 blades only the instances are measured (objects would take minutes).
+
 A new group is a function ``fn(ctx) -> list[Figure]`` decorated with ``@group("name")``; groups run in the order
 they are defined here. Each group sets up the state it needs itself (empty file, add-on enabled or not).
 """
@@ -113,8 +126,10 @@ def group(name: str):
 class Context:
     """What the groups share: the repeat count, and the package and extension, each loaded once."""
 
-    def __init__(self, repeat: int):
+    def __init__(self, repeat: int, blades: int = 62_500, grass_variant: str = ""):
         self.repeat = repeat
+        self.blades = blades  # the grass group's size
+        self.grass_variant = grass_variant  # set in the grass group's child processes
         self._extension: str | None = None
 
     def measure(self, fn: Callable[[], object], setup: Callable[[], object] | None = None) -> float:
@@ -465,6 +480,137 @@ def bench_post(ctx: Context) -> list[Figure]:
     return figures
 
 
+# Separate objects take minutes beyond this many blades (about 70 µs to create and 175 µs to evaluate each
+# here): above it the grass group measures the instances alone, against the target.
+GRASS_OBJECTS_MAX = 250_000
+GRASS_EVAL_TARGET_S = 1.0  # the issue's target for 1,000,000 instanced blades
+
+
+def _rss_mb() -> float:
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+@group("grass")
+def bench_grass(ctx: Context) -> list[Figure]:
+    """The chapter's lesson: the same blades as (a) objects with their own mesh, (b) linked duplicates sharing one
+    mesh, (c) geometry-node instances. Create, evaluate, memory and a small Cycles render, against (c)."""
+    import math
+
+    import bpy
+    import numpy as np
+
+    grass = ctx.source("addon.recipes.grass")
+    registry, kit = ctx.source("addon.registry"), ctx.source("addon.kit")
+    side = max(1, round(math.sqrt(ctx.blades)))
+    blades = side * side
+    size = 40.0
+    sizes = {"blades": blades}
+
+    def fresh():
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        scene = bpy.context.scene
+        scene.render.engine = "CYCLES"
+        scene.cycles.samples = 1
+        scene.cycles.use_denoising = False
+        scene.render.resolution_x = scene.render.resolution_y = 64
+        cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+        cam.location = (0, -25, 8)
+        cam.rotation_euler = (math.radians(72), 0, 0)
+        scene.collection.objects.link(cam)
+        scene.camera = cam
+        scene.render.filepath = os.path.join(tempfile.gettempdir(), "urp_bench_grass.png")
+        return scene
+
+    def render(scene):
+        start = time.perf_counter()
+        bpy.ops.render.render(write_still=False, scene=scene.name)
+        return time.perf_counter() - start
+
+    def layout():
+        rng = np.random.default_rng(0)
+        cell = size / side
+        i, j = np.meshgrid(np.arange(side), np.arange(side))
+        xy = (np.stack([i.ravel(), j.ravel()], 1) + 0.5 + rng.uniform(-0.5, 0.5, (blades, 2))) * cell - size / 2
+        return xy, rng.uniform(0, 2 * math.pi, blades)
+
+    def as_objects(shared):
+        scene = fresh()
+        blade = grass.blade_object()
+        xy, yaw = layout()
+        rss = _rss_mb()
+        start = time.perf_counter()
+        coll = bpy.data.collections.new("Blades")
+        for k in range(blades):
+            ob = bpy.data.objects.new("Blade", blade.data if shared else blade.data.copy())
+            ob.location = (xy[k, 0], xy[k, 1], 0.0)
+            ob.rotation_euler = (0.0, 0.0, yaw[k])
+            coll.objects.link(ob)
+        scene.collection.children.link(coll)
+        create = time.perf_counter() - start
+        start = time.perf_counter()
+        bpy.context.view_layer.update()
+        evaluate = time.perf_counter() - start
+        return create, evaluate, _rss_mb() - rss, render(scene)
+
+    def as_instances():
+        scene = fresh()
+        builder = ctx.source("node_groups.builder")
+        builder.build_all(registry.get("grass_instancing").groups())  # as the blade exists for (a) and (b)
+        grass.blade_object()
+        rss = _rss_mb()
+        start = time.perf_counter()
+        mesh = bpy.data.meshes.new("Ground")
+        h = size / 2
+        mesh.from_pydata([(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0)], [], [(0, 1, 2, 3)])
+        ground = bpy.data.objects.new("Ground", mesh)
+        scene.collection.objects.link(ground)
+        recipe = registry.get("grass_instancing")
+        kit.apply_recipe(recipe, scene, [ground], recipe.resolve({"density": side, "field_size": size}))
+        create = time.perf_counter() - start
+        start = time.perf_counter()
+        bpy.context.view_layer.update()
+        evaluate = time.perf_counter() - start
+        return create, evaluate, _rss_mb() - rss, render(scene)
+
+    def reevaluate():
+        ob = bpy.data.objects["Ground"]
+        ob.update_tag()
+        bpy.context.view_layer.update()
+
+    if ctx.grass_variant:  # a child process measuring one way alone (its memory is then its own)
+        result = as_instances() if ctx.grass_variant == "instances" else as_objects(ctx.grass_variant == "linked")
+        again = ctx.measure(reevaluate) if ctx.grass_variant == "instances" else 0.0
+        print(json.dumps({"variant": ctx.grass_variant, "result": [*result, again]}), file=sys.stderr)
+        return []
+
+    def variant(name):
+        """Run one way in a fresh process: memory (RSS growth) is only comparable between fresh processes."""
+        run = subprocess.run([sys.executable, __file__, "--only", "grass", "--repeat", str(ctx.repeat),
+                              "--blades", str(blades), "--grass-variant", name], capture_output=True, text=True)
+        for line in run.stderr.splitlines()[::-1]:
+            if line.startswith('{"variant"'):
+                return json.loads(line)["result"]
+        raise RuntimeError(f"grass bench ({name}) failed:\n{run.stderr[-2000:]}")
+
+    *inst, again = variant("instances")
+    figures = []
+    if blades <= GRASS_OBJECTS_MAX:
+        for label, name in (("objects", "objects"), ("linked duplicates", "linked")):
+            create, evaluate, memory, rendered, _ = variant(name)
+            figures += [
+                timing(f"{label}, create", create, "instances, create", inst[0], **sizes),
+                timing(f"{label}, evaluate", evaluate, "instances, evaluate", inst[1], **sizes),
+                Figure(f"{label}, memory", memory, "instances, memory", inst[2], "MB", sizes),
+                timing(f"{label}, Cycles 64²", rendered, "instances, Cycles 64²", inst[3], **sizes),
+            ]
+    figures.append(timing("instances, re-evaluate", again, f"target {GRASS_EVAL_TARGET_S:g} s",
+                          GRASS_EVAL_TARGET_S, **sizes))
+    figures.append(Figure("instances, memory", inst[2], "64 bytes per blade (its 4 x 4 transform)",
+                          blades * 64 / 2**20, "MB", sizes))
+    return figures
+
+
 # ------------------------------------------------------------------------------------------------ output
 
 
@@ -501,6 +647,8 @@ def main(argv=None) -> int:
     parser.add_argument("--list", action="store_true", help="print the group names, one a line, and stop")
     parser.add_argument("--only", nargs="+", metavar="GROUP", help="run just these groups")
     parser.add_argument("--json", action="store_true", help="print one JSON object per figure and line")
+    parser.add_argument("--blades", type=int, default=62_500, help="grass blades for the grass group (62,500)")
+    parser.add_argument("--grass-variant", choices=("objects", "linked", "instances"), help=argparse.SUPPRESS)
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
 
     if args.list:
@@ -521,7 +669,10 @@ def main(argv=None) -> int:
     # Before bpy is imported: install into a throwaway user folder, never the user's own.
     os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="urp_bench_user_"))
     out = _claim_stdout()
-    ctx = Context(args.repeat)
+    if args.blades < 1:
+        print(f"bench.py: --blades must be at least 1, not {args.blades}", file=sys.stderr)
+        return 2
+    ctx = Context(args.repeat, args.blades, args.grass_variant or "")
     for name in selected:
         print(f"bench: {name} ...", file=sys.stderr, flush=True)
         for fig in GROUPS[name](ctx):
