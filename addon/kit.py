@@ -216,6 +216,33 @@ def replace_materials(objects, make):
     return list(made.values())
 
 
+def packed_image(name: str, rgba, colorspace: str = "sRGB", file_format: str = "PNG"):
+    """A new image datablock holding ``rgba`` (H x W x 4, rows bottom first, as Blender stores them), packed
+    into the file, so it renders elsewhere without any file next to it. EXR keeps float32 exactly."""
+    import os
+    import tempfile
+
+    height, width = rgba.shape[:2]
+    is_float = file_format == "OPEN_EXR"
+    image = bpy.data.images.new(name, width, height, alpha=True, float_buffer=is_float)
+    image.colorspace_settings.name = colorspace  # before the pixels: saving would convert them otherwise
+    image.pixels.foreach_set(rgba.astype("float32").ravel())
+    folder = tempfile.mkdtemp(prefix="urp_image_")
+    path = os.path.join(folder, bpy.path.clean_name(name) + (".exr" if is_float else ".png"))
+    try:
+        image.filepath_raw = path
+        image.file_format = file_format
+        image.save()
+        image.source = "FILE"
+        image.pack()
+    finally:
+        if os.path.exists(path):
+            os.remove(path)
+        os.rmdir(folder)
+    image.filepath_raw = "//" + os.path.basename(path)  # where "Unpack" would write it
+    return image
+
+
 # ---------------------------------------------------------------------------------------- applying a recipe
 
 # Datablock collections a recipe may add to; objects first, so data they use is free when it is removed.

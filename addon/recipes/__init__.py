@@ -9,3 +9,4 @@ from . import lut  # noqa: F401
 from . import ssao  # noqa: F401
 from . import stencil  # noqa: F401
 from . import grass  # noqa: F401
+from . import decal  # noqa: F401

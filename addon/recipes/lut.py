@@ -78,33 +78,15 @@ def _load_strip_image(path: str):
 
 
 def _image_from_table(table, name: str, key: str):
-    """A packed float strip image holding ``table`` exactly (EXR, float32)."""
-    lut = _lut()
-    import tempfile
-
-    import bpy
+    """A packed float strip image holding ``table`` exactly (EXR, float32, no colour conversion)."""
     import numpy as np
 
-    strip = lut.table_to_strip(table)
-    height, width = strip.shape[:2]
-    image = bpy.data.images.new(name, width, height, alpha=False, float_buffer=True)
-    image.colorspace_settings.name = "Non-Color"  # before the pixels: a colour space would convert them on save
-    rgba = np.ones((height, width, 4), dtype=np.float32)
+    from .. import kit
+
+    strip = _lut().table_to_strip(table)
+    rgba = np.ones((*strip.shape[:2], 4), dtype=np.float32)
     rgba[..., :3] = strip
-    image.pixels.foreach_set(rgba.ravel())
-    folder = tempfile.mkdtemp(prefix="urp_lut_")
-    path = os.path.join(folder, bpy.path.clean_name(name) + ".exr")
-    try:
-        image.filepath_raw = path
-        image.file_format = "OPEN_EXR"
-        image.save()
-        image.source = "FILE"
-        image.pack()
-    finally:
-        if os.path.exists(path):
-            os.remove(path)
-        os.rmdir(folder)
-    image.filepath_raw = "//" + os.path.basename(path)  # where "Unpack" would write it
+    image = kit.packed_image(name, rgba, colorspace="Non-Color", file_format="OPEN_EXR")
     image[IMAGE_KEY] = key
     return image
 

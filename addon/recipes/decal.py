@@ -1,0 +1,375 @@
+"""Chapter "Decals": URP's Decal Projector, and the e-book's AddDecal as a click-to-place tool.
+
+A projector is a wire box object (it never renders) whose box is Width x Height x Projection Depth around its
+pivot, projecting along its local -Z. Every mesh whose bounds meet the box receives it: each of the receiver's
+materials gets a few nodes, tagged with the projector's id, that read the shaded point in the projector's space
+(Texture Coordinate > Object), run the **URP Decal Projection** group and mix the decal image into the Principled
+BSDF's Base Color. The projector's backward axis comes from simple-expression drivers on its rotation, so moving,
+rotating or scaling it moves the decal, with or without the add-on. Removing a decal removes exactly those nodes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from types import SimpleNamespace
+
+from ...node_groups import decal as specs
+from ..registry import Param, Recipe, RecipeError, register_recipe
+
+CHAPTER = "Decals"
+KEY = "urp_recipe"
+ID_KEY = "urp_decal"  # on projectors: their id; on the nodes they added to receivers: the same id
+IMAGE_EXTENSIONS = (".png", ".exr", ".tif", ".tiff", ".tga", ".jpg", ".jpeg", ".webp")
+SURFACE_OFFSET = 0.5  # the e-book's AddDecal: the hit point moved this far along the normal
+DEFAULT_IMAGE = "URP Decal Splat"
+PIVOT = specs.decal_projection().input("Pivot").default  # written once, in the group's spec
+
+
+# ---------------------------------------------------------------------------------------------- projectors
+
+
+def projectors(scene=None):
+    import bpy
+
+    obs = scene.objects if scene is not None else bpy.data.objects
+    return [ob for ob in obs if ob.get(KEY) == DECAL.id and ID_KEY in ob]
+
+
+def _box_mesh(name, width, height, depth, pivot):
+    import bpy
+
+    cx, cy, cz = pivot[0], pivot[1], -pivot[2]  # Unity's forward +Z is Blender's -Z
+    xs, ys, zs = (cx - width / 2, cx + width / 2), (cy - height / 2, cy + height / 2), (cz - depth / 2, cz + depth / 2)
+    verts = [(x, y, z) for z in zs for y in ys for x in xs]
+    edges = [(0, 1), (1, 3), (3, 2), (2, 0), (4, 5), (5, 7), (7, 6), (6, 4), (0, 4), (1, 5), (2, 6), (3, 7)]
+    # The projection direction: a short arrow from the box's top face centre.
+    verts += [(cx, cy, zs[1]), (cx, cy, zs[1] - min(depth, width, height) * 0.4)]
+    edges.append((8, 9))
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, edges, [])
+    return mesh
+
+
+def _new_projector(scene, matrix, params):
+    import random
+
+    import bpy
+
+    mesh = _box_mesh("URP Decal", params["width"], params["height"], params["projection_depth"], PIVOT)
+    ob = bpy.data.objects.new("URP Decal", mesh)
+    ob.matrix_world = matrix
+    ob.display_type = "WIRE"
+    ob.hide_render = True
+    ob.visible_camera = ob.visible_shadow = False
+    ob[KEY] = DECAL.id
+    taken = {p[ID_KEY] for p in projectors()}
+    ob[ID_KEY] = next(i for i in iter(lambda: random.randrange(1, 2**31 - 1), None) if i not in taken)
+    scene.collection.objects.link(ob)
+    return ob
+
+
+def _box_corners_local(projector, ob):
+    """The receiver's world bounding box corners in the projector's space."""
+    from mathutils import Vector
+
+    to_local = projector.matrix_world.inverted() @ ob.matrix_world
+    return [to_local @ Vector(c) for c in ob.bound_box]
+
+
+def receivers(scene, projector, params):
+    """Mesh objects whose bounds meet the projector's box (their bounding boxes in its space overlap it)."""
+    half = (params["width"] / 2, params["height"] / 2, params["projection_depth"] / 2)
+    centre = (0.0, 0.0, -PIVOT[2])
+    out = []
+    for ob in scene.objects:
+        if ob.type != "MESH" or ob.get(KEY) == DECAL.id or ob.hide_render or ob.library is not None:
+            continue
+        corners = _box_corners_local(projector, ob)
+        if all(min(c[a] for c in corners) <= centre[a] + half[a] and max(c[a] for c in corners) >= centre[a] - half[a]
+               for a in range(3)):
+            out.append(ob)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- receivers
+
+
+def _principled(material):
+    if material is None or material.node_tree is None or material.library is not None:
+        return None
+    return next((n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"), None)
+
+
+def _tag(node, decal_id):
+    node[ID_KEY] = decal_id
+    return node
+
+
+def _attach(material, projector, group, image, values):
+    """Add the decal's nodes to ``material`` in front of its Principled BSDF's Base Color."""
+    from .. import kit
+
+    tree = material.node_tree
+    bsdf = _principled(material)
+    decal_id = projector[ID_KEY]
+    base = bsdf.inputs["Base Color"]
+    x, y = bsdf.location.x - 900, bsdf.location.y + 300 + 60 * len([n for n in tree.nodes if ID_KEY in n])
+    coords = _tag(tree.nodes.new("ShaderNodeTexCoord"), decal_id)
+    coords.object = projector
+    coords.label = f"Decal space: {projector.name}"
+    node = _tag(tree.nodes.new("ShaderNodeGroup"), decal_id)
+    node.node_tree = group
+    node.label = f"URP Decal: {projector.name}"
+    texture = _tag(tree.nodes.new("ShaderNodeTexImage"), decal_id)
+    texture.image = image
+    texture.extension = "CLIP"
+    amount = _tag(tree.nodes.new("ShaderNodeMath"), decal_id)
+    amount.operation = "MULTIPLY"
+    amount.label = "Mask × alpha"
+    mix = _tag(tree.nodes.new("ShaderNodeMix"), decal_id)
+    mix.data_type = "RGBA"
+    mix.label = f"Decal {projector.name}"
+    for i, n in enumerate((coords, node, texture, amount, mix)):
+        n.location = (x + 190 * i, y)
+    ins = {s.identifier: s for s in mix.inputs}
+    outs = {s.identifier: s for s in mix.outputs}
+    if base.is_linked:
+        tree.links.new(base.links[0].from_socket, ins["A_Color"])
+    else:
+        ins["A_Color"].default_value = tuple(base.default_value)
+    tree.links.new(coords.outputs["Object"], node.inputs["Coordinates"])
+    tree.links.new(node.outputs["UV"], texture.inputs["Vector"])
+    tree.links.new(node.outputs["Mask"], amount.inputs[0])
+    tree.links.new(texture.outputs["Alpha"], amount.inputs[1])
+    tree.links.new(amount.outputs[0], ins["Factor_Float"])
+    tree.links.new(texture.outputs["Color"], ins["B_Color"])
+    tree.links.new(outs["Result_Color"], base)
+    kit.set_inputs(node, values)
+    _drive_axis(tree, node, projector)
+
+
+def _drive_axis(tree, node, projector):
+    """The projector's world +Z on the group's Projector Axis, from its world rotation (simple expressions)."""
+    from .. import kit
+
+    quat = [(c, "TRANSFORMS", projector, "ROT_" + c.upper()) for c in "wxyz"]
+    path = kit._socket_path(node, "Projector Axis")
+    for axis, expr in enumerate(("2*(x*z+w*y)", "2*(y*z-w*x)", "1-2*(x*x+y*y)")):
+        kit._driver(tree, path, axis, expr, quat)
+
+
+def _detach(material, decal_id):
+    """Remove the decal's nodes (and drivers) from ``material``, reconnecting what fed them. True if any."""
+    tree = material.node_tree
+    ours = [n for n in tree.nodes if n.get(ID_KEY) == decal_id]
+    if not ours:
+        return False
+    mix = next(n for n in ours if n.bl_idname == "ShaderNodeMix")
+    ins = {s.identifier: s for s in mix.inputs}
+    outs = {s.identifier: s for s in mix.outputs}
+    source = ins["A_Color"].links[0].from_socket if ins["A_Color"].is_linked else None
+    targets = [link.to_socket for link in outs["Result_Color"].links]
+    for target in targets:
+        if source is not None:
+            tree.links.new(source, target)
+        else:
+            for link in list(target.links):
+                tree.links.remove(link)
+            target.default_value = tuple(ins["A_Color"].default_value)
+    if tree.animation_data:
+        names = {n.name for n in ours}
+        for fc in list(tree.animation_data.drivers):
+            if any(f'nodes["{name}"]' in fc.data_path for name in names):
+                tree.animation_data.drivers.remove(fc)
+    for n in ours:
+        tree.nodes.remove(n)
+    return True
+
+
+def remove_decal(projector) -> int:
+    """Remove a projector and everything it added to its receivers; returns the materials it had changed."""
+    import bpy
+
+    decal_id = projector[ID_KEY]
+    changed = sum(_detach(m, decal_id) for m in bpy.data.materials if m.node_tree is not None and m.library is None)
+    bpy.data.objects.remove(projector)
+    return changed
+
+
+# ---------------------------------------------------------------------------------------------- placing
+
+
+def decal_image(params):
+    """The decal's base colour image: the file in ``image``, or a splat made by the add-on (packed)."""
+    import bpy
+
+    path = params["image"]
+    if path:
+        try:
+            image = bpy.data.images.load(path, check_existing=True)
+        except RuntimeError as exc:
+            raise RecipeError(f"{os.path.basename(path)}: Blender cannot read it as an image ({exc})") from None
+        return image
+    image = next((im for im in bpy.data.images if im.get(KEY) == DECAL.id and im.library is None), None)
+    return image or _splat_image()
+
+
+def _splat_image():
+    """A paint splat with soft edges and transparent surroundings, in the e-book's decal colours."""
+    import numpy as np
+
+    from .. import kit
+
+    n = 256
+    y, x = np.mgrid[0:n, 0:n] / (n - 1) * 2 - 1
+    angle, radius = np.arctan2(y, x), np.hypot(x, y)
+    edge = 0.62 + 0.1 * np.sin(7 * angle) + 0.05 * np.sin(13 * angle + 1.0)
+    alpha = np.clip((edge - radius) / 0.04, 0.0, 1.0)
+    rgba = np.zeros((n, n, 4))
+    rgba[..., 0], rgba[..., 1], rgba[..., 2] = 0.95, 0.45 * (1 - radius), 0.08
+    rgba[..., 3] = alpha
+    image = kit.packed_image(DEFAULT_IMAGE, rgba)
+    image[KEY] = DECAL.id
+    return image
+
+
+def _check(params):
+    if params["angle_fade_end"] < params["angle_fade_start"]:
+        raise ValueError(f"angle_fade_end ({params['angle_fade_end']:g}) must not be below angle_fade_start "
+                         f"({params['angle_fade_start']:g})")
+
+
+def add_decal(scene, matrix, params):
+    """A projector with ``matrix`` (its -Z is the projection direction) and its receivers. Returns the projector."""
+    from ...node_groups import builder
+    from .. import kit
+
+    image = decal_image(params)  # checks first
+    (group,) = builder.build_all(DECAL.groups())
+    kit.require_inputs(group, ["Coordinates", "Projector Axis", *DECAL.socket_values(params)])
+    projector = _new_projector(scene, matrix, params)
+    values = DECAL.socket_values(params)
+    done = set()
+    for ob in receivers(scene, projector, params):
+        for slot in ob.material_slots:
+            mat = slot.material
+            if mat is not None and mat.name not in done and _principled(mat) is not None:
+                _attach(mat, projector, group, image, values)
+                done.add(mat.name)
+    projector["urp_receivers"] = sorted(done)
+    return projector
+
+
+def placement(point, normal, roll: float):
+    """The e-book's AddDecal: at ``point`` moved SURFACE_OFFSET along ``normal``, projecting along -normal
+    (local -Z), turned by ``roll`` radians about the normal. A 4 x 4 Matrix."""
+    from mathutils import Matrix, Vector
+
+    z = Vector(normal).normalized()
+    helper = Vector((0.0, 0.0, 1.0)) if abs(z.z) < 0.9 else Vector((1.0, 0.0, 0.0))
+    x = helper.cross(z).normalized()
+    y = z.cross(x)
+    basis = Matrix((x, y, z)).transposed() @ Matrix.Rotation(roll, 3, "Z")
+    matrix = basis.to_4x4()
+    matrix.translation = Vector(point) + SURFACE_OFFSET * z
+    return matrix
+
+
+def place_decal(scene, point, normal, params=None, roll=None):
+    """Add a decal on a surface at ``point`` with ``normal`` (the e-book's AddDecal): a random roll about the
+    normal unless ``roll`` (radians) is given. For scripts; the click tool calls it too."""
+    import random
+
+    params = DECAL.resolve(params or {})
+    if roll is None:
+        roll = random.uniform(0.0, 2.0 * math.pi)
+    return add_decal(scene, placement(point, normal, roll), params)
+
+
+def _apply(scene, objects, params):
+    """Apply to Scene: a decal at the 3D cursor, projecting along the cursor's -Z (straight down by default)."""
+    projector = add_decal(scene, scene.cursor.matrix.copy(), params)
+    count = len(projector["urp_receivers"])
+    return f"URP Decal {projector.name!r}: {count} material(s) receive it"
+
+
+def _clear(scene):
+    for projector in projectors(scene):
+        remove_decal(projector)
+
+
+# ------------------------------------------------------------------------------------------------------ demo
+
+
+def _demo(scene, params):
+    """The chapter's scene: a few shapes on a floor, decals wrapping a step's corner and a curved object."""
+    import bmesh
+    import bpy
+
+    from .. import kit
+
+    def box(name, size, location, color):
+        bm = bmesh.new()
+        bmesh.ops.create_cube(bm, size=1.0)
+        bmesh.ops.scale(bm, vec=size, verts=bm.verts)
+        mesh = bpy.data.meshes.new(name)
+        bm.to_mesh(mesh)
+        bm.free()
+        return kit._mesh_object(scene, name, mesh, location, name, color)
+
+    box("Floor", (10, 10, 0.1), (0, 0, -0.05), (0.55, 0.55, 0.58))
+    box("Step", (2.0, 1.6, 0.8), (-1.4, 0.4, 0.4), (0.35, 0.45, 0.6))
+    kit._mesh_object(scene, "Ball", kit._uv_sphere("Ball", radius=0.8), (1.5, 0.2, 0.8), "Ball", (0.8, 0.8, 0.75))
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    sun.data.energy = 3.0
+    sun.rotation_euler = (math.radians(40), 0, math.radians(30))
+    scene.collection.objects.link(sun)
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = (0.2, -7.6, 4.4)
+    cam.rotation_euler = (math.radians(62), 0, math.radians(2))
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    world = bpy.data.worlds.new("URP Decal World")
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.3, 0.32, 0.36, 1.0)
+    scene.world = world
+    scene.render.resolution_x, scene.render.resolution_y = 640, 360
+    scene.cycles.samples = 32
+    scene.eevee.taa_render_samples = 16
+    scene.view_settings.view_transform = "AgX"
+    # Over the step's front corner, tilted so it wraps the top and the front face.
+    corner = placement((-1.4, -0.4, 0.8), (0.0, -0.6, 0.8), math.radians(15))
+    add_decal(scene, corner, params)
+    # On the ball, through the placement function as a click would.
+    place_decal(scene, (1.5, -0.35, 1.35), (0.0, -0.7, 0.7), params, roll=math.radians(40))
+    # Straight down on the floor.
+    place_decal(scene, (0.2, -1.6, 0.0), (0.0, 0.0, 1.0), {**params, "width": 1.2, "height": 1.2}, roll=0.3)
+
+
+def _operators():
+    from . import decal_tools
+
+    return decal_tools.classes()
+
+
+DECAL = register_recipe(
+    Recipe(
+        "decal",
+        "Decal Projector",
+        f"{CHAPTER} > URP Decal Projection properties",
+        "A box projector (local -Z) mixing an image into the Base Color of every material its box reaches, with "
+        "opacity, draw distance and angle fades; click surfaces to add more (Unity: URP Decal Projector, AddDecal)",
+        ("eevee", "cycles"),
+        specs=(specs.decal_projection,),
+        skip=("Coordinates", "Projector Axis"),
+        extra_params=(
+            Param("image", "Image", "PATH", "", extensions=IMAGE_EXTENSIONS,
+                  description="Base colour image with alpha (Unity: the decal material's Base Map); empty: a "
+                  "paint splat made by the add-on"),
+        ),
+        target="SCENE",
+        apply=_apply,
+        build_demo=_demo,
+        hooks=SimpleNamespace(validate=_check, clear=_clear, operators=_operators),
+    )
+)

@@ -1,0 +1,116 @@
+"""The decal recipe's tools: click surfaces in the 3D Viewport to add decals (the e-book's AddDecal), and remove
+the selected decals with everything they added to their receivers."""
+
+from __future__ import annotations
+
+import bpy
+from bpy_extras import view3d_utils
+
+from . import decal as recipe
+from ..registry import RecipeError
+
+
+def _view_region(context):
+    """The 3D View's main region and its view, wherever the tool was started from (the sidebar included)."""
+    area = context.area
+    region = next((r for r in area.regions if r.type == "WINDOW"), None) if area is not None else None
+    return region, area.spaces.active.region_3d if region is not None else None
+
+
+def hit_under_mouse(context, event):
+    """(point, normal) of the surface under the mouse in the 3D View (ray-cast through the scene), or None."""
+    region, rv3d = _view_region(context)
+    if region is None or rv3d is None:
+        return None
+    coord = (event.mouse_x - region.x, event.mouse_y - region.y)  # window -> region coordinates
+    if not (0 <= coord[0] < region.width and 0 <= coord[1] < region.height):
+        return None
+    origin = view3d_utils.region_2d_to_origin_3d(region, rv3d, coord)
+    direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, coord)
+    depsgraph = context.evaluated_depsgraph_get()
+    hit, point, normal, _index, ob, _matrix = context.scene.ray_cast(depsgraph, origin, direction)
+    if not hit or ob.get(recipe.KEY) == recipe.DECAL.id:
+        return None
+    return point, normal
+
+
+def handle_event(operator, context, event):
+    """One event of the click tool: a left click on a surface adds a decal there; Esc or a right click ends.
+    Returns the operator's result set."""
+    if event.type in {"ESC", "RIGHTMOUSE"} and event.value == "PRESS":
+        context.workspace.status_text_set(None) if context.workspace else None
+        operator.report({"INFO"}, f"Placed {operator.placed} decal(s)")
+        return {"FINISHED"} if operator.placed else {"CANCELLED"}
+    if event.type == "LEFTMOUSE" and event.value == "PRESS":
+        found = hit_under_mouse(context, event)
+        if found is None:
+            return {"RUNNING_MODAL"}
+        try:
+            params = recipe.DECAL.resolve(operator.values)
+            recipe.place_decal(context.scene, found[0], found[1], params)
+        except (RecipeError, ValueError, KeyError) as exc:
+            operator.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        operator.placed += 1
+        return {"RUNNING_MODAL"}
+    return {"PASS_THROUGH"}
+
+
+class URP_OT_place_decal(bpy.types.Operator):
+    """Click surfaces to add decals there, facing them with a random roll (the e-book's AddDecal); Esc or right
+    click ends"""
+
+    bl_idname = "urp.place_decal"
+    bl_label = "Place Decals"
+    bl_options = {"REGISTER", "UNDO"}
+    urp_icon = "MOUSE_LMB"
+
+    @classmethod
+    def poll(cls, context):
+        if context.area is None or context.area.type != "VIEW_3D":
+            cls.poll_message_set("Use it in a 3D Viewport")
+            return False
+        if context.mode != "OBJECT":
+            cls.poll_message_set("Switch to Object Mode first")
+            return False
+        return True
+
+    def invoke(self, context, event):
+        from .. import properties
+
+        settings = getattr(context.scene.urp, recipe.DECAL.id, None) if hasattr(context.scene, "urp") else None
+        self.values = properties.values_of(settings, recipe.DECAL) if settings else {}
+        self.placed = 0
+        if context.workspace:
+            context.workspace.status_text_set("Click a surface to add a decal · Esc / right click: done")
+        context.window_manager.modal_handler_add(self)
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        return handle_event(self, context, event)
+
+
+class URP_OT_remove_decal(bpy.types.Operator):
+    """Remove the selected decal projectors and everything they added to their receivers' materials"""
+
+    bl_idname = "urp.remove_decal"
+    bl_label = "Remove Selected Decals"
+    bl_options = {"REGISTER", "UNDO"}
+    urp_icon = "TRASH"
+
+    @classmethod
+    def poll(cls, context):
+        if not [ob for ob in context.selected_objects if ob in recipe.projectors()]:
+            cls.poll_message_set("Select decal projectors first")
+            return False
+        return True
+
+    def execute(self, context):
+        chosen = [ob for ob in context.selected_objects if ob in recipe.projectors()]
+        changed = sum(recipe.remove_decal(ob) for ob in chosen)
+        self.report({"INFO"}, f"Removed {len(chosen)} decal(s) from {changed} material(s)")
+        return {"FINISHED"}
+
+
+def classes():
+    return [URP_OT_place_decal, URP_OT_remove_decal]

@@ -1,0 +1,180 @@
+"""Decal projectors measured in renders from straight above: the decal only inside the box, opacity, angle fade,
+several receivers, a moved projector; the e-book's AddDecal placement, the click tool driven by a simulated
+event in a 3D View, and removal leaving the receivers as they were."""
+
+import math
+from types import SimpleNamespace
+
+import bpy
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+from bpy_extras import view3d_utils
+from mathutils import Vector
+
+import helpers
+
+PX = 16  # pixels per metre: the view spans x, y in [-2, 2] over 64 x 64 pixels
+RED = np.array([1.0, 0.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def red_png(tmp_path_factory):
+    path = tmp_path_factory.mktemp("decal") / "red.png"
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(8, 8, 4, oiio.UINT8))
+    out.write_image(np.tile(np.array([255, 0, 0, 255], np.uint8), (8, 8, 1)))
+    out.close()
+    return str(path)
+
+
+@pytest.fixture
+def decal_module(urp):
+    import importlib
+
+    return importlib.import_module(urp.__name__ + ".addon.recipes.decal")
+
+
+def _matte(name, color):
+    """Principled, rough and without specular: lit straight down by a strength-pi sun it renders as its colour."""
+    mat = bpy.data.materials.new(name)
+    bsdf = mat.node_tree.nodes["Principled BSDF"]
+    bsdf.inputs["Base Color"].default_value = (*color, 1.0)
+    bsdf.inputs["Roughness"].default_value = 1.0
+    bsdf.inputs["Specular IOR Level"].default_value = 0.0
+    return mat
+
+
+def _plate(scene, name, size, location, color, rotation=(0, 0, 0)):
+    ob = helpers.mesh_object(scene, name, "plane", location=location, size=size)
+    ob.rotation_euler = rotation
+    ob.data.materials.append(_matte(name, color))
+    return ob
+
+
+@pytest.fixture
+def floor(fresh):
+    scene = fresh
+    helpers.black_world(scene)
+    _plate(scene, "Floor", 6.0, (0, 0, 0), (0.8, 0.8, 0.8))  # past the view's edges: no filtered border
+    helpers.sun(scene, (0, 0, 0), strength=math.pi)
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 4.0)
+    helpers.setup(scene, 64, 64)
+    scene.render.film_transparent = False
+    return scene
+
+
+def _region(x0, x1, y0, y1):
+    """Pixel mask (rows top first) of pixel centres inside the world rectangle."""
+    c = (np.arange(64) + 0.5) / PX - 2
+    gx, gy = np.meshgrid(c, -c)
+    return (gx > x0) & (gx < x1) & (gy > y0) & (gy < y1)
+
+
+def _down(location=(0, 0, 0.5)):
+    from mathutils import Matrix
+
+    return Matrix.Translation(location)  # identity rotation: projecting along -Z, straight down
+
+
+def _params(registry, red_png, **values):
+    return registry.get("decal").resolve({"image": red_png, "width": 2.0, "height": 1.0, **values})
+
+
+def _shot(scene, name, engine="cycles"):
+    return helpers.render(scene, engine, samples=4, name=name)[::-1, :, :3]
+
+
+@pytest.mark.parametrize("engine", ["eevee", "cycles"])
+def test_decal_only_inside_the_box(floor, decal_module, registry, red_png, engine):
+    decal_module.add_decal(floor, _down(), _params(registry, red_png))
+    image = _shot(floor, "decal_box", engine)
+    inside, outside = _region(-0.9, 0.9, -0.4, 0.4), ~_region(-1.1, 1.1, -0.6, 0.6)
+    assert np.abs(image[inside] - RED).max() < 0.03
+    assert np.abs(image[outside] - 0.8).max() < 0.03  # just outside the box: the floor's own colour
+
+
+def test_opacity_angle_fade_two_receivers_and_a_moved_projector(floor, decal_module, registry, red_png):
+    scene = floor
+    bpy.data.objects["Floor"].location.x = -1.5  # the floor is now two plates meeting at x = 0, both in the box
+    bpy.data.objects["Floor"].scale.x = 0.5
+    _plate(scene, "Right", 6.0, (1.5, 0, 0), (0.2, 0.2, 0.8)).scale.x = 0.5
+    projector = decal_module.add_decal(scene, _down(), _params(registry, red_png, opacity=0.5))
+    assert projector["urp_receivers"] == ["Floor", "Right"]
+    image = _shot(scene, "decal_half")
+    left, right = _region(-0.9, -0.1, -0.4, 0.4), _region(0.1, 0.9, -0.4, 0.4)
+    assert np.abs(image[left] - (RED + 0.8) / 2).max() < 0.03  # halfway
+    assert np.abs(image[right] - (RED + [0.2, 0.2, 0.8]) / 2).max() < 0.03  # the second receiver too
+
+    projector.location.x += 1.0  # moving the projector moves the decal
+    image = _shot(scene, "decal_moved")
+    assert np.abs(image[_region(1.1, 1.9, -0.4, 0.4)] - (RED + [0.2, 0.2, 0.8]) / 2).max() < 0.03
+    assert np.abs(image[_region(-1.9, -0.1, -0.4, 0.4)] - 0.8).max() < 0.03
+
+
+def test_a_surface_turned_beyond_the_angle_fade_shows_no_decal(floor, decal_module, registry, red_png):
+    scene = floor
+    bpy.data.objects["Floor"].rotation_euler.x = math.radians(70)  # its normal 70° from the projector's back
+    faded = decal_module.add_decal(scene, _down(), _params(registry, red_png, angle_fade_start=30.0,
+                                                           angle_fade_end=60.0))
+    image = _shot(scene, "decal_faded")
+    plate = image.max(axis=-1) > 0.05
+    assert plate.sum() > 200 and np.abs(image[..., 0] - image[..., 1]).max() < 0.03  # grey plate, no red on it
+    decal_module.remove_decal(faded)
+    decal_module.add_decal(scene, _down(), _params(registry, red_png))  # the default fades (180°) keep it
+    image = _shot(scene, "decal_unfaded")
+    assert (image[..., 0] - image[..., 1] > 0.1).sum() > 50
+
+
+def test_removing_the_decal_leaves_the_receiver_as_it_was(floor, decal_module, builder, registry, red_png):
+    mat = bpy.data.objects["Floor"].data.materials[0]
+    before_tree = builder.fingerprint(mat.node_tree)
+    before = _shot(floor, "decal_before")
+    projector = decal_module.add_decal(floor, _down(), _params(registry, red_png))
+    assert builder.fingerprint(mat.node_tree) != before_tree
+    decal_module.remove_decal(projector)
+    assert builder.fingerprint(mat.node_tree) == before_tree
+    assert not (mat.node_tree.animation_data and mat.node_tree.animation_data.drivers)
+    assert np.abs(_shot(floor, "decal_after") - before).max() < 1e-6
+    assert not decal_module.projectors(floor)
+
+
+def test_placement_is_the_ebooks_add_decal(decal_module):
+    point, normal = Vector((1.0, 2.0, 0.5)), Vector((0.0, -0.6, 0.8))
+    m = decal_module.placement(point, normal, math.radians(30))
+    assert (m.translation - (point + 0.5 * normal)).length < 1e-6  # moved 0.5 along the normal
+    assert (m.col[2].xyz - normal).length < 1e-6  # local -Z (the projection) faces -normal
+    other = decal_module.placement(point, normal, math.radians(75))
+    assert math.degrees(m.col[0].xyz.angle(other.col[0].xyz)) == pytest.approx(45, abs=1e-3)  # roll about it
+
+
+def test_click_tool_places_a_decal_where_a_simulated_click_hits(floor, decal_module, registry, red_png):
+    import importlib
+
+    tools = importlib.import_module(decal_module.__name__.replace(".decal", ".decal_tools"))
+    window = bpy.context.window_manager.windows[0]
+    area = next(a for a in window.screen.areas if a.type == "VIEW_3D")
+    region = next(r for r in area.regions if r.type == "WINDOW")
+    rv3d = area.spaces.active.region_3d
+    rv3d.view_perspective = "ORTHO"
+    rv3d.view_rotation = (1, 0, 0, 0)  # looking straight down
+    rv3d.view_location = (0, 0, 0)
+    rv3d.view_distance = 6.0
+    operator = SimpleNamespace(values={"image": red_png}, placed=0, report=lambda *a: None)
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        rv3d.update()
+        target = Vector((0.4, -0.3, 0.0))
+        x, y = view3d_utils.location_3d_to_region_2d(region, rv3d, target)
+        click = SimpleNamespace(type="LEFTMOUSE", value="PRESS", mouse_x=region.x + int(round(x)),
+                                mouse_y=region.y + int(round(y)))
+        assert tools.handle_event(operator, bpy.context, click) == {"RUNNING_MODAL"}
+        assert tools.handle_event(operator, bpy.context, click) == {"RUNNING_MODAL"}  # repeated clicks add more
+        done = tools.handle_event(operator, bpy.context, SimpleNamespace(type="ESC", value="PRESS"))
+    assert done == {"FINISHED"} and operator.placed == 2
+    placed = decal_module.projectors(floor)
+    assert len(placed) == 2
+    pixel = 1.0 / min(region.width, region.height) * 6.0  # the click's rounding, in metres
+    for projector in placed:
+        hit = projector.matrix_world.translation - 0.5 * Vector((0, 0, 1))
+        assert (hit - target).length < 2 * pixel + 1e-3
+        assert (projector.matrix_world.col[2].xyz - Vector((0, 0, 1))).length < 1e-5  # facing the floor
