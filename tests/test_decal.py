@@ -178,3 +178,24 @@ def test_click_tool_places_a_decal_where_a_simulated_click_hits(floor, decal_mod
         hit = projector.matrix_world.translation - 0.5 * Vector((0, 0, 1))
         assert (hit - target).length < 2 * pixel + 1e-3
         assert (projector.matrix_world.col[2].xyz - Vector((0, 0, 1))).length < 1e-5  # facing the floor
+
+
+def test_a_normal_map_tilts_the_shading_inside_the_box_and_goes_away_with_the_decal(
+        floor, decal_module, builder, registry, red_png, tmp_path):
+    # A normal map tilting every normal 45° towards +x (the plane's tangent): lit straight down, the red decal
+    # shades to cos 45° of its colour, and the floor outside the box is untouched.
+    path = tmp_path / "tilt.png"
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(8, 8, 4, oiio.UINT8))
+    tilt = np.array([0.5 + 0.5 * math.sin(math.pi / 4), 0.5, 0.5 + 0.5 * math.cos(math.pi / 4), 1.0])
+    out.write_image(np.tile(np.round(tilt * 255).astype(np.uint8), (8, 8, 1)))
+    out.close()
+    mat = bpy.data.objects["Floor"].data.materials[0]
+    before = builder.fingerprint(mat.node_tree)
+    projector = decal_module.add_decal(floor, _down(), _params(registry, red_png, normal_map=str(path)))
+    image = _shot(floor, "decal_normal")
+    inside, outside = _region(-0.9, 0.9, -0.4, 0.4), ~_region(-1.1, 1.1, -0.6, 0.6)
+    assert np.abs(image[inside] - RED * math.cos(math.pi / 4)).max() < 0.04
+    assert np.abs(image[outside] - 0.8).max() < 0.03
+    decal_module.remove_decal(projector)
+    assert builder.fingerprint(mat.node_tree) == before

@@ -106,8 +106,9 @@ def _tag(node, decal_id):
     return node
 
 
-def _attach(material, projector, group, image, values):
-    """Add the decal's nodes to ``material`` in front of its Principled BSDF's Base Color."""
+def _attach(material, projector, group, image, values, normal_image=None):
+    """Add the decal's nodes to ``material`` in front of its Principled BSDF's Base Color (and Normal, with a
+    normal map)."""
     from .. import kit
 
     tree = material.node_tree
@@ -147,6 +148,35 @@ def _attach(material, projector, group, image, values):
     tree.links.new(outs["Result_Color"], base)
     kit.set_inputs(node, values)
     _drive_axis(tree, node, projector)
+    if normal_image is not None:
+        _attach_normal(tree, bsdf, node, amount, normal_image, decal_id, (x, y - 260))
+
+
+def _attach_normal(tree, bsdf, node, amount, image, decal_id, location):
+    """The decal's normal map, mixed over the surface's normal by the same mask × alpha."""
+    texture = _tag(tree.nodes.new("ShaderNodeTexImage"), decal_id)
+    texture.image = image
+    texture.extension = "CLIP"
+    normal_map = _tag(tree.nodes.new("ShaderNodeNormalMap"), decal_id)
+    mix = _tag(tree.nodes.new("ShaderNodeMix"), decal_id)
+    mix.data_type = "VECTOR"
+    mix.label = "Decal normal"
+    for i, n in enumerate((texture, normal_map, mix)):
+        n.location = (location[0] + 380 + 190 * i, location[1])
+    ins = {s.identifier: s for s in mix.inputs}
+    outs = {s.identifier: s for s in mix.outputs}
+    target = bsdf.inputs["Normal"]
+    if target.is_linked:
+        tree.links.new(target.links[0].from_socket, ins["A_Vector"])
+    else:
+        geometry = _tag(tree.nodes.new("ShaderNodeNewGeometry"), decal_id)
+        geometry.location = (location[0] + 190, location[1] - 200)
+        tree.links.new(geometry.outputs["Normal"], ins["A_Vector"])
+    tree.links.new(node.outputs["UV"], texture.inputs["Vector"])
+    tree.links.new(texture.outputs["Color"], normal_map.inputs["Color"])
+    tree.links.new(normal_map.outputs["Normal"], ins["B_Vector"])
+    tree.links.new(amount.outputs[0], ins["Factor_Float"])
+    tree.links.new(outs["Result_Vector"], target)
 
 
 def _drive_axis(tree, node, projector):
@@ -165,18 +195,22 @@ def _detach(material, decal_id):
     ours = [n for n in tree.nodes if n.get(ID_KEY) == decal_id]
     if not ours:
         return False
-    mix = next(n for n in ours if n.bl_idname == "ShaderNodeMix")
-    ins = {s.identifier: s for s in mix.inputs}
-    outs = {s.identifier: s for s in mix.outputs}
-    source = ins["A_Color"].links[0].from_socket if ins["A_Color"].is_linked else None
-    targets = [link.to_socket for link in outs["Result_Color"].links]
-    for target in targets:
-        if source is not None:
-            tree.links.new(source, target)
-        else:
-            for link in list(target.links):
-                tree.links.remove(link)
-            target.default_value = tuple(ins["A_Color"].default_value)
+    for mix in [n for n in ours if n.bl_idname == "ShaderNodeMix"]:
+        kind = "Vector" if mix.data_type == "VECTOR" else "Color"
+        ins = {s.identifier: s for s in mix.inputs}
+        outs = {s.identifier: s for s in mix.outputs}
+        a = ins[f"A_{kind}"]
+        source = a.links[0].from_socket if a.is_linked else None
+        if source is not None and source.node.get(ID_KEY) == decal_id:
+            source = None  # the Geometry normal we added: the input goes back to unlinked
+        for target in [link.to_socket for link in outs[f"Result_{kind}"].links]:
+            if source is not None:
+                tree.links.new(source, target)
+            else:
+                for link in list(target.links):
+                    tree.links.remove(link)
+                if kind == "Color":
+                    target.default_value = tuple(a.default_value)
     if tree.animation_data:
         names = {n.name for n in ours}
         for fc in list(tree.animation_data.drivers):
@@ -215,6 +249,21 @@ def decal_image(params):
     return image or _splat_image()
 
 
+def _normal_image(params):
+    """The optional normal map (tangent space, read as data), or None."""
+    import bpy
+
+    path = params["normal_map"]
+    if not path:
+        return None
+    try:
+        image = bpy.data.images.load(path, check_existing=True)
+    except RuntimeError as exc:
+        raise RecipeError(f"{os.path.basename(path)}: Blender cannot read it as an image ({exc})") from None
+    image.colorspace_settings.name = "Non-Color"
+    return image
+
+
 def _splat_image():
     """A paint splat with soft edges and transparent surroundings, in the e-book's decal colours."""
     import numpy as np
@@ -246,6 +295,7 @@ def add_decal(scene, matrix, params):
     from .. import kit
 
     image = decal_image(params)  # checks first
+    normal_image = _normal_image(params)
     (group,) = builder.build_all(DECAL.groups())
     kit.require_inputs(group, ["Coordinates", "Projector Axis", *DECAL.socket_values(params)])
     projector = _new_projector(scene, matrix, params)
@@ -255,7 +305,7 @@ def add_decal(scene, matrix, params):
         for slot in ob.material_slots:
             mat = slot.material
             if mat is not None and mat.name not in done and _principled(mat) is not None:
-                _attach(mat, projector, group, image, values)
+                _attach(mat, projector, group, image, values, normal_image)
                 done.add(mat.name)
     projector["urp_receivers"] = sorted(done)
     return projector
@@ -366,6 +416,9 @@ DECAL = register_recipe(
             Param("image", "Image", "PATH", "", extensions=IMAGE_EXTENSIONS,
                   description="Base colour image with alpha (Unity: the decal material's Base Map); empty: a "
                   "paint splat made by the add-on"),
+            Param("normal_map", "Normal Map", "PATH", "", extensions=IMAGE_EXTENSIONS,
+                  description="Optional tangent-space normal map of the decal (Unity: the decal material's "
+                  "Normal Map), mixed over the surface's normal by the decal's coverage"),
         ),
         target="SCENE",
         apply=_apply,
