@@ -345,6 +345,27 @@ def recipe_operators() -> list:
     return out
 
 
+_HANDLERS: list = []
+
+
+def _add_handlers():
+    import bpy.app.handlers as handlers
+
+    for recipe in registry.recipes():
+        for name, fn in (recipe.hook("handlers")() if recipe.hook("handlers") else {}).items():
+            getattr(handlers, name).append(fn)
+            _HANDLERS.append((name, fn))
+
+
+def _remove_handlers():
+    import bpy.app.handlers as handlers
+
+    for name, fn in _HANDLERS:
+        if fn in getattr(handlers, name):
+            getattr(handlers, name).remove(fn)
+    _HANDLERS.clear()
+
+
 def register():
     _ENUM_CACHE.clear()
     classes[:] = [apply_operator_class(r) for r in registry.recipes()]
@@ -353,9 +374,11 @@ def register():
     classes.extend(recipe_operators())
     for cls in classes:
         bpy.utils.register_class(cls)
+    _add_handlers()
 
 
 def unregister():
+    _remove_handlers()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)
     classes.clear()

@@ -31,7 +31,8 @@ ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 #   clear(scene)                remove what the recipe (and its bake) added
 #   operators() -> [classes]    the recipe's own operators (import bpy inside): registered with the add-on and
 #                               shown in its sidebar section (e.g. exporting a LUT strip)
-HOOKS = ("validate", "passes", "bake", "clear", "operators")
+#   handlers() -> {name: fn}    bpy.app.handlers the add-on keeps while enabled (e.g. "depsgraph_update_post")
+HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers")
 
 STRING_MAX = 1024
 

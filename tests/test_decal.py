@@ -199,3 +199,15 @@ def test_a_normal_map_tilts_the_shading_inside_the_box_and_goes_away_with_the_de
     assert np.abs(image[outside] - 0.8).max() < 0.03
     decal_module.remove_decal(projector)
     assert builder.fingerprint(mat.node_tree) == before
+
+
+def test_deleting_a_projector_by_hand_takes_its_decal_away(floor, decal_module, builder, registry, red_png):
+    mat = bpy.data.objects["Floor"].data.materials[0]
+    before_tree = builder.fingerprint(mat.node_tree)
+    before = _shot(floor, "decal_plain")
+    projector = decal_module.add_decal(floor, _down(), _params(registry, red_png))
+    bpy.context.view_layer.update()
+    bpy.data.objects.remove(projector)  # as the Delete key does
+    bpy.context.view_layer.update()  # the add-on's depsgraph handler prunes what it left
+    assert builder.fingerprint(mat.node_tree) == before_tree
+    assert np.abs(_shot(floor, "decal_deleted") - before).max() < 1e-6

@@ -221,6 +221,44 @@ def _detach(material, decal_id):
     return True
 
 
+def prune() -> int:
+    """Remove the nodes of decals whose projector is gone (deleted by hand): without it their Texture
+    Coordinate would fall back to the receiver's own space and show the decal there. Returns materials changed."""
+    import bpy
+
+    changed = 0
+    for mat in bpy.data.materials:
+        if mat.node_tree is None or mat.library is not None:
+            continue
+        orphans = {n[ID_KEY] for n in mat.node_tree.nodes
+                   if ID_KEY in n and n.bl_idname == "ShaderNodeTexCoord" and n.object is None}
+        changed += sum(_detach(mat, decal_id) for decal_id in orphans)
+    return changed
+
+
+_OBJECT_COUNT = [0]
+
+
+def _on_depsgraph_update(scene, depsgraph=None):
+    """After an object was deleted (the count of objects dropped), prune decals left without a projector."""
+    import bpy
+
+    count = len(bpy.data.objects)
+    if count < _OBJECT_COUNT[0]:
+        prune()
+    _OBJECT_COUNT[0] = count
+
+
+def _handlers():
+    from bpy.app.handlers import persistent
+
+    def on_load(*_args):
+        prune()  # decals whose projector was deleted while the add-on was off
+        _OBJECT_COUNT[0] = 0
+
+    return {"depsgraph_update_post": persistent(_on_depsgraph_update), "load_post": persistent(on_load)}
+
+
 def remove_decal(projector) -> int:
     """Remove a projector and everything it added to its receivers; returns the materials it had changed."""
     import bpy
@@ -423,6 +461,6 @@ DECAL = register_recipe(
         target="SCENE",
         apply=_apply,
         build_demo=_demo,
-        hooks=SimpleNamespace(validate=_check, clear=_clear, operators=_operators),
+        hooks=SimpleNamespace(validate=_check, clear=_clear, operators=_operators, handlers=_handlers),
     )
 )
