@@ -60,6 +60,12 @@ Groups and their figures (``sizes`` in each figure says how much work it measure
                             Each way runs in a fresh process of its own, so its memory is its own.
                             Above 250,000 blades only the instances are measured (objects would take minutes).
 
+  terrain       sizes: samples (256 x 256)
+    terrain, regenerate     the Perlin terrain evaluated again after its Scale changed (the e-book's Update())
+                            anchor: the 50 ms target
+    terrain vs numpy        the same time
+                            anchor: numpy computing sin x · cos y on the same grid
+
 A new group is a function ``fn(ctx) -> list[Figure]`` decorated with ``@group("name")``; groups run in the order
 they are defined here. Each group sets up the state it needs itself (empty file, add-on enabled or not).
 """
@@ -609,6 +615,41 @@ def bench_grass(ctx: Context) -> list[Figure]:
     figures.append(Figure("instances, memory", inst[2], "64 bytes per blade (its 4 x 4 transform)",
                           blades * 64 / 2**20, "MB", sizes))
     return figures
+
+
+@group("terrain")
+def bench_terrain(ctx: Context) -> list[Figure]:
+    """The Perlin terrain's regeneration after a parameter change (the e-book's Update()), 256 x 256 samples."""
+    import bpy
+    import numpy as np
+
+    registry, kit, builder = ctx.source("addon.registry"), ctx.source("addon.kit"), ctx.source("node_groups.builder")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    ob = bpy.data.objects.new("Terrain", bpy.data.meshes.new("Terrain"))
+    scene.collection.objects.link(ob)
+    recipe = registry.get("terrain_heightmap")
+    kit.apply_recipe(recipe, scene, [ob], recipe.resolve())
+    bpy.context.view_layer.update()
+    mod = ob.modifiers[0]
+    ids = {it.name: it.identifier for it in builder.interface_sockets(mod.node_group, "INPUT")}
+    res = mod[ids["Resolution"]]
+    scales = iter(np.linspace(5.0, 60.0, 10_000))
+
+    def regenerate():
+        mod[ids["Scale"]] = float(next(scales))  # a new value each time, as dragging the slider does
+        ob.update_tag()  # what the UI does when a modifier input changes
+        bpy.context.view_layer.update()
+
+    took = ctx.measure(regenerate)
+
+    def numpy_heights():  # the e-book's loop, vectorised: the same 256² samples of a noise-free surface
+        x = np.arange(res) / res * 20.0
+        return np.sin(x)[:, None] * np.cos(x)[None, :]
+
+    anchor = ctx.measure(numpy_heights)
+    return [timing("terrain, regenerate", took, "target 50 ms", 0.050, samples=res * res),
+            timing("terrain vs numpy", took, "numpy sin·cos of the same grid", anchor, samples=res * res)]
 
 
 # ------------------------------------------------------------------------------------------------ output

@@ -10,3 +10,4 @@ from . import ssao  # noqa: F401
 from . import stencil  # noqa: F401
 from . import grass  # noqa: F401
 from . import decal  # noqa: F401
+from . import terrain  # noqa: F401

@@ -1,0 +1,46 @@
+"""The terrain recipe's operator: export the active terrain's heightmap for Unity or an image editor."""
+
+from __future__ import annotations
+
+import bpy
+from bpy_extras.io_utils import ExportHelper
+
+from ..registry import RecipeError
+from . import terrain as recipe
+
+
+class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
+    """Write the active terrain's heightmap: a 16-bit PNG, or the 16-bit little-endian RAW Unity's Terrain
+    imports (resampled to 2^n + 1, e.g. 257 x 257)"""
+
+    bl_idname = "urp.export_heightmap"
+    bl_label = "Export Heightmap"
+    bl_options = {"REGISTER"}
+    urp_icon = "EXPORT"
+
+    filename_ext = ".raw"
+    filter_glob: bpy.props.StringProperty(default="*.raw;*.png", options={"HIDDEN"})
+
+    @classmethod
+    def poll(cls, context):
+        ob = context.active_object
+        if ob is None or recipe._modifier(ob) is None:
+            cls.poll_message_set("Select a terrain made by the Perlin Terrain recipe")
+            return False
+        return True
+
+    def check(self, context):
+        return False  # keep the extension typed (.png or .raw)
+
+    def execute(self, context):
+        try:
+            message = recipe.export_heightmap(context.active_object, bpy.path.abspath(self.filepath))
+        except (RecipeError, ValueError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"Wrote {message}")
+        return {"FINISHED"}
+
+
+def classes():
+    return [URP_OT_export_heightmap]
