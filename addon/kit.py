@@ -178,7 +178,8 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
     mat.cycles.emission_sampling = "NONE"  # the emission is a look, not a lamp: keep it out of light sampling
     if source is not None:
         mat[SOURCE_KEY] = source
-        copy_base_color(source, tree, node.inputs["Base Color"])
+        if "Base Color" in node.inputs:  # groups that make their own colour (wood) take none
+            copy_base_color(source, tree, node.inputs["Base Color"])
         mat.diffuse_color = source.diffuse_color  # viewport solid colour stays recognisable
     return mat, node
 

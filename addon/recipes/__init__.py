@@ -11,3 +11,4 @@ from . import stencil  # noqa: F401
 from . import grass  # noqa: F401
 from . import decal  # noqa: F401
 from . import terrain  # noqa: F401
+from . import wood  # noqa: F401

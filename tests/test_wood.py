@@ -1,0 +1,114 @@
+"""Stylised wood: the rendered colour against a numpy transcription of the chapter's 17 steps, fed the UV and
+noise the same camera ray saw (an AOV), in both engines; the presets change the look."""
+
+import math
+
+import bpy
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+import helpers
+
+
+def _aov_render(scene, engine, name):
+    scene.render.engine = helpers.ENGINES[engine]
+    scene.cycles.samples = 1  # one sample per pixel: the colour and the AOV come from the same ray
+    scene.cycles.use_denoising = False
+    scene.eevee.taa_render_samples = 1
+    settings = scene.render.image_settings
+    settings.media_type = "MULTI_LAYER_IMAGE"
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
+    path = helpers._OUT / f"{name}_{engine}.exr"
+    scene.render.filepath = str(path)
+    scene.render.use_file_extension = False
+    bpy.ops.render.render(write_still=True, scene=scene.name)
+    settings.media_type = "IMAGE"
+    out, inp, index = {}, oiio.ImageInput.open(str(path)), 0
+    while inp.seek_subimage(index, 0):
+        names = inp.spec().channelnames
+        out[names[0].rsplit(".", 1)[0]] = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
+        index += 1
+    inp.close()
+    return out
+
+
+@pytest.fixture
+def board(fresh, builder, urp):
+    import importlib
+
+    specs = importlib.import_module(urp.__name__ + ".node_groups.wood")
+    scene = fresh
+    helpers.black_world(scene)
+    plane = helpers.mesh_object(scene, "Board", "plane", size=2.0)  # UV 0..1 across it
+    helpers.ortho_camera(scene, (0, 0, 5), (0, 0, 0), 1.9)
+    helpers.setup(scene, 48, 48)
+    scene.render.film_transparent = False
+    scene.view_layers[0].aovs.add().name = "wood"
+    group = builder.build(specs.wood_stylised())
+    mat = bpy.data.materials.new("Wood test")
+    tree = mat.node_tree
+    tree.nodes.clear()
+    node = tree.nodes.new("ShaderNodeGroup")
+    node.node_tree = group
+    emit = tree.nodes.new("ShaderNodeEmission")
+    tree.links.new(node.outputs["Color"], emit.inputs["Color"])
+    tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs["Surface"])
+    uvn = tree.nodes.new("ShaderNodeCombineXYZ")
+    split = tree.nodes.new("ShaderNodeSeparateXYZ")
+    tree.links.new(node.outputs["UV"], split.inputs[0])
+    tree.links.new(split.outputs["X"], uvn.inputs["X"])
+    tree.links.new(split.outputs["Y"], uvn.inputs["Y"])
+    tree.links.new(node.outputs["Noise"], uvn.inputs["Z"])
+    aov = tree.nodes.new("ShaderNodeOutputAOV")
+    aov.aov_name = "wood"
+    tree.links.new(uvn.outputs[0], aov.inputs["Color"])
+    plane.data.materials.append(mat)
+    return scene, node, specs
+
+
+def chapter_formula(u, v, noise, a, b, frequency=2.0, noise_scale=6.0, pattern=0.6, contrast=4.0):
+    """Steps 5-16 in numpy."""
+    f = np.mod(v * frequency + noise * noise_scale, 1.0)
+    t = u + (f * (1.0 - f) * contrast) ** pattern
+    return a + t[..., None] * (b - a)
+
+
+@pytest.mark.parametrize("engine", ["eevee", "cycles"])
+def test_rendered_wood_matches_the_chapters_formula(board, engine):
+    scene, node, specs = board
+    layers = _aov_render(scene, engine, "wood")
+    colour = layers["ViewLayer.Combined"][..., :3]
+    u, v, noise = (layers["ViewLayer.wood"][..., i] for i in range(3))
+    expected = chapter_formula(u, v, noise, np.array(specs.COLOR_A[:3]), np.array(specs.COLOR_B[:3]))
+    assert 0.2 < u.mean() < 0.8 and noise.std() > 0.01  # the board fills the view with varying noise
+    error = np.abs(colour - expected).max()
+    print(f"{engine}: max |render - formula| = {error:.2e}, 99th percentile {np.percentile(np.abs(colour - expected), 99):.2e}, mean {np.abs(colour - expected).mean():.2e}")
+    if engine == "cycles":
+        assert error < 1e-5
+    else:
+        # EEVEE's passes hold half floats: the AOV's noise is rounded to about 5e-4, which moves the steep edge
+        # of a ring (the power 0.6 near 0) by up to 0.02 at a few pixels.
+        assert error < 0.05 and np.percentile(np.abs(colour - expected), 99) < 0.01
+    rings = np.abs(np.diff(np.mod(v * 2.0 + noise * 6.0, 1.0), axis=0)) > 0.5
+    assert rings.sum() > 20  # several rings cross the board
+
+
+def test_presets_change_the_look(fresh, kit, registry):
+    scene = fresh
+    helpers.black_world(scene)
+    board = helpers.mesh_object(scene, "Board", "plane", size=2.0, color=(0.5, 0.5, 0.5))
+    helpers.sun(scene, (0, 0, 0), strength=math.pi)
+    helpers.ortho_camera(scene, (0, 0, 5), (0, 0, 0), 1.9)
+    helpers.setup(scene, 32, 32)
+    recipe = registry.get("wood_stylised")
+    shots = {}
+    for preset in ("CUSTOM", "LIGHT", "DARK"):
+        kit.apply_recipe(recipe, scene, [board], recipe.resolve({"preset": preset}))
+        node = board.active_material.node_tree.nodes["URP"]
+        expected = {"LIGHT": 11.5, "DARK": 30.0}.get(preset, 2.0)
+        assert node.inputs["Frequency"].default_value == pytest.approx(expected)
+        shots[preset] = helpers.render(scene, "cycles", samples=2, name=f"wood_{preset}")[..., :3]
+    assert np.abs(shots["LIGHT"] - shots["CUSTOM"]).mean() > 0.01
+    assert np.abs(shots["DARK"] - shots["LIGHT"]).mean() > 0.01
