@@ -12,3 +12,4 @@ from . import grass  # noqa: F401
 from . import decal  # noqa: F401
 from . import terrain  # noqa: F401
 from . import wood  # noqa: F401
+from . import noise_gallery  # noqa: F401
