@@ -13,3 +13,4 @@ from . import decal  # noqa: F401
 from . import terrain  # noqa: F401
 from . import wood  # noqa: F401
 from . import noise_gallery  # noqa: F401
+from . import refraction  # noqa: F401
