@@ -217,6 +217,26 @@ def replace_materials(objects, make):
     return list(made.values())
 
 
+def load_image(path: str, colorspace: str | None = None, check_existing: bool = True):
+    """An image file as a datablock, or RecipeError naming the file. Blender "loads" any file and fails only
+    when the pixels are read: a file it cannot decode comes back 0 x 0, and is removed again here."""
+    import os
+
+    name = os.path.basename(path)
+    known = {im.as_pointer() for im in bpy.data.images}
+    try:
+        image = bpy.data.images.load(path, check_existing=check_existing)
+    except RuntimeError as exc:
+        raise RecipeError(f"{name}: Blender cannot read it ({exc})") from None
+    if tuple(image.size) == (0, 0):
+        if image.as_pointer() not in known:
+            bpy.data.images.remove(image)
+        raise RecipeError(f"{name}: not an image Blender can read (damaged, or not the format its name says)")
+    if colorspace:
+        image.colorspace_settings.name = colorspace
+    return image
+
+
 def packed_image(name: str, rgba, colorspace: str = "sRGB", file_format: str = "PNG"):
     """A new image datablock holding ``rgba`` (H x W x 4, rows bottom first, as Blender stores them), packed
     into the file, so it renders elsewhere without any file next to it. EXR keeps float32 exactly."""

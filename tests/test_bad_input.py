@@ -117,3 +117,30 @@ def test_add_node_group_refuses_a_linked_tree(fresh, tmp_path):
         with pytest.raises(RuntimeError, match="linked from another file"):
             bpy.ops.urp.add_node_group(group="URP Toon Ramp")
         assert len(linked.node_tree.nodes) == count and "URP Toon Ramp" not in bpy.data.node_groups
+
+
+def _path_params():
+    from conftest import _source_registry
+
+    return [(r.id, p.id, p.extensions[0]) for r in _source_registry().recipes() for p in r.params
+            if p.type == "PATH" and p.extensions]
+
+
+def _counts():
+    return {name: len(getattr(bpy.data, name)) for name in ("images", "materials", "node_groups", "objects")}
+
+
+@pytest.mark.parametrize("recipe_id, param, ext", _path_params())
+def test_a_damaged_file_is_refused_naming_it_and_nothing_changes(fresh, kit, registry, tmp_path, recipe_id, param,
+                                                                 ext):
+    """Every file parameter, handed a file that is not what its name says (as a truncated download is)."""
+    ob = _ball(fresh)
+    damaged = tmp_path / f"damaged{ext}"
+    damaged.write_bytes(b"\x89PNG\r\n not really\x00\x01")
+    recipe = registry.get(recipe_id)
+    before, materials = _counts(), [s.material for s in ob.material_slots]
+    with pytest.raises(registry.RecipeError, match=f"damaged\\{ext}"):
+        kit.apply_recipe(recipe, fresh, [ob], recipe.resolve({param: str(damaged)}))
+    assert _counts() == before
+    assert [s.material for s in ob.material_slots] == materials and not ob.modifiers
+    assert fresh.compositing_node_group is None

@@ -142,3 +142,24 @@ print(json.dumps([[r.id, len(r.params), [s.name for s in r.groups()]] for r in r
     listed = json.loads(run.stdout)
     assert [row[0] for row in listed] == RECIPE_IDS
 
+
+
+@pytest.mark.parametrize("recipe_id", RECIPE_IDS)
+def test_every_parameter_refuses_out_of_range_and_wrong_types(source, recipe_id, tmp_path):
+    """Each parameter kind, for every recipe: out of range, the wrong type, a missing file, an unknown choice,
+    each refused naming the parameter (what the CLI's --set and scripts hand in)."""
+    for p in source.get(recipe_id).params:
+        bad = {"INT": ["abc", 2.5, [1]], "FLOAT": ["abc", None, [1.0]], "BOOL": ["maybe", "2"],
+               "COLOR": ["red", (1, 0), (2, 0, 0)], "ENUM": ["NO_SUCH_CHOICE", 3],
+               "PATH": [str(tmp_path / "missing.png"), 7], "OBJECT": [7], "COLLECTION": [7],
+               "STRING": [7, "a\nb"]}[p.type]
+        if p.type in ("INT", "FLOAT"):
+            bad += [v for v in (p.min - 1 if p.min is not None else None, p.max + 1 if p.max is not None else None)
+                    if v is not None]
+        if p.type == "PATH" and p.extensions:
+            wrong = tmp_path / "file.wrong"
+            wrong.write_text("x")
+            bad.append(str(wrong))
+        for value in bad:
+            with pytest.raises(ValueError, match=p.id):
+                p.coerce(value)

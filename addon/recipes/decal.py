@@ -11,7 +11,6 @@ rotating or scaling it moves the decal, with or without the add-on. Removing a d
 from __future__ import annotations
 
 import math
-import os
 from types import SimpleNamespace
 
 from ...node_groups import decal as specs
@@ -276,30 +275,19 @@ def decal_image(params):
     """The decal's base colour image: the file in ``image``, or a splat made by the add-on (packed)."""
     import bpy
 
-    path = params["image"]
-    if path:
-        try:
-            image = bpy.data.images.load(path, check_existing=True)
-        except RuntimeError as exc:
-            raise RecipeError(f"{os.path.basename(path)}: Blender cannot read it as an image ({exc})") from None
-        return image
+    from .. import kit
+
+    if params["image"]:
+        return kit.load_image(params["image"])
     image = next((im for im in bpy.data.images if im.get(KEY) == DECAL.id and im.library is None), None)
     return image or _splat_image()
 
 
 def _normal_image(params):
     """The optional normal map (tangent space, read as data), or None."""
-    import bpy
+    from .. import kit
 
-    path = params["normal_map"]
-    if not path:
-        return None
-    try:
-        image = bpy.data.images.load(path, check_existing=True)
-    except RuntimeError as exc:
-        raise RecipeError(f"{os.path.basename(path)}: Blender cannot read it as an image ({exc})") from None
-    image.colorspace_settings.name = "Non-Color"
-    return image
+    return kit.load_image(params["normal_map"], colorspace="Non-Color") if params["normal_map"] else None
 
 
 def _splat_image():

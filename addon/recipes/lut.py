@@ -63,11 +63,10 @@ def _load_strip_image(path: str):
     lut = _lut()
     import bpy
 
+    from .. import kit
+
     name = os.path.basename(path)
-    try:
-        image = bpy.data.images.load(path, check_existing=False)
-    except RuntimeError as exc:
-        raise RecipeError(f"{name}: Blender cannot read it as an image ({exc})") from None
+    image = kit.load_image(path, check_existing=False)
     try:
         lut.strip_size(*image.size)
     except lut.LUTError as exc:
