@@ -378,12 +378,27 @@ def _principled_material(name, color):
     return mat
 
 
-def _mesh_object(scene, name, mesh, location, material_name, color):
+def _mesh_object(scene, name, mesh, location, material_name, color, collection=None):
     ob = bpy.data.objects.new(name, mesh)
     ob.location = location
     mesh.materials.append(_principled_material(material_name, color))
-    scene.collection.objects.link(ob)
+    (collection or scene.collection).objects.link(ob)
     return ob
+
+
+def _box(name, size, uvs=False):
+    """A box mesh of ``size`` (x, y, z) centred on its origin; ``uvs``: each face's UVs 0..1."""
+    import bmesh
+
+    bm = bmesh.new()
+    if uvs:
+        bm.loops.layers.uv.new("UVMap")  # calc_uvs fills an existing UV layer
+    bmesh.ops.create_cube(bm, size=1.0, calc_uvs=uvs)
+    bmesh.ops.scale(bm, vec=size, verts=bm.verts)
+    mesh = bpy.data.meshes.new(name)
+    bm.to_mesh(mesh)
+    bm.free()
+    return mesh
 
 
 def _uv_sphere(name, radius=1.0, segments=64, rings=32):

@@ -1,13 +1,8 @@
 """Node group of the "Decals" chapter: URP's Decal Projector as a projection inside the receivers' materials."""
 
-from .spec import GroupSpec, Node, Socket
+from .spec import GroupSpec, Node, Socket, math_node
 
 DEGREES = 57.29577951308232
-
-
-def _math(op, label="", frame="", clamp=False, **inputs):
-    return Node("ShaderNodeMath", label=label, frame=frame, props={"operation": op, "use_clamp": clamp},
-                inputs=inputs)
 
 
 def _vec(op, label="", frame="", **inputs):
@@ -63,39 +58,39 @@ def decal_projection() -> GroupSpec:
                 "mask": "Mask"},
         nodes={
             "pivot": Node("ShaderNodeSeparateXYZ", label="Pivot", frame="box"),
-            "forward": _math("MULTIPLY", "Unity +Z is Blender -Z", "box", Value_001=-1.0),
+            "forward": math_node("MULTIPLY", "Unity +Z is Blender -Z", "box", Value_001=-1.0),
             "centre": Node("ShaderNodeCombineXYZ", label="Box centre", frame="box"),
             "size": Node("ShaderNodeCombineXYZ", label="Box size", frame="box"),
             "local": _vec("SUBTRACT", "From the centre", "box"),
             "unit": _vec("DIVIDE", "In box units (-½..½)", "box"),
             "abs": _vec("ABSOLUTE", "|p|", "box"),
             "abs_xyz": Node("ShaderNodeSeparateXYZ", frame="box"),
-            "max_xy": _math("MAXIMUM", "max x, y", "box"),
-            "max_xyz": _math("MAXIMUM", "max x, y, z", "box"),
-            "inside": _math("LESS_THAN", "Inside the box", "box", Value_001=0.5),
+            "max_xy": math_node("MAXIMUM", "max x, y", "box"),
+            "max_xyz": math_node("MAXIMUM", "max x, y, z", "box"),
+            "inside": math_node("LESS_THAN", "Inside the box", "box", Value_001=0.5),
             "uv_centred": _vec("ADD", "+ ½", "uv", Vector_001=(0.5, 0.5, 0.0)),
             "uv_flat": _vec("MULTIPLY", "Drop z", "uv", Vector_001=(1.0, 1.0, 0.0)),
             "uv": _vec("MULTIPLY_ADD", "× Tiling + Offset", "uv"),
             "geometry": Node("ShaderNodeNewGeometry", frame="angle", hide_unused=True),
             "facing": _vec("DOT_PRODUCT", "N · back", "angle"),
-            "cosine": _math("MINIMUM", "Clamp ≤ 1", "angle", Value_001=1.0),
-            "cosine_low": _math("MAXIMUM", "Clamp ≥ -1", "angle", Value_001=-1.0),
-            "angle": _math("ARCCOSINE", "Angle", "angle"),
-            "degrees": _math("MULTIPLY", "In degrees", "angle", Value_001=DEGREES),
-            "past_start": _math("SUBTRACT", "Angle - start", "angle"),
-            "span": _math("SUBTRACT", "End - start", "angle"),
-            "span_safe": _math("MAXIMUM", "(no zero)", "angle", Value_001=0.0001),
-            "angle_t": _math("DIVIDE", "Through the fade", "angle", True),
-            "angle_fade": _math("SUBTRACT", "Angle fade", "angle", Value=1.0),
+            "cosine": math_node("MINIMUM", "Clamp ≤ 1", "angle", Value_001=1.0),
+            "cosine_low": math_node("MAXIMUM", "Clamp ≥ -1", "angle", Value_001=-1.0),
+            "angle": math_node("ARCCOSINE", "Angle", "angle"),
+            "degrees": math_node("MULTIPLY", "In degrees", "angle", Value_001=DEGREES),
+            "past_start": math_node("SUBTRACT", "Angle - start", "angle"),
+            "span": math_node("SUBTRACT", "End - start", "angle"),
+            "span_safe": math_node("MAXIMUM", "(no zero)", "angle", Value_001=0.0001),
+            "angle_t": math_node("DIVIDE", "Through the fade", "angle", True),
+            "angle_fade": math_node("SUBTRACT", "Angle fade", "angle", Value=1.0),
             "camera": Node("ShaderNodeCameraData", frame="distance", hide_unused=True),
-            "left": _math("SUBTRACT", "Draw Distance - distance", "distance"),
-            "fade_span": _math("SUBTRACT", "1 - Start Fade", "distance", Value=1.0),
-            "fade_length": _math("MULTIPLY", "Fade length", "distance"),
-            "fade_safe": _math("MAXIMUM", "(no zero)", "distance", Value_001=0.0001),
-            "distance_fade": _math("DIVIDE", "Distance fade", "distance", True),
-            "box_angle": _math("MULTIPLY", "Box × angle", "mask"),
-            "with_distance": _math("MULTIPLY", "× distance", "mask"),
-            "mask": _math("MULTIPLY", "× Opacity", "mask", True),
+            "left": math_node("SUBTRACT", "Draw Distance - distance", "distance"),
+            "fade_span": math_node("SUBTRACT", "1 - Start Fade", "distance", Value=1.0),
+            "fade_length": math_node("MULTIPLY", "Fade length", "distance"),
+            "fade_safe": math_node("MAXIMUM", "(no zero)", "distance", Value_001=0.0001),
+            "distance_fade": math_node("DIVIDE", "Distance fade", "distance", True),
+            "box_angle": math_node("MULTIPLY", "Box × angle", "mask"),
+            "with_distance": math_node("MULTIPLY", "× distance", "mask"),
+            "mask": math_node("MULTIPLY", "× Opacity", "mask", True),
         },
         links=[
             ("in:Pivot", "pivot:Vector"),

@@ -1,12 +1,8 @@
 """Node groups of the "Instancing" chapter: the grass field as geometry-node instances."""
 
-from .spec import GroupSpec, Node, Socket
+from .spec import GroupSpec, Node, Socket, math_node
 
 TAU = 6.283185307179586
-
-
-def _math(op, label="", frame="", **inputs):
-    return Node("ShaderNodeMath", label=label, frame=frame, props={"operation": op}, inputs=inputs)
 
 
 def _int_math(op, label="", frame=""):
@@ -70,8 +66,8 @@ def grass_field() -> GroupSpec:
             "index": Node("GeometryNodeInputIndex", frame="grid"),
             "column": _int_math("MODULO", "i = index mod Density", "grid"),
             "row": _int_math("DIVIDE_FLOOR", "j = index ÷ Density", "grid"),
-            "cell": _math("DIVIDE", "Cell = size / Density", "grid"),
-            "half": _math("MULTIPLY", "-size / 2", "grid", Value_001=-0.5),
+            "cell": math_node("DIVIDE", "Cell = size / Density", "grid"),
+            "half": math_node("MULTIPLY", "-size / 2", "grid", Value_001=-0.5),
             "jitter": Node("FunctionNodeRandomValue", label="Jitter", frame="grid", props={"data_type": "FLOAT_VECTOR"}),
             "jitter_range": Node("ShaderNodeVectorMath", label="Jitter × ½ cell", frame="grid",
                                  props={"operation": "SCALE"}, inputs={"Vector": (0.5, 0.5, 0.0)}),
@@ -89,9 +85,9 @@ def grass_field() -> GroupSpec:
             "bounds": Node("GeometryNodeBoundBox", frame="surface"),
             "bounds_max": Node("ShaderNodeSeparateXYZ", label="Top", frame="surface"),
             "bounds_min": Node("ShaderNodeSeparateXYZ", label="Bottom", frame="surface"),
-            "top": _math("ADD", "Top + 1", "surface", Value_001=1.0),
-            "depth": _math("SUBTRACT", "Ray length", "surface"),
-            "length": _math("ADD", "+ 2", "surface", Value_001=2.0),
+            "top": math_node("ADD", "Top + 1", "surface", Value_001=1.0),
+            "depth": math_node("SUBTRACT", "Ray length", "surface"),
+            "length": math_node("ADD", "+ 2", "surface", Value_001=2.0),
             "mask_attr": Node("GeometryNodeInputNamedAttribute", label="Density Mask", frame="surface",
                               props={"data_type": "FLOAT"}),
             "mask_value": Node("GeometryNodeSwitch", label="Mask or 1", frame="surface", props={"input_type": "FLOAT"},
@@ -122,9 +118,9 @@ def grass_field() -> GroupSpec:
             "ndc": Node("FunctionNodeProjectPoint", label="To view (-1..1)", frame="cull"),
             "ndc_xyz": Node("ShaderNodeSeparateXYZ", label="NDC", frame="cull"),
             "eye_xyz": Node("ShaderNodeSeparateXYZ", label="Camera space", frame="cull"),
-            "abs_x": _math("ABSOLUTE", "|x|", "cull"),
-            "abs_y": _math("ABSOLUTE", "|y|", "cull"),
-            "extent": _math("MAXIMUM", "max(|x|, |y|)", "cull"),
+            "abs_x": math_node("ABSOLUTE", "|x|", "cull"),
+            "abs_y": math_node("ABSOLUTE", "|y|", "cull"),
+            "extent": math_node("MAXIMUM", "max(|x|, |y|)", "cull"),
             "outside_xy": Node("FunctionNodeCompare", label="Beside the view", frame="cull",
                                props={"data_type": "FLOAT", "operation": "GREATER_THAN"}, inputs={"B": 1.0}),
             "behind": Node("FunctionNodeCompare", label="Behind the camera", frame="cull",
@@ -145,19 +141,19 @@ def grass_field() -> GroupSpec:
                                 props={"operation": "ADD"}, inputs={"Value_001": 2}),
             "seed_yaw": Node("FunctionNodeIntegerMath", label="Seed + 3", frame="blade",
                              props={"operation": "ADD"}, inputs={"Value_001": 3}),
-            "height_low": _math("SUBTRACT", "1 - variation", "blade", Value=1.0),
-            "height_high": _math("ADD", "1 + variation", "blade", Value=1.0),
+            "height_low": math_node("SUBTRACT", "1 - variation", "blade", Value=1.0),
+            "height_high": math_node("ADD", "1 + variation", "blade", Value=1.0),
             "height": Node("FunctionNodeRandomValue", label="Height scale", frame="blade",
                            props={"data_type": "FLOAT"}),
             "scale": Node("ShaderNodeCombineXYZ", label="Scale (1, 1, h)", frame="blade", inputs={"X": 1.0, "Y": 1.0}),
             "time": Node("GeometryNodeInputSceneTime", frame="blade"),
-            "wind_time": _math("MULTIPLY", "Time × Wind Speed", "blade"),
+            "wind_time": math_node("MULTIPLY", "Time × Wind Speed", "blade"),
             "wind_noise": Node("ShaderNodeTexNoise", label="Grass Wave noise", frame="blade",
                                props={"noise_dimensions": "4D"}, inputs={"Detail": 0.0}),
-            "offset": _math("MULTIPLY_ADD", "2 noise - 1", "blade", Value_001=2.0, Value_002=-1.0),
-            "tip": _math("MULTIPLY", "× Wind Strength", "blade"),
-            "tall": _math("MULTIPLY", "Blade height × scale", "blade"),
-            "lean": _math("ARCTAN2", "Lean to put the tip there", "blade"),
+            "offset": math_node("MULTIPLY_ADD", "2 noise - 1", "blade", Value_001=2.0, Value_002=-1.0),
+            "tip": math_node("MULTIPLY", "× Wind Strength", "blade"),
+            "tall": math_node("MULTIPLY", "Blade height × scale", "blade"),
+            "lean": math_node("ARCTAN2", "Lean to put the tip there", "blade"),
             "lean_rotation": Node("FunctionNodeAxisAngleToRotation", label="About Y", frame="blade",
                                   inputs={"Axis": (0.0, 1.0, 0.0)}),
             "rotation": Node("FunctionNodeRotateRotation", label="Yaw, then lean (world)", frame="blade",

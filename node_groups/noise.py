@@ -5,7 +5,7 @@ Octaves are summed with half the amplitude each time (roughness 0.5) at Lacunari
 sum is normalised back to the first octave's range, as Blender's own fractal noise does.
 """
 
-from .spec import GroupSpec, Node, Socket
+from .spec import GroupSpec, Node, Socket, math_node
 
 SIMPLE_OCTAVES = 4  # octaves the value noise can sum (shader nodes have no loops): Unity's Simple Noise uses 3
 
@@ -24,10 +24,6 @@ def _inputs(octaves=1, frequency=5.0):
     ]
 
 
-def _math(op, label="", **inputs):
-    return Node("ShaderNodeMath", label=label, props={"operation": op}, inputs=inputs)
-
-
 def _blender_fractal(name, description, texture, output, octaves, props):
     """A group around one of Blender's fractal textures (Noise or Voronoi), which take octaves as Detail."""
     return GroupSpec(
@@ -38,9 +34,9 @@ def _blender_fractal(name, description, texture, output, octaves, props):
         inputs=_inputs(octaves),
         outputs=[Socket("Value", "FLOAT")],
         nodes={
-            "detail": _math("SUBTRACT", "Octaves - 1", Value_001=1.0),
+            "detail": math_node("SUBTRACT", "Octaves - 1", Value_001=1.0),
             "noise": Node(texture, props=props, inputs={"Roughness": 0.5}),
-            "amplitude": _math("MULTIPLY", "× Amplitude"),
+            "amplitude": math_node("MULTIPLY", "× Amplitude"),
         },
         links=[
             ("in:Vector", "noise:Vector"),
@@ -131,18 +127,18 @@ def value_noise_octave() -> GroupSpec:
 def simple_noise() -> GroupSpec:
     """Value noise with up to SIMPLE_OCTAVES octaves (Shader Graph: Simple Noise): octave k at Frequency ×
     Lacunarity^k with weight 0.5^k while k < Octaves, the sum divided by the weights used."""
-    nodes = {"amplitude": _math("MULTIPLY", "× Amplitude"), "total": _math("DIVIDE", "Normalise")}
+    nodes = {"amplitude": math_node("MULTIPLY", "× Amplitude"), "total": math_node("DIVIDE", "Normalise")}
     links = [("in:Amplitude", "amplitude:Value_001"), ("total:Value", "amplitude:Value"),
              ("amplitude:Value", "out:Value")]
     previous_sum = previous_weight = None
     for k in range(SIMPLE_OCTAVES):
-        nodes[f"freq{k}"] = _math("MULTIPLY", f"Frequency × Lacunarity^{k}")
-        nodes[f"lac{k}"] = _math("POWER", f"Lacunarity^{k}", Value_001=float(k))
+        nodes[f"freq{k}"] = math_node("MULTIPLY", f"Frequency × Lacunarity^{k}")
+        nodes[f"lac{k}"] = math_node("POWER", f"Lacunarity^{k}", Value_001=float(k))
         nodes[f"p{k}"] = Node("ShaderNodeVectorMath", label=f"Octave {k} position", props={"operation": "SCALE"})
         nodes[f"oct{k}"] = Node("ShaderNodeGroup", label=f"Octave {k}", group=value_noise_octave)
-        nodes[f"on{k}"] = _math("GREATER_THAN", f"Octaves > {k}", Value_001=float(k))
-        nodes[f"w{k}"] = _math("MULTIPLY", f"weight 0.5^{k}", Value_001=0.5**k)
-        nodes[f"wv{k}"] = _math("MULTIPLY", f"value × weight {k}")
+        nodes[f"on{k}"] = math_node("GREATER_THAN", f"Octaves > {k}", Value_001=float(k))
+        nodes[f"w{k}"] = math_node("MULTIPLY", f"weight 0.5^{k}", Value_001=0.5**k)
+        nodes[f"wv{k}"] = math_node("MULTIPLY", f"value × weight {k}")
         links += [("in:Lacunarity", f"lac{k}:Value"), ("in:Frequency", f"freq{k}:Value"),
                   (f"lac{k}:Value", f"freq{k}:Value_001"), ("in:Vector", f"p{k}:Vector"),
                   (f"freq{k}:Value", f"p{k}:Scale"), (f"p{k}:Vector", f"oct{k}:Vector"),
@@ -151,8 +147,8 @@ def simple_noise() -> GroupSpec:
         if previous_sum is None:
             previous_sum, previous_weight = f"wv{k}:Value", f"w{k}:Value"
         else:
-            nodes[f"sum{k}"] = _math("ADD", f"sum to {k}")
-            nodes[f"wsum{k}"] = _math("ADD", f"weights to {k}")
+            nodes[f"sum{k}"] = math_node("ADD", f"sum to {k}")
+            nodes[f"wsum{k}"] = math_node("ADD", f"weights to {k}")
             links += [(previous_sum, f"sum{k}:Value"), (f"wv{k}:Value", f"sum{k}:Value_001"),
                       (previous_weight, f"wsum{k}:Value"), (f"w{k}:Value", f"wsum{k}:Value_001")]
             previous_sum, previous_weight = f"sum{k}:Value", f"wsum{k}:Value"

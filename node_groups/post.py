@@ -1,12 +1,7 @@
 """Compositor groups of the post-processing chapters: Color Lookup (LUT), Sobel outline, ambient occlusion and
 the stencil mask. Each works as a group node in any compositor tree, not only the one the recipes manage."""
 
-from .spec import GroupSpec, Node, Socket
-
-
-def _math(op, label="", frame="", clamp=False, **inputs):
-    return Node("ShaderNodeMath", label=label, frame=frame, props={"operation": op, "use_clamp": clamp},
-                inputs=inputs)
+from .spec import GroupSpec, Node, Socket, math_node
 
 
 def _mix(label="", frame="", blend="MIX", **inputs):
@@ -50,14 +45,14 @@ def color_lookup() -> GroupSpec:
         frames={"size": "From the LUT size (once)", "display": "To display values", "coords": "Strip coordinates",
                 "lookup": "Trilinear lookup", "back": "Back to scene linear"},
         nodes={
-            "squared": _math("MULTIPLY", "N²", "size"),
-            "last": _math("SUBTRACT", "N - 1", "size", Value_001=1.0),
-            "top": _math("SUBTRACT", "N - ½", "size", Value_001=0.5),
-            "u_min": _math("DIVIDE", "½ / N²", "size", Value=0.5),
-            "v_min": _math("DIVIDE", "½ / N", "size", Value=0.5),
-            "u_max": _math("DIVIDE", "(N - ½) / N²", "size"),
-            "v_max": _math("DIVIDE", "(N - ½) / N", "size"),
-            "block": _math("DIVIDE", "1 / N", "size", Value=1.0),
+            "squared": math_node("MULTIPLY", "N²", "size"),
+            "last": math_node("SUBTRACT", "N - 1", "size", Value_001=1.0),
+            "top": math_node("SUBTRACT", "N - ½", "size", Value_001=0.5),
+            "u_min": math_node("DIVIDE", "½ / N²", "size", Value=0.5),
+            "v_min": math_node("DIVIDE", "½ / N", "size", Value=0.5),
+            "u_max": math_node("DIVIDE", "(N - ½) / N²", "size"),
+            "v_max": math_node("DIVIDE", "(N - ½) / N", "size"),
+            "block": math_node("DIVIDE", "1 / N", "size", Value=1.0),
             "to_min": Node("ShaderNodeCombineXYZ", label="To min", frame="size"),
             "to_max": Node("ShaderNodeCombineXYZ", label="To max", frame="size"),
             "to_display": Node("CompositorNodeConvertColorSpace", label="Linear → sRGB display", frame="display",
@@ -65,10 +60,10 @@ def color_lookup() -> GroupSpec:
             "coords": Node("ShaderNodeMapRange", label="Clamp, to texel centres", frame="coords",
                            props={"data_type": "FLOAT_VECTOR", "clamp": True}),
             "split": Node("ShaderNodeSeparateXYZ", label="u in block, v, slice", frame="coords"),
-            "lower": _math("FLOOR", "Lower block", "coords"),
-            "fraction": _math("FRACT", "Between blocks", "coords"),
-            "u0": _math("MULTIPLY_ADD", "u lower", "coords"),
-            "u1": _math("ADD", "u upper", "coords"),
+            "lower": math_node("FLOOR", "Lower block", "coords"),
+            "fraction": math_node("FRACT", "Between blocks", "coords"),
+            "u0": math_node("MULTIPLY_ADD", "u lower", "coords"),
+            "u1": math_node("ADD", "u upper", "coords"),
             "uv0": Node("ShaderNodeCombineXYZ", label="UV lower", frame="coords", inputs={"Z": 1.0}),
             "uv1": Node("ShaderNodeCombineXYZ", label="UV upper", frame="coords", inputs={"Z": 1.0}),
             "sample0": _lookup("Lower blue block", "lookup"),
@@ -147,11 +142,11 @@ def sobel_outline() -> GroupSpec:
         "coords": Node("CompositorNodeImageCoordinates", frame="offsets", hide_unused=True),
         "info": Node("CompositorNodeImageInfo", frame="offsets", hide_unused=True),
         "size": Node("ShaderNodeSeparateXYZ", label="Width, height", frame="offsets"),
-        "dx": _math("DIVIDE", "Thickness / width", "offsets"),
-        "dy": _math("DIVIDE", "Thickness / height", "offsets"),
-        "-dx": _math("MULTIPLY", "-dx", "offsets", Value_001=-1.0),
-        "-dy": _math("MULTIPLY", "-dy", "offsets", Value_001=-1.0),
-        "lines": _math("ADD", "Saturate", "combine", True),
+        "dx": math_node("DIVIDE", "Thickness / width", "offsets"),
+        "dy": math_node("DIVIDE", "Thickness / height", "offsets"),
+        "-dx": math_node("MULTIPLY", "-dx", "offsets", Value_001=-1.0),
+        "-dy": math_node("MULTIPLY", "-dy", "offsets", Value_001=-1.0),
+        "lines": math_node("ADD", "Saturate", "combine", True),
         "base": _mix("Overlay: image, else black", "combine", A_Color=(0.0, 0.0, 0.0, 1.0)),
         "outline": _mix("Lerp to Outline Color", "combine"),
     }
@@ -190,9 +185,9 @@ def sobel_outline() -> GroupSpec:
             links += [(f"{buffer}_{a}:Image", f"{buffer}_d{axis}:Vector"),
                       (f"{buffer}_{b}:Image", f"{buffer}_d{axis}:Vector#2"),
                       (f"{buffer}_d{axis}:Vector", f"{buffer}_len{axis}:Vector")]
-        nodes[f"{buffer}_sum"] = _math("ADD", "Total difference", frame)
-        nodes[f"{buffer}_below"] = _math("LESS_THAN", "Below threshold", frame)
-        nodes[f"{buffer}_step"] = _math("SUBTRACT", "Step", frame, Value=1.0)
+        nodes[f"{buffer}_sum"] = math_node("ADD", "Total difference", frame)
+        nodes[f"{buffer}_below"] = math_node("LESS_THAN", "Below threshold", frame)
+        nodes[f"{buffer}_step"] = math_node("SUBTRACT", "Step", frame, Value=1.0)
         links += [(f"{buffer}_lenx:Value", f"{buffer}_sum:Value"), (f"{buffer}_leny:Value", f"{buffer}_sum:Value#2"),
                   (f"{buffer}_sum:Value", f"{buffer}_below:Value"), (threshold, f"{buffer}_below:Value#2"),
                   (f"{buffer}_below:Value", f"{buffer}_step:Value#2")]
@@ -294,18 +289,18 @@ def ambient_occlusion() -> GroupSpec:
         frames={"amount": "Occlusion × Intensity, falloff", "blur": "Depth-guided blur (half resolution if asked) × falloff",
                 "light": "Indirect × (1 - occlusion), direct × (1 - strength × occlusion)"},
         nodes={
-            "open": _math("SUBTRACT", "1 - AO pass", "amount", Value=1.0),
-            "by_depth": _math("DIVIDE", "Depth / Falloff", "amount"),
-            "falloff": _math("SUBTRACT", "Falloff", "amount", True, Value=1.0),
-            "intense": _math("MULTIPLY", "× Intensity", "amount"),
-            "amount": _math("MULTIPLY", "Saturate", "amount", True, Value_001=1.0),
-            "log_depth": _math("LOGARITHM", "ln depth", "blur", Value_001=2.718281828459045),
-            "guide_depth": _math("MULTIPLY", "Depth guide", "blur", Value_001=4.0),
+            "open": math_node("SUBTRACT", "1 - AO pass", "amount", Value=1.0),
+            "by_depth": math_node("DIVIDE", "Depth / Falloff", "amount"),
+            "falloff": math_node("SUBTRACT", "Falloff", "amount", True, Value=1.0),
+            "intense": math_node("MULTIPLY", "× Intensity", "amount"),
+            "amount": math_node("MULTIPLY", "Saturate", "amount", True, Value_001=1.0),
+            "log_depth": math_node("LOGARITHM", "ln depth", "blur", Value_001=2.718281828459045),
+            "guide_depth": math_node("MULTIPLY", "Depth guide", "blur", Value_001=4.0),
             "normal_xyz": Node("ShaderNodeSeparateXYZ", frame="blur"),
             "guide": Node("CompositorNodeCombineColor", label="Guide: depth, normal", frame="blur",
                           inputs={"Alpha": 1.0}),
-            "half": _math("MULTIPLY_ADD", "Scale: 1 or ½", "blur", Value_001=-0.5, Value_002=1.0),
-            "back": _math("DIVIDE", "Scale back", "blur", Value=1.0),
+            "half": math_node("MULTIPLY_ADD", "Scale: 1 or ½", "blur", Value_001=-0.5, Value_002=1.0),
+            "back": math_node("DIVIDE", "Scale back", "blur", Value=1.0),
             "shrink": Node("CompositorNodeScale", label="Downsample", frame="blur", inputs={"Type": "Relative"}),
             "shrink_guide": Node("CompositorNodeScale", label="Downsample guide", frame="blur",
                                  inputs={"Type": "Relative"}),
@@ -313,10 +308,10 @@ def ambient_occlusion() -> GroupSpec:
                          inputs={"Threshold": 0.1}),
             "grow": Node("CompositorNodeScale", label="Back to full size", frame="blur", inputs={"Type": "Relative"}),
             "blurred": Node("ShaderNodeSeparateXYZ", label="Blurred", frame="blur"),
-            "occlusion": _math("MULTIPLY", "× falloff", "blur", True),
-            "indirect_factor": _math("SUBTRACT", "1 - occlusion", "light", Value=1.0),
-            "direct_amount": _math("MULTIPLY", "Strength × occlusion", "light"),
-            "direct_factor": _math("SUBTRACT", "1 - strength × occlusion", "light", Value=1.0),
+            "occlusion": math_node("MULTIPLY", "× falloff", "blur", True),
+            "indirect_factor": math_node("SUBTRACT", "1 - occlusion", "light", Value=1.0),
+            "direct_amount": math_node("MULTIPLY", "Strength × occlusion", "light"),
+            "direct_factor": math_node("SUBTRACT", "1 - strength × occlusion", "light", Value=1.0),
             "diffuse": _mix("Diffuse direct × colour", "light", "MULTIPLY", Factor_Float=1.0),
             "glossy": _mix("Glossy direct × colour", "light", "MULTIPLY", Factor_Float=1.0),
             "direct": _mix("Direct light", "light", "ADD", Factor_Float=1.0),
@@ -412,8 +407,8 @@ def stencil() -> GroupSpec:
         ],
         outputs=[Socket("Image", "COLOR")],
         nodes={
-            "compare": _math("SUBTRACT", "Equal - mask"),
-            "factor": _math("ABSOLUTE", "Where the see-through is hidden"),
+            "compare": math_node("SUBTRACT", "Equal - mask"),
+            "factor": math_node("ABSOLUTE", "Where the see-through is hidden"),
             "mix": _mix("Show without see-through"),
         },
         links=[

@@ -158,3 +158,9 @@ class GroupSpec:
 
 def resolve(spec_or_factory: GroupSpec | Callable[[], GroupSpec]) -> GroupSpec:
     return spec_or_factory() if callable(spec_or_factory) else spec_or_factory
+
+
+def math_node(op: str, label: str = "", frame: str = "", clamp: bool = False, **inputs) -> Node:
+    """A Math node (ShaderNodeMath serves every tree kind); ``inputs`` by socket identifier (``Value_001=0.5``)."""
+    return Node("ShaderNodeMath", label=label, frame=frame, props={"operation": op, "use_clamp": clamp},
+                inputs=inputs)

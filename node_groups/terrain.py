@@ -1,14 +1,9 @@
 """Node group of the "Procedural noise" chapter's heightmap example: a Perlin terrain as geometry nodes."""
 
-from .spec import GroupSpec, Node, Socket
+from .spec import GroupSpec, Node, Socket, math_node
 
 RESOLUTION = 256  # the e-book's width and height, in samples and in metres
 OFFSET_MAX = 9999.0  # Unity: Random.Range(0f, 9999f)
-
-
-def _math(op, label="", frame="", clamp=False, **inputs):
-    return Node("ShaderNodeMath", label=label, frame=frame, props={"operation": op, "use_clamp": clamp},
-                inputs=inputs)
 
 
 def perlin_terrain() -> GroupSpec:
@@ -46,13 +41,13 @@ def perlin_terrain() -> GroupSpec:
             "grid": Node("GeometryNodeMeshGrid", frame="grid"),
             "position": Node("GeometryNodeInputPosition", frame="coords"),
             "xy": Node("ShaderNodeSeparateXYZ", frame="coords"),
-            "per_metre": _math("DIVIDE", "1 / size", "coords", Value=1.0),
-            "last": _math("SUBTRACT", "width - 1", "coords", Value_001=1.0),
-            "ratio": _math("DIVIDE", "(width - 1) / width", "coords"),
-            "x01": _math("MULTIPLY_ADD", "0..1 across", "coords", Value_002=0.5),
-            "y01": _math("MULTIPLY_ADD", "0..1 along", "coords", Value_002=0.5),
-            "u": _math("MULTIPLY", "x / width", "coords"),
-            "v": _math("MULTIPLY", "y / height", "coords"),
+            "per_metre": math_node("DIVIDE", "1 / size", "coords", Value=1.0),
+            "last": math_node("SUBTRACT", "width - 1", "coords", Value_001=1.0),
+            "ratio": math_node("DIVIDE", "(width - 1) / width", "coords"),
+            "x01": math_node("MULTIPLY_ADD", "0..1 across", "coords", Value_002=0.5),
+            "y01": math_node("MULTIPLY_ADD", "0..1 along", "coords", Value_002=0.5),
+            "u": math_node("MULTIPLY", "x / width", "coords"),
+            "v": math_node("MULTIPLY", "y / height", "coords"),
             # One offset per terrain, not per point: the ID is a constant (unlinked, it would be the index).
             "id_x": Node("FunctionNodeInputInt", label="ID 0", frame="coords", props={"integer": 0}),
             "id_y": Node("FunctionNodeInputInt", label="ID 1", frame="coords", props={"integer": 1}),
@@ -60,15 +55,15 @@ def perlin_terrain() -> GroupSpec:
                              props={"data_type": "FLOAT"}, inputs={"Max#2": OFFSET_MAX}),
             "offset_y": Node("FunctionNodeRandomValue", label="offset y", frame="coords",
                              props={"data_type": "FLOAT"}, inputs={"Max#2": OFFSET_MAX}),
-            "x_coord": _math("MULTIPLY_ADD", "x / width × scale + offset x", "coords"),
-            "y_coord": _math("MULTIPLY_ADD", "y / height × scale + offset y", "coords"),
+            "x_coord": math_node("MULTIPLY_ADD", "x / width × scale + offset x", "coords"),
+            "y_coord": math_node("MULTIPLY_ADD", "y / height × scale + offset y", "coords"),
             "coords": Node("ShaderNodeCombineXYZ", label="Noise position", frame="coords"),
-            "detail": _math("SUBTRACT", "Octaves - 1", "height", Value_001=1.0),
+            "detail": math_node("SUBTRACT", "Octaves - 1", "height", Value_001=1.0),
             "perlin": Node("ShaderNodeTexNoise", label="Perlin", frame="height",
                            props={"noise_dimensions": "2D", "noise_type": "FBM", "normalize": True},
                            inputs={"Scale": 1.0, "Roughness": 0.5, "Lacunarity": 2.0, "Distortion": 0.0}),
-            "unit": _math("MULTIPLY", "Saturate", "height", True, Value_001=1.0),
-            "height": _math("MULTIPLY", "× Depth", "height"),
+            "unit": math_node("MULTIPLY", "Saturate", "height", True, Value_001=1.0),
+            "height": math_node("MULTIPLY", "× Depth", "height"),
             "lift": Node("ShaderNodeCombineXYZ", label="(0, 0, height)", frame="height"),
             "set": Node("GeometryNodeSetPosition", frame="height"),
             "material": Node("GeometryNodeSetMaterial", frame="height"),

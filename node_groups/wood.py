@@ -1,6 +1,6 @@
 """Node groups of the "Procedural noise" chapter's wood: the stylised wood graph, node for node."""
 
-from .spec import GroupSpec, Node, Socket
+from .spec import GroupSpec, Node, Socket, math_node
 
 # REFERENCE.md: ColorA #7D490B, ColorB #BB905D (sRGB), as linear values for the colour sockets.
 
@@ -11,10 +11,6 @@ def _linear(hex_color):
 
 
 COLOR_A, COLOR_B = _linear("7D490B"), _linear("BB905D")
-
-
-def _math(op, label, **inputs):
-    return Node("ShaderNodeMath", label=label, props={"operation": op}, inputs=inputs)
 
 
 def wood_stylised() -> GroupSpec:
@@ -50,16 +46,16 @@ def wood_stylised() -> GroupSpec:
             "noise": Node("ShaderNodeTexNoise", label="4. Gradient Noise (scale 5)", frame="steps",
                           props={"noise_dimensions": "2D", "normalize": True},
                           inputs={"Scale": 5.0, "Detail": 0.0, "Distortion": 0.0}),
-            "scaled_noise": _math("MULTIPLY", "5. × NoiseScale"),
+            "scaled_noise": math_node("MULTIPLY", "5. × NoiseScale"),
             "split": Node("ShaderNodeSeparateXYZ", label="7. Split", frame="steps"),
-            "rings": _math("MULTIPLY", "8. V × Frequency"),
-            "sum": _math("ADD", "6. Add"),
-            "fraction": _math("FRACT", "10. Fraction"),
-            "one_minus": _math("SUBTRACT", "11. One Minus", Value=1.0),
-            "contrast": _math("MULTIPLY", "12. × Contrast"),
-            "profile": _math("MULTIPLY", "13. Multiply"),
-            "power": _math("POWER", "14. Power"),
-            "t": _math("ADD", "15. U + pattern"),
+            "rings": math_node("MULTIPLY", "8. V × Frequency"),
+            "sum": math_node("ADD", "6. Add"),
+            "fraction": math_node("FRACT", "10. Fraction"),
+            "one_minus": math_node("SUBTRACT", "11. One Minus", Value=1.0),
+            "contrast": math_node("MULTIPLY", "12. × Contrast"),
+            "profile": math_node("MULTIPLY", "13. Multiply"),
+            "power": math_node("POWER", "14. Power"),
+            "t": math_node("ADD", "15. U + pattern"),
             "lerp": Node("ShaderNodeMix", label="16. Lerp", frame="steps",
                          props={"data_type": "RGBA", "clamp_factor": False}),
             "bsdf": Node("ShaderNodeBsdfPrincipled", label="17. Base Color", frame="steps",

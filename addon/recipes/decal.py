@@ -380,19 +380,12 @@ def _clear(scene):
 
 def _demo(scene, params):
     """The chapter's scene: a few shapes on a floor, decals wrapping a step's corner and a curved object."""
-    import bmesh
     import bpy
 
     from .. import kit
 
     def box(name, size, location, color):
-        bm = bmesh.new()
-        bmesh.ops.create_cube(bm, size=1.0)
-        bmesh.ops.scale(bm, vec=size, verts=bm.verts)
-        mesh = bpy.data.meshes.new(name)
-        bm.to_mesh(mesh)
-        bm.free()
-        return kit._mesh_object(scene, name, mesh, location, name, color)
+        return kit._mesh_object(scene, name, kit._box(name, size), location, name, color)
 
     box("Floor", (10, 10, 0.1), (0, 0, -0.05), (0.55, 0.55, 0.58))
     box("Step", (2.0, 1.6, 0.8), (-1.4, 0.4, 0.4), (0.35, 0.45, 0.6))

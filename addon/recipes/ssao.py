@@ -54,19 +54,6 @@ def _clear(scene):
     compositor.remove(scene, SSAO.id)
 
 
-def _box(name, size):
-    import bmesh
-    import bpy
-
-    bm = bmesh.new()
-    bmesh.ops.create_cube(bm, size=1.0)
-    bmesh.ops.scale(bm, vec=size, verts=bm.verts)
-    mesh = bpy.data.meshes.new(name)
-    bm.to_mesh(mesh)
-    bm.free()
-    return mesh
-
-
 def _demo(scene, params):
     """Steps and blocks under a sun and a bright sky: the creases the chapter's figure shows."""
     from .. import kit
@@ -75,7 +62,7 @@ def _demo(scene, params):
     for ob in shapes:
         ob.location.x *= 1.1
     for i in range(4):  # a flight of steps behind the shapes
-        kit._mesh_object(scene, f"Step {i + 1}", _box(f"Step {i + 1}", (6.0, 0.7, 0.35 * (i + 1))),
+        kit._mesh_object(scene, f"Step {i + 1}", kit._box(f"Step {i + 1}", (6.0, 0.7, 0.35 * (i + 1))),
                          (0.0, 2.0 + 0.7 * i, 0.175 * (i + 1)), "Stone", (0.75, 0.72, 0.68))
     scene.world.node_tree.nodes["Background"].inputs["Strength"].default_value = 1.0
     # The sky lights the scene here (AO is about ambient light), unlike the toon stage it borrows.

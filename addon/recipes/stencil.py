@@ -207,18 +207,7 @@ def _demo(scene, params):
     from .. import kit
 
     def box(name, size, location, color, collection):
-        import bmesh
-
-        bm = bmesh.new()
-        bmesh.ops.create_cube(bm, size=1.0)
-        bmesh.ops.scale(bm, vec=size, verts=bm.verts)
-        mesh = bpy.data.meshes.new(name)
-        bm.to_mesh(mesh)
-        bm.free()
-        ob = kit._mesh_object(scene, name, mesh, location, name, color)
-        scene.collection.objects.unlink(ob)
-        collection.objects.link(ob)
-        return ob
+        return kit._mesh_object(scene, name, kit._box(name, size), location, name, color, collection)
 
     room = bpy.data.collections.new("Room")
     desk = bpy.data.collections.new("See Through")
@@ -239,15 +228,13 @@ def _demo(scene, params):
     box("Case", (0.8, 0.6, 0.25), (0.75, 0.1, 0.35), (0.95, 0.8, 0.1), contents)
 
     ring = kit._mesh_object(scene, "Glass Ring", kit._torus("Glass Ring", major=0.55, minor=0.04), (0, 0, 0),
-                            "Brass", (0.8, 0.6, 0.2))
+                            "Brass", (0.8, 0.6, 0.2), glass)
     handle = box("Glass Handle", (0.08, 0.7, 0.08), (0, -0.9, 0), (0.1, 0.08, 0.06), glass)
     lens_mesh = bpy.data.meshes.new("Lens")
     verts = [(0.55 * math.cos(a), 0.55 * math.sin(a), 0.0) for a in (2 * math.pi * i / 48 for i in range(48))]
     lens_mesh.from_pydata(verts, [], [tuple(range(48))])
     lens = bpy.data.objects.new("Lens", lens_mesh)
     glass.objects.link(lens)
-    scene.collection.objects.unlink(ring)
-    glass.objects.link(ring)
     holder = bpy.data.objects.new("Magnifying Glass", None)
     glass.objects.link(holder)
     for ob in (ring, handle, lens):

@@ -47,19 +47,9 @@ def _apply(scene, objects, params):
 
 
 def _plank(scene, name, location, size, color):
-    import bmesh
-    import bpy
-
     from .. import kit
 
-    bm = bmesh.new()
-    bm.loops.layers.uv.new("UVMap")  # calc_uvs fills an existing UV layer
-    bmesh.ops.create_cube(bm, size=1.0, calc_uvs=True)
-    bmesh.ops.scale(bm, vec=size, verts=bm.verts)
-    mesh = bpy.data.meshes.new(name)
-    bm.to_mesh(mesh)
-    bm.free()
-    return kit._mesh_object(scene, name, mesh, location, name, color)
+    return kit._mesh_object(scene, name, kit._box(name, size, uvs=True), location, name, color)
 
 
 def _demo(scene, params):
