@@ -114,6 +114,39 @@ def render(scene, engine, samples=8, name="render"):
     return read(path)
 
 
+def render_layers(scene, engine, name, samples=4):
+    """Render and return {'Composite': HxWx4, 'Combined': HxWx4, 'Depth': HxW, 'Normal': HxWx3, an AOV's name:
+    ...}, rows top first, from one multilayer EXR (the composite and the view layer's passes)."""
+    scene.render.engine = ENGINES[engine]
+    scene.cycles.samples = samples
+    scene.cycles.use_denoising = False
+    scene.cycles.seed = 0
+    scene.eevee.taa_render_samples = samples
+    settings = scene.render.image_settings
+    settings.media_type = "MULTI_LAYER_IMAGE"
+    settings.file_format = "OPEN_EXR_MULTILAYER"
+    settings.color_depth = "32"
+    path = _OUT / f"{name}_{engine}.exr"
+    scene.render.filepath = str(path)
+    scene.render.use_file_extension = False
+    bpy.ops.render.render(write_still=True, scene=scene.name)
+    settings.media_type = "IMAGE"
+    out = {}
+    inp = oiio.ImageInput.open(str(path))
+    try:
+        index = 0
+        while inp.seek_subimage(index, 0):
+            names = inp.spec().channelnames
+            layer, kind = names[0].split(".")[:2]
+            pixels = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
+            key = kind if layer != "Composite" else "Composite"
+            out[key] = pixels[..., 0] if len(names) == 1 else pixels
+            index += 1
+    finally:
+        inp.close()
+    return out
+
+
 def read(path) -> np.ndarray:
     buf = oiio.ImageBuf(str(path))
     pixels = buf.get_pixels(oiio.FLOAT)

@@ -9,45 +9,11 @@ import math
 
 import bpy
 import numpy as np
-import OpenImageIO as oiio
 import pytest
 
 import helpers
 
 SIZE = (96, 64)
-
-
-def render_layers(scene, engine, name, samples=4):
-    """Render and return {'Composite': HxWx4, 'Combined': HxWx4, 'Depth': HxW, 'Normal': HxWx3, ...}, rows top
-    first, from one multilayer EXR."""
-    scene.render.engine = helpers.ENGINES[engine]
-    scene.cycles.samples = samples
-    scene.cycles.use_denoising = False
-    scene.cycles.seed = 0
-    scene.eevee.taa_render_samples = samples
-    settings = scene.render.image_settings
-    settings.media_type = "MULTI_LAYER_IMAGE"
-    settings.file_format = "OPEN_EXR_MULTILAYER"
-    settings.color_depth = "32"
-    path = helpers._OUT / f"{name}_{engine}.exr"
-    scene.render.filepath = str(path)
-    scene.render.use_file_extension = False
-    bpy.ops.render.render(write_still=True, scene=scene.name)
-    settings.media_type = "IMAGE"
-    out = {}
-    inp = oiio.ImageInput.open(str(path))
-    try:
-        index = 0
-        while inp.seek_subimage(index, 0):
-            names = inp.spec().channelnames
-            layer, kind = names[0].split(".")[:2]
-            pixels = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
-            key = kind if layer != "Composite" else "Composite"
-            out[key] = pixels[..., 0] if len(names) == 1 else pixels
-            index += 1
-    finally:
-        inp.close()
-    return out
 
 
 def objects_on_a_floor(scene):
@@ -114,7 +80,7 @@ def sobel(fresh, kit, registry):
 @pytest.mark.parametrize("engine", ["eevee", "cycles"])
 def test_sobel_lines_follow_true_discontinuities(sobel, engine):
     scene = sobel(overlay=False, outline_color=(1, 1, 1))
-    layers = render_layers(scene, engine, "sobel1")
+    layers = helpers.render_layers(scene, engine, "sobel1")
     lines = layers["Composite"][..., 0]
     on = lines > 0.5
     # Overlay off: the outline colour on lines and black everywhere else, nothing in between.
@@ -129,13 +95,13 @@ def test_sobel_lines_follow_true_discontinuities(sobel, engine):
     assert outlined >= 0.9
 
     # Applied again with Thickness 2: the same node, wider lines.
-    wide = render_layers(sobel(overlay=False, outline_color=(1, 1, 1), thickness=2.0), engine, "sobel2")
+    wide = helpers.render_layers(sobel(overlay=False, outline_color=(1, 1, 1), thickness=2.0), engine, "sobel2")
     assert (wide["Composite"][..., 0] > 0.5).sum() > 1.4 * on.sum()
 
 
 @pytest.mark.parametrize("engine", ["cycles"])
 def test_sobel_overlay_draws_lines_over_the_image(sobel, engine):
-    layers = render_layers(sobel(outline_color=(1, 0, 0)), engine, "sobel_overlay")
+    layers = helpers.render_layers(sobel(outline_color=(1, 0, 0)), engine, "sobel_overlay")
     composite, image = layers["Composite"][..., :3], layers["Combined"][..., :3]
     red = np.all(np.abs(composite - [1, 0, 0]) < 1e-5, axis=-1)
     assert red.sum() > 100
@@ -153,7 +119,7 @@ def ssao(fresh, kit, registry):
 
     def apply(engine, name, **values):
         kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
-        layers = render_layers(fresh, engine, name, samples=16)
+        layers = helpers.render_layers(fresh, engine, name, samples=16)
         luma = lambda rgb: rgb[..., :3] @ [0.2126, 0.7152, 0.0722]  # noqa: E731
         darkening = 1 - luma(layers["Composite"]) / np.maximum(luma(layers["Combined"]), 1e-6)
         return layers, darkening

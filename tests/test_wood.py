@@ -5,33 +5,9 @@ import math
 
 import bpy
 import numpy as np
-import OpenImageIO as oiio
 import pytest
 
 import helpers
-
-
-def _aov_render(scene, engine, name):
-    scene.render.engine = helpers.ENGINES[engine]
-    scene.cycles.samples = 1  # one sample per pixel: the colour and the AOV come from the same ray
-    scene.cycles.use_denoising = False
-    scene.eevee.taa_render_samples = 1
-    settings = scene.render.image_settings
-    settings.media_type = "MULTI_LAYER_IMAGE"
-    settings.file_format = "OPEN_EXR_MULTILAYER"
-    settings.color_depth = "32"
-    path = helpers._OUT / f"{name}_{engine}.exr"
-    scene.render.filepath = str(path)
-    scene.render.use_file_extension = False
-    bpy.ops.render.render(write_still=True, scene=scene.name)
-    settings.media_type = "IMAGE"
-    out, inp, index = {}, oiio.ImageInput.open(str(path)), 0
-    while inp.seek_subimage(index, 0):
-        names = inp.spec().channelnames
-        out[names[0].rsplit(".", 1)[0]] = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
-        index += 1
-    inp.close()
-    return out
 
 
 @pytest.fixture
@@ -78,9 +54,9 @@ def chapter_formula(u, v, noise, a, b, frequency=2.0, noise_scale=6.0, pattern=0
 @pytest.mark.parametrize("engine", ["eevee", "cycles"])
 def test_rendered_wood_matches_the_chapters_formula(board, engine):
     scene, node, specs = board
-    layers = _aov_render(scene, engine, "wood")
-    colour = layers["ViewLayer.Combined"][..., :3]
-    u, v, noise = (layers["ViewLayer.wood"][..., i] for i in range(3))
+    layers = helpers.render_layers(scene, engine, "wood", samples=1)  # colour and AOV from the same ray
+    colour = layers["Combined"][..., :3]
+    u, v, noise = (layers["wood"][..., i] for i in range(3))
     expected = chapter_formula(u, v, noise, np.array(specs.COLOR_A[:3]), np.array(specs.COLOR_B[:3]))
     assert 0.2 < u.mean() < 0.8 and noise.std() > 0.01  # the board fills the view with varying noise
     error = np.abs(colour - expected).max()
