@@ -452,6 +452,38 @@ def _plane(name, size):
     return mesh
 
 
+DEMO_RESOLUTION = (640, 360)  # the gallery's size
+
+
+def demo_setting(scene, *, sun_energy, sun_rotation, camera_location, camera_rotation, world_name, world_color,
+                 lens=None, clip_end=None, sun_angle=None, samples=None, view_transform="AgX"):
+    """A demo's sun, camera, world and gallery render settings. Rotations in degrees; ``samples`` (Cycles,
+    EEVEE) or None to keep the scene's. Returns the camera."""
+    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
+    sun.data.energy = sun_energy
+    if sun_angle is not None:
+        sun.data.angle = math.radians(sun_angle)
+    sun.rotation_euler = tuple(math.radians(a) for a in sun_rotation)
+    scene.collection.objects.link(sun)
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = camera_location
+    cam.rotation_euler = tuple(math.radians(a) for a in camera_rotation)
+    if lens is not None:
+        cam.data.lens = lens
+    if clip_end is not None:
+        cam.data.clip_end = clip_end
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    world = bpy.data.worlds.new(world_name)
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (*world_color, 1.0)
+    scene.world = world
+    scene.render.resolution_x, scene.render.resolution_y = DEMO_RESOLUTION
+    if samples is not None:
+        scene.cycles.samples, scene.eevee.taa_render_samples = samples
+    scene.view_settings.view_transform = view_transform
+    return cam
+
+
 def demo_stage(scene):
     """The e-book's toon scene in miniature: sphere, torus and a monkey on a ground plane, one sun, a camera.
 

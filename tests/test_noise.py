@@ -1,7 +1,6 @@
 """The noise gallery's groups measured in renders of a tile (emission, one sample per pixel: the noise value
 itself): amplitude scales, frequency shrinks features, octaves add detail, for each kind of noise."""
 
-import bpy
 import numpy as np
 import pytest
 

@@ -14,7 +14,7 @@ import math
 from types import SimpleNamespace
 
 from ...node_groups import decal as specs
-from ..registry import Param, Recipe, RecipeError, register_recipe
+from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "Decals"
 KEY = "urp_recipe"
@@ -380,8 +380,6 @@ def _clear(scene):
 
 def _demo(scene, params):
     """The chapter's scene: a few shapes on a floor, decals wrapping a step's corner and a curved object."""
-    import bpy
-
     from .. import kit
 
     def box(name, size, location, color):
@@ -390,22 +388,9 @@ def _demo(scene, params):
     box("Floor", (10, 10, 0.1), (0, 0, -0.05), (0.55, 0.55, 0.58))
     box("Step", (2.0, 1.6, 0.8), (-1.4, 0.4, 0.4), (0.35, 0.45, 0.6))
     kit._mesh_object(scene, "Ball", kit._uv_sphere("Ball", radius=0.8), (1.5, 0.2, 0.8), "Ball", (0.8, 0.8, 0.75))
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 3.0
-    sun.rotation_euler = (math.radians(40), 0, math.radians(30))
-    scene.collection.objects.link(sun)
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0.2, -7.6, 4.4)
-    cam.rotation_euler = (math.radians(62), 0, math.radians(2))
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    world = bpy.data.worlds.new("URP Decal World")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.3, 0.32, 0.36, 1.0)
-    scene.world = world
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
-    scene.cycles.samples = 32
-    scene.eevee.taa_render_samples = 16
-    scene.view_settings.view_transform = "AgX"
+    kit.demo_setting(scene, sun_energy=3.0, sun_rotation=(40, 0, 30), camera_location=(0.2, -7.6, 4.4),
+                     camera_rotation=(62, 0, 2), world_name="URP Decal World", world_color=(0.3, 0.32, 0.36),
+                     samples=(32, 16))
     # Over the step's front corner, tilted so it wraps the top and the front face.
     corner = placement((-1.4, -0.4, 0.8), (0.0, -0.6, 0.8), math.radians(15))
     add_decal(scene, corner, params)

@@ -9,7 +9,6 @@ ways side by side).
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 from ...node_groups import grass as specs
 from ..registry import Param, Recipe, RecipeError, register_recipe
@@ -138,8 +137,6 @@ def _grid(name, size, cuts, height):
 
 def _demo(scene, params):
     """The chapter's field: 40 x 40 m of grass on gentle hills with a bare path, a camera looking across."""
-    import bpy
-
     from .. import kit
 
     mesh, weights = _grid("Field", 40.0, 64, 0.6)
@@ -147,24 +144,9 @@ def _demo(scene, params):
     group = ground.vertex_groups.new(name="Grass")
     for index, weight in enumerate(weights):
         group.add([index], weight, "REPLACE")
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 4.0
-    sun.data.angle = math.radians(3.0)
-    sun.rotation_euler = (math.radians(50), 0, math.radians(35))
-    scene.collection.objects.link(sun)
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0.0, -19.0, 1.8)
-    cam.rotation_euler = (math.radians(84), 0, 0)
-    cam.data.lens = 32
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    world = bpy.data.worlds.new("URP Grass Sky")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.45, 0.6, 0.85, 1.0)
-    scene.world = world
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
-    scene.cycles.samples = 16
-    scene.eevee.taa_render_samples = 8
-    scene.view_settings.view_transform = "AgX"
+    kit.demo_setting(scene, sun_energy=4.0, sun_angle=3.0, sun_rotation=(50, 0, 35), camera_location=(0.0, -19.0, 1.8),
+                     camera_rotation=(84, 0, 0), lens=32, world_name="URP Grass Sky", world_color=(0.45, 0.6, 0.85),
+                     samples=(16, 8))
     values = {**params, "density_mask": params["density_mask"] or "Grass",
               "cull_outside_camera": True}
     kit.apply_recipe(GRASS, scene, [ground], values)

@@ -3,7 +3,6 @@ each a reusable shader group, shown side by side on labelled tiles."""
 
 from __future__ import annotations
 
-import math
 from types import SimpleNamespace
 
 from ...node_groups import noise as specs

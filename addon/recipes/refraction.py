@@ -86,23 +86,10 @@ def _demo(scene, params):
     bm.to_mesh(mesh)
     bm.free()
     crystal = kit._mesh_object(scene, "Crystal", mesh, (1.4, 0, 1.3), "Crystal", (1, 1, 1))
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 3.0
-    sun.rotation_euler = (math.radians(35), 0, math.radians(20))
-    scene.collection.objects.link(sun)
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0, -6.5, 1.6)
-    cam.rotation_euler = (math.radians(88), 0, 0)
-    cam.data.lens = 35
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    world = bpy.data.worlds.new("URP Refraction World")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.3, 0.32, 0.36, 1.0)
-    scene.world = world
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
-    scene.cycles.samples = 16  # glass converges slowly: the denoiser does the rest, in the 15 s gallery budget
-    scene.eevee.taa_render_samples = 8
-    scene.view_settings.view_transform = "AgX"
+    # Glass converges slowly: 16 Cycles samples and the denoiser, in the 15 s gallery budget.
+    kit.demo_setting(scene, sun_energy=3.0, sun_rotation=(35, 0, 20), camera_location=(0, -6.5, 1.6),
+                     camera_rotation=(88, 0, 0), lens=35, world_name="URP Refraction World",
+                     world_color=(0.3, 0.32, 0.36), samples=(16, 8))
     kit.apply_recipe(REFRACTION, scene, [sphere], {**params, **SPHERE})
     kit.apply_recipe(REFRACTION, scene, [crystal], {**params, **CRYSTAL})
 

@@ -246,21 +246,8 @@ def _demo(scene, params):
     holder.keyframe_insert("location", frame=48)
     scene.frame_start, scene.frame_end, scene.frame_current = 1, 48, 12
 
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 3.0
-    sun.rotation_euler = (math.radians(35), 0, math.radians(-30))
-    scene.collection.objects.link(sun)
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0, -3.4, 5.6)
-    cam.rotation_euler = (math.radians(30), 0, 0)
-    cam.data.lens = 40
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    world = bpy.data.worlds.new("URP Stencil Room")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.2, 0.22, 0.25, 1.0)
-    scene.world = world
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
-    scene.view_settings.view_transform = "AgX"
+    kit.demo_setting(scene, sun_energy=3.0, sun_rotation=(35, 0, -30), camera_location=(0, -3.4, 5.6),
+                     camera_rotation=(30, 0, 0), lens=40, world_name="URP Stencil Room", world_color=(0.2, 0.22, 0.25))
     scene.eevee.taa_render_samples = 6  # three view layers per frame
     scene.cycles.samples = 32
     scene.cycles.use_denoising = False  # flat lighting needs none, and it would run once per view layer

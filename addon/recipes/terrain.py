@@ -8,7 +8,6 @@ the 16-bit little-endian RAW Unity's Terrain imports, resampled to Resolution + 
 
 from __future__ import annotations
 
-import math
 import os
 from types import SimpleNamespace
 
@@ -159,24 +158,9 @@ def _demo(scene, params):
     mesh.materials.append(_material())
     terrain = bpy.data.objects.new("Terrain", mesh)
     scene.collection.objects.link(terrain)
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 4.0
-    sun.rotation_euler = (math.radians(55), 0, math.radians(40))
-    scene.collection.objects.link(sun)
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0.0, -190.0, 95.0)
-    cam.rotation_euler = (math.radians(64), 0, 0)
-    cam.data.lens = 30
-    cam.data.clip_end = 2000
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    world = bpy.data.worlds.new("URP Terrain Sky")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.45, 0.6, 0.85, 1.0)
-    scene.world = world
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
-    scene.cycles.samples = 16
-    scene.eevee.taa_render_samples = 8
-    scene.view_settings.view_transform = "AgX"
+    kit.demo_setting(scene, sun_energy=4.0, sun_rotation=(55, 0, 40), camera_location=(0.0, -190.0, 95.0),
+                     camera_rotation=(64, 0, 0), lens=30, clip_end=2000, world_name="URP Terrain Sky",
+                     world_color=(0.45, 0.6, 0.85), samples=(16, 8))
     kit.apply_recipe(TERRAIN, scene, [terrain], {**params, "depth": params["depth"] * 17 / 20, "export": ""})
 
 

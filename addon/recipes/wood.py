@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from types import SimpleNamespace
 
 from ...node_groups import wood as specs
@@ -54,29 +53,14 @@ def _plank(scene, name, location, size, color):
 
 def _demo(scene, params):
     """Three planks: the graph's defaults, the light wood and the dark wood presets."""
-    import bpy
-
     from .. import kit
 
     planks = [_plank(scene, f"Plank {label}", (x, 0, 0.5), (1.6, 1.6, 1.0), (0.5, 0.3, 0.1))
               for x, label in ((-2.0, "Default"), (0.0, "Light"), (2.0, "Dark"))]
     floor = _plank(scene, "Floor", (0, 0, -0.05), (12, 12, 0.1), (0.3, 0.3, 0.32))
-    sun = bpy.data.objects.new("Sun", bpy.data.lights.new("Sun", "SUN"))
-    sun.data.energy = 3.5
-    sun.rotation_euler = (math.radians(40), 0, math.radians(25))
-    scene.collection.objects.link(sun)
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0, -8.5, 5.2)
-    cam.rotation_euler = (math.radians(58), 0, 0)
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    world = bpy.data.worlds.new("URP Wood World")
-    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.3, 0.32, 0.36, 1.0)
-    scene.world = world
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
-    scene.cycles.samples = 32
-    scene.eevee.taa_render_samples = 16
-    scene.view_settings.view_transform = "Standard"
+    kit.demo_setting(scene, sun_energy=3.5, sun_rotation=(40, 0, 25), camera_location=(0, -8.5, 5.2),
+                     camera_rotation=(58, 0, 0), world_name="URP Wood World", world_color=(0.3, 0.32, 0.36),
+                     samples=(32, 16), view_transform="Standard")
     del floor
     for plank, preset in zip(planks, ("CUSTOM", "LIGHT", "DARK")):
         kit.apply_recipe(WOOD, scene, [plank], {**params, "preset": preset})
