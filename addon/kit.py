@@ -184,6 +184,22 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
     return mat, node
 
 
+def group_modifier(ob, group, name: str, values: dict):
+    """The object's geometry-nodes modifier running ``group`` (whatever the user renamed it to; added as ``name``
+    when there is none), its inputs set from ``values`` (input name -> value)."""
+    from ..node_groups.builder import socket_identifiers
+
+    mod = next((m for m in ob.modifiers if m.type == "NODES" and m.node_group == group), None)
+    if mod is None:
+        mod = ob.modifiers.new(name, "NODES")
+        mod.node_group = group
+    ids = socket_identifiers(group)
+    for key, value in values.items():
+        mod[ids[key]] = value
+    ob.update_tag()
+    return mod
+
+
 def set_inputs(node, values: dict) -> None:
     for name, value in values.items():
         node.inputs[name].default_value = value

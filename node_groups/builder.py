@@ -47,6 +47,11 @@ def interface_sockets(group, in_out: str) -> list:
     return [it for it in group.interface.items_tree if it.item_type == "SOCKET" and it.in_out == in_out]
 
 
+def socket_identifiers(group, in_out: str = "INPUT") -> dict:
+    """Interface socket name -> identifier: modifier inputs are keyed by identifier (``mod["Socket_2"]``)."""
+    return {it.name: it.identifier for it in interface_sockets(group, in_out)}
+
+
 # ------------------------------------------------------------------------------------------------ ownership
 
 

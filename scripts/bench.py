@@ -639,7 +639,7 @@ def bench_terrain(ctx: Context) -> list[Figure]:
     kit.apply_recipe(recipe, scene, [ob], recipe.resolve())
     bpy.context.view_layer.update()
     mod = ob.modifiers[0]
-    ids = {it.name: it.identifier for it in builder.interface_sockets(mod.node_group, "INPUT")}
+    ids = builder.socket_identifiers(mod.node_group)
     res = mod[ids["Resolution"]]
     scales = iter(np.linspace(5.0, 60.0, 10_000))
 

@@ -71,13 +71,6 @@ def _blade_material():
     return mat
 
 
-def _modifier(ob, group):
-    for mod in ob.modifiers:
-        if mod.type == "NODES" and mod.node_group == group:
-            return mod
-    return None
-
-
 def _apply(scene, objects, params):
     import bpy
 
@@ -95,17 +88,10 @@ def _apply(scene, objects, params):
         if missing:
             raise RecipeError(f"Density Mask: {', '.join(missing)} has no vertex group or attribute {mask!r}")
     (group,) = builder.build_all(GRASS.groups())
-    inputs = {it.name: it.identifier for it in builder.interface_sockets(group, "INPUT")}
     kit.require_inputs(group, ["Blade", "Camera", *GRASS.socket_values(params)])
     blade = bpy.data.objects[params["blade"]] if params["blade"] else blade_object()
     for ob in objects:
-        mod = _modifier(ob, group) or ob.modifiers.new(MODIFIER, "NODES")
-        mod.node_group = group
-        for name, value in GRASS.socket_values(params).items():
-            mod[inputs[name]] = value
-        mod[inputs["Blade"]] = blade
-        mod[inputs["Camera"]] = camera
-        ob.update_tag()
+        kit.group_modifier(ob, group, MODIFIER, {**GRASS.socket_values(params), "Blade": blade, "Camera": camera})
     culling = f", culled to {camera.name}" if params["cull_outside_camera"] else ""
     return (f"URP Grass: {params['density'] ** 2:,} cells over {params['field_size']:.3g} m on "
             f"{len(objects)} object(s){culling}")

@@ -40,7 +40,7 @@ def heights(ob):
     mod = _modifier(ob)
     if mod is None:
         raise RecipeError(f"{ob.name!r} has no URP Terrain modifier: apply the Perlin Terrain recipe first")
-    ids = {it.name: it.identifier for it in builder.interface_sockets(mod.node_group, "INPUT")}
+    ids = builder.socket_identifiers(mod.node_group)
     depth, size, res = mod[ids["Depth"]], mod[ids["Size"]], mod[ids["Resolution"]]
     mesh = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
     try:
@@ -111,14 +111,8 @@ def _apply(scene, objects, params):
         raise RecipeError(f"Export: no folder {os.path.dirname(os.path.abspath(export))}")
     (group,) = builder.build_all(TERRAIN.groups())
     kit.require_inputs(group, list(TERRAIN.socket_values(params)))
-    ids = {it.name: it.identifier for it in builder.interface_sockets(group, "INPUT")}
     for ob in objects:
-        mod = _modifier(ob) or ob.modifiers.new(MODIFIER, "NODES")
-        mod.node_group = group
-        for name, value in TERRAIN.socket_values(params).items():
-            mod[ids[name]] = value
-        mod[ids["Material"]] = ob.active_material
-        ob.update_tag()
+        kit.group_modifier(ob, group, MODIFIER, {**TERRAIN.socket_values(params), "Material": ob.active_material})
     message = (f"Perlin terrain on {len(objects)} object(s): {params['resolution']}² samples, depth "
                f"{params['depth']:.3g}, scale {params['scale']:.3g}, seed {params['seed']}")
     if export:

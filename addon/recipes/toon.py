@@ -117,31 +117,16 @@ def _outline_material(surface_group):
     return mat
 
 
-def _outline_modifier(ob, hull):
-    """The object's outline modifier: the one running our hull group, whatever the user renamed it to."""
-    for mod in ob.modifiers:
-        if mod.type == "NODES" and mod.node_group == hull:
-            return mod
-    return None
-
-
 def _outline_apply(scene, objects, params):
     from .. import kit
-    from ...node_groups import builder
 
     hull, surface = _build(OUTLINE_HULL)
     kit.require_inputs(hull, ["Thickness", "Color", "Material"])
-    # Modifier inputs are keyed by socket identifier.
-    inputs = {it.name: it.identifier for it in builder.interface_sockets(hull, "INPUT")}
     mat = _outline_material(surface)
     values = OUTLINE_HULL.socket_values(params)
     values["Material"] = mat
     for ob in objects:
-        mod = _outline_modifier(ob, hull) or ob.modifiers.new(OUTLINE_MODIFIER, "NODES")
-        mod.node_group = hull
-        for name, value in values.items():
-            mod[inputs[name]] = value
-        ob.update_tag()
+        kit.group_modifier(ob, hull, OUTLINE_MODIFIER, values)
     return f"URP Outline: {len(objects)} object(s), thickness {params['thickness']:.3g}"
 
 
