@@ -13,6 +13,8 @@ from dataclasses import KW_ONLY, dataclass, field
 from functools import cached_property
 from typing import Any, Callable
 
+from ..node_groups.spec import srgb_to_linear
+
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
 ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
 
@@ -119,8 +121,7 @@ class Param:
             try:
                 if text.startswith("#") and len(text) == 7:
                     # Hex colours are sRGB display values, as in Blender's colour picker.
-                    chans = [int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
-                    value = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans]
+                    value = srgb_to_linear(int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5))
                 else:
                     value = [float(v) for v in text.split(",")]
             except ValueError:
@@ -214,9 +215,10 @@ class Recipe:
     apply: Callable = field(compare=False)
     # build_demo(scene, params) -> None: fills an empty scene with the recipe's demo and applies the recipe.
     build_demo: Callable = field(compare=False)
-    # The node groups the recipe builds, as bpy-free spec factories. The first one's inputs are the recipe's
-    # parameters, except the kinds that are no parameter (geometry, shaders, vectors...) and those in ``skip``.
+    # The node groups the recipe builds, as bpy-free spec factories. The inputs of the first ``param_groups``
+    # are the recipe's parameters, except the kinds that are no parameter (geometry, shaders...) and ``skip``.
     specs: tuple[Callable, ...] = field(compare=False, default=())
+    param_groups: int = 1  # how many of the first specs give parameters (a surface group and its shader: 2)
     skip: tuple[str, ...] = ()
     extra_params: tuple[Param, ...] = ()  # parameters with no group input (files, objects, bake settings)
     target: str = "OBJECTS"  # one of TARGETS
@@ -239,14 +241,11 @@ class Recipe:
 
     @cached_property
     def params(self) -> tuple[Param, ...]:
-        derived = ()
-        if self.specs:
-            main = self._groups[0]
-            missing = [name for name in self.skip if name not in [s.name for s in main.inputs]]
-            if missing:
-                raise TypeError(f"recipe {self.id}: skip names no input of {main.name}: {missing}")
-            derived = tuple(param_from_socket(s) for s in main.inputs
-                            if s.kind in _SOCKET_PARAMS and s.name not in self.skip)
+        inputs = [s for spec in self._groups[:self.param_groups] for s in spec.inputs]
+        missing = [name for name in self.skip if name not in [s.name for s in inputs]]
+        if missing:
+            raise TypeError(f"recipe {self.id}: skip names no input of its groups: {missing}")
+        derived = tuple(param_from_socket(s) for s in inputs if s.kind in _SOCKET_PARAMS and s.name not in self.skip)
         out = derived + tuple(self.extra_params)
         ids = [p.id for p in out]
         if len(set(ids)) != len(ids):

@@ -160,6 +160,11 @@ def resolve(spec_or_factory: GroupSpec | Callable[[], GroupSpec]) -> GroupSpec:
     return spec_or_factory() if callable(spec_or_factory) else spec_or_factory
 
 
+def srgb_to_linear(rgb) -> tuple:
+    """sRGB display values (a colour picker's, Unity's material colours) -> the linear values sockets hold."""
+    return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb)
+
+
 def math_node(op: str, label: str = "", frame: str = "", clamp: bool = False, **inputs) -> Node:
     """A Math node (ShaderNodeMath serves every tree kind); ``inputs`` by socket identifier (``Value_001=0.5``)."""
     return Node("ShaderNodeMath", label=label, frame=frame, props={"operation": op, "use_clamp": clamp},

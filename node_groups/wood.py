@@ -1,13 +1,12 @@
 """Node groups of the "Procedural noise" chapter's wood: the stylised wood graph, node for node."""
 
-from .spec import GroupSpec, Node, Socket, math_node
+from .spec import GroupSpec, Node, Socket, math_node, srgb_to_linear
 
 # REFERENCE.md: ColorA #7D490B, ColorB #BB905D (sRGB), as linear values for the colour sockets.
 
 
 def _linear(hex_color):
-    chans = [int(hex_color[i:i + 2], 16) / 255.0 for i in (0, 2, 4)]
-    return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in chans) + (1.0,)
+    return srgb_to_linear(int(hex_color[i:i + 2], 16) / 255.0 for i in (0, 2, 4)) + (1.0,)
 
 
 COLOR_A, COLOR_B = _linear("7D490B"), _linear("BB905D")
