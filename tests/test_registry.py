@@ -28,10 +28,11 @@ def test_parameters_come_from_the_groups_inputs(source, recipe_id):
     if not recipe.specs:
         pytest.skip("no node group")
     main = recipe.groups()[0]
+    inputs = {s.name: s for spec in recipe.groups()[:recipe.param_groups] for s in spec.inputs}
     for p in recipe.params:
         if p.socket is None:
             continue
-        sock = main.input(p.socket)
+        sock = inputs[p.socket]
         assert (p.name, p.min, p.max, p.description) == (sock.name, sock.min, sock.max, sock.description)
         default = sock.default[:3] if p.type == "COLOR" else sock.default
         assert p.default == pytest.approx(default)

@@ -115,14 +115,15 @@ def _apply(scene, objects, params):
         if not node.inputs["Water Depth"].is_linked:
             _wire(mat.node_tree, node, image)
         kit.set_inputs(node, shading_values)
-        mat.surface_render_method = "BLENDED"  # Unity's Transparent surface: one alpha-blended layer
-        mat.use_transparency_overlap = False
-        mat.use_transparent_shadow = True
+        mat.surface_render_method = "BLENDED"  # Unity's Transparent surface: one alpha-blended layer, no noise
         return mat
 
     made = kit.replace_materials(meshes, make)
     for ob in meshes:
         kit.group_modifier(ob, surface, MODIFIER, {**surface_values, "Bed": bed})
+        # The water lets the sun through to the bed in both engines (EEVEE's stochastic transparent shadows
+        # would double its render time).
+        ob.visible_shadow = False
     return (f"URP Water on {len(meshes)} object(s) over {bed.name!r}, {len(made)} material(s): depth "
             f"{params['depth']:.3g} m, swell {params['displacement']:.3g} m")
 
@@ -166,11 +167,11 @@ def _demo(scene, params):
     from .. import kit
 
     bed = kit._mesh_object(scene, "Lake Bed", _bed_mesh(52.0, 80), (0, 0, 0), "Sand", (0.45, 0.34, 0.2))
-    water = kit._mesh_object(scene, "Water", water_plane("Water", 40.0, 200), (0, 0, 0), "Water Original",
+    water = kit._mesh_object(scene, "Water", water_plane("Water", 40.0, 160), (0, 0, 0), "Water Original",
                              (0.2, 0.4, 0.6))
     kit.demo_setting(scene, sun_energy=2.5, sun_rotation=(45, 0, -30), camera_location=(0, -36.0, 12.0),
                      camera_rotation=(68, 0, 0), lens=32, world_name="URP Water Sky", world_color=(0.22, 0.36, 0.6),
-                     samples=(16, 8), view_transform="Standard")
+                     samples=(16, 4), view_transform="Standard")
     kit.apply_recipe(WATER, scene, [water], {**params, "bed": bed.name})
 
 
