@@ -1,4 +1,5 @@
-"""Chapter "Procedural noise" > wood: the stylised wood Shader Graph, node for node, with its presets."""
+"""Chapter "Procedural noise" > wood: the stylised wood Shader Graph node for node with its presets, and the
+realistic wood (the chapter's custom function, ported onto Blender's noise nodes)."""
 
 from __future__ import annotations
 
@@ -25,24 +26,28 @@ def with_preset(params):
     return {**params, **PRESETS.get(params["preset"], {})}
 
 
-def _apply(scene, objects, params):
+def _wood_materials(recipe, objects, params) -> int:
+    """Give the objects the recipe's wood material (one per original material); returns how many were made."""
     from ...node_groups import builder
     from .. import kit
 
-    params = with_preset(params)
-    (group,) = builder.build_all(WOOD.groups())
-    values = WOOD.socket_values(params)
+    (group,) = builder.build_all(recipe.groups())
+    values = recipe.socket_values(params)
     kit.require_inputs(group, list(values))
 
     def make(source):
-        name = f"{source.name} (URP Wood)" if source is not None else "URP Wood"
-        mat, node = kit.group_material(name, group, WOOD.id, {"ALL": "BSDF"}, source)
+        name = f"{source.name} ({group.name})" if source is not None else group.name
+        mat, node = kit.group_material(name, group, recipe.id, {"ALL": "BSDF"}, source)
         kit.set_inputs(node, values)
         return mat
 
-    made = kit.replace_materials(objects, make)
+    return len(kit.replace_materials(objects, make))
+
+
+def _apply(scene, objects, params):
+    made = _wood_materials(WOOD, objects, with_preset(params))
     preset = dict((c[0], c[1]) for c in PRESET_CHOICES)[params["preset"]]
-    return f"URP Wood Stylised ({preset}): {len(objects)} object(s), {len(made)} material(s)"
+    return f"URP Wood Stylised ({preset}): {len(objects)} object(s), {made} material(s)"
 
 
 def _plank(scene, name, location, size, color):
@@ -81,6 +86,46 @@ WOOD = register_recipe(
         ),
         apply=_apply,
         build_demo=_demo,
+        hooks=SimpleNamespace(),
+    )
+)
+
+
+def _apply_realistic(scene, objects, params):
+    made = _wood_materials(WOOD_REALISTIC, objects, params)
+    return f"URP Wood Realistic: {len(objects)} object(s), {made} material(s), scale {params['scale']:.3g}"
+
+
+def _demo_realistic(scene, params):
+    """A standing board, a plank lying along x and a block: the grain runs along each object's own z."""
+    import math
+
+    from .. import kit
+
+    board = _plank(scene, "Board", (-1.7, 0.3, 1.0), (1.2, 0.12, 2.0), (0.5, 0.3, 0.1))
+    plank = _plank(scene, "Plank", (0.7, -0.2, 0.15), (0.5, 0.3, 2.6), (0.5, 0.3, 0.1))
+    plank.rotation_euler = (0, math.radians(90), math.radians(10))
+    block = _plank(scene, "Block", (1.0, 0.9, 0.85), (0.8, 0.8, 0.8), (0.5, 0.3, 0.1))
+    block.rotation_euler = (0, 0, math.radians(30))
+    _plank(scene, "Floor", (0, 0, -0.05), (12, 12, 0.1), (0.3, 0.3, 0.32))
+    kit.demo_setting(scene, sun_energy=3.5, sun_rotation=(45, 0, 30), camera_location=(0, -6.2, 2.6),
+                     camera_rotation=(75, 0, 0), lens=40, world_name="URP Wood World", world_color=(0.3, 0.32, 0.36),
+                     samples=(32, 16), view_transform="Standard")
+    kit.apply_recipe(WOOD_REALISTIC, scene, [board, plank, block], params)
+
+
+WOOD_REALISTIC = register_recipe(
+    Recipe(
+        "wood_realistic",
+        "Realistic Wood",
+        f"{CHAPTER} > Examples of using procedural noise for a wood texture (realistic)",
+        "Distorted fBm along an x-stretched object position, a musgrave fBm of it, wave-noise dirt and fine "
+        "grain pick between the grain, wood and light colours, then a 0.4545 gamma (Unity: the wood_float "
+        "custom function in a Shader Graph)",
+        ("eevee", "cycles"),
+        specs=(specs.wood_realistic,),
+        apply=_apply_realistic,
+        build_demo=_demo_realistic,
         hooks=SimpleNamespace(),
     )
 )
