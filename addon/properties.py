@@ -49,6 +49,10 @@ def bpy_property(param: registry.Param, operator: bool = False):
     if kind == "COLOR":
         return bpy.props.FloatVectorProperty(default=param.default, subtype="COLOR", size=3, min=0.0, max=1.0,
                                              **common)
+    if kind == "VECTOR":
+        limits = {k: v for k, v in (("min", param.min), ("max", param.max)) if v is not None}
+        return bpy.props.FloatVectorProperty(default=param.default, subtype=param.subtype, size=3, precision=3,
+                                             step=1, **limits, **common)
     if kind == "ENUM":
         return bpy.props.EnumProperty(items=[tuple(c) for c in param.choices], default=param.default, **common)
     if kind == "PATH":
@@ -80,7 +84,7 @@ def values_of(settings, recipe: registry.Recipe) -> dict:
     out = {}
     for p in recipe.params:
         value = getattr(settings, p.id)
-        if p.type == "COLOR":
+        if p.type in ("COLOR", "VECTOR"):
             value = tuple(value)
         elif p.type in registry.ID_TYPES and not isinstance(value, str):
             value = value.name if value is not None else ""

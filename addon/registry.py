@@ -21,7 +21,7 @@ ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
 # What a recipe changes: the selected objects, or the scene (compositor, passes, view layers, probes, bakes).
 TARGETS = ("OBJECTS", "SCENE")
 
-PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "ENUM", "PATH", "OBJECT", "COLLECTION", "STRING")
+PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "VECTOR", "ENUM", "PATH", "OBJECT", "COLLECTION", "STRING")
 # Parameters that name a datablock of the file (a picker in the panel, a name on the CLI).
 ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 
@@ -88,6 +88,8 @@ class Param:
             return bool(value)
         if kind == "COLOR":
             return self._color(value)
+        if kind == "VECTOR":
+            return self._vector(value)
         if kind == "ENUM":
             text = str(value).strip()
             for cid, label, _desc in self.choices:
@@ -134,6 +136,20 @@ class Param:
             raise ValueError(f"{self.id} must be three values R,G,B in 0..1 or #RRGGBB")
         return value
 
+    def _vector(self, value):
+        try:
+            parts = value.split(",") if isinstance(value, str) else list(value)
+            vector = tuple(float(v) for v in parts)
+        except (TypeError, ValueError):
+            raise ValueError(f"{self.id} must be three numbers X,Y,Z, not {value!r}") from None
+        if len(vector) != 3:
+            raise ValueError(f"{self.id} must be three numbers X,Y,Z, not {value!r}")
+        for v in vector:
+            _finite(v, self.id)
+            if (self.min is not None and v < self.min) or (self.max is not None and v > self.max):
+                raise ValueError(f"{self.id} must be between {self.min} and {self.max} in each axis, not {v}")
+        return vector
+
     def _path(self, value, base_dir):
         if not isinstance(value, str):
             raise ValueError(f"{self.id} must be a file path, not {value!r}")
@@ -160,7 +176,7 @@ class Param:
             "id": self.id,
             "name": self.name,
             "type": self.type.lower(),
-            "default": list(self.default) if self.type == "COLOR" else self.default,
+            "default": list(self.default) if self.type in ("COLOR", "VECTOR") else self.default,
             "min": self.min,
             "max": self.max,
             "description": self.description,
@@ -179,18 +195,21 @@ def snake(name: str) -> str:
     return "_".join("".join(ch if ch.isalnum() else " " for ch in name).lower().split())
 
 
-# Group input kinds that become parameters, and their parameter type.
+# Group input kinds that become parameters, and their parameter type. Vectors are often inputs to link
+# (coordinates, normals): a recipe makes one a parameter explicitly, with param_from_socket in extra_params.
 _SOCKET_PARAMS = {"FLOAT": "FLOAT", "INT": "INT", "BOOL": "BOOL", "COLOR": "COLOR", "MENU": "ENUM",
                   "STRING": "STRING", "OBJECT": "OBJECT"}
 
 
 def param_from_socket(sock) -> Param:
     """A recipe parameter from a node-group input socket spec (name, default, range, subtype, tooltip)."""
-    kind = _SOCKET_PARAMS[sock.kind]
+    kind = {**_SOCKET_PARAMS, "VECTOR": "VECTOR"}[sock.kind]
     default = sock.default
     choices = ()
     if kind == "COLOR":
         default = tuple(float(v) for v in (default or (0.0, 0.0, 0.0))[:3])
+    elif kind == "VECTOR":
+        default = tuple(float(v) for v in (default or (0.0, 0.0, 0.0)))
     elif kind == "ENUM":
         choices = tuple((c, c, "") for c in sock.choices)
         default = default if default is not None else sock.choices[0]

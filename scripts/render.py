@@ -53,7 +53,8 @@ def _recipe_help(registry):
                 rng = f" [{'|'.join(c[0] for c in p.choices)}]"
             elif p.type in ("PATH", "OBJECT", "COLLECTION", "STRING"):
                 rng = f" ({p.type.lower()})"
-            lines.append(f"      {p.id}={p.default}{rng}  {p.description}")
+            default = ",".join(f"{v:.4g}" for v in p.default) if p.type in ("COLOR", "VECTOR") else p.default
+            lines.append(f"      {p.id}={default}{rng}  {p.description}")
     return "\n".join(lines)
 
 

@@ -46,7 +46,7 @@ def test_numbers_refuse_nan_and_infinity(source, recipe_id, bad):
     for p in numeric:
         with pytest.raises(ValueError, match=p.id):
             p.coerce(bad)
-    for p in [p for p in source.get(recipe_id).params if p.type == "COLOR"]:
+    for p in [p for p in source.get(recipe_id).params if p.type in ("COLOR", "VECTOR")]:
         with pytest.raises(ValueError, match=p.id):
             p.coerce((bad, 0, 0) if isinstance(bad, float) else f"{bad},0,0")
 
@@ -151,7 +151,8 @@ def test_every_parameter_refuses_out_of_range_and_wrong_types(source, recipe_id,
     each refused naming the parameter (what the CLI's --set and scripts hand in)."""
     for p in source.get(recipe_id).params:
         bad = {"INT": ["abc", 2.5, [1]], "FLOAT": ["abc", None, [1.0]], "BOOL": ["maybe", "2"],
-               "COLOR": ["red", (1, 0), (2, 0, 0)], "ENUM": ["NO_SUCH_CHOICE", 3],
+               "COLOR": ["red", (1, 0), (2, 0, 0)], "VECTOR": ["up", (1, 0), "1,2", ("a", 0, 0)],
+               "ENUM": ["NO_SUCH_CHOICE", 3],
                "PATH": [str(tmp_path / "missing.png"), 7], "OBJECT": [7], "COLLECTION": [7],
                "STRING": [7, "a\nb"]}[p.type]
         if p.type in ("INT", "FLOAT"):

@@ -15,3 +15,4 @@ from . import wood  # noqa: F401
 from . import noise_gallery  # noqa: F401
 from . import refraction  # noqa: F401
 from . import water  # noqa: F401
+from . import cloud  # noqa: F401
