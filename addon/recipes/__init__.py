@@ -16,3 +16,4 @@ from . import noise_gallery  # noqa: F401
 from . import refraction  # noqa: F401
 from . import water  # noqa: F401
 from . import cloud  # noqa: F401
+from . import probe_volume  # noqa: F401

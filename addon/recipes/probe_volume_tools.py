@@ -1,0 +1,61 @@
+"""The probe volume recipe's operators: a denser local volume around the selection, and the scenario switch."""
+
+from __future__ import annotations
+
+import bpy
+
+from .. import properties
+from ..registry import RecipeError
+from . import probe_volume as recipe
+
+
+def _params(context):
+    settings = getattr(context.scene.urp, recipe.PROBE_VOLUME.id, None) if hasattr(context.scene, "urp") else None
+    return recipe.PROBE_VOLUME.resolve(properties.values_of(settings, recipe.PROBE_VOLUME) if settings else None)
+
+
+class URP_OT_add_local_probe_volume(bpy.types.Operator):
+    """Add a denser probe volume around the selected meshes, in every scenario; it wins over the global volume
+    inside (Unity: a Local Adaptive Probe Volume with Override Probe Spacing)"""
+
+    bl_idname = "urp.add_local_probe_volume"
+    bl_label = "Add Local Probe Volume"
+    bl_options = {"REGISTER", "UNDO"}
+    urp_icon = "LIGHTPROBE_VOLUME"
+
+    @classmethod
+    def poll(cls, context):
+        if not any(ob.type == "MESH" for ob in context.selected_objects):
+            cls.poll_message_set("Select the meshes the local volume should surround")
+            return False
+        return True
+
+    def execute(self, context):
+        try:
+            message = recipe.add_local(context.scene, context.selected_objects, _params(context))
+        except (RecipeError, ValueError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        self.report({"INFO"}, message)
+        return {"FINISHED"}
+
+
+class URP_OT_set_lighting_scenario(bpy.types.Operator):
+    """Show a lighting scenario's baked probes, lights and world, without baking (Unity: the active Lighting
+    Scenario)"""
+
+    bl_idname = "urp.set_lighting_scenario"
+    bl_label = "Set Lighting Scenario"
+    bl_options = {"REGISTER", "UNDO"}
+    urp_icon = "LIGHT_SUN"
+
+    scenario: bpy.props.EnumProperty(name="Scenario", items=recipe.SCENARIOS, description="The scenario to show")
+
+    def execute(self, context):
+        recipe.set_scenario(context.scene, self.scenario)
+        self.report({"INFO"}, f"Lighting scenario: {self.scenario.title()}")
+        return {"FINISHED"}
+
+
+def classes():
+    return [URP_OT_add_local_probe_volume, URP_OT_set_lighting_scenario]

@@ -1,0 +1,129 @@
+"""Probe volumes: the fit follows the APV spacing and covers the bounds; a bake changes the EEVEE render of the
+indirectly lit room, survives save and reload exactly, and clearing restores the unbaked image; the baked
+room is closer to Cycles than the unbaked one; switching scenario changes the render and switching back
+restores it."""
+
+import importlib
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+import helpers
+
+
+@pytest.fixture
+def module(urp):
+    return importlib.import_module(f"{urp.__name__}.addon.recipes.probe_volume")
+
+
+def test_fit_follows_the_spacing_and_covers_the_box(module):
+    centre, half, probes = module.fit((0, 0, 0), (27, 27, 27), 9.0)
+    assert probes == [4, 4, 4]  # a 27 m box at 9 m: spacing x (n - 1) = 27 covers it
+    assert centre == [13.5] * 3 and half == [18.0] * 3  # probes at cell centres: 13.5 -/+ (18 - 4.5)
+    centre, half, probes = module.fit((-1, 0, 0), (11.5, 3, 1), 3.0)
+    assert probes == [6, 2, 2]
+    for c, h, n, lo, hi in zip(centre, half, probes, (-1, 0, 0), (11.5, 3, 1)):
+        first, last = c - h + h / n, c + h - h / n  # the outermost probe centres
+        assert first <= lo + 1e-9 and last >= hi - 1e-9
+
+
+@pytest.fixture
+def corridor(fresh, kit, registry):
+    """A floor and a wall 27 m long, lit by a sun past the wall's top: the floor behind it is lit indirectly."""
+    scene = fresh
+    helpers.mesh_object(scene, "Floor", "plane", size=1.0, color=(0.8, 0.8, 0.8)).scale = (27.0, 6.0, 1.0)
+    wall = helpers.mesh_object(scene, "Wall", "cube", size=1.0, location=(0, 1.5, 1.5), color=(0.9, 0.3, 0.2))
+    wall.scale = (27.0, 0.3, 3.0)
+    helpers.sun(scene, (math.radians(-50), 0, 0), strength=4.0)
+    world = bpy.data.worlds.new("Sky")
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.3, 0.4, 0.6, 1.0)
+    scene.world = world
+    cam = helpers.ortho_camera(scene, (0, -8, 6), (math.radians(55), 0, 0), 12.0)
+    cam.data.type, cam.data.lens = "PERSP", 30.0
+    helpers.setup(scene, 64, 36)
+    scene.render.film_transparent = False
+    recipe = registry.get("probe_volume")
+    return scene, recipe
+
+
+def test_applied_volume_covers_the_scene_at_the_spacing(corridor, kit, module):
+    scene, recipe = corridor
+    kit.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))
+    vols = module.volumes(scene, "GLOBAL")
+    assert sorted(ob[module.SCENARIO_KEY] for ob in vols) == ["DAY", "NIGHT"]
+    day = module.volumes(scene, "GLOBAL", "DAY")[0]
+    assert (day.data.resolution_x, day.data.resolution_y, day.data.resolution_z) == (4, 2, 2)
+    assert tuple(day.scale) == pytest.approx((18.0, 9.0, 9.0))  # 27 m at 9 m: 4 probes spanning 27 m
+    assert day.data.validity_threshold == pytest.approx(0.75)
+    assert not day.hide_render and module.volumes(scene, "GLOBAL", "NIGHT")[0].hide_render
+
+
+def test_bake_changes_the_render_survives_reload_and_clears(corridor, kit, module, tmp_path):
+    scene, recipe = corridor
+    params = recipe.resolve({"spacing": "3M", "samples": 64})
+    kit.apply_recipe(recipe, scene, [], params)
+    unbaked = helpers.render(scene, "eevee", samples=2, name="probe_unbaked")
+    lines = []
+    kit.run_bake(recipe, scene, params, report=lines.append)
+    assert lines[-1].startswith("[2/2]")  # one step per scenario's volume
+    baked = helpers.render(scene, "eevee", samples=2, name="probe_baked")
+    change = np.abs(baked - unbaked)[..., :3].mean()
+    print(f"mean change from the bake {change:.4f}")
+    assert change > 0.005
+    path = str(tmp_path / "probes.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    bpy.ops.wm.open_mainfile(filepath=path)
+    scene = bpy.context.scene
+    assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_reloaded"), baked)
+    assert bpy.ops.urp.clear(recipe="probe_volume") == {"FINISHED"}
+    assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_cleared"), unbaked)
+
+
+def test_cancelled_bake_keeps_the_previous_one(corridor, kit, module):
+    scene, recipe = corridor
+    params = recipe.resolve({"spacing": "9M", "samples": 32})
+    kit.apply_recipe(recipe, scene, [], params)
+    kit.run_bake(recipe, scene, params, report=lambda line: None)
+    before = helpers.render(scene, "eevee", samples=2, name="probe_before")
+    names = sorted(ob.name for ob in scene.objects)
+    steps = recipe.hook("bake")(scene, recipe.resolve({"spacing": "9M", "samples": 32, "sky_occlusion": False}))
+    next(steps)  # one volume rebaked (into a copy) ...
+    steps.close()  # ... then Esc
+    assert sorted(ob.name for ob in scene.objects) == names
+    assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_after"), before)
+
+
+@pytest.fixture(scope="module")
+def demo_room(urp, registry, kit):
+    """The demo room, baked, with a Cycles reference of the same view."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    recipe = registry.get("probe_volume")
+    kit.build_demo(recipe, scene, recipe.resolve({}))
+    helpers.setup(scene, 96, 54)
+    scene.render.film_transparent = False
+    scene.view_settings.view_transform = "Standard"
+    reference = helpers.render(scene, "cycles", samples=64, name="probe_room_cycles")[..., :3]
+    return scene, recipe, reference
+
+
+def test_baked_room_is_closer_to_cycles_and_scenarios_switch(demo_room, module, kit):
+    scene, recipe, reference = demo_room
+    module.set_scenario(scene, "DAY")
+    baked = helpers.render(scene, "eevee", samples=8, name="probe_room_baked")[..., :3]
+    for ob in module.volumes(scene):
+        ob.hide_render = True  # no probes: EEVEE lights the room from the world
+    unbaked = helpers.render(scene, "eevee", samples=8, name="probe_room_unbaked")[..., :3]
+    module.set_scenario(scene, "DAY")
+    error_baked, error_unbaked = np.abs(baked - reference).mean(), np.abs(unbaked - reference).mean()
+    print(f"GI error against Cycles: unbaked {error_unbaked:.4f}, baked {error_baked:.4f}")
+    assert error_baked < error_unbaked
+    # Switching as the CLI does (--set scenario=night): applying again, no bake.
+    kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
+    night = helpers.render(scene, "eevee", samples=8, name="probe_room_night")[..., :3]
+    print(f"night against day: mean difference {np.abs(night - baked).mean():.4f}")
+    assert np.abs(night - baked).mean() > 0.02
+    kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY"}))
+    assert np.array_equal(helpers.render(scene, "eevee", samples=8, name="probe_room_day")[..., :3], baked)
