@@ -109,17 +109,26 @@ def demo_room(urp, registry, kit):
     return scene, recipe, reference
 
 
-def test_baked_room_is_closer_to_cycles_and_scenarios_switch(demo_room, module, kit):
+def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenarios_switch(demo_room, module, kit):
     scene, recipe, reference = demo_room
     module.set_scenario(scene, "DAY")
-    baked = helpers.render(scene, "eevee", samples=8, name="probe_room_baked")[..., :3]
+    fixed = helpers.render(scene, "eevee", samples=8, name="probe_room_fixed")[..., :3]
+    local = module.volumes(scene, "LOCAL", "DAY")
+    for ob in local:
+        ob.hide_render = True  # the global 3 m volume alone: its probes outside the walls leak in
+    leaking = helpers.render(scene, "eevee", samples=8, name="probe_room_leaking")[..., :3]
     for ob in module.volumes(scene):
         ob.hide_render = True  # no probes: EEVEE lights the room from the world
     unbaked = helpers.render(scene, "eevee", samples=8, name="probe_room_unbaked")[..., :3]
+    for ob in local:
+        ob.hide_render = False  # the local volume alone: the same image, it wins wherever it reaches
+    local_only = helpers.render(scene, "eevee", samples=8, name="probe_room_local")[..., :3]
     module.set_scenario(scene, "DAY")
-    error_baked, error_unbaked = np.abs(baked - reference).mean(), np.abs(unbaked - reference).mean()
-    print(f"GI error against Cycles: unbaked {error_unbaked:.4f}, baked {error_baked:.4f}")
-    assert error_baked < error_unbaked
+    errors = [np.abs(image - reference).mean() for image in (unbaked, leaking, fixed)]
+    print("GI error against Cycles: unbaked {:.4f}, baked {:.4f}, baked with the leak fix {:.4f}".format(*errors))
+    assert errors[2] < errors[1] < errors[0]
+    assert np.array_equal(local_only, fixed)
+    baked = fixed
     # Switching as the CLI does (--set scenario=night): applying again, no bake.
     kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
     night = helpers.render(scene, "eevee", samples=8, name="probe_room_night")[..., :3]

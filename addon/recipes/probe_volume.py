@@ -49,7 +49,10 @@ def fit(low, high, spacing):
 
 def scene_bounds(objects):
     """World-space (low, high) corners of the renderable meshes among ``objects``, or None."""
+    import bpy
     from mathutils import Vector
+
+    bpy.context.view_layer.update()  # objects made or moved since the last update hold stale matrices
 
     corners = [ob.matrix_world @ Vector(c) for ob in objects
                if ob.type == "MESH" and not ob.hide_render and KIND_KEY not in ob for c in ob.bound_box]
@@ -146,8 +149,10 @@ def _apply(scene, objects, params):
 
 
 def add_local(scene, objects, params):
-    """A denser volume around ``objects`` (padded by one spacing), in every scenario; EEVEE gives the smaller
-    volume priority where volumes overlap, so it wins inside."""
+    """A denser volume around ``objects`` (one spacing beyond them), in every scenario; where volumes overlap
+    EEVEE uses the smaller one, so it wins inside. Around a room, it keeps the coarse global probes outside
+    the walls from leaking in (EEVEE captures only what lies inside a volume's bounds, so a volume must
+    reach past the walls, not stop at their inner faces)."""
     bounds = scene_bounds(objects)
     if bounds is None:
         raise RecipeError("Select the meshes the local probe volume should surround")
@@ -229,7 +234,9 @@ def _operators():
 
 def _demo(scene, params):
     """A room with a wide opening in its south wall: the sun falls through onto the floor, the bounce lights
-    the room (what the probes capture); a ball moves through the room (a dynamic object lit by them)."""
+    the room (what the probes capture); a ball moves through the room (a dynamic object lit by them). The
+    global volume at 3 m spacing leaks the bright outside in through the walls; a local 1 m volume around
+    the room is the fix (interior and exterior on separate volumes)."""
     import bpy
 
     from .. import kit
@@ -264,8 +271,10 @@ def _demo(scene, params):
     lamp.location = (1.5, 1.5, 2.5)
     lamp[SCENARIO_KEY] = "NIGHT"
     scene.collection.objects.link(lamp)
-    params = {**params, "fit": "SCENE", "spacing": "1M"}  # a probe a metre in the room
+    params = {**params, "fit": "SCENE"}
     kit.apply_recipe(PROBE_VOLUME, scene, [], params)
+    # Against the coarse global probes outside the walls leaking in: a 1 m volume around the room.
+    add_local(scene, list(room.objects), {**params, "local_spacing": "1M"})
     kit.run_bake(PROBE_VOLUME, scene, params, report=lambda line: None)
 
 
