@@ -84,6 +84,7 @@ import dataclasses
 import json
 import os
 import pathlib
+import shutil
 import statistics
 import subprocess
 import sys
@@ -487,8 +488,6 @@ def bench_post(ctx: Context) -> list[Figure]:
             lut_sizes = {**sizes, "lut": LUT_BENCH_SIZE}
             figures.append(timing("lut, compositor", took, "colour-science LUT3D.apply", numpy_time, **lut_sizes))
             figures.append(Figure("lut, max abs difference", diff, "target", 1e-4, "", lut_sizes))
-    import shutil
-
     shutil.rmtree(folder, ignore_errors=True)
     return figures
 
@@ -657,6 +656,61 @@ def bench_terrain(ctx: Context) -> list[Figure]:
     anchor = ctx.measure(numpy_heights)
     return [timing("terrain, regenerate", took, "target 50 ms", 0.050, samples=res * res),
             timing("terrain vs numpy", took, "numpy sin·cos of the same grid", anchor, samples=res * res)]
+
+
+@group("probe_volume")
+def bench_probe_volume(ctx: Context) -> list[Figure]:
+    """The probe volume demo: building and baking it (both scenarios, the 3 m global and the 1 m local
+    volume), and the GI error of EEVEE against a Cycles render of the same view (160 x 90): unbaked, baked
+    (the global volume alone) and baked with the leak fix (the local volume), next to each other."""
+    import time
+
+    import bpy
+    import numpy as np
+
+    registry, kit = ctx.source("addon.registry"), ctx.source("addon.kit")
+    module = ctx.source("addon.recipes.probe_volume")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    recipe = registry.get("probe_volume")
+    start = time.perf_counter()
+    kit.build_demo(recipe, scene, recipe.resolve())  # builds the room and bakes every scenario
+    build_and_bake = time.perf_counter() - start
+    scene.render.resolution_x, scene.render.resolution_y = 160, 90
+    folder = pathlib.Path(tempfile.mkdtemp(prefix="urp_bench_probes_"))  # removed at the end
+
+    def render(engine, samples, name):
+        scene.render.engine = engine
+        scene.cycles.samples, scene.eevee.taa_render_samples = samples, samples
+        scene.render.image_settings.file_format = "OPEN_EXR"
+        scene.render.filepath = str(folder / f"{name}.exr")
+        bpy.ops.render.render(write_still=True)
+        image = bpy.data.images.load(scene.render.filepath)
+        pixels = np.array(image.pixels[:], dtype=np.float32).reshape(image.size[1], image.size[0], 4)[..., :3]
+        bpy.data.images.remove(image)
+        return pixels
+
+    start = time.perf_counter()
+    reference = render("CYCLES", 64, "cycles")
+    cycles_time = time.perf_counter() - start
+    fixed = render("BLENDER_EEVEE", 16, "fixed")
+    local = module.volumes(scene, "LOCAL")
+    for ob in local:
+        ob.hide_render = True
+    leaking = render("BLENDER_EEVEE", 16, "leaking")
+    for ob in module.volumes(scene):
+        ob.hide_render = True
+    unbaked = render("BLENDER_EEVEE", 16, "unbaked")
+    module.set_scenario(scene, "DAY")
+    shutil.rmtree(folder, ignore_errors=True)
+    probes = sum(ob.data.resolution_x * ob.data.resolution_y * ob.data.resolution_z for ob in module.volumes(scene))
+    errors = {name: float(np.abs(image - reference).mean()) for name, image in
+              (("unbaked", unbaked), ("baked", leaking), ("baked with the leak fix", fixed))}
+    return [timing("probe_volume, build and bake", build_and_bake, "Cycles reference render", cycles_time,
+                   probes=probes),
+            Figure("probe_volume, GI error baked", errors["baked"], "unbaked", errors["unbaked"], "mean |EEVEE - Cycles|"),
+            Figure("probe_volume, GI error with the leak fix", errors["baked with the leak fix"], "baked",
+                   errors["baked"], "mean |EEVEE - Cycles|")]
 
 
 RECIPE_RENDER = (160, 90)
