@@ -662,7 +662,8 @@ def bench_terrain(ctx: Context) -> list[Figure]:
 def bench_probe_volume(ctx: Context) -> list[Figure]:
     """The probe volume demo: building and baking it (both scenarios, the 3 m global and the 1 m local
     volume), and the GI error of EEVEE against a Cycles render of the same view (160 x 90): unbaked, baked
-    (the global volume alone) and baked with the leak fix (the local volume), next to each other."""
+    (the global volume alone), baked with the leak fix (the local volume), and the e-book's light probes
+    (8 probes at the room's corners) against the APV volumes."""
     import time
 
     import bpy
@@ -701,16 +702,31 @@ def bench_probe_volume(ctx: Context) -> list[Figure]:
     for ob in module.volumes(scene):
         ob.hide_render = True
     unbaked = render("BLENDER_EEVEE", 16, "unbaked")
+    errors = {name: float(np.abs(image - reference).mean()) for name, image in
+              (("unbaked", unbaked), ("baked", leaking), ("baked with the leak fix", fixed))}
+    # The e-book's "light probes vs APV": a few probes placed by hand (one at each corner of the room, a
+    # 2 x 2 x 2 volume) against the fitted volumes.
+    low, high = module.scene_bounds([ob for ob in scene.objects if ob.name != "Ball"])
+    sparse = bpy.data.objects.new("Sparse Light Probes", bpy.data.lightprobes.new("Sparse Light Probes", "VOLUME"))
+    scene.collection.objects.link(sparse)
+    sparse.location = [(a + b) / 2 for a, b in zip(low, high)]
+    sparse.scale = [(b - a) / 2 * 1.5 for a, b in zip(low, high)]  # probes at the corners: cell centres ± 3/4
+    sparse.data.resolution_x = sparse.data.resolution_y = sparse.data.resolution_z = 2
+    sparse.data.bake_samples = recipe.param("samples").default
+    with bpy.context.temp_override(active_object=sparse, object=sparse, selected_objects=[sparse]):
+        bpy.ops.object.lightprobe_cache_bake("EXEC_DEFAULT", subset="ACTIVE")
+    errors["light probes"] = float(np.abs(render("BLENDER_EEVEE", 16, "sparse") - reference).mean())
+    bpy.data.objects.remove(sparse)
     module.set_scenario(scene, "DAY")
     shutil.rmtree(folder, ignore_errors=True)
     probes = sum(ob.data.resolution_x * ob.data.resolution_y * ob.data.resolution_z for ob in module.volumes(scene))
-    errors = {name: float(np.abs(image - reference).mean()) for name, image in
-              (("unbaked", unbaked), ("baked", leaking), ("baked with the leak fix", fixed))}
     return [timing("probe_volume, build and bake", build_and_bake, "Cycles reference render", cycles_time,
                    probes=probes),
             Figure("probe_volume, GI error baked", errors["baked"], "unbaked", errors["unbaked"], "mean |EEVEE - Cycles|"),
             Figure("probe_volume, GI error with the leak fix", errors["baked with the leak fix"], "baked",
-                   errors["baked"], "mean |EEVEE - Cycles|")]
+                   errors["baked"], "mean |EEVEE - Cycles|"),
+            Figure("probe_volume, GI error APV vs light probes", errors["baked with the leak fix"],
+                   "8 hand-placed probes", errors["light probes"], "mean |EEVEE - Cycles|")]
 
 
 RECIPE_RENDER = (160, 90)

@@ -136,3 +136,18 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     assert np.abs(night - baked).mean() > 0.02
     kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY"}))
     assert np.array_equal(helpers.render(scene, "eevee", samples=8, name="probe_room_day")[..., :3], baked)
+
+
+def test_lights_follow_their_scenario(corridor, kit, module):
+    scene, recipe = corridor
+    kit.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))
+    sun = scene.objects["Sun"]
+    with bpy.context.temp_override(selected_objects=[sun]):
+        assert bpy.ops.urp.assign_lighting_scenario(scenario="NIGHT") == {"FINISHED"}
+    assert sun.hide_render  # the Day scenario is shown: the sun is now Night's
+    assert bpy.ops.urp.set_lighting_scenario(scenario="NIGHT") == {"FINISHED"}
+    assert not sun.hide_render and module.volumes(scene, "GLOBAL", "DAY")[0].hide_render
+    with bpy.context.temp_override(selected_objects=[sun]):
+        assert bpy.ops.urp.assign_lighting_scenario(scenario="ALL") == {"FINISHED"}
+    bpy.ops.urp.set_lighting_scenario(scenario="DAY")
+    assert not sun.hide_render and module.SCENARIO_KEY not in sun

@@ -57,5 +57,39 @@ class URP_OT_set_lighting_scenario(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class URP_OT_assign_lighting_scenario(bpy.types.Operator):
+    """Make the selected lights light only one scenario, or every scenario again (they are shown and hidden
+    with it, and baked into its probes only)"""
+
+    bl_idname = "urp.assign_lighting_scenario"
+    bl_label = "Assign Lights to Scenario"
+    bl_options = {"REGISTER", "UNDO"}
+    urp_icon = "LIGHT"
+
+    scenario: bpy.props.EnumProperty(
+        name="Scenario", items=(*recipe.SCENARIOS, ("ALL", "All Scenarios", "Light every scenario")),
+        description="The scenario the selected lights belong to")
+
+    @classmethod
+    def poll(cls, context):
+        if not any(ob.type == "LIGHT" for ob in context.selected_objects):
+            cls.poll_message_set("Select the lights to assign")
+            return False
+        return True
+
+    def execute(self, context):
+        lights = [ob for ob in context.selected_objects if ob.type == "LIGHT"]
+        for ob in lights:
+            if self.scenario == "ALL":
+                ob.pop(recipe.SCENARIO_KEY, None)
+                ob.hide_render = ob.hide_viewport = False
+            else:
+                ob[recipe.SCENARIO_KEY] = self.scenario
+        recipe.set_scenario(context.scene, context.scene.get(recipe.ACTIVE_KEY, "DAY"))
+        where = "every scenario" if self.scenario == "ALL" else f"the {self.scenario.title()} scenario"
+        self.report({"INFO"}, f"{len(lights)} light(s) now light {where}")
+        return {"FINISHED"}
+
+
 def classes():
-    return [URP_OT_add_local_probe_volume, URP_OT_set_lighting_scenario]
+    return [URP_OT_add_local_probe_volume, URP_OT_set_lighting_scenario, URP_OT_assign_lighting_scenario]
