@@ -4,7 +4,6 @@ than the far side (stage 3)."""
 
 import math
 
-import bpy
 import numpy as np
 import pytest
 
