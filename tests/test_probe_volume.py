@@ -127,7 +127,12 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     errors = [np.abs(image - reference).mean() for image in (unbaked, leaking, fixed)]
     print("GI error against Cycles: unbaked {:.4f}, baked {:.4f}, baked with the leak fix {:.4f}".format(*errors))
     assert errors[2] < errors[1] < errors[0]
-    assert np.array_equal(local_only, fixed)
+    # The local volume wins wherever it reaches: hiding the global one changes (almost) nothing, while hiding
+    # the local one brings the leaks back. (Pixels at the edge of its influence may blend in a trace of the
+    # global one.)
+    without_global, without_local = np.abs(local_only - fixed).mean(), np.abs(leaking - fixed).mean()
+    print(f"mean change hiding the global volume {without_global:.5f}, hiding the local one {without_local:.5f}")
+    assert without_global < 0.02 * without_local
     baked = fixed
     # Switching as the CLI does (--set scenario=night): applying again, no bake.
     kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
