@@ -34,7 +34,9 @@ ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 #   operators() -> [classes]    the recipe's own operators (import bpy inside): registered with the add-on and
 #                               shown in its sidebar section (e.g. exporting a LUT strip)
 #   handlers() -> {name: fn}    bpy.app.handlers the add-on keeps while enabled (e.g. "depsgraph_update_post")
-HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers")
+#   views(scene) -> [(label, engine, prepare)]  more gallery renders of the demo (a comparison): prepare()
+#                               changes the scene and returns a function that puts it back
+HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views")
 
 STRING_MAX = 1024
 

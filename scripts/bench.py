@@ -706,15 +706,10 @@ def bench_probe_volume(ctx: Context) -> list[Figure]:
               (("unbaked", unbaked), ("baked", leaking), ("baked with the leak fix", fixed))}
     # The e-book's "light probes vs APV": a few probes placed by hand (one at each corner of the room, a
     # 2 x 2 x 2 volume) against the fitted volumes.
-    low, high = module.scene_bounds([ob for ob in scene.objects if ob.name != "Ball"])
-    sparse = bpy.data.objects.new("Sparse Light Probes", bpy.data.lightprobes.new("Sparse Light Probes", "VOLUME"))
-    scene.collection.objects.link(sparse)
-    sparse.location = [(a + b) / 2 for a, b in zip(low, high)]
-    sparse.scale = [(b - a) / 2 * 1.5 for a, b in zip(low, high)]  # probes at the corners: cell centres ± 3/4
-    sparse.data.resolution_x = sparse.data.resolution_y = sparse.data.resolution_z = 2
-    sparse.data.bake_samples = recipe.param("samples").default
-    with bpy.context.temp_override(active_object=sparse, object=sparse, selected_objects=[sparse]):
-        bpy.ops.object.lightprobe_cache_bake("EXEC_DEFAULT", subset="ACTIVE")
+    for ob in module.volumes(scene):
+        ob.hide_render = True
+    sparse = module.light_probes(scene, [ob for ob in scene.objects if ob.type == "MESH" and not ob.animation_data],
+                                 recipe.param("samples").default)
     errors["light probes"] = float(np.abs(render("BLENDER_EEVEE", 16, "sparse") - reference).mean())
     bpy.data.objects.remove(sparse)
     module.set_scenario(scene, "DAY")

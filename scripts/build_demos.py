@@ -108,6 +108,17 @@ def main(argv=None) -> int:
                 return 1
             print(f"        wrote {out} in {time.perf_counter() - start:.1f} s", flush=True)
             tiles.append((recipe, engine, out))
+        views = recipe.hook("views")
+        for label, engine, prepare in views(scene) if views else ():
+            restore = prepare()
+            scene.render.engine = registry.ENGINES[engine]
+            out = renders / f"{recipe.id}_{bpy.path.clean_name(label).lower()}.png"
+            scene.render.filepath = str(out)
+            start = time.perf_counter()
+            bpy.ops.render.render(write_still=True)
+            restore()
+            print(f"        wrote {out} ({label}) in {time.perf_counter() - start:.1f} s", flush=True)
+            tiles.append((recipe, f"{engine}, {label}", out))
     sheet = renders / "contact_sheet.png"
     contact_sheet(tiles, sheet)
     print(f"wrote {sheet}")

@@ -224,6 +224,43 @@ def _clear(scene):
     return f"Cleared the baked data of {len(found)} probe volume(s)"
 
 
+def light_probes(scene, objects, samples):
+    """The e-book's "light probes" to compare APV with: 8 probes at the corners of ``objects``' bounds (a
+    baked 2 x 2 x 2 volume, in no scenario). Returns the probe object; remove it when done."""
+    import bpy
+
+    low, high = scene_bounds(objects)
+    ob = bpy.data.objects.new("URP Light Probes", bpy.data.lightprobes.new("URP Light Probes", "VOLUME"))
+    scene.collection.objects.link(ob)
+    ob.location = [(a + b) / 2 for a, b in zip(low, high)]
+    ob.scale = [(b - a) / 2 * 2.0 for a, b in zip(low, high)]  # 2 cells per axis: centres at ± half the size
+    ob.data.resolution_x = ob.data.resolution_y = ob.data.resolution_z = 2
+    ob.data.bake_samples = samples
+    _bake_one(ob)
+    return ob
+
+
+def _views(scene):
+    """The e-book's light probes vs APV: the demo in EEVEE with 8 probes at the room's corners instead."""
+
+    def prepare():
+        shown = [ob for ob in volumes(scene) if not ob.hide_render]
+        for ob in shown:
+            ob.hide_render = True
+        probes = light_probes(scene, [ob for ob in scene.objects if ob.type == "MESH" and not ob.animation_data],
+                              PROBE_VOLUME.param("samples").default)
+
+        def restore():
+            import bpy
+
+            bpy.data.objects.remove(probes)
+            for ob in shown:
+                ob.hide_render = False
+        return restore
+
+    return [("light probes", "eevee", prepare)]
+
+
 def _operators():
     from . import probe_volume_tools
 
@@ -334,6 +371,6 @@ PROBE_VOLUME = register_recipe(
         target="SCENE",
         apply=_apply,
         build_demo=_demo,
-        hooks=SimpleNamespace(bake=_bake, clear=_clear, operators=_operators),
+        hooks=SimpleNamespace(bake=_bake, clear=_clear, operators=_operators, views=_views),
     )
 )
