@@ -724,6 +724,31 @@ def bench_probe_volume(ctx: Context) -> list[Figure]:
                    "8 hand-placed probes", errors["light probes"], "mean |EEVEE - Cycles|")]
 
 
+PARTICLE_COUNT = 1_000_000
+
+
+@group("particles")
+def bench_particles(ctx: Context) -> list[Figure]:
+    """ParticleFun at 1,000,000 particles: ms per step in numpy and compiled (numba, warm), against the memory
+    floor: the 7 float32 arrays read and written once (56 MB) at the bandwidth of a numpy copy measured here."""
+    import numpy as np
+
+    particles, compiled = ctx.source("addon.sim.particles"), ctx.source("addon.sim.compiled")
+    state = particles.initial(PARTICLE_COUNT, seed=1)
+    moved = 7 * 4 * PARTICLE_COUNT * 2  # bytes read and written per step
+    src, dst = np.ones(moved // 8, np.float32), np.empty(moved // 8, np.float32)  # a copy moving as many bytes
+    floor = ctx.measure(lambda: np.copyto(dst, src))
+    targets = iter([(np.cos(i / 30), np.sin(i / 30)) for i in range(100_000)])
+    figures = [timing("particles, numpy step", ctx.measure(lambda: particles.step_numpy(state, next(targets), 1 / 60)),
+                      "memory floor (56 MB moved)", floor, particles=PARTICLE_COUNT)]
+    if compiled.available():
+        compiled.step_particles(state, (0.0, 0.0), 1 / 60)  # compile (or load the cache) first
+        figures.append(timing("particles, compiled step",
+                              ctx.measure(lambda: compiled.step_particles(state, next(targets), 1 / 60)),
+                              "memory floor (56 MB moved)", floor, particles=PARTICLE_COUNT))
+    return figures
+
+
 RECIPE_RENDER = (160, 90)
 
 

@@ -1,0 +1,99 @@
+"""ParticleFun's kernel (addon/sim, no bpy): respawns land in the 0.8 disc around the target with life 4 and
+no velocity, nothing turns NaN even on the target, the count holds, the colours follow the chapter, and the
+compiled (numba) path gives the numpy path's result."""
+
+import importlib
+
+import numpy as np
+import pytest
+
+from conftest import source_package
+
+
+@pytest.fixture(scope="module")
+def sim():
+    pkg = source_package()
+    return (importlib.import_module(f"{pkg.__name__}.addon.sim.particles"),
+            importlib.import_module(f"{pkg.__name__}.addon.sim.compiled"))
+
+
+TARGET = (1.5, -0.5)
+DT = 1.0 / 60.0
+
+
+def _paths(sim):
+    particles, compiled = sim
+    paths = [("numpy", particles.step_numpy)]
+    if compiled.available():
+        paths.append(("numba", compiled.step_particles))
+    return paths
+
+
+@pytest.mark.parametrize("path", ["numpy", "numba"])
+def test_expired_particles_respawn_in_the_disc_with_life_4(sim, path):
+    particles, _compiled = sim
+    step = dict(_paths(sim)).get(path)
+    if step is None:
+        pytest.skip("numba is not installed")
+    s = particles.initial(20_000, seed=3)
+    s.life[::3] = DT / 2  # a third of them run out during the step
+    s.x[0], s.y[0], s.z[0] = TARGET[0], TARGET[1], 0.0  # one exactly on the target: normalize(0)
+    expiring = s.life < DT
+    step(s, TARGET, DT)
+    assert s.count == 20_000
+    r = np.hypot(s.x[expiring] - TARGET[0], s.y[expiring] - TARGET[1])
+    print(f"{path}: {expiring.sum()} respawned, radius {r.min():.4f}..{r.max():.4f}")
+    assert (r <= particles.RESPAWN_RADIUS + 1e-5).all() and r.max() > 0.7  # spread over the whole disc
+    assert (s.z[expiring] == 0).all() and (s.life[expiring] == particles.RESPAWN_LIFE).all()
+    assert (s.vx[expiring] == 0).all() and (s.vy[expiring] == 0).all() and (s.vz[expiring] == 0).all()
+    assert (s.life[~expiring] < particles.START_LIFE[1]).all()
+    for _ in range(600):  # ten seconds: every particle has respawned at least once
+        step(s, TARGET, DT)
+    values = np.concatenate([s.x, s.y, s.z, s.vx, s.vy, s.vz, s.life])
+    assert np.isfinite(values).all() and s.count == 20_000
+
+
+def test_a_particle_respawned_on_the_target_stays_finite(sim):
+    """The chapter's seed (the index alone) puts particle 0 on the target forever; here it must not NaN."""
+    particles, compiled = sim
+    for _name, step in _paths(sim):
+        s = particles.initial(4, seed=0)
+        s.x[:], s.y[:], s.z[:] = TARGET[0], TARGET[1], 0.0
+        s.life[:] = 0.0
+        for _ in range(10):
+            step(s, TARGET, DT)
+        assert np.isfinite(np.concatenate([s.x, s.y, s.vx, s.vy, s.life])).all()
+
+
+def test_compiled_and_numpy_paths_agree(sim):
+    particles, compiled = sim
+    if not compiled.available():
+        pytest.skip("numba is not installed")
+    a = particles.initial(50_000, seed=11)
+    b = a.copy()
+    for i in range(120):  # two seconds, with respawns, the target moving
+        target = (np.cos(i / 20), np.sin(i / 20))
+        particles.step_numpy(a, target, DT)
+        compiled.step_particles(b, target, DT)
+    worst = max(float(np.abs(getattr(a, k) - getattr(b, k)).max()) for k in ("x", "y", "z", "vx", "vy", "vz", "life"))
+    print(f"largest difference after 120 steps: {worst:.2e}")
+    assert worst < 1e-3 and np.array_equal(a.life, b.life)
+
+
+def test_colours_follow_the_chapter(sim):
+    particles, _compiled = sim
+    life = np.array([4.0, 2.0, 0.0], np.float32)
+    assert np.allclose(particles.colors(life), [[0.1, 1.1, 1, 1], [0.6, 0.6, 1, 0.5], [1.1, 0.1, 1, 0]])
+
+
+def test_the_same_seed_gives_the_same_run(sim):
+    particles, _compiled = sim
+    runs = []
+    for _ in range(2):
+        s = particles.initial(1000, seed=5)
+        for _ in range(200):
+            particles.step_numpy(s, TARGET, DT)
+        runs.append(np.concatenate([s.x, s.y, s.z, s.life]))
+    assert np.array_equal(*runs)
+    other = particles.initial(1000, seed=6)
+    assert not np.array_equal(other.x, particles.initial(1000, seed=5).x)
