@@ -97,3 +97,58 @@ def test_the_same_seed_gives_the_same_run(sim):
     assert np.array_equal(*runs)
     other = particles.initial(1000, seed=6)
     assert not np.array_equal(other.x, particles.initial(1000, seed=5).x)
+
+
+@pytest.fixture(scope="module")
+def flock_sim():
+    pkg = source_package()
+    return (importlib.import_module(f"{pkg.__name__}.addon.sim.flocking"),
+            importlib.import_module(f"{pkg.__name__}.addon.sim.compiled"))
+
+
+def test_grid_flocking_equals_brute_force(flock_sim):
+    flocking, compiled = flock_sim
+    if not compiled.available():
+        pytest.skip("numba is not installed")
+    flock = flocking.initial(3000, seed=2, spawn_radius=6.0)  # dense: about 25 neighbours each
+    reference = flocking.sums_reference(flock)
+    grid = compiled.flock_sums(flock)
+    assert np.array_equal(reference[-1], grid[-1])  # the same neighbours for every boid
+    worst = max(float(np.abs(a - b).max() / (np.abs(a).max() + 1e-9)) for a, b in zip(reference[:-1], grid[:-1]))
+    print(f"neighbours per boid {reference[-1].mean() - 1:.1f}; largest relative difference {worst:.2e}")
+    assert worst < 1e-5
+    a, b = flock.copy(), flock.copy()
+    flocking.step_reference(a, 1 / 60)
+    compiled.step_flock(b, 1 / 60)
+    assert max(float(np.abs(x - y).max()) for x, y in zip(a.arrays(), b.arrays())) < 1e-4
+
+
+def test_flock_forms_and_stays_finite_even_when_boids_coincide(flock_sim):
+    flocking, compiled = flock_sim
+    step = compiled.step_flock if compiled.available() else flocking.step_reference
+    flock = flocking.initial(1000, seed=4)
+    for a in (flock.px, flock.py, flock.pz):
+        a[1:20] = a[0]  # twenty boids in one place
+    start = flocking.local_polarisation(flock)
+    history = []
+    for i in range(1000):
+        step(flock, 1 / 60)
+        if i % 120 == 119:
+            history.append(flocking.local_polarisation(flock))
+    print("polarisation among neighbours every 2 s:", round(start, 3), [round(p, 3) for p in history])
+    assert flock.count == 1000 and all(np.isfinite(a).all() for a in flock.arrays())
+    # The e-book: after a few seconds the boids come together (and orbit the flock position, so the whole
+    # flock's mean direction stays small: each boid flies with its neighbours).
+    assert history[1] > start + 0.2 and history[-1] > start + 0.2
+
+
+def test_the_same_seed_gives_the_same_flock(flock_sim):
+    flocking, compiled = flock_sim
+    step = compiled.step_flock if compiled.available() else flocking.step_reference
+    runs = []
+    for _ in range(2):
+        flock = flocking.initial(500, seed=9)
+        for _ in range(100):
+            step(flock, 1 / 60)
+        runs.append(np.concatenate(flock.arrays()))
+    assert np.array_equal(*runs)

@@ -78,3 +78,106 @@ def step_particles(s: "particles.State", target, dt: float) -> "particles.State"
            salt)
     s.step += 1
     return s
+
+
+def _flock_kernel():
+    if "flock" in _KERNELS:
+        return _KERNELS["flock"]
+    import numba
+    import numpy as np
+
+    from . import flocking
+
+    min_dist = np.float32(flocking.MIN_DIST)
+
+    @numba.njit(cache=True, nogil=True)
+    def bucket_of(i, j, k, mask):
+        return ((i * 73856093) ^ (j * 19349663) ^ (k * 83492791)) & mask
+
+    @numba.njit(cache=True, nogil=True, parallel=True)
+    def sums(px, py, pz, dx, dy, dz, nd, cx0, cy0, cz0):
+        n = px.shape[0]
+        size = 1
+        while size < 2 * n:
+            size *= 2
+        mask = size - 1
+        ci = np.empty(n, np.int64)
+        cj = np.empty(n, np.int64)
+        ck = np.empty(n, np.int64)
+        home = np.empty(n, np.int64)
+        for b in range(n):
+            ci[b], cj[b], ck[b] = int(np.floor(px[b] / nd)), int(np.floor(py[b] / nd)), int(np.floor(pz[b] / nd))
+            home[b] = bucket_of(ci[b], cj[b], ck[b], mask)
+        start = np.zeros(size + 1, np.int64)  # counting sort of the boids by bucket
+        for b in range(n):
+            start[home[b] + 1] += 1
+        for b in range(size):
+            start[b + 1] += start[b]
+        fill = start[:-1].copy()
+        order = np.empty(n, np.int64)
+        for b in range(n):
+            order[fill[home[b]]] = b
+            fill[home[b]] += 1
+        out = np.zeros((9, n), np.float32)
+        count = np.ones(n, np.int64)
+        inv_nd = np.float32(1.0) / nd
+        for i in numba.prange(n):
+            seen = np.empty(27, np.int64)
+            nseen = 0
+            sx = sy = sz = ax = ay = az = np.float32(0.0)
+            hx, hy, hz = cx0, cy0, cz0
+            c = 1
+            for oi in range(-1, 2):
+                for oj in range(-1, 2):
+                    for ok in range(-1, 2):
+                        b = bucket_of(ci[i] + oi, cj[i] + oj, ck[i] + ok, mask)
+                        repeat = False
+                        for s in range(nseen):
+                            if seen[s] == b:
+                                repeat = True
+                        if repeat:
+                            continue
+                        seen[nseen] = b
+                        nseen += 1
+                        for q in range(start[b], start[b + 1]):
+                            j = order[q]
+                            if j == i:
+                                continue
+                            ox, oy, oz = px[i] - px[j], py[i] - py[j], pz[i] - pz[j]
+                            dist = np.float32(np.sqrt(ox * ox + oy * oy + oz * oz))
+                            if dist < nd:
+                                w = np.float32(1.0) / max(dist, min_dist) - inv_nd
+                                sx += ox * w
+                                sy += oy * w
+                                sz += oz * w
+                                ax += dx[j]
+                                ay += dy[j]
+                                az += dz[j]
+                                hx += px[j]
+                                hy += py[j]
+                                hz += pz[j]
+                                c += 1
+            out[0, i], out[1, i], out[2, i] = sx, sy, sz
+            out[3, i], out[4, i], out[5, i] = ax, ay, az
+            out[6, i], out[7, i], out[8, i] = hx, hy, hz
+            count[i] = c
+        return out, count
+
+    _KERNELS["flock"] = sums
+    return sums
+
+
+def flock_sums(flock):
+    """The neighbour sums of ``flocking.sums_reference``, from a uniform grid (27 cells around each boid)."""
+    import numpy as np
+
+    centre = [np.float32(v) for v in flock.centre]
+    out, count = _flock_kernel()(*flock.arrays(), np.float32(flock.neighbour_distance), *centre)
+    return (*out, count)
+
+
+def step_flock(flock, dt: float):
+    """One flocking step, compiled: the grid sums, then the shared finish."""
+    from . import flocking
+
+    return flocking.finish(flock, *flock_sums(flock), dt)
