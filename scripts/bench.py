@@ -749,6 +749,65 @@ def bench_particles(ctx: Context) -> list[Figure]:
     return figures
 
 
+FLOCK_COUNTS = (1000, 5000, 20_000, 100_000)
+FLOCK_FORMING = 300  # steps before measuring: neighbour counts rise and fall as the flock forms
+FLOCK_FORMING_SECONDS = 30.0  # ... or this long, whichever comes first (100,000 boids)
+
+
+def _legacy_boids(count: int, frames: int = 20) -> float:
+    """Seconds per frame_set of Blender's own particle boids, ``count`` of them, after a few frames."""
+    import bpy
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    mesh = bpy.data.meshes.new("Emitter")
+    mesh.from_pydata([(-10, -10, 0), (10, -10, 0), (10, 10, 0), (-10, 10, 0)], [], [(0, 1, 2, 3)])
+    emitter = bpy.data.objects.new("Emitter", mesh)
+    scene.collection.objects.link(emitter)
+    settings = emitter.modifiers.new("Boids", "PARTICLE_SYSTEM").particle_system.settings
+    settings.count, settings.physics_type = count, "BOIDS"
+    settings.frame_start = settings.frame_end = 1
+    settings.lifetime = 100_000
+    scene.frame_end = frames + 10
+    for frame in range(1, 6):
+        scene.frame_set(frame)
+    start = time.perf_counter()
+    for frame in range(6, 6 + frames):
+        scene.frame_set(frame)
+    return (time.perf_counter() - start) / frames
+
+
+@group("flocking")
+def bench_flocking(ctx: Context) -> list[Figure]:
+    """Flocking ms per step after the flock has formed, compiled (the grid), against Blender's legacy particle
+    boids (ms per frame_set, the same count) and the O(N²) reference (one step; not at 100,000)."""
+    flocking, compiled = ctx.source("addon.sim.flocking"), ctx.source("addon.sim.compiled")
+    if not compiled.available():
+        return []
+    figures = []
+    for count in FLOCK_COUNTS:
+        flock = flocking.initial(count, seed=1)
+        compiled.step_flock(flock, 1 / 60)  # compile (or load the cache) first
+        start, formed = time.perf_counter(), 0
+        while formed < FLOCK_FORMING and time.perf_counter() - start < FLOCK_FORMING_SECONDS:
+            compiled.step_flock(flock, 1 / 60)
+            formed += 1
+        took = ctx.measure(lambda: compiled.step_flock(flock, 1 / 60))
+        sizes = {"boids": count, "formed steps": formed,
+                 "neighbours": round(float(compiled.flock_sums(flock)[-1].mean()) - 1, 1)}
+        if count <= 20_000:
+            figures.append(timing(f"flocking {count}, grid", took, "legacy particle boids", _legacy_boids(count),
+                                  **sizes))
+            reference = flock.copy()
+            start = time.perf_counter()
+            flocking.step_reference(reference, 1 / 60)
+            figures.append(timing(f"flocking {count}, grid", took, "brute force O(N²)", time.perf_counter() - start,
+                                  **sizes))
+        else:
+            figures.append(timing(f"flocking {count}, grid", took, "target 100 ms", 0.100, **sizes))
+    return figures
+
+
 RECIPE_RENDER = (160, 90)
 
 
