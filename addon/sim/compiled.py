@@ -118,10 +118,16 @@ def _flock_kernel():
         for b in range(n):
             order[fill[home[b]]] = b
             fill[home[b]] += 1
+        # The boids in bucket order: a bucket's boids sit side by side in memory.
+        sx_, sy_, sz_ = px[order], py[order], pz[order]
+        sdx, sdy, sdz = dx[order], dy[order], dz[order]
         out = np.zeros((9, n), np.float32)
         count = np.ones(n, np.int64)
         inv_nd = np.float32(1.0) / nd
-        for i in numba.prange(n):
+        nd2 = nd * nd
+        for q in numba.prange(n):
+            i = order[q]
+            xi, yi, zi = sx_[q], sy_[q], sz_[q]
             seen = np.empty(27, np.int64)
             nseen = 0
             sx = sy = sz = ax = ay = az = np.float32(0.0)
@@ -132,31 +138,30 @@ def _flock_kernel():
                     for ok in range(-1, 2):
                         b = bucket_of(ci[i] + oi, cj[i] + oj, ck[i] + ok, mask)
                         repeat = False
-                        for s in range(nseen):
-                            if seen[s] == b:
+                        for t in range(nseen):
+                            if seen[t] == b:
                                 repeat = True
                         if repeat:
                             continue
                         seen[nseen] = b
                         nseen += 1
-                        for q in range(start[b], start[b + 1]):
-                            j = order[q]
-                            if j == i:
-                                continue
-                            ox, oy, oz = px[i] - px[j], py[i] - py[j], pz[i] - pz[j]
-                            dist = np.float32(np.sqrt(ox * ox + oy * oy + oz * oz))
-                            if dist < nd:
-                                w = np.float32(1.0) / max(dist, min_dist) - inv_nd
-                                sx += ox * w
-                                sy += oy * w
-                                sz += oz * w
-                                ax += dx[j]
-                                ay += dy[j]
-                                az += dz[j]
-                                hx += px[j]
-                                hy += py[j]
-                                hz += pz[j]
-                                c += 1
+                        for r in range(start[b], start[b + 1]):
+                            ox, oy, oz = xi - sx_[r], yi - sy_[r], zi - sz_[r]
+                            d2 = ox * ox + oy * oy + oz * oz
+                            if d2 < nd2 and r != q:
+                                dist = np.float32(np.sqrt(d2))
+                                if dist < nd:
+                                    w = np.float32(1.0) / max(dist, min_dist) - inv_nd
+                                    sx += ox * w
+                                    sy += oy * w
+                                    sz += oz * w
+                                    ax += sdx[r]
+                                    ay += sdy[r]
+                                    az += sdz[r]
+                                    hx += sx_[r]
+                                    hy += sy_[r]
+                                    hz += sz_[r]
+                                    c += 1
             out[0, i], out[1, i], out[2, i] = sx, sy, sz
             out[3, i], out[4, i], out[5, i] = ax, ay, az
             out[6, i], out[7, i], out[8, i] = hx, hy, hz
