@@ -152,3 +152,17 @@ def test_the_same_seed_gives_the_same_flock(flock_sim):
             step(flock, 1 / 60)
         runs.append(np.concatenate(flock.arrays()))
     assert np.array_equal(*runs)
+
+
+def test_skinned_frames_are_a_power_of_two_and_wrap(flock_sim):
+    flocking, _compiled = flock_sim
+    assert [flocking.frame_count(24, s) for s in (1.0, 0.5, 1.4, 0.1)] == [32, 16, 32, 2]  # 24, 12, 33.6, 2.4
+    assert flocking.frame_count(30, 1.0) == 32 and flocking.frame_count(60, 1.5) == 64  # 90: 64 is nearer
+    frames = flocking.frame_count(24, 1.0)
+    frame = np.array([0.0, 10.0, 31.5], np.float32)
+    speed = np.array([6.0, 12.0, 6.0], np.float32)
+    flocking.advance_frames(frame, speed, 1 / 60, 10.0, frames)  # 1 and 2 frames on
+    assert np.allclose(frame, [1.0, 12.0, 0.5])  # the last one wrapped past frame 32
+    for _ in range(10_000):
+        flocking.advance_frames(frame, speed, 1 / 60, 10.0, frames)
+    assert ((frame >= 0) & (frame < frames)).all()

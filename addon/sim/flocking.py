@@ -160,3 +160,25 @@ def local_polarisation(flock: Flock) -> float:
         mean = (near[..., None] * d[None, :, :]).sum(1) / near.sum(1, keepdims=True)
         scores.append(np.linalg.norm(mean, axis=1))
     return float(np.concatenate(scores).mean())
+
+
+# ------------------------------------------------------------------------------------ skinned flocking frames
+
+def frame_count(fps: float, clip_seconds: float) -> int:
+    """Poses baked from the flap clip: the power of two nearest to fps × clip length, halfway rounding up
+    (24 frames: 32), at least 1."""
+    import math
+
+    frames = max(fps * clip_seconds, 1.0)
+    low = 2 ** math.floor(math.log2(frames))
+    return int(low * 2 if frames - low >= low * 2 - frames else low)  # a tie rounds up
+
+
+def advance_frames(frame, speed, dt: float, frame_speed: float, frames: int):
+    """Each boid's animation frame moved on by its speed × dt × Frame Speed, wrapped into [0, frames): faster
+    boids flap faster. ``frame`` is updated in place (float32) and returned."""
+    import numpy as np
+
+    frame += np.asarray(speed, np.float32) * np.float32(dt * frame_speed)
+    np.mod(frame, np.float32(frames), out=frame)
+    return frame
