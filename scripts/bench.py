@@ -779,8 +779,9 @@ def _legacy_boids(count: int, frames: int = 20) -> float:
 
 @group("flocking")
 def bench_flocking(ctx: Context) -> list[Figure]:
-    """Flocking ms per step after the flock has formed, compiled (the grid), against Blender's legacy particle
-    boids (ms per frame_set, the same count) and the O(N²) reference (one step; not at 100,000)."""
+    """Flocking ms per step after the flock has formed, compiled (the grid) and the numpy fallback (the same
+    grid in numpy), against Blender's legacy particle boids (ms per frame_set, the same count) and the O(N²)
+    reference (one step; not at 100,000)."""
     flocking, compiled = ctx.source("addon.sim.flocking"), ctx.source("addon.sim.compiled")
     if not compiled.available():
         return []
@@ -796,7 +797,11 @@ def bench_flocking(ctx: Context) -> list[Figure]:
         sizes = {"boids": count, "formed steps": formed,
                  "neighbours": round(float(compiled.flock_sums(flock)[-1].mean()) - 1, 1)}
         if count <= 20_000:
-            figures.append(timing(f"flocking {count}, grid", took, "legacy particle boids", _legacy_boids(count),
+            legacy = _legacy_boids(count)
+            figures.append(timing(f"flocking {count}, grid", took, "legacy particle boids", legacy, **sizes))
+            fallback = flock.copy()
+            numpy_took = ctx.measure(lambda: flocking.step_numpy(fallback, 1 / 60))
+            figures.append(timing(f"flocking {count}, numpy grid", numpy_took, "legacy particle boids", legacy,
                                   **sizes))
             reference = flock.copy()
             start = time.perf_counter()

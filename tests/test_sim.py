@@ -123,9 +123,19 @@ def test_grid_flocking_equals_brute_force(flock_sim):
     assert max(float(np.abs(x - y).max()) for x, y in zip(a.arrays(), b.arrays())) < 1e-4
 
 
+def test_numpy_grid_flocking_equals_brute_force(flock_sim):
+    flocking, _compiled = flock_sim
+    flock = flocking.initial(3000, seed=2, spawn_radius=6.0)
+    reference, grid = flocking.sums_reference(flock), flocking.sums_grid(flock)
+    assert np.array_equal(reference[-1], grid[-1])
+    worst = max(float(np.abs(a - b).max() / (np.abs(a).max() + 1e-9)) for a, b in zip(reference[:-1], grid[:-1]))
+    print(f"numpy grid: largest relative difference {worst:.2e}")
+    assert worst < 1e-5
+
+
 def test_flock_forms_and_stays_finite_even_when_boids_coincide(flock_sim):
     flocking, compiled = flock_sim
-    step = compiled.step_flock if compiled.available() else flocking.step_reference
+    step = compiled.step_flock if compiled.available() else flocking.step_numpy
     flock = flocking.initial(1000, seed=4)
     for a in (flock.px, flock.py, flock.pz):
         a[1:20] = a[0]  # twenty boids in one place
@@ -144,7 +154,7 @@ def test_flock_forms_and_stays_finite_even_when_boids_coincide(flock_sim):
 
 def test_the_same_seed_gives_the_same_flock(flock_sim):
     flocking, compiled = flock_sim
-    step = compiled.step_flock if compiled.available() else flocking.step_reference
+    step = compiled.step_flock if compiled.available() else flocking.step_numpy
     runs = []
     for _ in range(2):
         flock = flocking.initial(500, seed=9)

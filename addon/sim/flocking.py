@@ -7,9 +7,9 @@ cohesion = normalize(cohesion - position), and direction = lerp(alignment + sepa
 normalize(direction), 0.94); position += direction × speed × dt, the speed varying per boid by up to
 ± Speed Variation around Boid Speed (a smooth per-boid noise in time).
 
-``step_reference`` is the chapter's O(N²) loop in numpy (chunked); ``compiled.step_flock`` finds neighbours in
-a uniform grid of cells one neighbour distance wide (only the 27 cells around a boid can hold a neighbour) and
-gives the same result. Both read the state of the step before (double-buffered), as the compute shader's
+``step_reference`` is the chapter's O(N²) loop in numpy (chunked); ``step_numpy`` (numpy) and
+``compiled.step_flock`` (numba) find neighbours in a uniform grid of cells one neighbour distance wide (only
+the 27 cells around a boid can hold a neighbour) and give the same result. Both read the state of the step before (double-buffered), as the compute shader's
 threads do... to the extent a GPU does: every boid sees the others' old state.
 """
 
@@ -129,6 +129,55 @@ def sums_reference(flock: Flock, chunk: int = 1024):
             out[6 + c][rows] += coh[:, c]
         count[rows] += near.sum(1)
     return (*out, count)
+
+
+def sums_grid(flock: Flock):
+    """The neighbour sums of ``sums_reference`` from a uniform grid in numpy (the fallback when numba is
+    missing): boids sorted by cell key, and for each of the 27 cells around a boid, the candidates found with
+    searchsorted, their pairs filtered by distance and summed with bincount."""
+    import numpy as np
+
+    n, nd = flock.count, np.float32(flock.neighbour_distance)
+    px, py, pz, dx, dy, dz = flock.arrays()
+    cell = np.floor(np.stack([px, py, pz]) / nd).astype(np.int64)
+    cell -= cell.min(axis=1, keepdims=True) - 1  # one empty cell of margin: no key aliases another row
+    dims = cell.max(axis=1) + 2
+    key = (cell[0] * dims[1] + cell[1]) * dims[2] + cell[2]
+    order = np.argsort(key, kind="stable")
+    keys = key[order]
+    idx = np.arange(n)
+    sums = [np.zeros(n, np.float64) for _ in range(9)]
+    count = np.ones(n, np.int64)
+    inv_nd = np.float32(1.0) / nd
+    for oi in (-1, 0, 1):
+        for oj in (-1, 0, 1):
+            for ok in (-1, 0, 1):
+                target = key + (oi * dims[1] + oj) * dims[2] + ok
+                lo, hi = np.searchsorted(keys, target, "left"), np.searchsorted(keys, target, "right")
+                length = hi - lo
+                total = int(length.sum())
+                if total == 0:
+                    continue
+                i = np.repeat(idx, length)
+                first = np.repeat(lo - np.cumsum(length) + length, length)
+                j = order[first + np.arange(total)]
+                ox, oy, oz = px[i] - px[j], py[i] - py[j], pz[i] - pz[j]
+                dist = np.sqrt(ox * ox + oy * oy + oz * oz)
+                keep = (dist < nd) & (i != j)
+                i, j, ox, oy, oz, dist = i[keep], j[keep], ox[keep], oy[keep], oz[keep], dist[keep]
+                w = np.float32(1.0) / np.maximum(dist, np.float32(MIN_DIST)) - inv_nd
+                for k, values in enumerate((ox * w, oy * w, oz * w, dx[j], dy[j], dz[j], px[j], py[j], pz[j])):
+                    sums[k] += np.bincount(i, weights=values, minlength=n)
+                count += np.bincount(i, minlength=n)
+    centre = np.asarray(flock.centre, np.float64)
+    for c in range(3):
+        sums[6 + c] += centre[c]
+    return (*(s.astype(np.float32) for s in sums), count)
+
+
+def step_numpy(flock: Flock, dt: float) -> Flock:
+    """One step with the numpy grid (the fallback path)."""
+    return finish(flock, *sums_grid(flock), dt)
 
 
 def step_reference(flock: Flock, dt: float) -> Flock:
