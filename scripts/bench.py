@@ -717,7 +717,8 @@ def bench_probe_volume(ctx: Context) -> list[Figure]:
     probes = sum(ob.data.resolution_x * ob.data.resolution_y * ob.data.resolution_z for ob in module.volumes(scene))
     return [timing("probe_volume, build and bake", build_and_bake, "Cycles reference render", cycles_time,
                    probes=probes),
-            Figure("probe_volume, GI error baked", errors["baked"], "unbaked", errors["unbaked"], "mean |EEVEE - Cycles|"),
+            Figure("probe_volume, GI error baked", errors["baked"], "unbaked", errors["unbaked"],
+                   "mean |EEVEE - Cycles|"),
             Figure("probe_volume, GI error with the leak fix", errors["baked with the leak fix"], "baked",
                    errors["baked"], "mean |EEVEE - Cycles|"),
             Figure("probe_volume, GI error APV vs light probes", errors["baked with the leak fix"],

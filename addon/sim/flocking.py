@@ -9,8 +9,8 @@ normalize(direction), 0.94); position += direction × speed × dt, the speed var
 
 ``step_reference`` is the chapter's O(N²) loop in numpy (chunked); ``step_numpy`` (numpy) and
 ``compiled.step_flock`` (numba) find neighbours in a uniform grid of cells one neighbour distance wide (only
-the 27 cells around a boid can hold a neighbour) and give the same result. Both read the state of the step before (double-buffered), as the compute shader's
-threads do... to the extent a GPU does: every boid sees the others' old state.
+the 27 cells around a boid can hold a neighbour) and give the same result. Every boid reads the others' state
+of the step before, as the compute shader's threads do.
 """
 
 from __future__ import annotations
