@@ -106,11 +106,14 @@ def flock_sim():
             importlib.import_module(f"{pkg.__name__}.addon.sim.compiled"))
 
 
-def test_grid_flocking_equals_brute_force(flock_sim):
+@pytest.mark.parametrize("spawn_radius", [6.0, 30.0])  # dense (the dense grid), spread thin (the hashed grid)
+def test_grid_flocking_equals_brute_force(flock_sim, spawn_radius):
     flocking, compiled = flock_sim
     if not compiled.available():
         pytest.skip("numba is not installed")
-    flock = flocking.initial(3000, seed=2, spawn_radius=6.0)  # dense: about 25 neighbours each
+    flock = flocking.initial(3000, seed=2, spawn_radius=spawn_radius)
+    for a in (flock.px, flock.py, flock.pz):
+        a[1:4] = a[0]  # a few boids on top of each other, in either case
     reference = flocking.sums_reference(flock)
     grid = compiled.flock_sums(flock)
     assert np.array_equal(reference[-1], grid[-1])  # the same neighbours for every boid

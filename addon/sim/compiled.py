@@ -168,16 +168,93 @@ def _flock_kernel():
             count[i] = c
         return out, count
 
+    @numba.njit(cache=True, nogil=True, parallel=True)
+    def dense_sums(px, py, pz, dx, dy, dz, nd, cx0, cy0, cz0, sub):
+        """The same sums from a dense grid over the flock's bounds with cells nd / sub wide (no hashing)."""
+        n = px.shape[0]
+        cs = nd / sub
+        lo_x, lo_y, lo_z = px.min(), py.min(), pz.min()
+        ci = np.empty(n, np.int64)
+        cj = np.empty(n, np.int64)
+        ck = np.empty(n, np.int64)
+        for b in range(n):
+            ci[b] = int((px[b] - lo_x) / cs) + sub
+            cj[b] = int((py[b] - lo_y) / cs) + sub
+            ck[b] = int((pz[b] - lo_z) / cs) + sub
+        nx, ny, nz = ci.max() + sub + 1, cj.max() + sub + 1, ck.max() + sub + 1
+        cells = nx * ny * nz
+        home = (ci * ny + cj) * nz + ck
+        start = np.zeros(cells + 1, np.int64)
+        for b in range(n):
+            start[home[b] + 1] += 1
+        for b in range(cells):
+            start[b + 1] += start[b]
+        fill = start[:-1].copy()
+        order = np.empty(n, np.int64)
+        for b in range(n):
+            order[fill[home[b]]] = b
+            fill[home[b]] += 1
+        sx_, sy_, sz_ = px[order], py[order], pz[order]
+        sdx, sdy, sdz = dx[order], dy[order], dz[order]
+        out = np.zeros((9, n), np.float32)
+        count = np.ones(n, np.int64)
+        inv_nd = np.float32(1.0) / nd
+        nd2 = nd * nd
+        for q in numba.prange(n):
+            i = order[q]
+            xi, yi, zi = sx_[q], sy_[q], sz_[q]
+            sx = sy = sz = ax = ay = az = np.float32(0.0)
+            hx, hy, hz = cx0, cy0, cz0
+            c = 1
+            for oi in range(-sub, sub + 1):
+                for oj in range(-sub, sub + 1):
+                    row = ((ci[i] + oi) * ny + cj[i] + oj) * nz + ck[i]
+                    for r in range(start[row - sub], start[row + sub + 1]):  # the cells along z, one run
+                        ox, oy, oz = xi - sx_[r], yi - sy_[r], zi - sz_[r]
+                        d2 = ox * ox + oy * oy + oz * oz
+                        if d2 < nd2 and r != q:
+                            dist = np.float32(np.sqrt(d2))
+                            if dist < nd:
+                                w = np.float32(1.0) / max(dist, min_dist) - inv_nd
+                                sx += ox * w
+                                sy += oy * w
+                                sz += oz * w
+                                ax += sdx[r]
+                                ay += sdy[r]
+                                az += sdz[r]
+                                hx += sx_[r]
+                                hy += sy_[r]
+                                hz += sz_[r]
+                                c += 1
+            out[0, i], out[1, i], out[2, i] = sx, sy, sz
+            out[3, i], out[4, i], out[5, i] = ax, ay, az
+            out[6, i], out[7, i], out[8, i] = hx, hy, hz
+            count[i] = c
+        return out, count
+
     _KERNELS["flock"] = sums
+    _KERNELS["flock_dense"] = dense_sums
     return sums
 
 
+DENSE_SUB = 2  # dense grid cells are the neighbour distance / this wide
+DENSE_CELLS_PER_BOID = 16  # above this many cells per boid (a sparse, spread flock) the hashed grid is used
+
+
 def flock_sums(flock):
-    """The neighbour sums of ``flocking.sums_reference``, from a uniform grid (27 cells around each boid)."""
+    """The neighbour sums of ``flocking.sums_reference``: from a dense grid of cells half the neighbour distance
+    wide over the flock's bounds (the runs of cells along z read as one), or, for a flock spread so thin the
+    dense grid would be mostly empty, from the hashed grid of cells one neighbour distance wide."""
     import numpy as np
 
     centre = [np.float32(v) for v in flock.centre]
-    out, count = _flock_kernel()(*flock.arrays(), np.float32(flock.neighbour_distance), *centre)
+    nd = np.float32(flock.neighbour_distance)
+    kernel = _flock_kernel()
+    extent = [(float(a.max()) - float(a.min())) / (nd / DENSE_SUB) + 2 * DENSE_SUB + 1 for a in flock.arrays()[:3]]
+    if extent[0] * extent[1] * extent[2] <= DENSE_CELLS_PER_BOID * max(flock.count, 64):
+        out, count = _KERNELS["flock_dense"](*flock.arrays(), nd, *centre, DENSE_SUB)
+    else:
+        out, count = kernel(*flock.arrays(), nd, *centre)
     return (*out, count)
 
 
