@@ -156,3 +156,21 @@ def test_lights_follow_their_scenario(corridor, kit, module):
         assert bpy.ops.urp.assign_lighting_scenario(scenario="ALL") == {"FINISHED"}
     bpy.ops.urp.set_lighting_scenario(scenario="DAY")
     assert not sun.hide_render and module.SCENARIO_KEY not in sun
+
+
+def test_nothing_to_fit_or_bake_is_refused_and_nothing_changes(fresh, kit, registry, module):
+    scene = fresh
+    recipe = registry.get("probe_volume")
+    helpers.sun(scene, (0, 0, 0))
+    names = sorted(ob.name for ob in scene.objects)
+    with pytest.raises(registry.RecipeError, match="No mesh in the scene"):
+        kit.apply_recipe(recipe, scene, [], recipe.resolve({}))
+    with pytest.raises(registry.RecipeError, match="No probe volume to bake"):
+        kit.run_bake(recipe, scene, recipe.resolve({}))
+    with pytest.raises(registry.RecipeError, match="Select the meshes"):
+        module.add_local(scene, list(scene.objects), recipe.resolve({}))
+    helpers.mesh_object(scene, "Floor", "plane", size=4.0)
+    with bpy.context.temp_override(selected_objects=[]):
+        with pytest.raises(registry.RecipeError, match="No mesh selected"):
+            kit.apply_recipe(recipe, scene, [], recipe.resolve({"fit": "SELECTION"}))
+    assert sorted(ob.name for ob in scene.objects) == sorted(names + ["Floor"]) and not bpy.data.lightprobes

@@ -119,3 +119,16 @@ def test_bad_bed_is_refused_and_nothing_changes(pond, kit, registry):
     with pytest.raises(registry.RecipeError, match="the bed"):
         kit.apply_recipe(recipe, scene, [bpy.data.objects["Bed"]], recipe.resolve({"bed": "Bed"}))
     assert (len(water.modifiers), [s.material for s in water.material_slots]) == before
+
+
+def test_a_bed_that_is_missing_or_no_mesh_is_refused(pond, kit, registry):
+    scene, water, _apply, _module = pond
+    recipe = registry.get("water")
+    camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    scene.collection.objects.link(camera)
+    before = (len(water.modifiers), [s.material for s in water.material_slots], len(bpy.data.node_groups))
+    with pytest.raises(registry.RecipeError, match="Bed: no object named 'Nothing'"):
+        kit.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Nothing"}))
+    with pytest.raises(registry.RecipeError, match="Bed: 'Camera' is a camera"):
+        kit.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Camera"}))
+    assert (len(water.modifiers), [s.material for s in water.material_slots], len(bpy.data.node_groups)) == before
