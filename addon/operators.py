@@ -14,11 +14,6 @@ def _selected_meshes(context):
     return [ob for ob in context.selected_objects if ob.type == "MESH"]
 
 
-def _base_dir():
-    """Folder of the saved .blend, for PATH parameters written Blender's relative way (//file.cube)."""
-    return bpy.path.abspath("//") if bpy.data.filepath else None
-
-
 def apply_operator_class(recipe: registry.Recipe):
     """One operator per recipe, so its redo panel shows that recipe's parameters."""
     on_scene = recipe.target == "SCENE"
@@ -41,7 +36,7 @@ def apply_operator_class(recipe: registry.Recipe):
         from . import kit
 
         try:
-            params = recipe.resolve(properties.values_of(self, recipe), _base_dir())
+            params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
             message = kit.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))
@@ -91,11 +86,6 @@ def _hooked(recipe_id: str, hook: str):
     return recipe, recipe.hook(hook)
 
 
-def _scene_params(context, recipe):
-    settings = getattr(context.scene.urp, recipe.id, None) if hasattr(context.scene, "urp") else None
-    return recipe.resolve(properties.values_of(settings, recipe) if settings else None, _base_dir())
-
-
 class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
     """Create a new scene with the recipe's demo (the e-book's scene) and switch to it"""
 
@@ -110,7 +100,8 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
 
         try:
             recipe = registry.get(self.recipe)
-            scene = kit.create_demo_scene(recipe, _scene_params(context, recipe), f"URP Demo: {recipe.title}")
+            params = properties.scene_params(context, recipe)
+            scene = kit.create_demo_scene(recipe, params, f"URP Demo: {recipe.title}")
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -138,7 +129,7 @@ class SCENE_OT_urp_bake(bpy.types.Operator):
 
     def _start(self, context):
         self._recipe, bake = _hooked(self.recipe, "bake")
-        self._steps = bake(context.scene, _scene_params(context, self._recipe))
+        self._steps = bake(context.scene, properties.scene_params(context, self._recipe))
 
     def execute(self, context):
         """Without a window (background mode, scripts): the whole bake, one line per step on stdout."""
@@ -146,7 +137,7 @@ class SCENE_OT_urp_bake(bpy.types.Operator):
 
         try:
             recipe, _bake = _hooked(self.recipe, "bake")
-            kit.run_bake(recipe, context.scene, _scene_params(context, recipe))
+            kit.run_bake(recipe, context.scene, properties.scene_params(context, recipe))
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

@@ -92,6 +92,17 @@ def values_of(settings, recipe: registry.Recipe) -> dict:
     return out
 
 
+def base_dir():
+    """Folder of the saved .blend, for PATH parameters written Blender's relative way (//file.cube)."""
+    return bpy.path.abspath("//") if bpy.data.filepath else None
+
+
+def scene_params(context, recipe: registry.Recipe) -> dict:
+    """The recipe's checked parameters from the scene's sidebar settings (defaults where it has none)."""
+    settings = getattr(context.scene.urp, recipe.id, None) if hasattr(context.scene, "urp") else None
+    return recipe.resolve(values_of(settings, recipe) if settings else None, base_dir())
+
+
 def set_values(target, settings, recipe: registry.Recipe, only_unset: bool = False) -> None:
     """Copy a settings group's values onto an operator (``target``), OBJECT pointers as names."""
     for p, value in values_of(settings, recipe).items():

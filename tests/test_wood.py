@@ -71,13 +71,20 @@ def test_rendered_wood_matches_the_chapters_formula(board, engine):
     assert rings.sum() > 20  # several rings cross the board
 
 
-def test_presets_change_the_look(fresh, kit, registry):
+@pytest.fixture
+def lit_board(fresh):
+    """A grey 2 m board under a sun straight above, filling a 32 x 32 top view."""
     scene = fresh
     helpers.black_world(scene)
     board = helpers.mesh_object(scene, "Board", "plane", size=2.0, color=(0.5, 0.5, 0.5))
     helpers.sun(scene, (0, 0, 0), strength=math.pi)
     helpers.ortho_camera(scene, (0, 0, 5), (0, 0, 0), 1.9)
     helpers.setup(scene, 32, 32)
+    return scene, board
+
+
+def test_presets_change_the_look(lit_board, kit, registry):
+    scene, board = lit_board
     recipe = registry.get("wood_stylised")
     shots = {}
     for preset in ("CUSTOM", "LIGHT", "DARK"):
@@ -156,13 +163,8 @@ def test_realistic_wood_grain_runs_along_z(plank):
         assert across > 1.3 * along
 
 
-def test_realistic_wood_colours_change_the_look(fresh, kit, registry):
-    scene = fresh
-    helpers.black_world(scene)
-    board = helpers.mesh_object(scene, "Board", "plane", size=2.0, color=(0.5, 0.5, 0.5))
-    helpers.sun(scene, (0, 0, 0), strength=math.pi)
-    helpers.ortho_camera(scene, (0, 0, 5), (0, 0, 0), 1.9)
-    helpers.setup(scene, 32, 32)
+def test_realistic_wood_colours_change_the_look(lit_board, kit, registry):
+    scene, board = lit_board
     recipe = registry.get("wood_realistic")
     shots = {}
     for name, wood in (("default", None), ("green", (0.05, 0.4, 0.05))):

@@ -9,11 +9,6 @@ from ..registry import RecipeError
 from . import probe_volume as recipe
 
 
-def _params(context):
-    settings = getattr(context.scene.urp, recipe.PROBE_VOLUME.id, None) if hasattr(context.scene, "urp") else None
-    return recipe.PROBE_VOLUME.resolve(properties.values_of(settings, recipe.PROBE_VOLUME) if settings else None)
-
-
 class URP_OT_add_local_probe_volume(bpy.types.Operator):
     """Add a denser probe volume around the selected meshes, in every scenario; it wins over the global volume
     inside (Unity: a Local Adaptive Probe Volume with Override Probe Spacing)"""
@@ -32,7 +27,8 @@ class URP_OT_add_local_probe_volume(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            message = recipe.add_local(context.scene, context.selected_objects, _params(context))
+            params = properties.scene_params(context, recipe.PROBE_VOLUME)
+            message = recipe.add_local(context.scene, context.selected_objects, params)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
