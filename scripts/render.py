@@ -6,7 +6,8 @@
     blender -b scene.blend --python-exit-code 1 --python scripts/render.py -- --recipe toon_simple --out x.png
 
 Object recipes change the file's selected meshes (all meshes if none is selected); scene recipes change the
-file's scene. A recipe with a bake runs it after applying, one progress line per step.
+file's scene. A recipe with a bake runs it after applying, one progress line per step; for a baked simulation,
+--frame N bakes at least up to frame N first.
 
 Exit status: 0 done, 1 the run failed (bad scene, render error), 2 bad arguments. Every argument is checked
 before any work, including values Blender would silently clamp.
@@ -124,6 +125,13 @@ def parse(argv, registry, opened=""):
     if args.frame is not None and not (limits["frame"][0] <= args.frame <= limits["frame"][1]):
         raise ArgumentError(f"--frame must be between {limits['frame'][0]} and {limits['frame'][1]}, "
                             f"not {args.frame}")
+    if args.frame is not None and any(p.id == "frame_end" for p in args.recipe.params):
+        # A baked simulation: bake at least up to the frame rendered.
+        if args.frame < args.params["frame_start"]:
+            raise ArgumentError(f"--frame {args.frame} is before the bake's first frame "
+                                f"(frame_start {args.params['frame_start']})")
+        end = max(args.frame, args.params["frame_end"]) if "frame_end" in values else args.frame
+        args.params = args.recipe.resolve({**values, "frame_end": end}, base_dir)
     if not args.out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
     args.out = pathlib.Path(args.out).resolve()
@@ -173,7 +181,8 @@ def run(args, registry):
     kit = _kit(registry)
     recipe = args.recipe
     opened = bpy.data.filepath  # "blender -b FILE --python render.py": the open file counts as --blend
-    bake = recipe.hook("bake")
+    # A demo bakes itself; a recipe applied to a file is baked after applying.
+    bake = recipe.hook("bake") if (args.blend or opened) else None
     total = 5 if bake else 4
     if args.blend:
         step(1, total, f"opening {args.blend}")

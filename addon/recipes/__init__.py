@@ -17,3 +17,4 @@ from . import refraction  # noqa: F401
 from . import water  # noqa: F401
 from . import cloud  # noqa: F401
 from . import probe_volume  # noqa: F401
+from . import compute  # noqa: F401

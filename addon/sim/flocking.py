@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 BLEND = 0.94  # the share of the current direction kept each step
 MIN_DIST = 1e-6
+# The sample project's flock (REFERENCE.md): boid speed, speed variation, neighbour distance, spawn radius.
+SPEED, VARIATION, NEIGHBOUR_DISTANCE, SPAWN_RADIUS = 6.0, 0.8, 2.0, 10.0
 
 
 @dataclass
@@ -32,9 +34,9 @@ class Flock:
     dy: object
     dz: object
     offset: object  # each boid's noise offset (Unity: noise_offset)
-    speed: float = 6.0
-    variation: float = 0.8
-    neighbour_distance: float = 2.0
+    speed: float = SPEED
+    variation: float = VARIATION
+    neighbour_distance: float = NEIGHBOUR_DISTANCE
     centre: tuple = (0.0, 0.0, 0.0)  # the flock position
     time: float = 0.0
 
@@ -50,7 +52,7 @@ class Flock:
                      self.neighbour_distance, self.centre, self.time)
 
 
-def initial(count: int, seed: int = 0, spawn_radius: float = 10.0, **settings) -> Flock:
+def initial(count: int, seed: int = 0, spawn_radius: float = SPAWN_RADIUS, **settings) -> Flock:
     """Boids inside a sphere of ``spawn_radius`` around the flock position, heading in random directions."""
     import numpy as np
 

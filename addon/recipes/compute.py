@@ -1,0 +1,566 @@
+"""Chapter "Compute shaders": ParticleFun, instanced flocking and skinned flocking as baked simulations.
+
+Unity runs these kernels in compute shaders every frame. Here applying a recipe creates the system (an object
+whose geometry-nodes modifier draws a Bake node), and **Bake** runs the kernels of ``addon.sim`` (compiled with
+numba where it imports, numpy otherwise) over the frame range, writing each frame in Blender's own bake format
+into a staging folder; after the last frame the bake goes in at once, packed into the .blend or in a folder
+next to it. Blender reads it back, so the file renders any frame, in any order, on a machine without the
+add-on; Esc (or closing the bake early) keeps the previous bake. Positions are in the system object's space:
+the flock orbits the object's origin, and ParticleFun's plane z = 0 is the object's.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from types import SimpleNamespace
+
+from ...node_groups import compute as specs
+from ..registry import Param, Recipe, RecipeError, register_recipe
+
+CHAPTER = "Compute shaders"
+KEY = "urp_simulation"  # on our systems, birds and targets: the recipe id
+TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
+BAKE_FOLDER = "urp_bake"  # next to the .blend: one folder per system
+STORAGE = (("PACKED", "In .blend", "Pack the bake into the .blend file: one file to move, and a larger one"),
+           ("DISK", "Next to .blend", "Write the bake into a urp_bake folder next to the saved .blend file "
+            "(move the two together)"))
+PARTICLE_COUNT, FLOCK_COUNT, SKINNED_COUNT = 1_000_000, 1000, 2000  # REFERENCE.md
+ROTATION_SPEED = 4.0  # REFERENCE.md
+SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # REFERENCE.md
+
+
+def _sim():
+    """The kernels, loaded on the first simulation (never when the add-on is enabled); numba caches its
+    compiled kernels in the extension's user folder."""
+    if "NUMBA_CACHE_DIR" not in os.environ:
+        try:
+            import bpy
+
+            os.environ["NUMBA_CACHE_DIR"] = bpy.utils.extension_path_user(
+                __package__.rsplit(".", 2)[0], path="numba_cache", create=True)
+        except (ValueError, KeyError, AttributeError):
+            pass  # not installed as an extension (scripts, tests): numba's own cache folder
+    from ..sim import bakefile, compiled, flocking, particles
+
+    return SimpleNamespace(bakefile=bakefile, compiled=compiled, flocking=flocking, particles=particles,
+                           fast=compiled.available())
+
+
+# ------------------------------------------------------------------------------------------------ systems
+
+
+def _ours(datablock, recipe_id) -> bool:
+    return datablock.library is None and datablock.get(KEY) == recipe_id
+
+
+def system(scene, recipe_id):
+    """The recipe's system object in ``scene`` (the active one if it is one), or None."""
+    import bpy
+
+    active = bpy.context.view_layer.objects.active if bpy.context.scene == scene else None
+    if active is not None and _ours(active, recipe_id) and active.type == "MESH":
+        return active
+    return next((ob for ob in scene.objects if _ours(ob, recipe_id) and ob.type == "MESH"), None)
+
+
+def _modifier(ob, group):
+    return next((m for m in ob.modifiers if m.type == "NODES" and m.node_group == group), None)
+
+
+def _make_system(scene, recipe, name, group, values):
+    """The recipe's system object (made at the world origin when the scene has none), its modifier's inputs
+    set from ``values``. Returns (object, modifier)."""
+    import bpy
+
+    from .. import kit
+
+    ob = system(scene, recipe.id)
+    if ob is None:
+        ob = bpy.data.objects.new(name, bpy.data.meshes.new(name))
+        ob[KEY] = recipe.id
+        scene.collection.objects.link(ob)
+    mod = kit.group_modifier(ob, group, name, values)
+    return ob, mod
+
+
+def _hidden_object(name, data, recipe_id):
+    """An object outside every scene that a system draws (the bird, its poses), made once per file."""
+    import bpy
+
+    ob = next((o for o in bpy.data.objects if _ours(o, recipe_id) and o.name.startswith(name)), None)
+    if ob is None:
+        ob = bpy.data.objects.new(name, data())
+        ob[KEY] = recipe_id
+    return ob
+
+
+def _bird_mesh(name="URP Bird"):
+    import bpy
+    import numpy as np
+
+    from ..sim import bird
+
+    verts, faces = bird.rest()
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, [], faces)
+    index = mesh.attributes.new(specs.VERTEX, "INT", "POINT")
+    index.data.foreach_set("value", np.arange(len(verts), dtype=np.int32))
+    mat = bpy.data.materials.new(name)
+    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.32, 0.36, 0.42, 1.0)
+    mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.6
+    mat.diffuse_color = (0.32, 0.36, 0.42, 1.0)
+    mesh.materials.append(mat)
+    return mesh
+
+
+def _pose_mesh(count: int):
+    """The flap clip baked into ``count`` poses: a mesh of points only, pose p's vertex v at p × V + v."""
+    import bpy
+
+    from ..sim import bird
+
+    positions = bird.poses(count)
+    mesh = bpy.data.meshes.new(f"URP Bird Poses ({count})")
+    mesh.vertices.add(len(positions))
+    mesh.attributes["position"].data.foreach_set("vector", positions.ravel())
+    return mesh
+
+
+def _particle_target(scene):
+    """The add-on's target: an empty at the world origin (animate it: Unity's mouse position)."""
+    import bpy
+
+    ob = next((o for o in scene.objects if _ours(o, "particles") and o.type == "EMPTY"), None)
+    if ob is None:
+        ob = bpy.data.objects.new("URP Particle Target", None)
+        ob.empty_display_type, ob.empty_display_size = "SPHERE", 0.3
+        ob[KEY] = "particles"
+        scene.collection.objects.link(ob)
+    return ob
+
+
+# ------------------------------------------------------------------------------------------------ apply
+
+
+def _validate(params):
+    if params["frame_end"] < params["frame_start"]:
+        raise ValueError(f"frame_end ({params['frame_end']}) must not be before frame_start "
+                         f"({params['frame_start']})")
+
+
+def _apply_particles(scene, objects, params):
+    import bpy
+
+    from ...node_groups import builder
+    from .. import kit
+
+    target = bpy.data.objects[params["target"]] if params["target"] else None
+    draw, color = builder.build_all(PARTICLES.groups())
+    material, _node = kit.group_material("URP Particles", color, PARTICLES.id, {"ALL": "Shader"})
+    target = target or _particle_target(scene)
+    ob, _mod = _make_system(scene, PARTICLES, "URP Particles", draw,
+                            {**PARTICLES.socket_values(params), "Material": material})
+    ob[TARGET_KEY] = target
+    return (f"URP Particles: {params['count']:,} particles pulled towards {target.name}; Bake simulates frames "
+            f"{params['frame_start']}-{params['frame_end']}")
+
+
+def _apply_flock(recipe_id, skinned):
+    def apply(scene, objects, params):
+        import bpy
+
+        from ...node_groups import builder
+        from .. import registry
+        from ..sim import flocking
+
+        recipe = registry.get(recipe_id)
+        given = params.get("bird")
+        bird = bpy.data.objects[given] if given else _hidden_object("URP Bird", _bird_mesh, recipe.id)
+        (draw,) = builder.build_all(recipe.groups())
+        values = {**recipe.socket_values(params), "Bird": bird}
+        if skinned:
+            fps = scene.render.fps / scene.render.fps_base
+            count = flocking.frame_count(fps, params["clip_length"])
+            name = f"URP Bird Poses ({count})"
+            poses = bpy.data.objects.get(name)
+            if poses is None or not _ours(poses, recipe.id):
+                poses = _hidden_object(name, lambda: _pose_mesh(count), recipe.id)
+            values["Poses"] = poses
+        ob, _mod = _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
+        flap = f", the flap baked into {count} poses" if skinned else ""
+        return (f"{recipe.title}: {params['count']:,} boids{flap}; Bake simulates frames "
+                f"{params['frame_start']}-{params['frame_end']}")
+    return apply
+
+
+# ------------------------------------------------------------------------------------------------ bake
+
+
+def _folder(ob) -> str:
+    """The bake folder of a system next to the .blend, relative (//) as Blender stores paths."""
+    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in ob.name)
+    return f"//{BAKE_FOLDER}/{safe}"
+
+
+def _require_system(scene, recipe):
+    ob = system(scene, recipe.id)
+    group = next((g for g in _groups(recipe)), None)
+    mod = _modifier(ob, group) if ob is not None else None
+    if mod is None or not mod.bakes:
+        raise RecipeError(f"No {recipe.title} system in the scene: apply {recipe.title} first")
+    return ob, mod
+
+
+def _groups(recipe):
+    from ...node_groups import builder
+
+    return [builder.find(spec) for spec in recipe.groups()]
+
+
+def _fresh_modifier(ob, mod):
+    """A new modifier in place of ``mod`` with the same group and inputs: Blender keeps each modifier's loaded
+    bake frames, and only a new one reads a replaced bake (a new modifier, a reopened file)."""
+    index = list(ob.modifiers).index(mod)
+    name, group, shown = mod.name, mod.node_group, (mod.show_viewport, mod.show_render)
+    inputs = {key: mod[key] for key in mod.keys()}
+    ob.modifiers.remove(mod)
+    new = ob.modifiers.new(name, "NODES")
+    new.node_group = group
+    for key, value in inputs.items():
+        new[key] = value
+    new.show_viewport, new.show_render = shown
+    ob.modifiers.move(len(ob.modifiers) - 1, index)
+    return new
+
+
+def _commit(ob, mod, staging, params):
+    """Put the staged frames in as the system's bake (replacing the previous one)."""
+    import bpy
+
+    mod = _fresh_modifier(ob, mod)
+    bake = mod.bakes[0]
+    bake.bake_mode = "ANIMATION"
+    bake.use_custom_simulation_frame_range = True
+    bake.frame_start, bake.frame_end = params["frame_start"], params["frame_end"]
+    bake.use_custom_path = True
+    bake.bake_target = "DISK"
+    if params["storage"] == "DISK":
+        final = bpy.path.abspath(_folder(ob))
+        old = final + ".previous"
+        shutil.rmtree(old, ignore_errors=True)
+        if os.path.isdir(final):
+            os.replace(final, old)
+        os.replace(staging, final)
+        shutil.rmtree(old, ignore_errors=True)
+        bake.directory = _folder(ob)
+        return
+    bake.directory = staging
+    with bpy.context.temp_override(object=ob, active_object=ob):
+        bpy.ops.object.geometry_node_bake_pack_single(session_uid=ob.session_uid, modifier_name=mod.name,
+                                                       bake_id=bake.bake_id)
+    shutil.rmtree(staging, ignore_errors=True)
+    bake.use_custom_path = False
+
+
+def _staging(ob, params) -> str:
+    """A new folder for the frames being baked: beside the final folder for DISK (so it moves in at once)."""
+    import tempfile
+
+    import bpy
+
+    if params["storage"] == "DISK":
+        if not bpy.data.filepath:
+            raise RecipeError("Save the .blend file first: a bake next to it needs its folder (or choose "
+                              "Storage: In .blend)")
+        parent = os.path.dirname(bpy.path.abspath(_folder(ob)))
+        try:
+            os.makedirs(parent, exist_ok=True)
+            return tempfile.mkdtemp(prefix=".staging_", dir=parent)
+        except OSError as exc:
+            raise RecipeError(f"Cannot write the bake next to the .blend file: {exc}") from None
+    return tempfile.mkdtemp(prefix="urp_bake_")
+
+
+def _targets(scene, ob, target, frames):
+    """The target's (x, y) in the system's space at each frame: one frame change per frame only if it moves."""
+    moving = target.animation_data is not None or target.parent is not None or len(target.constraints) > 0 \
+        or ob.animation_data is not None
+    here = scene.frame_current
+    for frame in frames:
+        if moving:
+            scene.frame_set(frame)
+        local = ob.matrix_world.inverted() @ target.matrix_world.translation
+        yield float(local.x), float(local.y)
+    if moving:
+        scene.frame_set(here)
+
+
+def _baker(recipe_id, start, write):
+    """The bake hook: ``start(scene, ob, params, sim, frames)`` returns the state, ``write(state, frame, staging,
+    sim, dt, first)`` steps it (unless first) and writes the frame, returning a progress text."""
+
+    def bake(scene, params):
+        from .. import registry
+
+        recipe = registry.get(recipe_id)
+        ob, mod = _require_system(scene, recipe)
+        staging = _staging(ob, params)
+        committed = False
+        try:
+            sim = _sim()
+            frames = range(params["frame_start"], params["frame_end"] + 1)
+            dt = scene.render.fps_base / scene.render.fps
+            state = start(scene, ob, params, sim, frames)
+            for i, frame in enumerate(frames):
+                text = write(state, frame, staging, sim, dt, i == 0)
+                yield i + 1, len(frames), f"frame {frame}: {text}"
+            _commit(ob, mod, staging, params)
+            committed = True
+        finally:
+            if not committed:
+                shutil.rmtree(staging, ignore_errors=True)
+    return bake
+
+
+def _particle_start(scene, ob, params, sim, frames):
+    import bpy
+
+    target = bpy.data.objects.get(params["target"]) if params["target"] else ob.get(TARGET_KEY)
+    if target is None:
+        raise RecipeError("The particles have no target: set Target or apply Particles again")
+    import numpy as np
+
+    state = sim.particles.initial(params["count"], params["seed"])
+    return SimpleNamespace(s=state, targets=_targets(scene, ob, target, frames),
+                           xyz=np.empty((params["count"], 3), np.float32))
+
+
+def _particle_write(state, frame, staging, sim, dt, first):
+    target = next(state.targets)
+    s = state.s
+    if not first:
+        (sim.compiled.step_particles if sim.fast else sim.particles.step_numpy)(s, target, dt)
+    state.xyz[:, 0], state.xyz[:, 1], state.xyz[:, 2] = s.x, s.y, s.z
+    size = sim.bakefile.write_frame(staging, frame, s.count, [("position", "FLOAT_VECTOR", state.xyz),
+                                                              (specs.LIFE, "FLOAT", s.life)])
+    return f"{s.count:,} particles, {size / 1e6:.1f} MB"
+
+
+def _flock_start(skinned):
+    def start(scene, ob, params, sim, frames):
+        import numpy as np
+
+        flock = sim.flocking.initial(params["count"], params["seed"], params["spawn_radius"],
+                                     speed=params["boid_speed"], variation=params["speed_variation"],
+                                     neighbour_distance=params["neighbour_distance"])
+        n = flock.count
+        state = SimpleNamespace(flock=flock, heading=np.stack([flock.dx, flock.dy, flock.dz], axis=1),
+                                xyz=np.empty((n, 3), np.float32), turn=params["rotation_speed"], frames=None)
+        if skinned:
+            fps = scene.render.fps / scene.render.fps_base
+            state.poses = sim.flocking.frame_count(fps, params["clip_length"])
+            state.frame_speed = params["frame_speed"]
+            rng = np.random.default_rng(params["seed"] + 1)
+            state.frames = (rng.random(n) * state.poses).astype(np.float32)
+        return state
+    return start
+
+
+def _flock_write(state, frame, staging, sim, dt, first):
+    import numpy as np
+
+    f = state.flock
+    if not first:
+        speed = sim.flocking.speeds(f)  # this step's speed per boid (the kernel moves by the same)
+        (sim.compiled.step_flock if sim.fast else sim.flocking.step_numpy)(f, dt)
+        # The drawn bird turns towards the boid's direction at Rotation Speed (the sample's Slerp by
+        # rotationSpeed × deltaTime), normalised.
+        direction = np.stack([f.dx, f.dy, f.dz], axis=1)
+        direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
+        h = state.heading
+        h += (direction - h) * np.float32(min(1.0, state.turn * dt))
+        h /= np.maximum(np.linalg.norm(h, axis=1, keepdims=True), 1e-12)
+        if state.frames is not None:
+            sim.flocking.advance_frames(state.frames, speed, dt, state.frame_speed, state.poses)
+    state.xyz[:, 0], state.xyz[:, 1], state.xyz[:, 2] = f.px, f.py, f.pz
+    attributes = [("position", "FLOAT_VECTOR", state.xyz), (specs.HEADING, "FLOAT_VECTOR", state.heading)]
+    if state.frames is not None:
+        attributes.append((specs.FRAME, "FLOAT", state.frames))
+    sim.bakefile.write_frame(staging, frame, f.count, attributes)
+    return f"{f.count:,} boids, polarisation {sim.flocking.polarisation(f):.2f}"
+
+
+def _clear(recipe_id):
+    def clear(scene):
+        import bpy
+
+        from .. import registry
+
+        recipe = registry.get(recipe_id)
+        ob, mod = _require_system(scene, recipe)
+        bake = mod.bakes[0]
+        with bpy.context.temp_override(object=ob, active_object=ob):
+            bpy.ops.object.geometry_node_bake_delete_single(session_uid=ob.session_uid, modifier_name=mod.name,
+                                                            bake_id=bake.bake_id)
+        _fresh_modifier(ob, mod)
+        return f"Cleared the bake of {ob.name}"
+    return clear
+
+
+# ------------------------------------------------------------------------------------------------ demos
+
+
+def _demo_particles(scene, params):
+    """The e-book's view: particles swirling about a target moving in a circle over the XY plane (Unity's
+    mouse), seen from above on black."""
+    import math
+
+    from .. import kit
+
+    target = _particle_target(scene)
+    for frame in range(1, 49, 4):
+        a = 2 * math.pi * frame / 48
+        target.location = (2.0 * math.cos(a), 2.0 * math.sin(a), 0.0)
+        target.keyframe_insert("location", frame=frame)
+    kit.demo_setting(scene, sun_energy=0.0, sun_rotation=(0, 0, 0), camera_location=(0.0, 0.0, 16.0),
+                     camera_rotation=(0, 0, 0), lens=28, world_name="URP Black", world_color=(0.0, 0.0, 0.0),
+                     samples=(4, 4), view_transform="Standard")
+    # Left at their defaults, the count and the bake's end are the demo's own (a smaller file).
+    for key, value in (("count", DEMO_PARTICLES), ("frame_end", DEMO_FRAME["particles"])):
+        if params[key] == PARTICLES.param(key).default:
+            params = {**params, key: value}
+    kit.apply_recipe(PARTICLES, scene, [], params)
+    kit.run_bake(PARTICLES, scene, params, report=lambda line: None)
+    scene.frame_current = params["frame_end"]
+
+
+def _demo_flock(recipe_id):
+    def demo(scene, params):
+        from .. import kit, registry
+
+        recipe = registry.get(recipe_id)
+        kit.demo_setting(scene, sun_energy=4.0, sun_rotation=(40, 0, 30), camera_location=(0.0, -26.0, 4.0),
+                         camera_rotation=(82, 0, 0), lens=35, world_name="URP Sky", world_color=(0.45, 0.6, 0.85),
+                         samples=(8, 8), view_transform="AgX")
+        kit.apply_recipe(recipe, scene, [], params)
+        kit.run_bake(recipe, scene, params, report=lambda line: None)
+        scene.frame_current = min(DEMO_FRAME["flocking"], params["frame_end"])
+    return demo
+
+
+DEMO_PARTICLES = 250_000  # the gallery's ParticleFun: a quarter of the default, to keep the baked demo file small
+DEMO_FRAME = {"particles": 36, "flocking": 96}  # the frame the demos show (ParticleFun's bake ends there)
+
+
+# ------------------------------------------------------------------------------------------------ recipes
+
+
+def _bake_params():
+    return (
+        Param("frame_start", "Start", "INT", 1, min=0, max=1048574,
+              description="First frame of the bake: the simulation starts here (Unity: Start)"),
+        Param("frame_end", "End", "INT", 100, min=0, max=1048574,
+              description="Last frame of the bake (the CLI's --frame bakes at least up to the frame it renders)"),
+        Param("storage", "Storage", "ENUM", "PACKED", choices=STORAGE,
+              description="Where the bake goes: into the .blend, or a folder next to it"),
+        Param("seed", "Seed", "INT", 0, min=0, max=2**31 - 1, description="Seed of the start state: the same "
+              "seed gives the same bake"),
+    )
+
+
+def _flock_params(count, variation):
+    from ..sim import flocking
+
+    return (
+        Param("count", "Boids", "INT", count, min=1, max=1_000_000, description="Number of boids (Unity: Boids "
+              "Count)"),
+        Param("spawn_radius", "Spawn Radius", "FLOAT", flocking.SPAWN_RADIUS, min=0.0, max=10000.0,
+              subtype="DISTANCE", description="Boids start inside a sphere of this radius (Unity: Spawn Radius)"),
+        Param("boid_speed", "Boid Speed", "FLOAT", flocking.SPEED, min=0.0, max=1000.0,
+              description="Speed of a boid, metres per second (Unity: Boid Speed)"),
+        Param("neighbour_distance", "Neighbour Distance", "FLOAT", flocking.NEIGHBOUR_DISTANCE, min=0.001,
+              max=1000.0, subtype="DISTANCE", description="Boids closer than this steer by each other (Unity: "
+              "Neighbour Distance)"),
+        Param("rotation_speed", "Rotation Speed", "FLOAT", ROTATION_SPEED, min=0.0, max=1000.0,
+              description="How fast a drawn bird turns to its direction: the share turned per second (Unity: "
+              "Rotation Speed)"),
+        Param("speed_variation", "Speed Variation", "FLOAT", variation, min=0.0, max=1.0, subtype="FACTOR",
+              description="Each boid's speed varies by up to this share around Boid Speed (Unity: Boid Speed "
+              "Variation)"),
+    )
+
+
+PARTICLES = register_recipe(
+    Recipe(
+        "particles",
+        "Particles",
+        f"{CHAPTER} > ParticleFun",
+        "A million particles pulled towards a target, respawning around it when their life runs out, coloured "
+        "by life; simulated and baked into the file, drawn as points (Unity: the ParticleFun compute shader and "
+        "RenderPrimitives)",
+        ("eevee", "cycles"),
+        specs=(specs.particles, specs.particle_color),
+        skip=("Material",),
+        extra_params=(
+            Param("count", "Particles", "INT", PARTICLE_COUNT, min=1, max=50_000_000,
+                  description="Number of particles (Unity: Particle Count)"),
+            Param("target", "Target", "OBJECT", "", description="The object the particles are pulled towards "
+                  "(Unity: the mouse position): animate it; its x and y in the system's space count; empty: "
+                  "URP Particle Target"),
+            *_bake_params(),
+        ),
+        target="SCENE",
+        apply=_apply_particles,
+        build_demo=_demo_particles,
+        hooks=SimpleNamespace(validate=_validate, bake=_baker("particles", _particle_start, _particle_write),
+                              clear=_clear("particles")),
+    )
+)
+
+FLOCKING = register_recipe(
+    Recipe(
+        "flocking",
+        "Flocking",
+        f"{CHAPTER} > Instanced flocking",
+        "Boids by the chapter's separation, alignment and cohesion rules, simulated with a neighbour grid and "
+        "baked into the file, drawn as instances of a bird mesh facing their heading (Unity: the "
+        "InstancedFlocking compute shader and RenderMeshIndirect)",
+        ("eevee", "cycles"),
+        specs=(specs.boids,),
+        extra_params=(*_flock_params(FLOCK_COUNT, 0.8), *_bake_params()),
+        target="SCENE",
+        apply=_apply_flock("flocking", False),
+        build_demo=_demo_flock("flocking"),
+        hooks=SimpleNamespace(validate=_validate, bake=_baker("flocking", _flock_start(False), _flock_write),
+                              clear=_clear("flocking")),
+    )
+)
+
+SKINNED = register_recipe(
+    Recipe(
+        "flocking_skinned",
+        "Skinned Flocking",
+        f"{CHAPTER} > Skinned flocking",
+        "The flock with a flapping bird: the wing-flap clip baked into poses once, each boid in the pose of its "
+        "own frame, which it moves through faster the faster it flies (Unity: SkinnedFlocking and its "
+        "vertexAnimation buffer)",
+        ("eevee", "cycles"),
+        specs=(specs.skinned_boids,),
+        skip=("Bird", "Poses"),
+        extra_params=(
+            *_flock_params(SKINNED_COUNT, SKINNED_VARIATION),
+            Param("frame_speed", "Frame Speed", "FLOAT", FRAME_SPEED, min=0.0, max=1000.0,
+                  description="Animation frames per metre flown (Unity: Boid Frame Speed)"),
+            Param("clip_length", "Clip Length", "FLOAT", 1.0, min=0.01, max=60.0, subtype="TIME_ABSOLUTE",
+                  description="Length of the wing-flap clip in seconds: the poses baked are the power of two "
+                  "nearest to the scene's fps × this (Unity: the FlapWings clip)"),
+            *_bake_params(),
+        ),
+        target="SCENE",
+        apply=_apply_flock("flocking_skinned", True),
+        build_demo=_demo_flock("flocking_skinned"),
+        hooks=SimpleNamespace(validate=_validate, clear=_clear("flocking_skinned"),
+                              bake=_baker("flocking_skinned", _flock_start(True), _flock_write)),
+    )
+)

@@ -1,0 +1,257 @@
+"""Node groups of the "Compute shaders" chapter: rendering baked simulations in both engines.
+
+Unity draws its compute buffers directly (RenderPrimitives, RenderMeshIndirect); here the simulation is baked
+into a Bake node (Blender's own bake format, written by ``addon.sim.bakefile``) and these groups draw it:
+ParticleFun's points, coloured by life in their material; boids as instances of a bird mesh turned to their
+heading; skinned boids as a flapping bird whose pose per boid comes from the baked pose table (Unity's
+vertexAnimation buffer), blended between poses with Frame Interpolation.
+"""
+
+from .spec import GroupSpec, Node, Socket, math_node
+
+LIFE = "life"  # particle attribute: seconds left
+HEADING = "heading"  # boid attribute: the direction the bird faces (its direction, turned at Rotation Speed)
+FRAME = "frame"  # skinned boid attribute: its animation frame, 0 <= frame < the pose count
+VERTEX = "urp_vertex"  # on the bird mesh: each vertex's index, kept through Realize Instances
+BOID_POSITION, BOID_ROTATION = "urp_boid_position", "urp_boid_rotation"
+BAKE = ("GEOMETRY", "Geometry")  # the Bake node's one item
+
+
+def particles() -> GroupSpec:
+    """Bake > points at Point Radius with the Material (the chapter's RenderPrimitives of MeshTopology.Points)."""
+    return GroupSpec(
+        name="URP Particles",
+        tree_type="GeometryNodeTree",
+        version=1,
+        modifier=True,
+        description="ParticleFun's baked particles as points (the e-book's Compute shaders > ParticleFun)",
+        inputs=[
+            Socket("Geometry", "GEOMETRY"),
+            Socket("Point Radius", "FLOAT", default=0.01, min=0.0001, max=10.0, subtype="DISTANCE",
+                   description="Radius of each particle's point (Unity: Point size, in pixels there)"),
+            Socket("Material", "MATERIAL", description="Material of the points (URP Particles: colour by life)"),
+        ],
+        outputs=[Socket("Geometry", "GEOMETRY")],
+        nodes={
+            "bake": Node("GeometryNodeBake", label="Baked particles", items=[BAKE]),
+            "radius": Node("GeometryNodeSetPointRadius"),
+            "material": Node("GeometryNodeSetMaterial"),
+        },
+        links=[
+            ("in:Geometry", "bake:Geometry"),
+            ("bake:Geometry", "radius:Points"),
+            ("in:Point Radius", "radius:Radius"),
+            ("radius:Points", "material:Geometry"),
+            ("in:Material", "material:Material"),
+            ("material:Geometry", "out:Geometry"),
+        ],
+    )
+
+
+def particle_color() -> GroupSpec:
+    """The chapter's colour from the ``life`` attribute: l = life × 0.25, (1 - l + 0.1, l + 0.1, 1), alpha l,
+    clamped to 0..1 as Unity's colour target clamps; unlit."""
+    return GroupSpec(
+        name="URP Particle Color",
+        tree_type="ShaderNodeTree",
+        version=1,
+        description="ParticleFun's colour by life: (1 - l + 0.1, l + 0.1, 1, l), l = life / 4, unlit",
+        outputs=[Socket("Shader", "SHADER"), Socket("Color", "COLOR"), Socket("Alpha", "FLOAT")],
+        nodes={
+            "life": Node("ShaderNodeAttribute", props={"attribute_type": "GEOMETRY", "attribute_name": LIFE}),
+            "lerp": math_node("MULTIPLY", "l = life × 0.25", Value_001=0.25),
+            "red": math_node("SUBTRACT", "1.1 - l", clamp=True, Value=1.1),
+            "green": math_node("ADD", "l + 0.1", clamp=True, Value_001=0.1),
+            "alpha": math_node("MAXIMUM", "alpha = l", clamp=True, Value_001=0.0),
+            "rgb": Node("ShaderNodeCombineColor", inputs={"Blue": 1.0}),
+            "emit": Node("ShaderNodeEmission", inputs={"Strength": 1.0}),
+        },
+        links=[
+            ("life:Fac", "lerp:Value"),
+            ("lerp:Value", "red:Value_001"),
+            ("lerp:Value", "green:Value"),
+            ("lerp:Value", "alpha:Value"),
+            ("red:Value", "rgb:Red"),
+            ("green:Value", "rgb:Green"),
+            ("rgb:Color", "emit:Color"),
+            ("emit:Emission", "out:Shader"),
+            ("rgb:Color", "out:Color"),
+            ("alpha:Value", "out:Alpha"),
+        ],
+    )
+
+
+def _turned(frame: str) -> dict:
+    """Nodes turning +Y to the baked heading with +Z kept up (Unity's create_matrix(position, direction, up))."""
+    return {
+        "heading": Node("GeometryNodeInputNamedAttribute", frame=frame, props={"data_type": "FLOAT_VECTOR"},
+                        inputs={"Name": HEADING}),
+        "face": Node("FunctionNodeAlignRotationToVector", label="Face the heading (Y)", frame=frame,
+                     props={"axis": "Y", "pivot_axis": "AUTO"}),
+        "up": Node("FunctionNodeAlignRotationToVector", label="Keep up (Z)", frame=frame,
+                   props={"axis": "Z", "pivot_axis": "Y"}, inputs={"Vector": (0.0, 0.0, 1.0)}),
+    }
+
+
+_TURN_LINKS = [("heading:Attribute", "face:Vector"), ("face:Rotation", "up:Rotation")]
+
+
+def boids() -> GroupSpec:
+    """Bake > an instance of the Bird on every boid, turned to its heading (RenderMeshIndirect of boidMesh)."""
+    return GroupSpec(
+        name="URP Boids",
+        tree_type="GeometryNodeTree",
+        version=1,
+        modifier=True,
+        description="Instanced flocking: the baked boids as instances of a bird mesh facing their heading "
+                    "(the e-book's Compute shaders > Instanced flocking)",
+        inputs=[
+            Socket("Geometry", "GEOMETRY"),
+            Socket("Bird", "OBJECT", description="The mesh drawn for every boid, facing +Y with +Z up (empty: "
+                   "the add-on's bird)"),
+            Socket("Bird Scale", "FLOAT", default=1.0, min=0.0, max=100.0,
+                   description="Scale of each instance (Unity: the boid prefab's scale)"),
+        ],
+        outputs=[Socket("Geometry", "GEOMETRY")],
+        frames={"turn": "Rotation from the heading"},
+        nodes={
+            "bake": Node("GeometryNodeBake", label="Baked boids", items=[BAKE]),
+            "bird": Node("GeometryNodeObjectInfo", props={"transform_space": "ORIGINAL"},
+                         inputs={"As Instance": True}),
+            **_turned("turn"),
+            "instance": Node("GeometryNodeInstanceOnPoints"),
+        },
+        links=[
+            ("in:Geometry", "bake:Geometry"),
+            ("in:Bird", "bird:Object"),
+            *_TURN_LINKS,
+            ("bake:Geometry", "instance:Points"),
+            ("bird:Geometry", "instance:Instance"),
+            ("up:Rotation", "instance:Rotation"),
+            ("in:Bird Scale", "instance:Scale"),
+            ("instance:Instances", "out:Geometry"),
+        ],
+    )
+
+
+def skinned_boids() -> GroupSpec:
+    """Bake > every boid's bird in the pose of its own frame: vertex v of pose p is point p × V + v of the Poses
+    mesh (V the bird's vertex count); with Frame Interpolation, lerp(pose floor(frame), the next pose wrapped,
+    frac(frame)), the chapter's FRAME_INTERPOLATION; turned to the heading and moved to the boid."""
+    return GroupSpec(
+        name="URP Skinned Boids",
+        tree_type="GeometryNodeTree",
+        version=1,
+        modifier=True,
+        description="Skinned flocking: a flapping bird per baked boid, each in the pose of its own frame "
+                    "(the e-book's Compute shaders > Skinned flocking)",
+        inputs=[
+            Socket("Geometry", "GEOMETRY"),
+            Socket("Bird", "OBJECT", description="The bird mesh in its rest pose, with a urp_vertex attribute "
+                   "(the add-on's bird)"),
+            Socket("Poses", "OBJECT", description="The baked poses: every pose's vertices one after another "
+                   "(Unity: the vertexAnimation buffer)"),
+            Socket("Frame Interpolation", "BOOL", default=True,
+                   description="Blend each boid between its pose and the next by the fraction of its frame "
+                   "(Unity: FRAME_INTERPOLATION)"),
+            Socket("Bird Scale", "FLOAT", default=1.0, min=0.0, max=100.0,
+                   description="Scale of each bird"),
+        ],
+        outputs=[Socket("Geometry", "GEOMETRY")],
+        frames={"turn": "Rotation from the heading", "boid": "One bird per boid, its transform kept",
+                "pose": "The pose of the boid's frame (vertexAnimation[frame × V + vertex])"},
+        nodes={
+            "bake": Node("GeometryNodeBake", label="Baked boids", items=[BAKE]),
+            **_turned("turn"),
+            "keep_rotation": Node("GeometryNodeStoreNamedAttribute", frame="boid",
+                                  props={"data_type": "QUATERNION", "domain": "POINT"},
+                                  inputs={"Name": BOID_ROTATION}),
+            "position": Node("GeometryNodeInputPosition", frame="boid"),
+            "keep_position": Node("GeometryNodeStoreNamedAttribute", frame="boid",
+                                  props={"data_type": "FLOAT_VECTOR", "domain": "POINT"},
+                                  inputs={"Name": BOID_POSITION}),
+            "bird": Node("GeometryNodeObjectInfo", frame="boid", props={"transform_space": "ORIGINAL"}),
+            "instance": Node("GeometryNodeInstanceOnPoints", frame="boid"),
+            "realize": Node("GeometryNodeRealizeInstances", frame="boid"),
+            "poses": Node("GeometryNodeObjectInfo", frame="pose", props={"transform_space": "ORIGINAL"}),
+            "bird_size": Node("GeometryNodeAttributeDomainSize", label="V", frame="pose",
+                              props={"component": "MESH"}),
+            "pose_size": Node("GeometryNodeAttributeDomainSize", label="V × poses", frame="pose",
+                              props={"component": "MESH"}),
+            "count": math_node("DIVIDE", "poses", frame="pose"),
+            "frame": Node("GeometryNodeInputNamedAttribute", frame="pose", props={"data_type": "FLOAT"},
+                          inputs={"Name": FRAME}),
+            "vertex": Node("GeometryNodeInputNamedAttribute", frame="pose", props={"data_type": "INT"},
+                           inputs={"Name": VERTEX}),
+            "floor": math_node("FLOOR", "frame", frame="pose"),
+            "next": math_node("ADD", "frame + 1", frame="pose", Value_001=1.0),
+            "wrap": math_node("FLOORED_MODULO", "next, wrapped", frame="pose"),
+            "fraction": math_node("FRACT", "frac(frame)", frame="pose"),
+            "blend": math_node("MULTIPLY", "× Frame Interpolation", frame="pose"),
+            "index_a": math_node("MULTIPLY_ADD", "frame × V + vertex", frame="pose"),
+            "index_b": math_node("MULTIPLY_ADD", "next × V + vertex", frame="pose"),
+            "pose_position": Node("GeometryNodeInputPosition", frame="pose"),
+            "sample_a": Node("GeometryNodeSampleIndex", frame="pose",
+                             props={"data_type": "FLOAT_VECTOR", "domain": "POINT"}),
+            "sample_b": Node("GeometryNodeSampleIndex", frame="pose",
+                             props={"data_type": "FLOAT_VECTOR", "domain": "POINT"}),
+            "lerp": Node("ShaderNodeMix", frame="pose", props={"data_type": "VECTOR"}),
+            "scaled": Node("ShaderNodeVectorMath", label="× Bird Scale", frame="pose",
+                           props={"operation": "SCALE"}),
+            "rotation": Node("GeometryNodeInputNamedAttribute", frame="pose", props={"data_type": "QUATERNION"},
+                             inputs={"Name": BOID_ROTATION}),
+            "turn": Node("FunctionNodeRotateVector", frame="pose"),
+            "origin": Node("GeometryNodeInputNamedAttribute", frame="pose", props={"data_type": "FLOAT_VECTOR"},
+                           inputs={"Name": BOID_POSITION}),
+            "moved": Node("ShaderNodeVectorMath", label="+ boid position", frame="pose", props={"operation": "ADD"}),
+            "set": Node("GeometryNodeSetPosition", frame="pose"),
+        },
+        links=[
+            ("in:Geometry", "bake:Geometry"),
+            *_TURN_LINKS,
+            ("bake:Geometry", "keep_rotation:Geometry"),
+            ("up:Rotation", "keep_rotation:Value"),
+            ("keep_rotation:Geometry", "keep_position:Geometry"),
+            ("position:Position", "keep_position:Value"),
+            ("in:Bird", "bird:Object"),
+            ("keep_position:Geometry", "instance:Points"),
+            ("bird:Geometry", "instance:Instance"),
+            ("instance:Instances", "realize:Geometry"),
+            ("in:Poses", "poses:Object"),
+            ("bird:Geometry", "bird_size:Geometry"),
+            ("poses:Geometry", "pose_size:Geometry"),
+            ("pose_size:Point Count", "count:Value"),
+            ("bird_size:Point Count", "count:Value_001"),
+            ("frame:Attribute", "floor:Value"),
+            ("floor:Value", "next:Value"),
+            ("next:Value", "wrap:Value"),
+            ("count:Value", "wrap:Value_001"),
+            ("frame:Attribute", "fraction:Value"),
+            ("fraction:Value", "blend:Value"),
+            ("in:Frame Interpolation", "blend:Value_001"),
+            ("floor:Value", "index_a:Value"),
+            ("bird_size:Point Count", "index_a:Value_001"),
+            ("vertex:Attribute", "index_a:Value_002"),
+            ("wrap:Value", "index_b:Value"),
+            ("bird_size:Point Count", "index_b:Value_001"),
+            ("vertex:Attribute", "index_b:Value_002"),
+            ("poses:Geometry", "sample_a:Geometry"),
+            ("pose_position:Position", "sample_a:Value"),
+            ("index_a:Value", "sample_a:Index"),
+            ("poses:Geometry", "sample_b:Geometry"),
+            ("pose_position:Position", "sample_b:Value"),
+            ("index_b:Value", "sample_b:Index"),
+            ("blend:Value", "lerp:Factor_Float"),
+            ("sample_a:Value", "lerp:A_Vector"),
+            ("sample_b:Value", "lerp:B_Vector"),
+            ("lerp:Result_Vector", "scaled:Vector"),
+            ("in:Bird Scale", "scaled:Scale"),
+            ("scaled:Vector", "turn:Vector"),
+            ("rotation:Attribute", "turn:Rotation"),
+            ("turn:Vector", "moved:Vector"),
+            ("origin:Attribute", "moved:Vector_001"),
+            ("realize:Geometry", "set:Geometry"),
+            ("moved:Vector", "set:Position"),
+            ("set:Geometry", "out:Geometry"),
+        ],
+    )
