@@ -55,12 +55,14 @@ def blender_ext_cli() -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def extension_zip(tmp_path_factory) -> pathlib.Path:
+    """The zip a user of this platform downloads: built by scripts/build_extension.py with its numba wheels."""
     out = tmp_path_factory.mktemp("dist")
-    cli = str(blender_ext_cli())
-    for cmd in ([sys.executable, cli, "validate", str(ROOT)],
-                [sys.executable, cli, "build", "--source-dir", str(ROOT), "--output-dir", str(out)]):
-        run = subprocess.run(cmd, capture_output=True, text=True)
-        assert run.returncode == 0, run.stdout + run.stderr
+    run = subprocess.run([sys.executable, str(blender_ext_cli()), "validate", str(ROOT)], capture_output=True,
+                         text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "build_extension.py"), "--platforms", "current",
+                          "--output-dir", str(out)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
     (zip_path,) = out.glob(f"{PKG_ID}-*.zip")
     return zip_path
 

@@ -1,5 +1,7 @@
 """The installed add-on as a Blender user meets it: clean enable/disable, operators that refuse bad input."""
 
+import os
+import pathlib
 import subprocess
 import sys
 
@@ -44,7 +46,7 @@ def test_enabling_adds_no_data_to_the_open_file(fresh):
     assert _data_counts() == before
 
 
-def test_enabling_imports_no_numpy_or_colour_science(urp, extension_zip, tmp_path):
+def test_enabling_imports_no_numpy_numba_or_colour_science(urp, extension_zip, tmp_path):
     # bpy itself may import numpy, so record the imports the add-on's own modules make.
     script = f"""
 import builtins, os, sys
@@ -56,18 +58,18 @@ heavy = []
 real_import = builtins.__import__
 def spy(name, globals=None, locals=None, fromlist=(), level=0):
     caller = (globals or {{}}).get("__name__", "")
-    if caller.startswith({MODULE!r}) and name.split(".")[0] in ("numpy", "colour", "OpenImageIO"):
+    if caller.startswith({MODULE!r}) and name.split(".")[0] in ("numpy", "colour", "OpenImageIO", "numba"):
         heavy.append((caller, name))
     return real_import(name, globals, locals, fromlist, level)
 builtins.__import__ = spy
 addon_utils.enable({MODULE!r}, default_set=True)
 builtins.__import__ = real_import
 assert hasattr(bpy.types.Scene, "urp"), "not enabled"
-print("HEAVY", heavy)
+print("HEAVY", heavy, "numba" in sys.modules, "llvmlite" in sys.modules)
 """
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-2000:]
-    assert "HEAVY []" in run.stdout, run.stdout[-2000:]
+    assert "HEAVY [] False False" in run.stdout, run.stdout[-2000:]
 
 
 def test_apply_operator_needs_a_selected_mesh(fresh):
@@ -129,11 +131,22 @@ def test_create_demo_scene_adds_a_scene_and_keeps_the_current_one(fresh):
     assert sum(1 for ob in meshes if "URP Outline" in ob.modifiers) == 3
 
 
+def test_installing_puts_numba_beside_the_extension(urp):
+    """Blender installs the zip's wheels into the extensions' own site-packages, where the add-on imports them."""
+    sandbox = pathlib.Path(os.environ["BLENDER_USER_RESOURCES"])
+    found = {p.parent.name for p in sandbox.rglob("site-packages/*/__init__.py")}
+    assert {"numba", "llvmlite"} <= found, found
+
+
 def test_package_holds_only_the_extension(extension_zip):
     import zipfile
 
     names = zipfile.ZipFile(extension_zip).namelist()
     top = {name.split("/")[0] for name in names}
-    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE"}, top
+    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE",
+                   "wheels"}, top
+    # numba and the llvmlite it needs, for this platform only; numpy is Blender's own.
+    wheels = sorted(name.split("/")[1].split("-")[0] for name in names if name.startswith("wheels/"))
+    assert wheels == ["llvmlite", "numba"], wheels
     assert {"addon/registry.py", "node_groups/builder.py", "blender_manifest.toml"} <= set(names)
     assert not any(name.endswith(".pyc") or "__pycache__" in name for name in names)

@@ -1,0 +1,186 @@
+#!/usr/bin/env python3
+"""Build the extension zips, one per platform, each carrying the numba wheels for that platform.
+
+    python scripts/build_extension.py [--output-dir dist] [--platforms all|current|linux-x64,windows-x64,...]
+
+The simulation kernels compile with numba where it imports. numba is not in Blender, so the extension ships it
+as wheels declared in its manifest. The wheels are fetched here at build time, never committed: for each
+platform, ``pip download`` gets numba at the version pinned in requirements.txt and the llvmlite it needs. numpy
+is left out, because Blender ships its own. Then a staging copy of the extension gets a manifest that lists
+them, and Blender's extension tool builds it with ``--split-platforms``. The zips are
+``urp_cookbook-<version>-<platform>.zip``. Downloads are cached in ``build/wheels/`` (ignored by git).
+
+A platform with no numba wheel for Python 3.11 (Windows on ARM, Intel Macs) gets a zip without wheels: the add-on runs
+without numba, on its numpy fallback. Blender's own ``extension build`` on the repository builds such a zip for
+every platform.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CACHE = ROOT / "build" / "wheels"
+PYTHON = "3.11"  # Blender 5.0's Python
+SHIPPED = ("numba", "llvmlite")  # numpy comes with Blender
+# Blender platform -> the wheel platform tags pip may take for it.
+PLATFORMS = {
+    "linux-x64": ("manylinux_2_28_x86_64", "manylinux_2_17_x86_64", "manylinux2014_x86_64"),
+    "linux-arm64": ("manylinux_2_28_aarch64", "manylinux_2_17_aarch64", "manylinux2014_aarch64"),
+    "macos-arm64": ("macosx_14_0_arm64", "macosx_12_0_arm64", "macosx_11_0_arm64"),
+    "macos-x64": ("macosx_12_0_x86_64", "macosx_11_0_x86_64", "macosx_10_15_x86_64"),
+    "windows-x64": ("win_amd64",),
+    "windows-arm64": ("win_arm64",),
+}
+COPY_IGNORE = (".git", ".venv", ".ci", "build", "dist", "renders", "demo_blend", "tests", "scripts", "__pycache__",
+               ".pytest_cache", "*.pyc")
+
+
+class BuildError(Exception):
+    pass
+
+
+def pinned(name: str) -> str:
+    """The version requirements.txt pins for ``name``."""
+    for line in (ROOT / "requirements.txt").read_text().splitlines():
+        match = re.match(rf"\s*{name}\s*==\s*([\w.]+)", line)
+        if match:
+            return match.group(1)
+    raise BuildError(f"requirements.txt pins no {name}==VERSION")
+
+
+def current_platform() -> str:
+    import platform
+
+    system = {"darwin": "macos"}.get(platform.system().lower(), platform.system().lower())
+    machine = {"x86_64": "x64", "amd64": "x64", "aarch64": "arm64"}.get(platform.machine().lower(),
+                                                                          platform.machine().lower())
+    return f"{system}-{machine}"
+
+
+def fetch(platform: str, version: str) -> list[pathlib.Path] | None:
+    """The numba and llvmlite wheels for ``platform`` (downloaded once into the cache), or None if PyPI has
+    none for it."""
+    folder = CACHE / f"numba-{version}" / platform
+    wheels = sorted(folder.glob("*.whl")) if folder.is_dir() else []
+    if {w.name.split("-")[0] for w in wheels} >= set(SHIPPED):
+        return wheels
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "pip", "download", f"numba=={version}", "--only-binary=:all:",
+               "--python-version", PYTHON, "--implementation", "cp", "--dest", tmp, "--quiet",
+               "--disable-pip-version-check"]
+        for tag in PLATFORMS[platform]:
+            cmd += ["--platform", tag]
+        run = subprocess.run(cmd, capture_output=True, text=True)
+        if run.returncode != 0:
+            if "No matching distribution" in run.stderr or "Could not find a version" in run.stderr:
+                return None
+            raise BuildError(f"pip download for {platform} failed:\n{run.stderr[-2000:]}")
+        found = [p for p in pathlib.Path(tmp).glob("*.whl") if p.name.split("-")[0] in SHIPPED]
+        if {w.name.split("-")[0] for w in found} < set(SHIPPED):
+            return None
+        folder.mkdir(parents=True, exist_ok=True)
+        for wheel in found:
+            shutil.copy2(wheel, folder / wheel.name)
+    return sorted(folder.glob("*.whl"))
+
+
+def blender_ext() -> pathlib.Path:
+    """Blender's extension tool, from the bpy module (it runs under plain Python)."""
+    spec = importlib.util.find_spec("bpy")
+    if spec is None or not spec.submodule_search_locations:
+        raise BuildError("bpy is not importable: run this with the venv's Python (see the README's set-up), or "
+                         "build with Blender: blender --command extension build --split-platforms")
+    base = pathlib.Path(list(spec.submodule_search_locations)[0])
+    found = sorted(base.glob("*/scripts/addons_core/bl_pkg/cli/blender_ext.py"))
+    if not found:
+        raise BuildError(f"no blender_ext.py under {base}")
+    return found[-1]
+
+
+def manifest_with(text: str, platforms: list[str], wheels: list[str]) -> str:
+    """The manifest with ``platforms`` and ``wheels`` added as top-level keys (before the first table)."""
+    lines = [f"platforms = {json.dumps(platforms)}"]
+    if wheels:
+        lines += ["wheels = [", *[f'  "./wheels/{w}",' for w in wheels], "]"]
+    lines.append("")
+    head, sep, tail = text.partition("\n[")
+    return head.rstrip("\n") + "\n\n" + "\n".join(lines) + (sep + tail if sep else "")
+
+
+def build(output_dir: pathlib.Path, platforms: list[str], report=print) -> list[pathlib.Path]:
+    version = pinned("numba")
+    chosen, wheels = [], []
+    for platform in platforms:
+        found = fetch(platform, version)
+        if found is None:
+            report(f"  {platform}: no numba {version} wheel for Python {PYTHON}, left out")
+            continue
+        report(f"  {platform}: {', '.join(w.name for w in found)}")
+        chosen.append(platform)
+        wheels += found
+    output_dir.mkdir(parents=True, exist_ok=True)
+    before = set(output_dir.glob("*.zip"))
+    if chosen:
+        _build(output_dir, chosen, wheels)
+    rest = [p for p in platforms if p not in chosen]
+    if rest:  # no wheels there: the numpy fallback
+        _build(output_dir, rest, [])
+    made = sorted(set(output_dir.glob("*.zip")) - before) or sorted(output_dir.glob("*.zip"))
+    for zip_path in made:
+        report(f"  wrote {zip_path} ({zip_path.stat().st_size / 1e6:.1f} MB)")
+    return made
+
+
+def _build(output_dir: pathlib.Path, platforms: list[str], wheels: list[pathlib.Path]) -> None:
+    """One zip per platform of a staging copy whose manifest declares ``platforms`` and ``wheels``."""
+    with tempfile.TemporaryDirectory(prefix="urp_build_") as tmp:
+        staging = pathlib.Path(tmp) / "urp_cookbook"
+        shutil.copytree(ROOT, staging, ignore=shutil.ignore_patterns(*COPY_IGNORE))
+        if wheels:
+            (staging / "wheels").mkdir()
+            for wheel in wheels:
+                shutil.copy2(wheel, staging / "wheels" / wheel.name)
+        manifest = staging / "blender_manifest.toml"
+        manifest.write_text(manifest_with(manifest.read_text(), platforms, sorted({w.name for w in wheels})))
+        run = subprocess.run([sys.executable, str(blender_ext()), "build", "--split-platforms", "--source-dir",
+                              str(staging), "--output-dir", str(output_dir)], capture_output=True, text=True)
+        if run.returncode != 0:
+            raise BuildError(f"extension build failed:\n{run.stdout[-2000:]}{run.stderr[-2000:]}")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--output-dir", default=str(ROOT / "dist"), help="where the zips go (default: dist/)")
+    parser.add_argument("--platforms", default="all",
+                        help="all, current, or a comma-separated list of: " + ", ".join(PLATFORMS))
+    args = parser.parse_args(argv)
+    if args.platforms == "all":
+        platforms = list(PLATFORMS)
+    elif args.platforms == "current":
+        platforms = [current_platform()]
+    else:
+        platforms = [p.strip() for p in args.platforms.split(",") if p.strip()]
+    unknown = [p for p in platforms if p not in PLATFORMS]
+    if unknown:
+        print(f"error: unknown platform(s) {', '.join(unknown)}; platforms: {', '.join(PLATFORMS)}",
+              file=sys.stderr)
+        return 2
+    try:
+        build(pathlib.Path(args.output_dir).resolve(), platforms)
+    except BuildError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
