@@ -747,7 +747,88 @@ def bench_particles(ctx: Context) -> list[Figure]:
         figures.append(timing("particles, compiled step",
                               ctx.measure(lambda: compiled.step_particles(state, next(targets), 1 / 60)),
                               "memory floor (56 MB moved)", floor, particles=PARTICLE_COUNT))
+        figures.append(timing("particles, full frame (step + attribute API)", _attribute_frame(ctx, state, targets),
+                              "target 15 ms", 0.015, particles=PARTICLE_COUNT))
+    figures += _bake_figures(ctx, "particles", {"count": PARTICLE_COUNT})
     return figures
+
+
+def _attribute_frame(ctx, state, targets) -> float:
+    """Seconds for a step plus writing positions and lives into a point cloud through the attribute API."""
+    import bpy
+    import numpy as np
+
+    compiled = ctx.source("addon.sim.compiled")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    mesh = bpy.data.meshes.new("Points")
+    mesh.vertices.add(state.count)
+    ob = bpy.data.objects.new("Points", mesh)
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.view_layer.objects.active = ob
+    ob.select_set(True)
+    bpy.ops.object.convert(target="POINTCLOUD")  # Python cannot resize a point cloud: convert a mesh
+    cloud = bpy.context.view_layer.objects.active.data
+    position, life = cloud.attributes["position"], cloud.attributes.new("life", "FLOAT", "POINT")
+    xyz = np.empty((state.count, 3), np.float32)
+
+    def frame():
+        compiled.step_particles(state, next(targets), 1 / 60)
+        xyz[:, 0], xyz[:, 1], xyz[:, 2] = state.x, state.y, state.z
+        position.data.foreach_set("vector", xyz.ravel())
+        life.data.foreach_set("value", state.life)
+
+    return ctx.measure(frame)
+
+
+BAKE_FRAMES = 100
+
+
+def _bake_figures(ctx, recipe_id: str, values: dict) -> list[Figure]:
+    """The recipe's bake of BAKE_FRAMES frames into the .blend: seconds and saved-file megabytes, and the
+    memory it held while simulating beyond its start (peak RSS), in frames of state (the anchor: one frame's
+    bytes in the file)."""
+    import bpy
+
+    registry, kit = ctx.source("addon.registry"), ctx.source("addon.kit")
+    recipe = registry.get(recipe_id)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    params = recipe.resolve({**values, "frame_end": BAKE_FRAMES})
+    kit.apply_recipe(recipe, scene, [], params)
+    kit.run_bake(recipe, scene, recipe.resolve({**params, "frame_end": 2}), report=lambda line: None)  # warm
+    base, peak = _rss_mb(), [0.0]
+
+    def report(line):
+        peak[0] = max(peak[0], _rss_mb())
+
+    start = time.perf_counter()
+    kit.run_bake(recipe, scene, params, report=report)
+    took = time.perf_counter() - start
+    folder = tempfile.mkdtemp(prefix="urp_bench_bake_")
+    blend = os.path.join(folder, "bake.blend")
+    bpy.ops.wm.save_as_mainfile(filepath=blend)
+    size = os.path.getsize(blend) / 1e6
+    shutil.rmtree(folder, ignore_errors=True)
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    per_frame = size / BAKE_FRAMES
+    sizes = {"frames": BAKE_FRAMES, **values}
+    # The anchor of the bake time: writing as many bytes to a file with numpy, frame by frame.
+    import numpy as np
+
+    chunk = np.ones(max(int(per_frame * 1e6) // 4, 1), np.float32)
+    start = time.perf_counter()
+    with tempfile.TemporaryFile() as out:
+        for _ in range(BAKE_FRAMES):
+            chunk.tofile(out)
+        out.flush()
+    written = time.perf_counter() - start
+    return [
+        timing(f"{recipe_id}, bake {BAKE_FRAMES} frames", took, "numpy writing the same bytes", written, **sizes),
+        Figure(f"{recipe_id}, .blend size, {BAKE_FRAMES} frames", size, "one frame in the file", per_frame, "MB",
+               sizes),
+        Figure(f"{recipe_id}, memory held while baking", max(peak[0] - base, 0.0), "one frame in the file",
+               per_frame, "MB", sizes),
+    ]
 
 
 FLOCK_COUNTS = (1000, 5000, 20_000, 100_000)
@@ -811,6 +892,8 @@ def bench_flocking(ctx: Context) -> list[Figure]:
                                   **sizes))
         else:
             figures.append(timing(f"flocking {count}, grid", took, "target 100 ms", 0.100, **sizes))
+    figures += _bake_figures(ctx, "flocking", {"count": 1000})
+    figures += _bake_figures(ctx, "flocking_skinned", {"count": 2000})
     return figures
 
 

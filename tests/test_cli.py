@@ -60,6 +60,10 @@ def test_list_plain_names_recipes_and_parameters():
          ["--samples", "16777216"]),
         (["--recipe", "toon_simple", "--resolution", "2x3", "--out", "x.png"], ["4..65536"]),
         (["--recipe", "toon_simple", "--frame", "2000000", "--out", "x.png"], ["--frame", "1048574"]),
+        (["--recipe", "particles", "--set", "frame_start=10", "--frame", "5", "--out", "x.png"],
+         ["--frame 5", "frame_start 10"]),
+        (["--recipe", "flocking", "--set", "frame_start=10", "--set", "frame_end=5", "--out", "x.png"],
+         ["frame_end (5)", "frame_start (10)"]),
         (["--recipe", "toon_simple", "--out", "{tmp}"], ["is a folder"]),
         (["--recipe", "toon_simple", "--out", "{tmp}/file/x.png"], ["is a file, not a folder"]),
     ],
@@ -74,6 +78,16 @@ def test_bad_arguments_exit_2_with_one_line_naming_the_choices(args, names, tmp_
     for name in names:
         assert name in lines[0]
     assert [p.name for p in tmp_path.iterdir()] == ["file"]
+
+
+def test_frame_bakes_the_simulation_up_to_it_with_progress_lines(tmp_path):
+    out = tmp_path / "flock.png"
+    run = cli("--recipe", "flocking", "--set", "count=150", "--frame", "12", "--engine", "cycles", "--samples", "2",
+              "--resolution", "64x36", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert "[1/12] frame 1" in run.stdout and "[12/12] frame 12: 150 boids" in run.stdout
+    assert "[13/" not in run.stdout
+    assert helpers.read(out)[..., :3].std() > 0.001
 
 
 def test_render_demo_writes_the_image(tmp_path):

@@ -17,6 +17,7 @@ from types import SimpleNamespace
 
 from ...node_groups import compute as specs
 from ..registry import Param, Recipe, RecipeError, register_recipe
+from ..sim import flocking as flocking_defaults  # constants only: its numpy loads inside its functions
 
 CHAPTER = "Compute shaders"
 KEY = "urp_simulation"  # on our systems, birds and targets: the recipe id
@@ -27,6 +28,9 @@ STORAGE = (("PACKED", "In .blend", "Pack the bake into the .blend file: one file
             "(move the two together)"))
 PARTICLE_COUNT, FLOCK_COUNT, SKINNED_COUNT = 1_000_000, 1000, 2000  # REFERENCE.md
 ROTATION_SPEED = 4.0  # REFERENCE.md
+# Bakes end at frame 100 for ParticleFun (1,000,000 particles: 16 MB a frame) and at Blender's default 250 for
+# the flocks (a few kilobytes a frame; a flock takes seconds to form).
+PARTICLE_FRAMES, FLOCK_FRAMES = 100, 250
 SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # REFERENCE.md
 
 
@@ -228,7 +232,10 @@ def _fresh_modifier(ob, mod):
     new = ob.modifiers.new(name, "NODES")
     new.node_group = group
     for key, value in inputs.items():
-        new[key] = value
+        try:
+            new[key] = value
+        except TypeError:  # a bool read back from a file as an int
+            new[key] = type(new[key])(value)
     new.show_viewport, new.show_render = shown
     ob.modifiers.move(len(ob.modifiers) - 1, index)
     return new
@@ -431,7 +438,7 @@ def _demo_particles(scene, params):
         if params[key] == PARTICLES.param(key).default:
             params = {**params, key: value}
     kit.apply_recipe(PARTICLES, scene, [], params)
-    kit.run_bake(PARTICLES, scene, params, report=lambda line: None)
+    kit.run_bake(PARTICLES, scene, params, report=_progress)
     scene.frame_current = params["frame_end"]
 
 
@@ -440,27 +447,31 @@ def _demo_flock(recipe_id):
         from .. import kit, registry
 
         recipe = registry.get(recipe_id)
-        kit.demo_setting(scene, sun_energy=4.0, sun_rotation=(40, 0, 30), camera_location=(0.0, -26.0, 4.0),
-                         camera_rotation=(82, 0, 0), lens=35, world_name="URP Sky", world_color=(0.45, 0.6, 0.85),
+        kit.demo_setting(scene, sun_energy=4.0, sun_rotation=(40, 0, 30), camera_location=(0.0, -22.0, 13.0),
+                         camera_rotation=(60, 0, 0), lens=30, world_name="URP Sky", world_color=(0.45, 0.6, 0.85),
                          samples=(8, 8), view_transform="AgX")
         kit.apply_recipe(recipe, scene, [], params)
-        kit.run_bake(recipe, scene, params, report=lambda line: None)
+        kit.run_bake(recipe, scene, params, report=_progress)
         scene.frame_current = min(DEMO_FRAME["flocking"], params["frame_end"])
     return demo
 
 
+def _progress(line):
+    print("       " + line, flush=True)
+
+
 DEMO_PARTICLES = 250_000  # the gallery's ParticleFun: a quarter of the default, to keep the baked demo file small
-DEMO_FRAME = {"particles": 36, "flocking": 96}  # the frame the demos show (ParticleFun's bake ends there)
+DEMO_FRAME = {"particles": 36, "flocking": 240}  # the frame the demos show (ParticleFun's bake ends there)
 
 
 # ------------------------------------------------------------------------------------------------ recipes
 
 
-def _bake_params():
+def _bake_params(end: int):
     return (
         Param("frame_start", "Start", "INT", 1, min=0, max=1048574,
               description="First frame of the bake: the simulation starts here (Unity: Start)"),
-        Param("frame_end", "End", "INT", 100, min=0, max=1048574,
+        Param("frame_end", "End", "INT", end, min=0, max=1048574,
               description="Last frame of the bake (the CLI's --frame bakes at least up to the frame it renders)"),
         Param("storage", "Storage", "ENUM", "PACKED", choices=STORAGE,
               description="Where the bake goes: into the .blend, or a folder next to it"),
@@ -470,8 +481,7 @@ def _bake_params():
 
 
 def _flock_params(count, variation):
-    from ..sim import flocking
-
+    flocking = flocking_defaults
     return (
         Param("count", "Boids", "INT", count, min=1, max=1_000_000, description="Number of boids (Unity: Boids "
               "Count)"),
@@ -508,7 +518,7 @@ PARTICLES = register_recipe(
             Param("target", "Target", "OBJECT", "", description="The object the particles are pulled towards "
                   "(Unity: the mouse position): animate it; its x and y in the system's space count; empty: "
                   "URP Particle Target"),
-            *_bake_params(),
+            *_bake_params(PARTICLE_FRAMES),
         ),
         target="SCENE",
         apply=_apply_particles,
@@ -528,7 +538,14 @@ FLOCKING = register_recipe(
         "InstancedFlocking compute shader and RenderMeshIndirect)",
         ("eevee", "cycles"),
         specs=(specs.boids,),
-        extra_params=(*_flock_params(FLOCK_COUNT, 0.8), *_bake_params()),
+        skip=("Bird",),
+        extra_params=(
+            *_flock_params(FLOCK_COUNT, flocking_defaults.VARIATION),
+            Param("bird", "Bird", "OBJECT", "", object_types=("MESH",),
+                  description="The mesh drawn for every boid, facing +Y with +Z up (Unity: the boid prefab); "
+                  "empty: the add-on's bird"),
+            *_bake_params(FLOCK_FRAMES),
+        ),
         target="SCENE",
         apply=_apply_flock("flocking", False),
         build_demo=_demo_flock("flocking"),
@@ -555,7 +572,7 @@ SKINNED = register_recipe(
             Param("clip_length", "Clip Length", "FLOAT", 1.0, min=0.01, max=60.0, subtype="TIME_ABSOLUTE",
                   description="Length of the wing-flap clip in seconds: the poses baked are the power of two "
                   "nearest to the scene's fps × this (Unity: the FlapWings clip)"),
-            *_bake_params(),
+            *_bake_params(FLOCK_FRAMES),
         ),
         target="SCENE",
         apply=_apply_flock("flocking_skinned", True),

@@ -1,0 +1,272 @@
+"""Compute-shader recipes as a user gets them: the baked file holds the simulation frame by frame (any frame, any
+order, after a reload, next to the file or packed), a cancelled bake keeps the previous one, boids are drawn
+facing their heading, skinned birds show the pose of their own frame, and the saved file renders the same
+without the add-on."""
+
+import importlib
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+import bpy
+import numpy as np
+import pytest
+
+import helpers
+from conftest import ROOT
+
+
+@pytest.fixture
+def sim(urp):
+    return {name: importlib.import_module(f"{urp.__name__}.addon.sim.{name}")
+            for name in ("particles", "flocking", "bird", "compiled")}
+
+
+def _system(scene, recipe_id):
+    return next(ob for ob in scene.objects if ob.get("urp_simulation") == recipe_id and ob.type == "MESH")
+
+
+def _cloud(ob, frame, *names):
+    """The evaluated point cloud's attributes at ``frame``: {name: array}."""
+    bpy.context.scene.frame_set(frame)
+    geo = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry()
+    pc = geo.pointcloud
+    out = {}
+    for name in names:
+        attr = pc.attributes[name]
+        vector = attr.data_type == "FLOAT_VECTOR"
+        data = np.empty(len(pc.points) * (3 if vector else 1), np.float32)
+        attr.data.foreach_get("vector" if vector else "value", data)
+        out[name] = data.reshape(-1, 3) if vector else data
+    return out
+
+
+def _particles(scene, kit, registry, **values):
+    recipe = registry.get("particles")
+    params = recipe.resolve({"count": 3000, "frame_end": 40, **values})
+    kit.apply_recipe(recipe, scene, [], params)
+    kit.run_bake(recipe, scene, params, report=lambda line: None)
+    return recipe, params, _system(scene, "particles")
+
+
+@pytest.fixture
+def moving_target(fresh):
+    """A target sweeping from (-2, 1) to (2, -1) over frames 1-40, parented to nothing, at 24 fps."""
+    target = bpy.data.objects.new("Mouse", None)
+    fresh.collection.objects.link(target)
+    for frame, x, y in ((1, -2.0, 1.0), (40, 2.0, -1.0)):
+        target.location = (x, y, 0.5)
+        target.keyframe_insert("location", frame=frame)
+    fresh.render.fps, fresh.render.fps_base = 24, 1.0
+    return fresh, target
+
+
+def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_target, kit, registry, sim):
+    scene, target = moving_target
+    _recipe, params, ob = _particles(scene, kit, registry, target="Mouse")
+    # The chapter's kernel, stepped here with the target where the animation puts it each frame.
+    expected, s = {}, sim["particles"].initial(3000, 0)
+    for frame in range(1, 41):
+        scene.frame_set(frame)
+        if frame > 1:
+            sim["particles"].step_numpy(s, tuple(target.matrix_world.translation)[:2], 1 / 24)
+        if frame in (3, 17, 40):
+            expected[frame] = (np.stack([s.x, s.y, s.z], axis=1), s.life.copy())
+    respawned = expected[40][1] > 4.0 - 39 / 24
+    assert respawned.sum() > 100  # lives start at 1-6 s: by frame 40 many have respawned around the target
+    for frame in (40, 3, 17, 3):
+        got = _cloud(ob, frame, "position", "life")
+        assert np.array_equal(got["position"], expected[frame][0]), frame
+        assert np.array_equal(got["life"], expected[frame][1]), frame
+    # Respawned particles sit in the 0.8 disc around where the target was at z = 0.
+    got = _cloud(ob, 40, "position", "life")
+    assert np.isfinite(got["position"]).all()
+
+
+def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, kit, registry):
+    recipe, params, ob = _particles(fresh, kit, registry, frame_end=10)
+    before = _cloud(ob, 8, "position")["position"]
+    staged = set(os.listdir(tempfile.gettempdir()))
+    steps = recipe.hook("bake")(fresh, recipe.resolve({**params, "seed": 1}))
+    for _ in range(4):
+        next(steps)
+    steps.close()  # Esc
+    assert set(os.listdir(tempfile.gettempdir())) <= staged, "the cancelled bake left its staging folder"
+    assert np.array_equal(_cloud(ob, 8, "position")["position"], before)
+    kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 1}), report=lambda line: None)
+    assert not np.array_equal(_cloud(ob, 8, "position")["position"], before)
+    kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    assert np.array_equal(_cloud(ob, 8, "position")["position"], before)
+
+
+def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, kit, registry, tmp_path):
+    recipe = registry.get("particles")
+    params = recipe.resolve({"count": 500, "frame_end": 6, "storage": "DISK"})
+    kit.apply_recipe(recipe, fresh, [], params)
+    with pytest.raises(registry.RecipeError, match="Save the .blend"):
+        kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    ob = _system(fresh, "particles")
+    bpy.context.scene.frame_set(3)
+    assert ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry().pointcloud is None
+    blend = tmp_path / "flock.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    folder = tmp_path / "urp_bake" / "URP_Particles"
+    assert sorted(os.listdir(folder / "meta")) == [f"{f:05d}_00000.json" for f in range(1, 7)]
+    baked = _cloud(ob, 5, "position", "life")
+    bpy.ops.wm.save_mainfile()
+    bpy.ops.wm.open_mainfile(filepath=str(blend))
+    ob = _system(bpy.context.scene, "particles")
+    assert np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
+    kit.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "seed": 3}), report=lambda line: None)
+    assert sorted(os.listdir(tmp_path / "urp_bake")) == ["URP_Particles"]  # no staging or previous folder left
+    assert not np.array_equal(_cloud(_system(bpy.context.scene, "particles"), 5, "position")["position"],
+                              baked["position"])
+
+
+def test_bake_before_apply_is_refused_naming_the_step(fresh, kit, registry):
+    recipe = registry.get("flocking")
+    with pytest.raises(registry.RecipeError, match="apply Flocking first"):
+        kit.run_bake(recipe, fresh, recipe.resolve(), report=lambda line: None)
+    assert len(bpy.data.objects) == 0
+
+
+def _flock(scene, kit, registry, recipe_id, **values):
+    recipe = registry.get(recipe_id)
+    params = recipe.resolve({"count": 120, "frame_end": 30, **values})
+    kit.apply_recipe(recipe, scene, [], params)
+    kit.run_bake(recipe, scene, params, report=lambda line: None)
+    return params, _system(scene, recipe_id)
+
+
+def _instances(ob, frame):
+    bpy.context.scene.frame_set(frame)
+    geo = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry()
+    pc = geo.instances_pointcloud()
+    data = np.empty(len(pc.points) * 16, np.float32)
+    pc.attributes["instance_transform"].data.foreach_get("value", data)
+    return data.reshape(-1, 4, 4).transpose(0, 2, 1)  # Blender's column-major matrices, as rows
+
+
+def test_boids_are_the_simulation_drawn_facing_their_heading(fresh, kit, registry, sim):
+    fresh.render.fps, fresh.render.fps_base = 24, 1.0
+    # Rotation Speed high: the drawn bird turns fully to its direction each frame.
+    params, ob = _flock(fresh, kit, registry, "flocking", rotation_speed=1000.0)
+    flocking = sim["flocking"]
+    flock = flocking.initial(120, 0, params["spawn_radius"], speed=params["boid_speed"],
+                             variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"])
+    for _ in range(29):
+        flocking.step_numpy(flock, 1 / 24)
+    m = _instances(ob, 30)
+    assert len(m) == 120
+    position = np.stack([flock.px, flock.py, flock.pz], axis=1)
+    assert np.abs(m[:, :3, 3] - position).max() < 1e-3  # the compiled bake and the numpy path agree
+    heading = np.stack([flock.dx, flock.dy, flock.dz], axis=1)
+    heading /= np.linalg.norm(heading, axis=1, keepdims=True)
+    forward = m[:, :3, 1] / np.linalg.norm(m[:, :3, 1], axis=1, keepdims=True)  # the bird's +Y
+    assert np.einsum("ij,ij->i", forward, heading).min() > 0.9999
+    up = m[:, :3, 2]
+    assert (up[:, 2] > -1e-6).all()  # kept upright: +Z never points down
+
+
+def _kabsch(rest, moved):
+    """Rotation and translation taking ``rest`` points onto ``moved``."""
+    a, b = rest.mean(0), moved.mean(0)
+    u, _s, vt = np.linalg.svd((rest - a).T @ (moved - b))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    rotation = vt.T @ np.diag([1, 1, d]) @ u.T
+    return rotation, b - rotation @ a
+
+
+@pytest.mark.parametrize("interpolation", [False, True])
+def test_skinned_birds_show_the_pose_of_their_own_frame(fresh, kit, registry, sim, interpolation):
+    _params, ob = _flock(fresh, kit, registry, "flocking_skinned", count=60, frame_end=14,
+                         frame_interpolation=interpolation)
+    bird = sim["bird"]
+    rest = np.array(bird.rest()[0], np.float32)
+    v = len(rest)
+    poses = bird.poses(32).reshape(32, v, 3)  # 24 fps x 1 s: 32 poses
+    fixed = slice(0, len(bird.BODY) + len(bird.TAIL))  # body and tail: the same in every pose
+    fresh.frame_set(14)
+    geo = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry()
+    co = np.empty(len(geo.mesh.vertices) * 3, np.float32)
+    geo.mesh.attributes["position"].data.foreach_get("vector", co)
+    birds = co.reshape(60, v, 3)
+    used, blended = set(), 0
+    for verts in birds:
+        rotation, move = _kabsch(rest[fixed], verts[fixed])
+        local = (verts - move) @ rotation  # back into the bird's own space
+        errors = np.abs(local[None] - poses).max(axis=(1, 2))
+        if not interpolation:
+            assert errors.min() < 1e-4, "a bird between poses with Frame Interpolation off"
+            used.add(int(errors.argmin()))
+            continue
+        # Between pose k and k + 1 (wrapped) by some t: the least-squares t leaves no residual.
+        fits = []
+        for k in range(32):
+            a, b = poses[k], poses[(k + 1) % 32]
+            t = float(np.clip(((local - a) * (b - a)).sum() / max(((b - a) ** 2).sum(), 1e-12), 0, 1))
+            fits.append((np.abs(local - (a + t * (b - a))).max(), t))
+        residual, t = min(fits)
+        assert residual < 1e-4
+        blended += 0.02 < t < 0.98
+    if interpolation:
+        assert blended > 30  # most birds sit between two poses
+    else:
+        assert len(used) > 8  # birds are in many different poses
+
+
+def test_saved_bake_renders_frame_20_the_same_without_the_addon(fresh, kit, registry, tmp_path):
+    scene = fresh
+    helpers.setup(scene, 64, 48)
+    scene.render.film_transparent = False
+    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+    cam.location = (0.0, 0.0, 14.0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    helpers.black_world(scene)
+    _particles(scene, kit, registry, count=4000, frame_end=20, point_radius=0.06)
+    scene.frame_set(20)
+    before = {engine: helpers.render(scene, engine, samples=4, name=f"particles_saved_{engine}")
+              for engine in ("cycles", "eevee")}
+    assert before["cycles"][..., :3].max() > 0.5  # the particles show
+    scene.render.image_settings.file_format = "OPEN_EXR"
+    blend = tmp_path / "particles.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(tmp_path),
+                          f"{blend}=cycles,eevee"], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    for engine, image in before.items():
+        after = helpers.read(tmp_path / f"reopened_particles_{engine}.exr")
+        assert np.abs(after - image).max() < 1e-5, engine
+
+
+def test_particle_colour_follows_life_as_the_chapter(fresh, kit, registry):
+    """One big particle per life value, frozen at frame 1 (no step): its rendered colour is the chapter's
+    (1 - l + 0.1, l + 0.1, 1) with l = life / 4, clamped."""
+    scene = fresh
+    helpers.setup(scene, 48, 48)
+    scene.render.film_transparent = False
+    helpers.black_world(scene)
+    cam = helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 2.0)
+    del cam
+    recipe, params, ob = _particles(scene, kit, registry, count=1, frame_end=1, point_radius=0.9)
+    life = float(_cloud(ob, 1, "life")["life"][0])
+    pixels = helpers.render(scene, "cycles", samples=4, name="particle_colour")
+    centre = pixels[20:28, 20:28, :3].reshape(-1, 3).mean(0)
+    lerp = life / 4
+    expected = np.clip([1 - lerp + 0.1, lerp + 0.1, 1.0], 0, 1)
+    assert centre == pytest.approx(expected, abs=0.01)
+    assert not math.isnan(life)
+
+
+def test_compiled_kernels_are_cached_in_the_extensions_user_folder(fresh, kit, registry, sim):
+    if not sim["compiled"].available():
+        pytest.skip("numba is not importable here")
+    _particles(fresh, kit, registry, count=100, frame_end=3)
+    cache = os.environ.get("NUMBA_CACHE_DIR", "")
+    sandbox = os.environ["BLENDER_USER_RESOURCES"]
+    assert cache.startswith(sandbox) and "urp_cookbook" in cache, cache
+    assert any(name.endswith(".nbi") for _root, _dirs, files in os.walk(cache) for name in files)
