@@ -749,7 +749,7 @@ def bench_particles(ctx: Context) -> list[Figure]:
                               "memory floor (56 MB moved)", floor, particles=PARTICLE_COUNT))
         figures.append(timing("particles, full frame (step + attribute API)", _attribute_frame(ctx, state, targets),
                               "target 15 ms", 0.015, particles=PARTICLE_COUNT))
-    figures += _bake_figures(ctx, "particles", {"count": PARTICLE_COUNT})
+    figures += _bake_figures(ctx, "particles", {"count": PARTICLE_COUNT}, point_bytes=16)  # position, life
     return figures
 
 
@@ -783,10 +783,10 @@ def _attribute_frame(ctx, state, targets) -> float:
 BAKE_FRAMES = 100
 
 
-def _bake_figures(ctx, recipe_id: str, values: dict) -> list[Figure]:
-    """The recipe's bake of BAKE_FRAMES frames into the .blend: seconds and saved-file megabytes, and the
-    memory it held while simulating beyond its start (peak RSS), in frames of state (the anchor: one frame's
-    bytes in the file)."""
+def _bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Figure]:
+    """The recipe's bake of BAKE_FRAMES frames into the .blend: seconds (against numpy writing as many bytes),
+    saved-file megabytes (against the baked arrays' own bytes, ``point_bytes`` per point and frame), and the
+    memory it held while simulating beyond its start (peak RSS; against one frame in the file)."""
     import bpy
 
     registry, kit = ctx.source("addon.registry"), ctx.source("addon.kit")
@@ -824,8 +824,8 @@ def _bake_figures(ctx, recipe_id: str, values: dict) -> list[Figure]:
     written = time.perf_counter() - start
     return [
         timing(f"{recipe_id}, bake {BAKE_FRAMES} frames", took, "numpy writing the same bytes", written, **sizes),
-        Figure(f"{recipe_id}, .blend size, {BAKE_FRAMES} frames", size, "one frame in the file", per_frame, "MB",
-               sizes),
+        Figure(f"{recipe_id}, .blend size, {BAKE_FRAMES} frames", size, "the baked arrays' bytes",
+               values["count"] * point_bytes * BAKE_FRAMES / 1e6, "MB", sizes),
         Figure(f"{recipe_id}, memory held while baking", max(peak[0] - base, 0.0), "one frame in the file",
                per_frame, "MB", sizes),
     ]
@@ -892,8 +892,8 @@ def bench_flocking(ctx: Context) -> list[Figure]:
                                   **sizes))
         else:
             figures.append(timing(f"flocking {count}, grid", took, "target 100 ms", 0.100, **sizes))
-    figures += _bake_figures(ctx, "flocking", {"count": 1000})
-    figures += _bake_figures(ctx, "flocking_skinned", {"count": 2000})
+    figures += _bake_figures(ctx, "flocking", {"count": 1000}, point_bytes=24)  # position, heading
+    figures += _bake_figures(ctx, "flocking_skinned", {"count": 2000}, point_bytes=28)  # and frame
     return figures
 
 
