@@ -218,29 +218,46 @@ def test_skinned_birds_show_the_pose_of_their_own_frame(fresh, kit, registry, si
         assert len(used) > 8  # birds are in many different poses
 
 
-def test_saved_bake_renders_frame_20_the_same_without_the_addon(fresh, kit, registry, tmp_path):
-    scene = fresh
-    helpers.setup(scene, 64, 48)
-    scene.render.film_transparent = False
-    cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-    cam.location = (0.0, 0.0, 14.0)
-    scene.collection.objects.link(cam)
-    scene.camera = cam
-    helpers.black_world(scene)
-    _particles(scene, kit, registry, count=4000, frame_end=20, point_radius=0.06)
-    scene.frame_set(20)
-    before = {engine: helpers.render(scene, engine, samples=4, name=f"particles_saved_{engine}")
-              for engine in ("cycles", "eevee")}
-    assert before["cycles"][..., :3].max() > 0.5  # the particles show
-    scene.render.image_settings.file_format = "OPEN_EXR"
-    blend = tmp_path / "particles.blend"
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(tmp_path),
-                          f"{blend}=cycles,eevee"], capture_output=True, text=True, timeout=600)
+# Each system baked to frame 20 in a small scene of its own: (recipe, values, camera height).
+SAVED = (("particles", {"count": 4000, "point_radius": 0.06}, 14.0),
+         ("flocking", {"count": 300, "bird_scale": 2.0}, 40.0),
+         ("flocking_skinned", {"count": 300, "bird_scale": 2.0}, 40.0))
+
+
+def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, kit, registry, tmp_path):
+    """Every system: rendered at frame 20 in both engines, saved, and rendered again in a fresh process with no
+    add-on installed (one process for the three files)."""
+    before, jobs = {}, []
+    for recipe_id, values, height in SAVED:
+        bpy.ops.wm.read_homefile(use_empty=True)
+        scene = bpy.context.scene
+        helpers.setup(scene, 64, 48)
+        scene.render.film_transparent = False
+        cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+        cam.location = (0.0, 0.0, height)
+        scene.collection.objects.link(cam)
+        scene.camera = cam
+        helpers.black_world(scene)
+        helpers.sun(scene, (0.3, 0.2, 0.0))
+        recipe = registry.get(recipe_id)
+        params = recipe.resolve({**values, "frame_end": 20})
+        kit.apply_recipe(recipe, scene, [], params)
+        kit.run_bake(recipe, scene, params, report=lambda line: None)
+        scene.frame_set(20)
+        for engine in ("cycles", "eevee"):
+            image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
+            assert image[..., :3].max() > 0.3, (recipe_id, engine)  # the system shows
+            before[recipe_id, engine] = image
+        scene.render.image_settings.file_format = "OPEN_EXR"
+        blend = tmp_path / f"{recipe_id}.blend"
+        bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+        jobs.append(f"{blend}=cycles,eevee")
+    run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(tmp_path), *jobs],
+                         capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
-    for engine, image in before.items():
-        after = helpers.read(tmp_path / f"reopened_particles_{engine}.exr")
-        assert np.abs(after - image).max() < 1e-5, engine
+    for (recipe_id, engine), image in before.items():
+        after = helpers.read(tmp_path / f"reopened_{recipe_id}_{engine}.exr")
+        assert np.abs(after - image).max() < 1e-5, (recipe_id, engine)
 
 
 def test_particle_colour_follows_life_as_the_chapter(fresh, kit, registry):
