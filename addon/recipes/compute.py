@@ -32,6 +32,7 @@ ROTATION_SPEED = 4.0  # REFERENCE.md
 # the flocks (a few kilobytes a frame; a flock takes seconds to form).
 PARTICLE_FRAMES, FLOCK_FRAMES = 100, 250
 SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # REFERENCE.md
+BIRD_COLOR = (0.035, 0.04, 0.05, 1.0)  # dark, like starlings against the sky
 
 
 def _sim():
@@ -88,14 +89,18 @@ def _make_system(scene, recipe, name, group, values):
     return ob, mod
 
 
-def _hidden_object(name, data, recipe_id):
-    """An object outside every scene that a system draws (the bird, its poses), made once per file."""
+ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", or "poses <count>"
+
+
+def _hidden_object(name, data, recipe_id, role):
+    """An object outside every scene that a system draws (the bird, its poses), made once per file and found
+    again by its markers, whatever it is called now."""
     import bpy
 
-    ob = next((o for o in bpy.data.objects if _ours(o, recipe_id) and o.name.startswith(name)), None)
+    ob = next((o for o in bpy.data.objects if _ours(o, recipe_id) and o.get(ROLE_KEY) == role), None)
     if ob is None:
         ob = bpy.data.objects.new(name, data())
-        ob[KEY] = recipe_id
+        ob[KEY], ob[ROLE_KEY] = recipe_id, role
     return ob
 
 
@@ -111,9 +116,9 @@ def _bird_mesh(name="URP Bird"):
     index = mesh.attributes.new(specs.VERTEX, "INT", "POINT")
     index.data.foreach_set("value", np.arange(len(verts), dtype=np.int32))
     mat = bpy.data.materials.new(name)
-    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.32, 0.36, 0.42, 1.0)
+    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = BIRD_COLOR
     mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.6
-    mat.diffuse_color = (0.32, 0.36, 0.42, 1.0)
+    mat.diffuse_color = BIRD_COLOR
     mesh.materials.append(mat)
     return mesh
 
@@ -180,17 +185,14 @@ def _apply_flock(recipe_id, skinned):
 
         recipe = registry.get(recipe_id)
         given = params.get("bird")
-        bird = bpy.data.objects[given] if given else _hidden_object("URP Bird", _bird_mesh, recipe.id)
+        bird = bpy.data.objects[given] if given else _hidden_object("URP Bird", _bird_mesh, recipe.id, "bird")
         (draw,) = builder.build_all(recipe.groups())
         values = {**recipe.socket_values(params), "Bird": bird}
         if skinned:
             fps = scene.render.fps / scene.render.fps_base
             count = flocking.frame_count(fps, params["clip_length"])
-            name = f"URP Bird Poses ({count})"
-            poses = bpy.data.objects.get(name)
-            if poses is None or not _ours(poses, recipe.id):
-                poses = _hidden_object(name, lambda: _pose_mesh(count), recipe.id)
-            values["Poses"] = poses
+            values["Poses"] = _hidden_object(f"URP Bird Poses ({count})", lambda: _pose_mesh(count), recipe.id,
+                                             f"poses {count}")
         ob, _mod = _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
         flap = f", the flap baked into {count} poses" if skinned else ""
         return (f"{recipe.title}: {params['count']:,} boids{flap}; Bake simulates frames "
@@ -431,7 +433,7 @@ def _demo_particles(scene, params):
         target.location = (2.0 * math.cos(a), 2.0 * math.sin(a), 0.0)
         target.keyframe_insert("location", frame=frame)
     kit.demo_setting(scene, sun_energy=0.0, sun_rotation=(0, 0, 0), camera_location=(0.0, 0.0, 16.0),
-                     camera_rotation=(0, 0, 0), lens=28, world_name="URP Black", world_color=(0.0, 0.0, 0.0),
+                     camera_rotation=(0, 0, 0), lens=22, world_name="URP Black", world_color=(0.0, 0.0, 0.0),
                      samples=(4, 4), view_transform="Standard")
     # Left at their defaults, the count and the bake's end are the demo's own (a smaller file).
     for key, value in (("count", DEMO_PARTICLES), ("frame_end", DEMO_FRAME["particles"])):
@@ -448,7 +450,7 @@ def _demo_flock(recipe_id):
 
         recipe = registry.get(recipe_id)
         kit.demo_setting(scene, sun_energy=4.0, sun_rotation=(40, 0, 30), camera_location=(0.0, -22.0, 13.0),
-                         camera_rotation=(60, 0, 0), lens=30, world_name="URP Sky", world_color=(0.45, 0.6, 0.85),
+                         camera_rotation=(60, 0, 0), lens=30, world_name="URP Sky", world_color=(0.6, 0.75, 1.0),
                          samples=(8, 8), view_transform="AgX")
         kit.apply_recipe(recipe, scene, [], params)
         kit.run_bake(recipe, scene, params, report=_progress)
