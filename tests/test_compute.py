@@ -238,6 +238,7 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, kit, regi
         scene.collection.objects.link(cam)
         scene.camera = cam
         helpers.black_world(scene)
+        scene.world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
         helpers.sun(scene, (0.3, 0.2, 0.0))
         recipe = registry.get(recipe_id)
         params = recipe.resolve({**values, "frame_end": 20})
@@ -246,7 +247,7 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, kit, regi
         scene.frame_set(20)
         for engine in ("cycles", "eevee"):
             image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
-            assert image[..., :3].max() > 0.3, (recipe_id, engine)  # the system shows
+            assert np.abs(image[..., :3] - 0.5).max() > 0.3, (recipe_id, engine)  # the system shows on grey
             before[recipe_id, engine] = image
         scene.render.image_settings.file_format = "OPEN_EXR"
         blend = tmp_path / f"{recipe_id}.blend"
