@@ -122,8 +122,16 @@ def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, kit, 
     assert np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
     kit.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "seed": 3}), report=lambda line: None)
     assert sorted(os.listdir(tmp_path / "urp_bake")) == ["URP_Particles"]  # no staging or previous folder left
-    assert not np.array_equal(_cloud(_system(bpy.context.scene, "particles"), 5, "position")["position"],
-                              baked["position"])
+    ob = _system(bpy.context.scene, "particles")
+    assert not np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
+    # Renamed, the system bakes into a folder of its new name and the old one goes; packed, no folder is left.
+    ob.name = "Sparks"
+    kit.run_bake(recipe, bpy.context.scene, params, report=lambda line: None)
+    assert sorted(os.listdir(tmp_path / "urp_bake")) == ["Sparks"]
+    kit.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "storage": "PACKED"}), report=lambda line: None)
+    assert os.listdir(tmp_path / "urp_bake") == []
+    assert np.array_equal(_cloud(_system(bpy.context.scene, "particles"), 5, "position")["position"],
+                          baked["position"])
 
 
 def test_bake_before_apply_is_refused_naming_the_step(fresh, kit, registry):

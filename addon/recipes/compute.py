@@ -247,6 +247,7 @@ def _commit(ob, mod, staging, params):
     """Put the staged frames in as the system's bake (replacing the previous one)."""
     import bpy
 
+    previous = mod.bakes[0].directory if mod.bakes[0].bake_target == "DISK" else ""
     mod = _fresh_modifier(ob, mod)
     bake = mod.bakes[0]
     bake.bake_mode = "ANIMATION"
@@ -263,13 +264,25 @@ def _commit(ob, mod, staging, params):
         os.replace(staging, final)
         shutil.rmtree(old, ignore_errors=True)
         bake.directory = _folder(ob)
+        _drop_folder(previous, keep=_folder(ob))
         return
+    _drop_folder(previous, keep="")
     bake.directory = staging
     with bpy.context.temp_override(object=ob, active_object=ob):
         bpy.ops.object.geometry_node_bake_pack_single(session_uid=ob.session_uid, modifier_name=mod.name,
                                                        bake_id=bake.bake_id)
     shutil.rmtree(staging, ignore_errors=True)
     bake.use_custom_path = False
+
+
+def _drop_folder(directory: str, keep: str) -> None:
+    """Remove a previous bake's folder next to the .blend (the system was renamed, or its bake is packed now):
+    only one of ours, under urp_bake/."""
+    import bpy
+
+    if not directory.startswith(f"//{BAKE_FOLDER}/") or directory == keep or not bpy.data.filepath:
+        return
+    shutil.rmtree(bpy.path.abspath(directory), ignore_errors=True)
 
 
 def _staging(ob, params) -> str:
