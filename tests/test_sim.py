@@ -179,3 +179,40 @@ def test_skinned_frames_are_a_power_of_two_and_wrap(flock_sim):
     for _ in range(10_000):
         flocking.advance_frames(frame, speed, 1 / 60, 10.0, frames)
     assert ((frame >= 0) & (frame < frames)).all()
+
+
+def test_a_new_process_loads_the_compiled_kernels_from_the_cache(tmp_path):
+    """numba compiles each kernel once: a second process finds every kernel in the cache (no compile)."""
+    pytest.importorskip("numba")
+    import os
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    script = f"""
+import sys
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import _package
+from importlib import import_module
+pkg = _package.load()
+compiled = import_module(pkg.__name__ + ".addon.sim.compiled")
+flocking = import_module(pkg.__name__ + ".addon.sim.flocking")
+particles = import_module(pkg.__name__ + ".addon.sim.particles")
+kernels = import_module(pkg.__name__ + ".addon.sim.kernels")
+compiled.step_flock(flocking.initial(3000, 0), 1 / 60)  # the dense grid
+compiled.step_flock(flocking.initial(300, 0, spawn_radius=1000.0), 1 / 60)  # spread thin: the hashed grid
+compiled.step_particles(particles.initial(300, 0), (0.0, 0.0), 1 / 60)
+for name in ("particle_step", "hashed_sums", "dense_sums"):
+    stats = getattr(kernels, name).stats
+    print(name, sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))
+"""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300, env=env)
+            for _ in range(2)]
+    for run in runs:
+        assert run.returncode == 0, run.stderr[-2000:]
+    first, second = (dict((line.split()[0], line.split()[1:]) for line in run.stdout.split("\n") if line)
+                     for run in runs)
+    assert all(misses != "0" for _hits, misses in first.values()), first
+    assert all(hits != "0" and misses == "0" for hits, misses in second.values()), second
