@@ -36,7 +36,9 @@ ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 #   handlers() -> {name: fn}    bpy.app.handlers the add-on keeps while enabled (e.g. "depsgraph_update_post")
 #   views(scene) -> [(label, engine, prepare)]  more gallery renders of the demo (a comparison): prepare()
 #                               changes the scene and returns a function that puts it back
-HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views")
+#   status(scene) -> str        one line the sidebar shows under Bake and Clear: what is baked (cheap: it runs
+#                               on every redraw)
+HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status")
 
 STRING_MAX = 1024
 

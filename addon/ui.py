@@ -39,6 +39,8 @@ def recipe_panel_class(recipe: registry.Recipe):
                 row.operator("urp.bake", icon="RENDER_ANIMATION").recipe = recipe.id
             if recipe.hook("clear"):
                 row.operator("urp.clear", icon="TRASH").recipe = recipe.id
+        if recipe.hook("status"):
+            layout.label(text=recipe.hook("status")(context.scene), icon="INFO")
         for cls in recipe.hook("operators")() if recipe.hook("operators") else ():
             layout.operator(cls.bl_idname, icon=getattr(cls, "urp_icon", "NONE"))
         layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id

@@ -153,6 +153,8 @@ def _instances(ob, frame):
     bpy.context.scene.frame_set(frame)
     geo = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry()
     pc = geo.instances_pointcloud()
+    if pc is None:  # no instances
+        return np.empty((0, 4, 4), np.float32)
     data = np.empty(len(pc.points) * 16, np.float32)
     pc.attributes["instance_transform"].data.foreach_get("value", data)
     return data.reshape(-1, 4, 4).transpose(0, 2, 1)  # Blender's column-major matrices, as rows
@@ -296,3 +298,17 @@ def test_compiled_kernels_are_cached_in_the_extensions_user_folder(fresh, kit, r
     sandbox = os.environ["BLENDER_USER_RESOURCES"]
     assert cache.startswith(sandbox) and "urp_cookbook" in cache, cache
     assert any(name.endswith(".nbi") for _root, _dirs, files in os.walk(cache) for name in files)
+
+
+def test_the_sidebar_says_what_is_baked(fresh, kit, registry):
+    recipe = registry.get("flocking")
+    status = recipe.hook("status")
+    assert status(fresh) == "No system yet: Apply to Scene creates Flocking"
+    params = recipe.resolve({"count": 50, "frame_end": 5})
+    kit.apply_recipe(recipe, fresh, [], params)
+    assert status(fresh) == "URP Flock: not baked"
+    kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    assert status(fresh) == "URP Flock: frames 1-5 baked, in .blend"
+    bpy.ops.urp.clear(recipe="flocking")
+    assert status(fresh) == "URP Flock: not baked"
+    assert len(_instances(_system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too

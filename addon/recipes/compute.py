@@ -22,6 +22,7 @@ from ..sim import flocking as flocking_defaults  # constants only: its numpy loa
 CHAPTER = "Compute shaders"
 KEY = "urp_simulation"  # on our systems, birds and targets: the recipe id
 TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
+BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set when a bake goes in
 BAKE_FOLDER = "urp_bake"  # next to the .blend: one folder per system
 STORAGE = (("PACKED", "In .blend", "Pack the bake into the .blend file: one file to move, and a larger one"),
            ("DISK", "Next to .blend", "Write the bake into a urp_bake folder next to the saved .blend file "
@@ -247,6 +248,7 @@ def _commit(ob, mod, staging, params):
     """Put the staged frames in as the system's bake (replacing the previous one)."""
     import bpy
 
+    ob[BAKED_KEY] = f"{params['frame_start']} {params['frame_end']} {params['storage']}"
     previous = mod.bakes[0].directory if mod.bakes[0].bake_target == "DISK" else ""
     mod = _fresh_modifier(ob, mod)
     bake = mod.bakes[0]
@@ -426,8 +428,24 @@ def _clear(recipe_id):
             bpy.ops.object.geometry_node_bake_delete_single(session_uid=ob.session_uid, modifier_name=mod.name,
                                                             bake_id=bake.bake_id)
         _fresh_modifier(ob, mod)
+        ob.pop(BAKED_KEY, None)
         return f"Cleared the bake of {ob.name}"
     return clear
+
+
+def _status(recipe_id):
+    def status(scene):
+        from .. import registry
+
+        ob = system(scene, recipe_id)
+        if ob is None:
+            return f"No system yet: Apply to Scene creates {registry.get(recipe_id).title}"
+        baked = ob.get(BAKED_KEY, "").split()
+        if len(baked) != 3:
+            return f"{ob.name}: not baked"
+        where = dict((k, v) for k, v, _d in STORAGE)[baked[2]].lower()
+        return f"{ob.name}: frames {baked[0]}-{baked[1]} baked, {where}"
+    return status
 
 
 # ------------------------------------------------------------------------------------------------ demos
@@ -539,7 +557,7 @@ PARTICLES = register_recipe(
         apply=_apply_particles,
         build_demo=_demo_particles,
         hooks=SimpleNamespace(validate=_validate, bake=_baker("particles", _particle_start, _particle_write),
-                              clear=_clear("particles")),
+                              clear=_clear("particles"), status=_status("particles")),
     )
 )
 
@@ -565,7 +583,7 @@ FLOCKING = register_recipe(
         apply=_apply_flock("flocking", False),
         build_demo=_demo_flock("flocking"),
         hooks=SimpleNamespace(validate=_validate, bake=_baker("flocking", _flock_start(False), _flock_write),
-                              clear=_clear("flocking")),
+                              clear=_clear("flocking"), status=_status("flocking")),
     )
 )
 
@@ -592,7 +610,7 @@ SKINNED = register_recipe(
         target="SCENE",
         apply=_apply_flock("flocking_skinned", True),
         build_demo=_demo_flock("flocking_skinned"),
-        hooks=SimpleNamespace(validate=_validate, clear=_clear("flocking_skinned"),
+        hooks=SimpleNamespace(validate=_validate, clear=_clear("flocking_skinned"), status=_status("flocking_skinned"),
                               bake=_baker("flocking_skinned", _flock_start(True), _flock_write)),
     )
 )
