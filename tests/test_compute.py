@@ -300,7 +300,7 @@ def test_compiled_kernels_are_cached_in_the_extensions_user_folder(fresh, kit, r
     assert any(name.endswith(".nbi") for _root, _dirs, files in os.walk(cache) for name in files)
 
 
-def test_the_sidebar_says_what_is_baked(fresh, kit, registry):
+def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, kit, registry):
     recipe = registry.get("flocking")
     status = recipe.hook("status")
     assert status(fresh) == "No system yet: Apply to Scene creates Flocking"
@@ -309,6 +309,12 @@ def test_the_sidebar_says_what_is_baked(fresh, kit, registry):
     assert status(fresh) == "URP Flock: not baked"
     kit.run_bake(recipe, fresh, params, report=lambda line: None)
     assert status(fresh) == "URP Flock: frames 1-5 baked, in .blend"
+    # Applying again changes the drawing and keeps the bake.
+    before = _instances(_system(fresh, "flocking"), 3)
+    kit.apply_recipe(recipe, fresh, [], recipe.resolve({**params, "bird_scale": 2.0}))
+    after = _instances(_system(fresh, "flocking"), 3)
+    assert len(after) == 50 and np.allclose(after[:, :3, :3], 2.0 * before[:, :3, :3], atol=1e-6)
+    assert np.array_equal(after[:, :3, 3], before[:, :3, 3])
     bpy.ops.urp.clear(recipe="flocking")
     assert status(fresh) == "URP Flock: not baked"
     assert len(_instances(_system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too
