@@ -785,8 +785,10 @@ BAKE_FRAMES = 100
 
 def _bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Figure]:
     """The recipe's bake of BAKE_FRAMES frames into the .blend: seconds (against numpy writing as many bytes),
-    saved-file megabytes (against the baked arrays' own bytes, ``point_bytes`` per point and frame), and the
-    memory it held while simulating beyond its start (peak RSS; against one frame in the file)."""
+    saved-file megabytes (against the baked arrays' own bytes, ``point_bytes`` per point and frame), Blender's
+    memory growth while the simulation runs (peak RSS beyond its start; against one frame in the file), and the
+    simulation process's peak memory over BAKE_FRAMES frames against its peak over 2 (flat: it holds no more
+    frames however long the bake)."""
     import bpy
 
     registry, kit = ctx.source("addon.registry"), ctx.source("addon.kit")
@@ -795,11 +797,13 @@ def _bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[F
     scene = bpy.context.scene
     params = recipe.resolve({**values, "frame_end": BAKE_FRAMES})
     kit.apply_recipe(recipe, scene, [], params)
-    kit.run_bake(recipe, scene, recipe.resolve({**params, "frame_end": 2}), report=lambda line: None)  # warm
-    base, peak = _rss_mb(), [0.0]
+    short = []  # the last progress line of a 2-frame bake (also the warm-up: numba's cache, the page cache)
+    kit.run_bake(recipe, scene, recipe.resolve({**params, "frame_end": 2}), report=short.append)
+    base, peak, lines = _rss_mb(), [0.0], []
 
     def report(line):
         peak[0] = max(peak[0], _rss_mb())
+        lines.append(line)
 
     start = time.perf_counter()
     kit.run_bake(recipe, scene, params, report=report)
@@ -826,9 +830,19 @@ def _bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[F
         timing(f"{recipe_id}, bake {BAKE_FRAMES} frames", took, "numpy writing the same bytes", written, **sizes),
         Figure(f"{recipe_id}, .blend size, {BAKE_FRAMES} frames", size, "the baked arrays' bytes",
                values["count"] * point_bytes * BAKE_FRAMES / 1e6, "MB", sizes),
-        Figure(f"{recipe_id}, memory held while baking", max(peak[0] - base, 0.0), "one frame in the file",
+        Figure(f"{recipe_id}, Blender's memory while baking", max(peak[0] - base, 0.0), "one frame in the file",
                per_frame, "MB", sizes),
+        *([Figure(f"{recipe_id}, simulation process peak, {BAKE_FRAMES} frames", _peak(lines[-1]),
+                  "its peak over 2 frames", _peak(short[-1]), "MB", sizes)] if _peak(lines[-1]) else []),
     ]
+
+
+def _peak(line: str) -> float | None:
+    """The simulation process's peak memory from its progress line ("..., 123 MB peak"), if it gave one."""
+    import re
+
+    found = re.search(r"([\d.]+) MB peak", line)
+    return float(found.group(1)) if found else None
 
 
 FLOCK_COUNTS = (1000, 5000, 20_000, 100_000)

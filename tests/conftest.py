@@ -126,3 +126,10 @@ def spec(urp):
     import importlib
 
     return importlib.import_module(f"{MODULE}.node_groups.spec")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The kernel tests that load numba into this process run last: no EEVEE render after them shares the process
+    with numba's LLVM beside the one Mesa's software OpenGL loads (the add-on runs its bakes in a process of
+    their own for the same reason)."""
+    items.sort(key=lambda item: item.path.name == "test_sim.py")

@@ -4,6 +4,7 @@ facing their heading, skinned birds show the pose of their own frame, and the sa
 without the add-on."""
 
 import importlib
+import importlib.util
 import math
 import os
 import subprocess
@@ -290,13 +291,16 @@ def test_particle_colour_follows_life_as_the_chapter(fresh, kit, registry):
     assert not math.isnan(life)
 
 
-def test_compiled_kernels_are_cached_in_the_extensions_user_folder(fresh, kit, registry, sim):
-    if not sim["compiled"].available():
-        pytest.skip("numba is not importable here")
+def test_the_simulation_runs_outside_blender_and_caches_its_kernels_in_the_extension_folder(fresh, kit, registry,
+                                                                                            sim, urp):
+    """The bake's kernels run in a process of their own (no numba, so no second LLVM, in Blender's), and numba
+    keeps what it compiled in the extension's user folder."""
+    if importlib.util.find_spec("numba") is None:
+        pytest.skip("numba is not installed here")
     _particles(fresh, kit, registry, count=100, frame_end=3)
-    cache = os.environ.get("NUMBA_CACHE_DIR", "")
-    sandbox = os.environ["BLENDER_USER_RESOURCES"]
-    assert cache.startswith(sandbox) and "urp_cookbook" in cache, cache
+    assert "numba" not in sys.modules, "numba was imported into Blender's process (by the bake, or a test before)"
+    cache = bpy.utils.extension_path_user(urp.__name__, path="numba_cache")
+    assert cache.startswith(os.environ["BLENDER_USER_RESOURCES"]), cache
     assert any(name.endswith(".nbi") for _root, _dirs, files in os.walk(cache) for name in files)
 
 
@@ -318,3 +322,20 @@ def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, kit, regi
     bpy.ops.urp.clear(recipe="flocking")
     assert status(fresh) == "URP Flock: not baked"
     assert len(_instances(_system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too
+
+
+def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, kit, registry, urp, monkeypatch):
+    recipe, params, ob = _particles(fresh, kit, registry, count=200, frame_end=4)
+    before = _cloud(ob, 3, "position")["position"]
+    compute = importlib.import_module(f"{urp.__name__}.addon.recipes.compute")
+    real = compute._job
+
+    def broken(*args):
+        job = real(*args)
+        del job["targets"]  # the worker meets a job it cannot run
+        return job
+
+    monkeypatch.setattr(compute, "_job", broken)
+    with pytest.raises(registry.RecipeError, match="The simulation failed: KeyError"):
+        kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 5}), report=lambda line: None)
+    assert np.array_equal(_cloud(ob, 3, "position")["position"], before)

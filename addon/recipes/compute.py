@@ -2,7 +2,8 @@
 
 Unity runs these kernels in compute shaders every frame. Here applying a recipe creates the system (an object
 whose geometry-nodes modifier draws a Bake node), and **Bake** runs the kernels of ``addon.sim`` (compiled with
-numba where it imports, numpy otherwise) over the frame range, writing each frame in Blender's own bake format
+numba where it imports, numpy otherwise) over the frame range in a process of its own (``sim/worker.py``: no
+second LLVM in Blender's process, no simulation memory in it), writing each frame in Blender's own bake format
 into a staging folder; after the last frame the bake goes in at once, packed into the .blend or in a folder
 next to it. Blender reads it back, so the file renders any frame, in any order, on a machine without the
 add-on; Esc (or closing the bake early) keeps the previous bake. Positions are in the system object's space:
@@ -36,21 +37,17 @@ SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # REFERENCE.md
 BIRD_COLOR = (0.035, 0.04, 0.05, 1.0)  # dark, like starlings against the sky
 
 
-def _sim():
-    """The kernels, loaded on the first simulation (never when the add-on is enabled); numba caches its
-    compiled kernels in the extension's user folder."""
-    if "NUMBA_CACHE_DIR" not in os.environ:
-        try:
-            import bpy
+def _numba_cache() -> str:
+    """Where the simulation process keeps numba's compiled kernels: the extension's user folder (a temporary
+    one when the add-on runs from a source tree, not installed)."""
+    import tempfile
 
-            os.environ["NUMBA_CACHE_DIR"] = bpy.utils.extension_path_user(
-                __package__.rsplit(".", 2)[0], path="numba_cache", create=True)
-        except (ValueError, KeyError, AttributeError):
-            pass  # not installed as an extension (scripts, tests): numba's own cache folder
-    from ..sim import bakefile, compiled, flocking, particles
+    try:
+        import bpy
 
-    return SimpleNamespace(bakefile=bakefile, compiled=compiled, flocking=flocking, particles=particles,
-                           fast=compiled.available())
+        return bpy.utils.extension_path_user(__package__.rsplit(".", 2)[0], path="numba_cache", create=True)
+    except (ValueError, KeyError, AttributeError):
+        return os.path.join(tempfile.gettempdir(), "urp_cookbook_numba_cache")
 
 
 # ------------------------------------------------------------------------------------------------ systems
@@ -306,113 +303,108 @@ def _staging(ob, params) -> str:
     return tempfile.mkdtemp(prefix="urp_bake_")
 
 
-def _targets(scene, ob, target, frames):
+def _targets(scene, ob, target, frames) -> list:
     """The target's (x, y) in the system's space at each frame: one frame change per frame only if it moves."""
     moving = target.animation_data is not None or target.parent is not None or len(target.constraints) > 0 \
         or ob.animation_data is not None
-    here = scene.frame_current
+    here, out = scene.frame_current, []
     for frame in frames:
         if moving:
             scene.frame_set(frame)
         local = ob.matrix_world.inverted() @ target.matrix_world.translation
-        yield float(local.x), float(local.y)
+        out.append((float(local.x), float(local.y)))
     if moving:
         scene.frame_set(here)
+    return out
 
 
-def _baker(recipe_id, start, write):
-    """The bake hook: ``start(scene, ob, params, sim, frames)`` returns the state, ``write(state, frame, staging,
-    sim, dt, first)`` steps it (unless first) and writes the frame, returning a progress text."""
+def _job(recipe_id, scene, ob, params, frames) -> dict:
+    """The worker's job (addon/sim/worker.py) for this system and its parameters."""
+    import bpy
+
+    job = {"frames": list(frames), "dt": scene.render.fps_base / scene.render.fps, "count": params["count"],
+           "seed": params["seed"], "names": {"life": specs.LIFE, "heading": specs.HEADING, "frame": specs.FRAME}}
+    if recipe_id == "particles":
+        target = bpy.data.objects.get(params["target"]) if params["target"] else ob.get(TARGET_KEY)
+        if target is None:
+            raise RecipeError("The particles have no target: set Target or apply Particles again")
+        return {**job, "kind": "particles", "targets": _targets(scene, ob, target, frames)}
+    job.update(kind="flock", spawn_radius=params["spawn_radius"], speed=params["boid_speed"],
+               variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"],
+               rotation_speed=params["rotation_speed"])
+    if recipe_id == "flocking_skinned":
+        from ..sim import flocking
+
+        fps = scene.render.fps / scene.render.fps_base
+        job.update(poses=flocking.frame_count(fps, params["clip_length"]), frame_speed=params["frame_speed"])
+    return job
+
+
+def _worker(job):
+    """Start the simulation process: Blender's Python running addon/sim/worker.py on ``job``. Returns the
+    process and the file its error output goes to."""
+    import json
+    import subprocess
+    import sys
+    import tempfile
+
+    from ..sim import worker
+
+    sim_dir = os.path.dirname(os.path.abspath(worker.__file__))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p), "NUMBA_CACHE_DIR": _numba_cache()}
+    errors = tempfile.TemporaryFile(mode="w+")
+    try:
+        process = subprocess.Popen([sys.executable, "-c", worker.BOOT, sim_dir], stdin=subprocess.PIPE,
+                                   stdout=subprocess.PIPE, stderr=errors, text=True, env=env)
+    except OSError as exc:
+        errors.close()
+        raise RecipeError(f"Cannot start the simulation ({sys.executable}): {exc}") from None
+    process.stdin.write(json.dumps(job))
+    process.stdin.close()
+    return process, errors
+
+
+def _baker(recipe_id):
+    """The bake hook: the worker simulates and writes each frame into the staging folder, one progress step per
+    frame; after the last, the frames go in as the bake. Closing it early stops the worker and keeps the
+    previous bake."""
 
     def bake(scene, params):
         from .. import registry
 
         recipe = registry.get(recipe_id)
         ob, mod = _require_system(scene, recipe)
+        frames = range(params["frame_start"], params["frame_end"] + 1)
+        job = _job(recipe_id, scene, ob, params, frames)
         staging = _staging(ob, params)
-        committed = False
+        job["staging"] = staging
+        committed, process, errors = False, None, None
         try:
-            sim = _sim()
-            frames = range(params["frame_start"], params["frame_end"] + 1)
-            dt = scene.render.fps_base / scene.render.fps
-            state = start(scene, ob, params, sim, frames)
-            for i, frame in enumerate(frames):
-                text = write(state, frame, staging, sim, dt, i == 0)
-                yield i + 1, len(frames), f"frame {frame}: {text}"
+            process, errors = _worker(job)
+            for line in process.stdout:
+                kind, _, rest = line.rstrip("\n").partition(" ")
+                if kind == "FRAME":
+                    done, total, text = rest.split(" ", 2)
+                    yield int(done), int(total), f"frame {frames[int(done) - 1]}: {text}"
+                elif kind == "ERROR":
+                    raise RecipeError(f"The simulation failed: {rest}")
+            if process.wait() != 0:
+                errors.seek(0)
+                last = (errors.read().strip().splitlines() or ["no message"])[-1]
+                raise RecipeError(f"The simulation stopped (exit {process.returncode}): {last}")
             _commit(ob, mod, staging, params)
             committed = True
         finally:
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
+            if process is not None:
+                process.stdout.close()
+            if errors is not None:
+                errors.close()
             if not committed:
                 shutil.rmtree(staging, ignore_errors=True)
     return bake
-
-
-def _particle_start(scene, ob, params, sim, frames):
-    import bpy
-
-    target = bpy.data.objects.get(params["target"]) if params["target"] else ob.get(TARGET_KEY)
-    if target is None:
-        raise RecipeError("The particles have no target: set Target or apply Particles again")
-    import numpy as np
-
-    state = sim.particles.initial(params["count"], params["seed"])
-    return SimpleNamespace(s=state, targets=_targets(scene, ob, target, frames),
-                           xyz=np.empty((params["count"], 3), np.float32))
-
-
-def _particle_write(state, frame, staging, sim, dt, first):
-    target = next(state.targets)
-    s = state.s
-    if not first:
-        (sim.compiled.step_particles if sim.fast else sim.particles.step_numpy)(s, target, dt)
-    state.xyz[:, 0], state.xyz[:, 1], state.xyz[:, 2] = s.x, s.y, s.z
-    size = sim.bakefile.write_frame(staging, frame, s.count, [("position", "FLOAT_VECTOR", state.xyz),
-                                                              (specs.LIFE, "FLOAT", s.life)])
-    return f"{s.count:,} particles, {size / 1e6:.1f} MB"
-
-
-def _flock_start(skinned):
-    def start(scene, ob, params, sim, frames):
-        import numpy as np
-
-        flock = sim.flocking.initial(params["count"], params["seed"], params["spawn_radius"],
-                                     speed=params["boid_speed"], variation=params["speed_variation"],
-                                     neighbour_distance=params["neighbour_distance"])
-        n = flock.count
-        state = SimpleNamespace(flock=flock, heading=np.stack([flock.dx, flock.dy, flock.dz], axis=1),
-                                xyz=np.empty((n, 3), np.float32), turn=params["rotation_speed"], frames=None)
-        if skinned:
-            fps = scene.render.fps / scene.render.fps_base
-            state.poses = sim.flocking.frame_count(fps, params["clip_length"])
-            state.frame_speed = params["frame_speed"]
-            rng = np.random.default_rng(params["seed"] + 1)
-            state.frames = (rng.random(n) * state.poses).astype(np.float32)
-        return state
-    return start
-
-
-def _flock_write(state, frame, staging, sim, dt, first):
-    import numpy as np
-
-    f = state.flock
-    if not first:
-        speed = sim.flocking.speeds(f)  # this step's speed per boid (the kernel moves by the same)
-        (sim.compiled.step_flock if sim.fast else sim.flocking.step_numpy)(f, dt)
-        # The drawn bird turns towards the boid's direction at Rotation Speed (the sample's Slerp by
-        # rotationSpeed × deltaTime), normalised.
-        direction = np.stack([f.dx, f.dy, f.dz], axis=1)
-        direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
-        h = state.heading
-        h += (direction - h) * np.float32(min(1.0, state.turn * dt))
-        h /= np.maximum(np.linalg.norm(h, axis=1, keepdims=True), 1e-12)
-        if state.frames is not None:
-            sim.flocking.advance_frames(state.frames, speed, dt, state.frame_speed, state.poses)
-    state.xyz[:, 0], state.xyz[:, 1], state.xyz[:, 2] = f.px, f.py, f.pz
-    attributes = [("position", "FLOAT_VECTOR", state.xyz), (specs.HEADING, "FLOAT_VECTOR", state.heading)]
-    if state.frames is not None:
-        attributes.append((specs.FRAME, "FLOAT", state.frames))
-    sim.bakefile.write_frame(staging, frame, f.count, attributes)
-    return f"{f.count:,} boids, polarisation {sim.flocking.polarisation(f):.2f}"
 
 
 def _clear(recipe_id):
@@ -556,7 +548,7 @@ PARTICLES = register_recipe(
         target="SCENE",
         apply=_apply_particles,
         build_demo=_demo_particles,
-        hooks=SimpleNamespace(validate=_validate, bake=_baker("particles", _particle_start, _particle_write),
+        hooks=SimpleNamespace(validate=_validate, bake=_baker("particles"),
                               clear=_clear("particles"), status=_status("particles")),
     )
 )
@@ -582,7 +574,7 @@ FLOCKING = register_recipe(
         target="SCENE",
         apply=_apply_flock("flocking", False),
         build_demo=_demo_flock("flocking"),
-        hooks=SimpleNamespace(validate=_validate, bake=_baker("flocking", _flock_start(False), _flock_write),
+        hooks=SimpleNamespace(validate=_validate, bake=_baker("flocking"),
                               clear=_clear("flocking"), status=_status("flocking")),
     )
 )
@@ -611,6 +603,6 @@ SKINNED = register_recipe(
         apply=_apply_flock("flocking_skinned", True),
         build_demo=_demo_flock("flocking_skinned"),
         hooks=SimpleNamespace(validate=_validate, clear=_clear("flocking_skinned"), status=_status("flocking_skinned"),
-                              bake=_baker("flocking_skinned", _flock_start(True), _flock_write)),
+                              bake=_baker("flocking_skinned")),
     )
 )

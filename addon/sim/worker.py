@@ -1,0 +1,106 @@
+"""The bake's simulation, run in its own process: a job in, frames in Blender's bake format out, progress lines.
+
+The add-on starts this with Blender's Python and waits on its progress. Running it in another process keeps
+numba's LLVM out of Blender's own process, where a second LLVM can crash (Blender's OSL and GPU drivers, or
+Mesa's software OpenGL, load one too). It also keeps the kernels' memory out of Blender.
+
+The job is JSON on stdin:
+
+    {"kind": "particles" | "flock", "frames": [first, ..., last], "dt": seconds, "count": n, "seed": s,
+     "staging": folder, "names": {"life": ..., "heading": ..., "frame": ...} (the attributes to write),
+     particles: "targets": [[x, y] per frame],
+     flock: "spawn_radius", "speed", "variation", "neighbour_distance", "rotation_speed",
+            skinned flocks also "poses" (the pose count) and "frame_speed"}
+
+stdout gets one ``FRAME done total text`` line per frame written, and ``ERROR text`` if the job fails.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+from . import bakefile, compiled, flocking, particles
+
+def simulate(job, emit) -> None:
+    """Run ``job`` (the dict above), calling ``emit(done, total, text)`` after each frame is written."""
+    import numpy as np
+
+    frames, dt, staging, names = job["frames"], float(job["dt"]), job["staging"], job["names"]
+    fast = compiled.available()
+    if job["kind"] == "particles":
+        s = particles.initial(job["count"], job["seed"])
+        xyz = np.empty((s.count, 3), np.float32)
+        step = compiled.step_particles if fast else particles.step_numpy
+        for i, frame in enumerate(frames):
+            if i:
+                step(s, job["targets"][i], dt)
+            xyz[:, 0], xyz[:, 1], xyz[:, 2] = s.x, s.y, s.z
+            size = bakefile.write_frame(staging, frame, s.count, [("position", "FLOAT_VECTOR", xyz),
+                                                                  (names["life"], "FLOAT", s.life)])
+            emit(i + 1, len(frames), f"{s.count:,} particles, {size / 1e6:.1f} MB")
+        return
+    f = flocking.initial(job["count"], job["seed"], job["spawn_radius"], speed=job["speed"],
+                         variation=job["variation"], neighbour_distance=job["neighbour_distance"])
+    n = f.count
+    heading = np.stack([f.dx, f.dy, f.dz], axis=1)
+    xyz = np.empty((n, 3), np.float32)
+    turn = float(job["rotation_speed"])
+    poses = job.get("poses")
+    animation = None
+    if poses:
+        rng = np.random.default_rng(job["seed"] + 1)
+        animation = (rng.random(n) * poses).astype(np.float32)
+    step = compiled.step_flock if fast else flocking.step_numpy
+    for i, frame in enumerate(frames):
+        if i:
+            speed = flocking.speeds(f)  # this step's speed per boid (the kernel moves by the same)
+            step(f, dt)
+            # The drawn bird turns towards the boid's direction at Rotation Speed (the sample's Slerp by
+            # rotationSpeed × deltaTime), normalised.
+            direction = np.stack([f.dx, f.dy, f.dz], axis=1)
+            direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-12)
+            heading += (direction - heading) * np.float32(min(1.0, turn * dt))
+            heading /= np.maximum(np.linalg.norm(heading, axis=1, keepdims=True), 1e-12)
+            if animation is not None:
+                flocking.advance_frames(animation, speed, dt, job["frame_speed"], poses)
+        xyz[:, 0], xyz[:, 1], xyz[:, 2] = f.px, f.py, f.pz
+        attributes = [("position", "FLOAT_VECTOR", xyz), (names["heading"], "FLOAT_VECTOR", heading)]
+        if animation is not None:
+            attributes.append((names["frame"], "FLOAT", animation))
+        bakefile.write_frame(staging, frame, n, attributes)
+        emit(i + 1, len(frames), f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}")
+
+
+def peak_mb() -> float | None:
+    """This process's peak memory so far (None where the platform does not say: Windows)."""
+    try:
+        import resource
+    except ImportError:
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10  # bytes on macOS, KiB on Linux
+
+
+def main() -> int:
+    def emit(done, total, text):
+        peak = peak_mb()
+        print(f"FRAME {done} {total} {text}" + (f", {peak:.0f} MB peak" if peak else ""), flush=True)
+
+    try:
+        simulate(json.load(sys.stdin), emit)
+    except Exception as exc:  # the add-on shows this line to the user
+        print(f"ERROR {type(exc).__name__}: {exc}", flush=True)
+        return 1
+    return 0
+
+
+# Blender's Python runs this file's package by path (``python -c BOOT addon/sim``): see ``BOOT``.
+BOOT = ("import importlib.util, sys\n"
+        "spec = importlib.util.spec_from_file_location('urp_sim', sys.argv[1] + '/__init__.py', "
+        "submodule_search_locations=[sys.argv[1]])\n"
+        "pkg = importlib.util.module_from_spec(spec)\n"
+        "sys.modules['urp_sim'] = pkg\n"
+        "spec.loader.exec_module(pkg)\n"
+        "from urp_sim import worker\n"
+        "sys.exit(worker.main())\n")
