@@ -355,7 +355,8 @@ def _worker(job):
     errors = tempfile.TemporaryFile(mode="w+")
     try:
         process = subprocess.Popen([sys.executable, "-c", worker.BOOT, sim_dir], stdin=subprocess.PIPE,
-                                   stdout=subprocess.PIPE, stderr=errors, text=True, env=env)
+                                   stdout=subprocess.PIPE, stderr=errors, text=True, env=env,
+                                   creationflags=getattr(subprocess, "CREATE_NO_WINDOW", 0))  # Windows: no console
     except OSError as exc:
         errors.close()
         raise RecipeError(f"Cannot start the simulation ({sys.executable}): {exc}") from None
