@@ -184,12 +184,17 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
     return mat, node
 
 
+def find_group_modifier(ob, group):
+    """The object's geometry-nodes modifier running ``group`` (whatever the user renamed it to), or None."""
+    return next((m for m in ob.modifiers if m.type == "NODES" and m.node_group == group), None)
+
+
 def group_modifier(ob, group, name: str, values: dict):
-    """The object's geometry-nodes modifier running ``group`` (whatever the user renamed it to; added as ``name``
-    when there is none), its inputs set from ``values`` (input name -> value)."""
+    """The object's geometry-nodes modifier running ``group`` (added as ``name`` when there is none), its inputs
+    set from ``values`` (input name -> value)."""
     from ..node_groups.builder import socket_identifiers
 
-    mod = next((m for m in ob.modifiers if m.type == "NODES" and m.node_group == group), None)
+    mod = find_group_modifier(ob, group)
     if mod is None:
         mod = ob.modifiers.new(name, "NODES")
         mod.node_group = group

@@ -18,7 +18,7 @@ from types import SimpleNamespace
 
 from ...node_groups import compute as specs
 from ..registry import Param, Recipe, RecipeError, register_recipe
-from ..sim import flocking as flocking_defaults  # constants only: its numpy loads inside its functions
+from ..sim import flocking  # its constants; numpy loads inside its functions only
 
 CHAPTER = "Compute shaders"
 KEY = "urp_simulation"  # on our systems, birds and targets: the recipe id
@@ -34,7 +34,7 @@ ROTATION_SPEED = 4.0  # REFERENCE.md
 # the flocks (a few kilobytes a frame; a flock takes seconds to form).
 PARTICLE_FRAMES, FLOCK_FRAMES = 100, 250
 SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # REFERENCE.md
-BIRD_COLOR = (0.035, 0.04, 0.05, 1.0)  # dark, like starlings against the sky
+BIRD_COLOR = (0.035, 0.04, 0.05)  # dark, like starlings against the sky
 
 
 def _numba_cache() -> str:
@@ -67,13 +67,9 @@ def system(scene, recipe_id):
     return next((ob for ob in scene.objects if _ours(ob, recipe_id) and ob.type == "MESH"), None)
 
 
-def _modifier(ob, group):
-    return next((m for m in ob.modifiers if m.type == "NODES" and m.node_group == group), None)
-
-
 def _make_system(scene, recipe, name, group, values):
     """The recipe's system object (made at the world origin when the scene has none), its modifier's inputs
-    set from ``values``. Returns (object, modifier)."""
+    set from ``values``."""
     import bpy
 
     from .. import kit
@@ -83,8 +79,8 @@ def _make_system(scene, recipe, name, group, values):
         ob = bpy.data.objects.new(name, bpy.data.meshes.new(name))
         ob[KEY] = recipe.id
         scene.collection.objects.link(ob)
-    mod = kit.group_modifier(ob, group, name, values)
-    return ob, mod
+    kit.group_modifier(ob, group, name, values)
+    return ob
 
 
 ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", or "poses <count>"
@@ -106,6 +102,7 @@ def _bird_mesh(name="URP Bird"):
     import bpy
     import numpy as np
 
+    from .. import kit
     from ..sim import bird
 
     verts, faces = bird.rest()
@@ -113,10 +110,8 @@ def _bird_mesh(name="URP Bird"):
     mesh.from_pydata(verts, [], faces)
     index = mesh.attributes.new(specs.VERTEX, "INT", "POINT")
     index.data.foreach_set("value", np.arange(len(verts), dtype=np.int32))
-    mat = bpy.data.materials.new(name)
-    mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = BIRD_COLOR
+    mat = kit._principled_material(name, BIRD_COLOR)
     mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.6
-    mat.diffuse_color = BIRD_COLOR
     mesh.materials.append(mat)
     return mesh
 
@@ -166,11 +161,16 @@ def _apply_particles(scene, objects, params):
     draw, color = builder.build_all(PARTICLES.groups())
     material, _node = kit.group_material("URP Particles", color, PARTICLES.id, {"ALL": "Shader"})
     target = target or _particle_target(scene)
-    ob, _mod = _make_system(scene, PARTICLES, "URP Particles", draw,
-                            {**PARTICLES.socket_values(params), "Material": material})
+    ob = _make_system(scene, PARTICLES, "URP Particles", draw,
+                      {**PARTICLES.socket_values(params), "Material": material})
     ob[TARGET_KEY] = target
     return (f"URP Particles: {params['count']:,} particles pulled towards {target.name}; Bake simulates frames "
             f"{params['frame_start']}-{params['frame_end']}")
+
+
+def _pose_count(scene, params) -> int:
+    """How many poses the flap clip is baked into: the power of two nearest to the scene's fps × its length."""
+    return flocking.frame_count(scene.render.fps / scene.render.fps_base, params["clip_length"])
 
 
 def _apply_flock(recipe_id, skinned):
@@ -179,7 +179,6 @@ def _apply_flock(recipe_id, skinned):
 
         from ...node_groups import builder
         from .. import registry
-        from ..sim import flocking
 
         recipe = registry.get(recipe_id)
         given = params.get("bird")
@@ -187,11 +186,10 @@ def _apply_flock(recipe_id, skinned):
         (draw,) = builder.build_all(recipe.groups())
         values = {**recipe.socket_values(params), "Bird": bird}
         if skinned:
-            fps = scene.render.fps / scene.render.fps_base
-            count = flocking.frame_count(fps, params["clip_length"])
+            count = _pose_count(scene, params)
             values["Poses"] = _hidden_object(f"URP Bird Poses ({count})", lambda: _pose_mesh(count), recipe.id,
                                              f"poses {count}")
-        ob, _mod = _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
+        _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
         flap = f", the flap baked into {count} poses" if skinned else ""
         return (f"{recipe.title}: {params['count']:,} boids{flap}; Bake simulates frames "
                 f"{params['frame_start']}-{params['frame_end']}")
@@ -208,18 +206,15 @@ def _folder(ob) -> str:
 
 
 def _require_system(scene, recipe):
+    """The system and its modifier (the one drawing the recipe's first group), or a RecipeError."""
+    from ...node_groups import builder
+    from .. import kit
+
     ob = system(scene, recipe.id)
-    group = next((g for g in _groups(recipe)), None)
-    mod = _modifier(ob, group) if ob is not None else None
+    mod = kit.find_group_modifier(ob, builder.find(recipe.groups()[0])) if ob is not None else None
     if mod is None or not mod.bakes:
         raise RecipeError(f"No {recipe.title} system in the scene: apply {recipe.title} first")
     return ob, mod
-
-
-def _groups(recipe):
-    from ...node_groups import builder
-
-    return [builder.find(spec) for spec in recipe.groups()]
 
 
 def _fresh_modifier(ob, mod):
@@ -245,7 +240,6 @@ def _commit(ob, mod, staging, params):
     """Put the staged frames in as the system's bake (replacing the previous one)."""
     import bpy
 
-    ob[BAKED_KEY] = f"{params['frame_start']} {params['frame_end']} {params['storage']}"
     previous = mod.bakes[0].directory if mod.bakes[0].bake_target == "DISK" else ""
     mod = _fresh_modifier(ob, mod)
     bake = mod.bakes[0]
@@ -264,14 +258,15 @@ def _commit(ob, mod, staging, params):
         shutil.rmtree(old, ignore_errors=True)
         bake.directory = _folder(ob)
         _drop_folder(previous, keep=_folder(ob))
-        return
-    _drop_folder(previous, keep="")
-    bake.directory = staging
-    with bpy.context.temp_override(object=ob, active_object=ob):
-        bpy.ops.object.geometry_node_bake_pack_single(session_uid=ob.session_uid, modifier_name=mod.name,
-                                                       bake_id=bake.bake_id)
-    shutil.rmtree(staging, ignore_errors=True)
-    bake.use_custom_path = False
+    else:
+        _drop_folder(previous, keep="")
+        bake.directory = staging
+        with bpy.context.temp_override(object=ob, active_object=ob):
+            bpy.ops.object.geometry_node_bake_pack_single(session_uid=ob.session_uid, modifier_name=mod.name,
+                                                           bake_id=bake.bake_id)
+        shutil.rmtree(staging, ignore_errors=True)
+        bake.use_custom_path = False
+    ob[BAKED_KEY] = f"{params['frame_start']} {params['frame_end']} {params['storage']}"
 
 
 def _drop_folder(directory: str, keep: str) -> None:
@@ -333,10 +328,7 @@ def _job(recipe_id, scene, ob, params, frames) -> dict:
                variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"],
                rotation_speed=params["rotation_speed"])
     if recipe_id == "flocking_skinned":
-        from ..sim import flocking
-
-        fps = scene.render.fps / scene.render.fps_base
-        job.update(poses=flocking.frame_count(fps, params["clip_length"]), frame_speed=params["frame_speed"])
+        job.update(poses=_pose_count(scene, params), frame_speed=params["frame_speed"])
     return job
 
 
@@ -493,6 +485,12 @@ DEMO_FRAME = {"particles": 36, "flocking": 240}  # the frame the demos show (Par
 # ------------------------------------------------------------------------------------------------ recipes
 
 
+def _hooks(recipe_id):
+    """The hooks every simulation has: the frame range's rule, bake, clear and the sidebar's status line."""
+    return SimpleNamespace(validate=_validate, bake=_baker(recipe_id), clear=_clear(recipe_id),
+                           status=_status(recipe_id))
+
+
 def _bake_params(end: int):
     return (
         Param("frame_start", "Start", "INT", 1, min=0, max=1048574,
@@ -507,7 +505,6 @@ def _bake_params(end: int):
 
 
 def _flock_params(count, variation):
-    flocking = flocking_defaults
     return (
         Param("count", "Boids", "INT", count, min=1, max=1_000_000, description="Number of boids (Unity: Boids "
               "Count)"),
@@ -549,8 +546,7 @@ PARTICLES = register_recipe(
         target="SCENE",
         apply=_apply_particles,
         build_demo=_demo_particles,
-        hooks=SimpleNamespace(validate=_validate, bake=_baker("particles"),
-                              clear=_clear("particles"), status=_status("particles")),
+        hooks=_hooks("particles"),
     )
 )
 
@@ -566,7 +562,7 @@ FLOCKING = register_recipe(
         specs=(specs.boids,),
         skip=("Bird",),
         extra_params=(
-            *_flock_params(FLOCK_COUNT, flocking_defaults.VARIATION),
+            *_flock_params(FLOCK_COUNT, flocking.VARIATION),
             Param("bird", "Bird", "OBJECT", "", object_types=("MESH",),
                   description="The mesh drawn for every boid, facing +Y with +Z up (Unity: the boid prefab); "
                   "empty: the add-on's bird"),
@@ -575,8 +571,7 @@ FLOCKING = register_recipe(
         target="SCENE",
         apply=_apply_flock("flocking", False),
         build_demo=_demo_flock("flocking"),
-        hooks=SimpleNamespace(validate=_validate, bake=_baker("flocking"),
-                              clear=_clear("flocking"), status=_status("flocking")),
+        hooks=_hooks("flocking"),
     )
 )
 
@@ -603,7 +598,6 @@ SKINNED = register_recipe(
         target="SCENE",
         apply=_apply_flock("flocking_skinned", True),
         build_demo=_demo_flock("flocking_skinned"),
-        hooks=SimpleNamespace(validate=_validate, clear=_clear("flocking_skinned"), status=_status("flocking_skinned"),
-                              bake=_baker("flocking_skinned")),
+        hooks=_hooks("flocking_skinned"),
     )
 )

@@ -47,10 +47,3 @@ def write_frame(directory: str, frame: int, count: int, attributes, item: str = 
         json.dump(meta, out)
     return offset
 
-
-def frames_in(directory: str) -> list[int]:
-    """The frames a bake folder holds, sorted."""
-    meta = os.path.join(directory, "meta")
-    if not os.path.isdir(meta):
-        return []
-    return sorted(int(f.split("_")[0]) for f in os.listdir(meta) if f.endswith(".json") and f[:5].isdigit())

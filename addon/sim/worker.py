@@ -22,6 +22,7 @@ import sys
 
 from . import bakefile, compiled, flocking, particles
 
+
 def simulate(job, emit) -> None:
     """Run ``job`` (the dict above), calling ``emit(done, total, text)`` after each frame is written."""
     import numpy as np
