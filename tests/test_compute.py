@@ -81,7 +81,7 @@ def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_targ
         got = _cloud(ob, frame, "position", "life")
         assert np.array_equal(got["position"], expected[frame][0]), frame
         assert np.array_equal(got["life"], expected[frame][1]), frame
-    # Respawned particles sit in the 0.8 disc around where the target was at z = 0.
+    # Nothing turned NaN (the disc and the lives of respawns are the kernel's tests, tests/test_sim.py).
     got = _cloud(ob, 40, "position", "life")
     assert np.isfinite(got["position"]).all()
 
@@ -339,3 +339,18 @@ def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, kit
     with pytest.raises(registry.RecipeError, match="The simulation failed: KeyError"):
         kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 5}), report=lambda line: None)
     assert np.array_equal(_cloud(ob, 3, "position")["position"], before)
+
+
+@pytest.mark.parametrize("recipe_id, values, message", [
+    ("particles", {"target": "Nope"}, "Target: no object named 'Nope'"),
+    ("flocking", {"bird": "Camera"}, "Bird: 'Camera' is a camera, not a mesh"),
+    ("flocking_skinned", {"clip_length": "nan"}, "clip_length must be a finite number"),
+    ("flocking", {"count": 0}, "count must be between 1"),
+])
+def test_bad_input_is_refused_naming_it_and_nothing_changes(fresh, kit, registry, recipe_id, values, message):
+    fresh.collection.objects.link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")))
+    recipe = registry.get(recipe_id)
+    before = {name: len(getattr(bpy.data, name)) for name in ("objects", "meshes", "node_groups", "materials")}
+    with pytest.raises((registry.RecipeError, ValueError), match=message):
+        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+    assert {name: len(getattr(bpy.data, name)) for name in before} == before
