@@ -128,13 +128,13 @@ def build(output_dir: pathlib.Path, platforms: list[str], report=print) -> list[
         chosen.append(platform)
         wheels += found
     output_dir.mkdir(parents=True, exist_ok=True)
-    before = set(output_dir.glob("*.zip"))
+    before = {p: p.stat().st_mtime_ns for p in output_dir.glob("*.zip")}
     if chosen:
         _build(output_dir, chosen, wheels)
     rest = [p for p in platforms if p not in chosen]
     if rest:  # no wheels there: the numpy fallback
         _build(output_dir, rest, [])
-    made = sorted(set(output_dir.glob("*.zip")) - before) or sorted(output_dir.glob("*.zip"))
+    made = sorted(p for p in output_dir.glob("*.zip") if before.get(p) != p.stat().st_mtime_ns)
     for zip_path in made:
         report(f"  wrote {zip_path} ({zip_path.stat().st_size / 1e6:.1f} MB)")
     return made

@@ -150,3 +150,19 @@ def test_package_holds_only_the_extension(extension_zip):
     assert wheels == ["llvmlite", "numba"], wheels
     assert {"addon/registry.py", "node_groups/builder.py", "blender_manifest.toml"} <= set(names)
     assert not any(name.endswith(".pyc") or "__pycache__" in name for name in names)
+
+
+def test_blenders_own_build_of_the_repository_holds_only_the_extension(extension_zip, tmp_path):
+    """The README's wheel-less build (Blender's tool on the repository), after the wheels have been fetched into
+    build/: the zip leaves the wheel cache, the tests and the scripts out."""
+    import zipfile
+
+    from conftest import ROOT, blender_ext_cli
+
+    run = subprocess.run([sys.executable, str(blender_ext_cli()), "build", "--source-dir", str(ROOT),
+                          "--output-dir", str(tmp_path)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    (zip_path,) = tmp_path.glob("*.zip")
+    top = {name.split("/")[0] for name in zipfile.ZipFile(zip_path).namelist()}
+    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE"}, top
+    assert (ROOT / "build" / "wheels").is_dir()  # the fetched wheels were there to leave out
