@@ -144,6 +144,11 @@ def find_material(recipe_id: str, source=None):
     return None
 
 
+def material_name(title: str, source) -> str:
+    """The name of a URP material made from ``source``: "<source> (<title>)", or the title alone."""
+    return f"{source.name} ({title})" if source is not None else title
+
+
 def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], source=None):
     """Make (or reuse) a material whose tree is one group node feeding a Material Output per engine target.
 

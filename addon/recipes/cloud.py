@@ -36,7 +36,7 @@ def _apply(scene, objects, params):
     kit.require_inputs(group, list(values))
 
     def make(source):
-        name = f"{source.name} (URP Cloud)" if source is not None else "URP Cloud"
+        name = kit.material_name("URP Cloud", source)
         mat, node = kit.group_material(name, group, CLOUD.id, {"ALL": "Volume"}, source)
         _volume_material(mat, node)
         kit.set_inputs(node, values)

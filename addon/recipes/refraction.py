@@ -44,7 +44,7 @@ def _apply(scene, objects, params):
     kit.require_inputs(group, list(values))
 
     def make(source):
-        name = f"{source.name} (URP Refraction)" if source is not None else "URP Refraction"
+        name = kit.material_name("URP Refraction", source)
         mat, node = kit.group_material(name, group, REFRACTION.id, {"ALL": "Shader"}, source)
         if not node.inputs["Normal Map"].is_linked:
             _ripples(mat.node_tree, node)

@@ -35,7 +35,7 @@ def _toon_apply(recipe_id, outputs):
         kit.require_inputs(group, ["Base Color", *values, *light])
 
         def make(source):
-            name = f"{source.name} ({title})" if source is not None else title
+            name = kit.material_name(title, source)
             mat, node = kit.group_material(name, group, recipe_id, outputs, source)
             kit.set_inputs(node, values)
             kit.bind_main_light(mat.node_tree, node, sun, *(n if n in light else None for n in kit.LIGHT_INPUTS))

@@ -110,7 +110,7 @@ def _apply(scene, objects, params):
     image = _normal_image()
 
     def make(source):
-        name = f"{source.name} (URP Water)" if source is not None else "URP Water"
+        name = kit.material_name("URP Water", source)
         mat, node = kit.group_material(name, shading, WATER.id, {"ALL": "BSDF"}, source)
         if not node.inputs["Water Depth"].is_linked:
             _wire(mat.node_tree, node, image)

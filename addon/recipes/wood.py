@@ -36,7 +36,7 @@ def _wood_materials(recipe, objects, params) -> int:
     kit.require_inputs(group, list(values))
 
     def make(source):
-        name = f"{source.name} ({group.name})" if source is not None else group.name
+        name = kit.material_name(group.name, source)
         mat, node = kit.group_material(name, group, recipe.id, {"ALL": "BSDF"}, source)
         kit.set_inputs(node, values)
         return mat
