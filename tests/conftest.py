@@ -128,8 +128,13 @@ def spec(urp):
     return importlib.import_module(f"{MODULE}.node_groups.spec")
 
 
+# Test files run out of alphabetical order: the light-probe bakes first, while this process's EEVEE is fresh
+# (twice in seven fresh-clone runs, llvmpipe crashed in the EEVEE render right after a probe bake late in the
+# suite, never when run early or alone), and the kernel tests that load numba into this process last, so no
+# EEVEE render shares the process with numba's LLVM beside Mesa's (the add-on runs its bakes in a process of
+# their own for the same reason).
+FIRST, LAST = ("test_probe_volume.py",), ("test_sim.py",)
+
+
 def pytest_collection_modifyitems(session, config, items):
-    """The kernel tests that load numba into this process run last: no EEVEE render after them shares the process
-    with numba's LLVM beside the one Mesa's software OpenGL loads (the add-on runs its bakes in a process of
-    their own for the same reason)."""
-    items.sort(key=lambda item: item.path.name == "test_sim.py")
+    items.sort(key=lambda item: -1 if item.path.name in FIRST else 1 if item.path.name in LAST else 0)
