@@ -1,7 +1,8 @@
 """One compositor tree that every post-processing recipe shares, chained in URP's order.
 
-Each recipe is one group node in the tree on ``scene.compositing_node_group``, marked with its recipe id and its
-stage. The chain of our nodes sits right in front of the tree's Group Output: whatever fed the output before
+Each recipe is one group node in the scene's compositor tree (``compat.compositor_tree``: the node group on
+``scene.compositing_node_group`` in 5.x, the scene's own tree in 4.5), marked with its recipe id and its stage.
+The chain of our nodes sits right in front of the tree's output (Group Output in 5.x, Composite in 4.5): whatever fed the output before
 (Render Layers, or the user's own nodes) feeds the first of ours. Placing a recipe adds or updates its node and
 relinks the chain in stage order; removing one takes its node out and reconnects the rest. Nodes the user added
 are kept as they are.
@@ -9,9 +10,7 @@ are kept as they are.
 
 from __future__ import annotations
 
-import bpy
-
-from ..node_groups.builder import interface_sockets
+from .. import compat
 
 TREE_NAME = "URP Compositing"
 RECIPE_KEY = "urp_recipe"
@@ -26,14 +25,7 @@ _SPACING = 260.0
 
 
 def _output(tree):
-    outputs = [n for n in tree.nodes if n.bl_idname == "NodeGroupOutput"]
-    out = next((n for n in outputs if n.is_active_output), outputs[0] if outputs else None)
-    if out is None:
-        out = tree.nodes.new("NodeGroupOutput")
-        out.location = (600, 0)
-    if not interface_sockets(tree, "OUTPUT"):
-        tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
-    return out
+    return compat.compositor_output(tree)
 
 
 def render_layers(tree, scene):
@@ -49,12 +41,11 @@ def render_layers(tree, scene):
 
 def ensure_tree(scene):
     """The scene's compositor tree: the user's own if there is one, else a new one rendering the image."""
-    tree = scene.compositing_node_group
+    tree = compat.compositor_tree(scene)
     if tree is None:
-        tree = bpy.data.node_groups.new(TREE_NAME, "CompositorNodeTree")
+        tree = compat.new_compositor_tree(scene, TREE_NAME)
         out = _output(tree)
         tree.links.new(render_layers(tree, scene).outputs["Image"], out.inputs[0])
-        scene.compositing_node_group = tree
     return tree
 
 
@@ -130,7 +121,7 @@ def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | Non
     if passes:
         layers = render_layers(tree, scene)
         for group_input, pass_name in passes.items():
-            tree.links.new(layers.outputs[pass_name], node.inputs[group_input])
+            tree.links.new(compat.render_pass(layers, pass_name), node.inputs[group_input])
     for row, (group_input, image) in enumerate((images or {}).items()):
         source = helper(tree, recipe_id, group_input, "CompositorNodeImage", node, row)
         source.image = image
@@ -140,7 +131,7 @@ def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | Non
 
 def remove(scene, recipe_id: str) -> bool:
     """Take the recipe's node out of the chain and reconnect the rest; False when it was not there."""
-    tree = scene.compositing_node_group
+    tree = compat.compositor_tree(scene)
     node = find(tree, recipe_id)
     if node is None:
         return False

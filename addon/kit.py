@@ -7,6 +7,7 @@ from contextlib import contextmanager
 
 import bpy
 
+from .. import compat
 from .registry import RecipeError
 
 RECIPE_KEY = "urp_recipe"
@@ -157,7 +158,7 @@ def group_material(name: str, group, recipe_id: str, outputs: dict[str, str], so
     """
     mat = find_material(recipe_id, source)
     if mat is None:
-        mat = bpy.data.materials.new(name)
+        mat = compat.new_material(name)
     tree = mat.node_tree
     node = tree.nodes.get(GROUP_NODE)
     if node is not None and node.bl_idname == "ShaderNodeGroup" and node.node_tree == group:
@@ -205,7 +206,7 @@ def group_modifier(ob, group, name: str, values: dict):
         mod.node_group = group
     ids = socket_identifiers(group)
     for key, value in values.items():
-        mod[ids[key]] = value
+        compat.set_modifier_input(mod, ids[key], value)
     ob.update_tag()
     return mod
 
@@ -397,7 +398,7 @@ def run_bake(recipe, scene, params, report=print) -> None:
 
 
 def _principled_material(name, color):
-    mat = bpy.data.materials.new(name)
+    mat = compat.new_material(name)
     bsdf = mat.node_tree.nodes.get("Principled BSDF")
     bsdf.inputs["Base Color"].default_value = (*color, 1.0)
     mat.diffuse_color = (*color, 1.0)
@@ -500,7 +501,7 @@ def demo_setting(scene, *, sun_energy, sun_rotation, camera_location, camera_rot
         cam.data.clip_end = clip_end
     scene.collection.objects.link(cam)
     scene.camera = cam
-    world = bpy.data.worlds.new(world_name)
+    world = compat.new_world(world_name)
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (*world_color, 1.0)
     scene.world = world
     scene.render.resolution_x, scene.render.resolution_y = DEMO_RESOLUTION
@@ -536,7 +537,7 @@ def demo_stage(scene):
     scene.collection.objects.link(cam)
     scene.camera = cam
 
-    world = bpy.data.worlds.new("URP Demo World")
+    world = compat.new_world("URP Demo World")
     world.color = (0.05, 0.05, 0.06)
     bg = world.node_tree.nodes.get("Background")
     bg.inputs["Color"].default_value = (0.05, 0.05, 0.06, 1.0)

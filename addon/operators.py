@@ -214,10 +214,12 @@ class SCENE_OT_urp_clear(bpy.types.Operator):
 def group_specs() -> dict:
     """Every recipe's node-group specs by name, nested groups included (made once: specs are plain data)."""
     if "specs" not in _ENUM_CACHE:
+        from ..node_groups import builder
+
         found = {}
         for r in registry.recipes():
             for spec in r.groups():
-                for s in spec.nested() + [spec]:
+                for s in builder.nested(spec) + [spec]:
                     found.setdefault(s.name, s)
         _ENUM_CACHE["specs"] = found
     return _ENUM_CACHE["specs"]

@@ -16,7 +16,15 @@ from typing import Any, Callable
 from ..node_groups.spec import srgb_to_linear
 
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
-ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
+ENGINES = ("eevee", "cycles")  # what recipes list; Blender's ids differ between versions: engine_id()
+
+
+def engine_id(engine: str) -> str:
+    """Blender's id of the engine ``eevee`` or ``cycles`` in the running Blender (compat knows which)."""
+    from .. import compat
+
+    return compat.ENGINES[engine]
+
 
 # What a recipe changes: the selected objects, or the scene (compositor, passes, view layers, probes, bakes).
 TARGETS = ("OBJECTS", "SCENE")

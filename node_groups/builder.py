@@ -14,6 +14,7 @@ import hashlib
 
 import bpy
 
+from .. import compat
 from .spec import SOCKET_TYPES, ZONE_TYPES, GroupSpec, Node, Socket, SpecError, Zone, resolve  # noqa: F401
 
 VERSION_KEY = "urp_version"
@@ -30,17 +31,27 @@ NODE_WIDTH = 180.0
 _ITEM_TYPES = {"BOOL": "BOOLEAN", "COLOR": "RGBA"}
 
 
-def find_socket(sockets, ref: str):
-    """Find a socket by identifier, then by name; ``Name#2`` picks the second socket of that name."""
+def find_socket(sockets, ref: str, available: bool = True):
+    """Find a socket by identifier, then by name; ``Name#2`` picks the second socket of that name.
+
+    Only sockets that exist for the node's current settings count (a Mix node set to Float has no usable colour
+    ``A``; a Random Value set to Float one ``Max``): a reference to an unavailable socket raises SpecError, so a
+    version whose sockets differ can never build a silently wrong group. ``available=False`` looks at every
+    socket (for values that do no harm on a hidden socket)."""
     name, _, nth = ref.partition("#")
-    for s in sockets:
+    pool = [s for s in sockets if compat.socket_available(s)] if available else list(sockets)
+    for s in pool:
         if s.identifier == ref:
             return s
-    matches = [s for s in sockets if s.name == name]
+    matches = [s for s in pool if s.name == name]
     index = int(nth) - 1 if nth else 0
     if index < len(matches):
         return matches[index]
-    raise SpecError(f"no socket {ref!r}; choices: {', '.join(sorted({s.name for s in sockets}))}")
+    hidden = [s for s in sockets if (s.identifier == ref or s.name == name) and s not in pool]
+    if hidden:
+        raise SpecError(f"socket {ref!r} is unavailable for the node's settings; available: "
+                        f"{', '.join(s.name for s in pool)}")
+    raise SpecError(f"no socket {ref!r}; choices: {', '.join(sorted({s.name for s in pool}))}")
 
 
 def interface_sockets(group, in_out: str) -> list:
@@ -103,7 +114,8 @@ def _sync_interface(group, spec: GroupSpec):
     for in_out, s in wanted:
         stype = SOCKET_TYPES[s.kind]
         item = next((it for it in interface_sockets(group, in_out)
-                     if it.name == s.name and it.socket_type == stype and it not in keep), None)
+                     if it.name == s.name and it.socket_type == stype
+                     and not any(compat.same_item(it, k) for k in keep)), None)
         if item is None:
             try:
                 item = group.interface.new_socket(s.name, in_out=in_out, socket_type=stype)
@@ -112,11 +124,15 @@ def _sync_interface(group, spec: GroupSpec):
                                 f"{spec.tree_type}: {exc}") from exc
         keep.append(item)
         item.description = s.description
-        if s.subtype != "NONE":
+        if s.subtype != "NONE" and getattr(item, "subtype", s.subtype) != s.subtype:
+            identifier = item.identifier
             try:
                 item.subtype = s.subtype
             except TypeError as exc:
                 raise SpecError(f"{spec.name}: socket {s.name!r}: {exc}") from exc
+            # 5.3 gives the item a new idname here, and the old Python object goes stale: look it up again.
+            item = next(it for it in interface_sockets(group, in_out) if it.identifier == identifier)
+            keep[-1] = item
         if s.default is not None and hasattr(item, "default_value") and s.kind != "MENU":
             item.default_value = s.default
         if s.min is not None and hasattr(item, "min_value"):
@@ -125,8 +141,9 @@ def _sync_interface(group, spec: GroupSpec):
             item.max_value = s.max
         if hasattr(item, "hide_value"):
             item.hide_value = s.hide_value
+    kept = {k.as_pointer() for k in keep}
     for it in list(group.interface.items_tree):
-        if it not in keep:
+        if it.as_pointer() not in kept:
             group.interface.remove(it)
     # Outputs first, then inputs, each in spec order (Blender's own convention for group interfaces).
     order = [it for (io, _), it in zip(wanted, keep) if io == "OUTPUT"] + [
@@ -197,6 +214,21 @@ def _layout(spec: GroupSpec, made: dict):
 # ------------------------------------------------------------------------------------------------ building
 
 
+def variant(nspec: Node) -> Node:
+    """The node to build for ``nspec`` in the running Blender: its ``otherwise`` where it requires what this
+    version lacks."""
+    while nspec.requires and not compat.supports(nspec.requires):
+        if nspec.otherwise is None:
+            raise SpecError(f"node {nspec.type} needs {nspec.requires!r}, which this Blender lacks")
+        nspec = nspec.otherwise
+    return nspec
+
+
+def nested(spec: GroupSpec) -> list[GroupSpec]:
+    """The groups ``spec`` uses in the running Blender, in build order."""
+    return spec.nested(variant)
+
+
 def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
     """Return our node group for ``spec``, creating it, or rebuilding it in place when outdated or edited.
 
@@ -205,7 +237,7 @@ def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
     built = {} if _built is None else _built
     if spec.name in built:
         return built[spec.name]
-    for child in spec.nested():
+    for child in nested(spec):
         build(child, force, built)
     group = find(spec)
     if group is not None and not force and status(group, spec) in ("current", "newer"):
@@ -227,12 +259,31 @@ def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
 
 
 def _set(node, key: str, value, spec_name: str):
-    """A setting by attribute, else the input socket of that name (Blender 5.0 moved many settings there)."""
+    """A setting by attribute, else the input socket of that name (Blender 5.0 moved many settings there; on
+    older versions compat names the property that holds a moved one)."""
     if "#" not in key and key in node.bl_rna.properties and not node.bl_rna.properties[key].is_readonly:
-        setattr(node, key, value)
+        if node.bl_rna.properties[key].type == "ENUM" and isinstance(value, str):
+            value = compat.enum_value(node, key, value)
+        try:
+            setattr(node, key, value)
+        except TypeError as exc:
+            raise SpecError(f"{spec_name}: node {node.name!r} ({node.bl_idname}): {key}: {exc}") from None
         return
     try:
-        find_socket(node.inputs, key).default_value = value
+        moved = compat.moved_setting(node, key.partition("#")[0], value)
+    except KeyError:
+        moved = None
+    if moved == ():
+        return
+    if moved is not None:
+        setattr(node, *moved)
+        return
+    try:
+        try:
+            socket = find_socket(node.inputs, key)
+        except SpecError:
+            socket = find_socket(node.inputs, key, available=False)
+        socket.default_value = value
     except SpecError:
         raise SpecError(f"{spec_name}: node {node.name!r} ({node.bl_idname}) has no setting or input {key!r}; "
                         f"inputs: {', '.join(s.name for s in node.inputs)}") from None
@@ -330,7 +381,8 @@ def _fill(group, spec: GroupSpec, built: dict):
         fr.label_size = 20
         frames[key] = fr
     made = {"in": group.nodes.new("NodeGroupInput"), "out": group.nodes.new("NodeGroupOutput")}
-    for key, nspec in spec.nodes.items():
+    chosen = {key: variant(nspec) for key, nspec in spec.nodes.items()}
+    for key, nspec in chosen.items():
         try:
             node = group.nodes.new(nspec.type)
         except RuntimeError as exc:
@@ -354,7 +406,7 @@ def _fill(group, spec: GroupSpec, built: dict):
         made[key] = node
     for zone in spec.zones:
         _zone(group, zone, made, spec)
-    for key, nspec in spec.nodes.items():  # input defaults last: zone items and node items made their sockets
+    for key, nspec in chosen.items():  # input defaults last: zone items and node items made their sockets
         for ref, value in nspec.inputs.items():
             _set(made[key], ref, value, spec.name)
     for src, dst in spec.links:
@@ -367,7 +419,7 @@ def _fill(group, spec: GroupSpec, built: dict):
         except SpecError as exc:
             raise SpecError(f"{spec.name}: link {src} -> {dst}: {exc}") from None
     _layout(spec, made)
-    for key, nspec in spec.nodes.items():
+    for key, nspec in chosen.items():
         if nspec.hide_unused:
             for s in list(made[key].inputs) + list(made[key].outputs):
                 if not s.is_linked:

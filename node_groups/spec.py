@@ -81,6 +81,9 @@ class Node:
     ``ramp`` sets a colour ramp: [(position, (r, g, b, a)), ...]; ``ramp_interpolation`` its interpolation.
     ``curves`` sets a curve mapping: one list of (x, y) points per curve.
     ``group`` is the spec (or a function returning it) of a nested group, built first, once.
+    ``requires`` names a capability some supported Blender versions lack (a key of ``compat.FEATURES``); where
+    the running Blender lacks it, ``otherwise`` (another Node, with the same sockets as far as links go) is built
+    instead. The spec says what it needs; compat says which version has it.
     """
 
     type: str
@@ -95,6 +98,8 @@ class Node:
     ramp_interpolation: str = ""
     curves: list[list[tuple[float, float]]] = field(default_factory=list)
     group: Any = None
+    requires: str = ""
+    otherwise: "Node | None" = None
 
 
 @dataclass
@@ -144,13 +149,23 @@ class GroupSpec:
                 return s
         raise SpecError(f"{self.name} has no input {name!r}; inputs: {', '.join(s.name for s in self.inputs)}")
 
-    def nested(self) -> list["GroupSpec"]:
-        """Specs of the groups this one uses, depth first, each once (the order to build them in)."""
+    def nested(self, choose: Callable[["Node"], "Node"] | None = None) -> list["GroupSpec"]:
+        """Specs of the groups this one uses, depth first, each once (the order to build them in). ``choose``
+        picks the node actually built where a node has an ``otherwise`` (the builder passes the running
+        Blender's choice); without it, the groups of every alternative are listed."""
         out: list[GroupSpec] = []
+        nodes = []
         for node in self.nodes.values():
+            if choose is not None:
+                nodes.append(choose(node))
+                continue
+            while node is not None:
+                nodes.append(node)
+                node = node.otherwise
+        for node in nodes:
             if node.group is not None:
                 child = resolve(node.group)
-                for spec in child.nested() + [child]:
+                for spec in child.nested(choose) + [child]:
                     if all(spec.name != s.name for s in out):
                         out.append(spec)
         return out

@@ -180,6 +180,11 @@ class Context:
         return self._extension
 
 
+def _compat():
+    """The repository's compat module (the version differences)."""
+    return import_module(f"{_package.load().__name__}.compat")
+
+
 def _all_specs(specs):
     """The specs and the groups they use, each once, in build order."""
     found = {}
@@ -367,10 +372,9 @@ def _passes_frame(ctx, folder):
     scene.render.engine = "CYCLES"
     scene.cycles.samples = 1
     scene.cycles.use_denoising = False
-    scene.compositing_node_group = None
+    _compat().set_compositor_tree(scene, None)
     settings = scene.render.image_settings
-    settings.media_type = "MULTI_LAYER_IMAGE"
-    settings.file_format = "OPEN_EXR_MULTILAYER"
+    _compat().set_file_format(settings, "OPEN_EXR_MULTILAYER")
     scene.render.filepath = str(folder / "frame.exr")
     scene.render.use_file_extension = False
     bpy.ops.render.render(write_still=True)
@@ -400,9 +404,9 @@ def _compositor_scene(paths, feeds, build=None):
     scene.render.resolution_x, scene.render.resolution_y = POST_SIZE
     scene.render.resolution_percentage = 100
     scene.view_settings.view_transform = "Standard"
-    tree = bpy.data.node_groups.new("Bench", "CompositorNodeTree")
-    tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
-    out = tree.nodes.new("NodeGroupOutput")
+    compat = _compat()
+    tree = compat.new_compositor_tree(scene, "Bench")
+    out = compat.compositor_output(tree)
     images = {}
     for name in {"Combined", *feeds.values()}:
         node = tree.nodes.new("CompositorNodeImage")
@@ -419,7 +423,6 @@ def _compositor_scene(paths, feeds, build=None):
         for group_input, name in feeds.items():
             tree.links.new(images[name].outputs["Image"], node.inputs[group_input])
         tree.links.new(node.outputs["Image"], out.inputs[0])
-    scene.compositing_node_group = tree
     return scene, node if group is not None else None
 
 
@@ -464,9 +467,10 @@ def bench_post(ctx: Context) -> list[Figure]:
         if recipe_id == "lut_grading":
             table = lut.look_table("NIGHT", LUT_BENCH_SIZE)
             strip = lut_recipe._image_from_table(table, "Bench LUT", "bench")
-            source = scene.compositing_node_group.nodes.new("CompositorNodeImage")
+            tree = _compat().compositor_tree(scene)
+            source = tree.nodes.new("CompositorNodeImage")
             source.image = strip
-            scene.compositing_node_group.links.new(source.outputs["Image"], node.inputs["Lookup Texture"])
+            tree.links.new(source.outputs["Image"], node.inputs["Lookup Texture"])
             node.inputs["LUT Size"].default_value = LUT_BENCH_SIZE
         _composite(scene)  # the first run compiles and caches
         took = ctx.measure(lambda: _composite(scene))
@@ -630,6 +634,7 @@ def bench_terrain(ctx: Context) -> list[Figure]:
     import numpy as np
 
     registry, kit, builder = ctx.source("addon.registry"), ctx.source("addon.kit"), ctx.source("node_groups.builder")
+    compat = _compat()
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     ob = bpy.data.objects.new("Terrain", bpy.data.meshes.new("Terrain"))
@@ -639,11 +644,11 @@ def bench_terrain(ctx: Context) -> list[Figure]:
     bpy.context.view_layer.update()
     mod = ob.modifiers[0]
     ids = builder.socket_identifiers(mod.node_group)
-    res = mod[ids["Resolution"]]
+    res = compat.modifier_input(mod, ids["Resolution"])
     scales = iter(np.linspace(5.0, 60.0, 10_000))
 
     def regenerate():
-        mod[ids["Scale"]] = float(next(scales))  # a new value each time, as dragging the slider does
+        compat.set_modifier_input(mod, ids["Scale"], float(next(scales)))  # a new value each time, as dragging the slider does
         ob.update_tag()  # what the UI does when a modifier input changes
         bpy.context.view_layer.update()
 
@@ -694,14 +699,14 @@ def bench_probe_volume(ctx: Context) -> list[Figure]:
     start = time.perf_counter()
     reference = render("CYCLES", 64, "cycles")
     cycles_time = time.perf_counter() - start
-    fixed = render("BLENDER_EEVEE", 16, "fixed")
+    fixed = render(_compat().EEVEE, 16, "fixed")
     local = module.volumes(scene, "LOCAL")
     for ob in local:
         ob.hide_render = True
-    leaking = render("BLENDER_EEVEE", 16, "leaking")
+    leaking = render(_compat().EEVEE, 16, "leaking")
     for ob in module.volumes(scene):
         ob.hide_render = True
-    unbaked = render("BLENDER_EEVEE", 16, "unbaked")
+    unbaked = render(_compat().EEVEE, 16, "unbaked")
     errors = {name: float(np.abs(image - reference).mean()) for name, image in
               (("unbaked", unbaked), ("baked", leaking), ("baked with the leak fix", fixed))}
     # The e-book's "light probes vs APV": a few probes placed by hand (one at each corner of the room, a
@@ -710,7 +715,7 @@ def bench_probe_volume(ctx: Context) -> list[Figure]:
         ob.hide_render = True
     sparse = module.light_probes(scene, [ob for ob in scene.objects if ob.type == "MESH" and not ob.animation_data],
                                  recipe.param("samples").default)
-    errors["light probes"] = float(np.abs(render("BLENDER_EEVEE", 16, "sparse") - reference).mean())
+    errors["light probes"] = float(np.abs(render(_compat().EEVEE, 16, "sparse") - reference).mean())
     bpy.data.objects.remove(sparse)
     module.set_scenario(scene, "DAY")
     shutil.rmtree(folder, ignore_errors=True)

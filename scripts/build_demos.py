@@ -92,7 +92,7 @@ def main(argv=None) -> int:
         print(f"saved {blend}", flush=True)
         for engine in recipe.engines:
             done += 1
-            scene.render.engine = registry.ENGINES[engine]
+            scene.render.engine = registry.engine_id(engine)
             if args.samples:
                 scene.cycles.samples = args.samples
                 scene.eevee.taa_render_samples = args.samples
@@ -111,7 +111,7 @@ def main(argv=None) -> int:
         views = recipe.hook("views")
         for label, engine, prepare in views(scene) if views else ():
             restore = prepare()
-            scene.render.engine = registry.ENGINES[engine]
+            scene.render.engine = registry.engine_id(engine)
             out = renders / f"{recipe.id}_{bpy.path.clean_name(label).lower()}.png"
             scene.render.filepath = str(out)
             start = time.perf_counter()

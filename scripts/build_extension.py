@@ -5,14 +5,17 @@
 
 The simulation kernels compile with numba where it imports. numba is not in Blender, so the extension ships it
 as wheels declared in its manifest. The wheels are fetched here at build time, never committed: for each
-platform, ``pip download`` gets numba at the version pinned in requirements.txt and the llvmlite it needs. numpy
-is left out, because Blender ships its own. Then a staging copy of the extension gets a manifest that lists
-them, and Blender's extension tool builds it with ``--split-platforms``. The zips are
-``urp_cookbook-<version>-<platform>.zip``. Downloads are cached in ``build/wheels/`` (ignored by git).
+platform and for each Python a supported Blender runs (3.11 for 4.5 LTS, 3.13 for 5.2 LTS and 5.3), ``pip download``
+gets numba at the version pinned in requirements/ and the llvmlite it needs. numpy is left out, because Blender
+ships its own. Then a staging copy of the extension gets a manifest that lists them, and Blender's extension tool
+builds it with ``--split-platforms``. The zips are ``urp_cookbook-<version>-<platform>.zip``: one zip serves every
+supported Blender of its platform, because Blender installs only the wheels whose Python tag matches its own
+(``_extensions_wheel_filter_for_this_system`` in Blender's bl_pkg). Downloads are cached in ``build/wheels/``
+(ignored by git).
 
-A platform with no numba wheel for Python 3.11 (Windows on ARM, Intel Macs) gets a zip without wheels: the add-on runs
-without numba, on its numpy fallback. Blender's own ``extension build`` on the repository builds such a zip for
-every platform.
+A platform with no numba wheel for either Python (Windows on ARM, Intel Macs) gets a zip without wheels: the
+add-on runs without numba, on its numpy fallback. Blender's own ``extension build`` on the repository builds such
+a zip for every platform.
 """
 
 from __future__ import annotations
@@ -29,7 +32,8 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CACHE = ROOT / "build" / "wheels"
-PYTHON = "3.11"  # Blender 5.0's Python
+# The Pythons of the supported Blenders: 3.11 (4.5 LTS), 3.13 (5.2 LTS, 5.3). Keep in step with compat.PYTHONS.
+PYTHONS = ("3.11", "3.13")
 SHIPPED = ("numba", "llvmlite")  # numpy comes with Blender
 # Blender platform -> the wheel platform tags pip may take for it.
 PLATFORMS = {
@@ -40,8 +44,8 @@ PLATFORMS = {
     "windows-x64": ("win_amd64",),
     "windows-arm64": ("win_arm64",),
 }
-COPY_IGNORE = (".git", ".venv", ".ci", "build", "dist", "renders", "demo_blend", "tests", "scripts", "__pycache__",
-               ".pytest_cache", "*.pyc")
+COPY_IGNORE = (".git", ".venv", ".venv-*", "requirements", ".ci", "build", "dist", "renders", "demo_blend", "tests",
+               "scripts", "__pycache__", ".pytest_cache", "*.pyc")
 
 
 class BuildError(Exception):
@@ -49,12 +53,18 @@ class BuildError(Exception):
 
 
 def pinned(name: str) -> str:
-    """The version requirements.txt pins for ``name``."""
-    for line in (ROOT / "requirements.txt").read_text().splitlines():
-        match = re.match(rf"\s*{name}\s*==\s*([\w.]+)", line)
-        if match:
-            return match.group(1)
-    raise BuildError(f"requirements.txt pins no {name}==VERSION")
+    """The version the requirements pin for ``name`` (the same in every version's file; checked)."""
+    found = {}
+    for path in sorted((ROOT / "requirements").glob("blender-*.txt")):
+        for line in path.read_text().splitlines():
+            match = re.match(rf"\s*{name}\s*==\s*([\w.]+)", line)
+            if match:
+                found[path.name] = match.group(1)
+    if not found:
+        raise BuildError(f"requirements/ pins no {name}==VERSION")
+    if len(set(found.values())) > 1:
+        raise BuildError(f"requirements/ pin different {name} versions: {found}")
+    return next(iter(found.values()))
 
 
 def current_platform() -> str:
@@ -66,16 +76,16 @@ def current_platform() -> str:
     return f"{system}-{machine}"
 
 
-def fetch(platform: str, version: str) -> list[pathlib.Path] | None:
-    """The numba and llvmlite wheels for ``platform`` (downloaded once into the cache), or None if PyPI has
-    none for it."""
-    folder = CACHE / f"numba-{version}" / platform
+def fetch(platform: str, version: str, python: str) -> list[pathlib.Path] | None:
+    """The numba and llvmlite wheels for ``platform`` and ``python`` (downloaded once into the cache), or None if
+    PyPI has none for them."""
+    folder = CACHE / f"numba-{version}" / f"{platform}-py{python}"
     wheels = sorted(folder.glob("*.whl")) if folder.is_dir() else []
     if {w.name.split("-")[0] for w in wheels} >= set(SHIPPED):
         return wheels
     with tempfile.TemporaryDirectory() as tmp:
         cmd = [sys.executable, "-m", "pip", "download", f"numba=={version}", "--only-binary=:all:",
-               "--python-version", PYTHON, "--implementation", "cp", "--dest", tmp, "--quiet",
+               "--python-version", python, "--implementation", "cp", "--dest", tmp, "--quiet",
                "--disable-pip-version-check"]
         for tag in PLATFORMS[platform]:
             cmd += ["--platform", tag]
@@ -120,9 +130,14 @@ def build(output_dir: pathlib.Path, platforms: list[str], report=print) -> list[
     version = pinned("numba")
     chosen, wheels = [], []
     for platform in platforms:
-        found = fetch(platform, version)
-        if found is None:
-            report(f"  {platform}: no numba {version} wheel for Python {PYTHON}, left out")
+        found = []
+        for python in PYTHONS:
+            got = fetch(platform, version, python)
+            if got is None:
+                report(f"  {platform}: no numba {version} wheel for Python {python}: that Blender uses numpy")
+            else:
+                found += got
+        if not found:
             continue
         report(f"  {platform}: {', '.join(w.name for w in found)}")
         chosen.append(platform)

@@ -214,7 +214,7 @@ def run(args, registry):
         kit.run_bake(recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
 
     render = scene.render
-    render.engine = registry.ENGINES[args.engine]
+    render.engine = registry.engine_id(args.engine)
     if args.samples:
         if args.engine == "cycles":
             scene.cycles.samples = args.samples
@@ -225,8 +225,7 @@ def run(args, registry):
         render.resolution_percentage = 100
     if args.frame is not None:
         scene.frame_set(args.frame)
-    render.image_settings.media_type = "IMAGE"
-    render.image_settings.file_format = FORMATS[args.out.suffix.lower()]
+    _compat().set_file_format(render.image_settings, FORMATS[args.out.suffix.lower()])
     args.out.parent.mkdir(parents=True, exist_ok=True)
     render.filepath = str(args.out)
     render.use_file_extension = False
@@ -236,6 +235,13 @@ def run(args, registry):
     if not args.out.is_file():
         raise RuntimeError(f"the render wrote no file at {args.out}")
     step(total, total, f"wrote {args.out} in {time.perf_counter() - start:.1f} s")
+
+
+def _compat():
+    """The package's compat module (what differs between Blender versions)."""
+    from importlib import import_module
+
+    return import_module(f"{_package.load().__name__}.compat")
 
 
 def _kit(registry):
@@ -251,10 +257,15 @@ def main(argv=None) -> int:
     import_module(f"{pkg.__name__}.addon.recipes")  # fills the registry
     registry = import_module(f"{pkg.__name__}.addon.registry")
     argv = sys.argv if argv is None else argv
+    script_args = _script_args(argv)
     try:
-        import bpy
+        if "--list" in script_args:  # no Blender needed: nothing but the listing reaches stdout (5.3 may log there)
+            opened = ""
+        else:
+            import bpy
 
-        args = parse(_script_args(argv), registry, opened=bpy.data.filepath)
+            opened = bpy.data.filepath
+        args = parse(script_args, registry, opened=opened)
     except ArgumentError as exc:
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 2

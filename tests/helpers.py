@@ -5,13 +5,21 @@ from __future__ import annotations
 import contextlib
 import math
 import pathlib
+import sys
 import tempfile
+from importlib import import_module
 
 import bpy
 import numpy as np
 import OpenImageIO as oiio
 
-ENGINES = {"eevee": "BLENDER_EEVEE", "cycles": "CYCLES"}
+if str(pathlib.Path(__file__).resolve().parent.parent / "scripts") not in sys.path:  # scripts run alone
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "scripts"))
+import _package  # noqa: E402
+
+# The version differences, from the repository's compat module (the tests ask it, as the add-on does).
+compat = import_module(f"{_package.load().__name__}.compat")
+ENGINES = compat.ENGINES
 _OUT = pathlib.Path(tempfile.mkdtemp(prefix="urp_renders_"))
 
 
@@ -38,7 +46,7 @@ def ortho_camera(scene, location, rotation, scale):
 
 
 def black_world(scene):
-    world = bpy.data.worlds.new("Black")
+    world = compat.new_world("Black")
     world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.0
     scene.world = world
 
@@ -55,7 +63,7 @@ def mesh_object(scene, name, kind="sphere", location=(0, 0, 0), size=1.0, color=
     if kind == "sphere":
         ob.data.shade_smooth()
     if color is not None:
-        mat = bpy.data.materials.new(name)
+        mat = compat.new_material(name)
         mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (*color, 1.0)
         ob.data.materials.append(mat)
     if ob.users_collection[0] is not scene.collection:
@@ -104,8 +112,7 @@ def render(scene, engine, samples=8, name="render"):
     else:
         scene.eevee.taa_render_samples = samples
     settings = scene.render.image_settings
-    settings.media_type = "IMAGE"
-    settings.file_format = "OPEN_EXR"
+    compat.set_file_format(settings, "OPEN_EXR")
     settings.color_depth = "32"
     path = _OUT / f"{name}_{engine}.exr"
     scene.render.filepath = str(path)
@@ -123,14 +130,13 @@ def render_layers(scene, engine, name, samples=4):
     scene.cycles.seed = 0
     scene.eevee.taa_render_samples = samples
     settings = scene.render.image_settings
-    settings.media_type = "MULTI_LAYER_IMAGE"
-    settings.file_format = "OPEN_EXR_MULTILAYER"
+    compat.set_file_format(settings, "OPEN_EXR_MULTILAYER")
     settings.color_depth = "32"
     path = _OUT / f"{name}_{engine}.exr"
     scene.render.filepath = str(path)
     scene.render.use_file_extension = False
     bpy.ops.render.render(write_still=True, scene=scene.name)
-    settings.media_type = "IMAGE"
+    compat.set_file_format(settings, "OPEN_EXR")
     out = {}
     inp = oiio.ImageInput.open(str(path))
     try:

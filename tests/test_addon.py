@@ -143,11 +143,13 @@ def test_package_holds_only_the_extension(extension_zip):
 
     names = zipfile.ZipFile(extension_zip).namelist()
     top = {name.split("/")[0] for name in names}
-    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE",
+    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE", "compat.py",
                    "wheels"}, top
-    # numba and the llvmlite it needs, for this platform only; numpy is Blender's own.
-    wheels = sorted(name.split("/")[1].split("-")[0] for name in names if name.startswith("wheels/"))
-    assert wheels == ["llvmlite", "numba"], wheels
+    # numba and the llvmlite it needs, for this platform only, once per supported Python (3.11 for 4.5, 3.13 for
+    # 5.2 and 5.3: Blender installs those of its own); numpy is Blender's own.
+    wheels = sorted(name.split("/")[1] for name in names if name.startswith("wheels/"))
+    assert sorted(w.split("-")[0] for w in wheels) == ["llvmlite", "llvmlite", "numba", "numba"], wheels
+    assert {w.split("-")[2] for w in wheels} == {"cp311", "cp313"}, wheels
     assert {"addon/registry.py", "node_groups/builder.py", "blender_manifest.toml"} <= set(names)
     assert not any(name.endswith(".pyc") or "__pycache__" in name for name in names)
 
@@ -164,5 +166,6 @@ def test_blenders_own_build_of_the_repository_holds_only_the_extension(extension
     assert run.returncode == 0, run.stdout + run.stderr
     (zip_path,) = tmp_path.glob("*.zip")
     top = {name.split("/")[0] for name in zipfile.ZipFile(zip_path).namelist()}
-    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE"}, top
+    assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE",
+                   "compat.py"}, top
     assert (ROOT / "build" / "wheels").is_dir()  # the fetched wheels were there to leave out

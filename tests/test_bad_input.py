@@ -7,6 +7,7 @@ import bpy
 import pytest
 
 import helpers
+from helpers import compat
 
 
 def _ball(scene, name="Ball"):
@@ -29,8 +30,7 @@ def test_operators_refuse_non_finite_numbers(fresh, op, values):
         result = {"CANCELLED"}
     if result == {"FINISHED"}:  # Blender clamped the value to the property's range: it must be finite now
         for mod in ob.modifiers:
-            for key in mod.keys():
-                value = mod[key]
+            for value in compat.modifier_inputs(mod).values():
                 assert not isinstance(value, float) or math.isfinite(value)
         node = ob.active_material.node_tree.nodes.get("URP")
         if node is not None:
@@ -67,7 +67,7 @@ def test_our_data_is_found_by_marker_not_by_name(fresh, registry):
     mine.links.new(mine.nodes.new("NodeGroupInput").outputs[0], mine.nodes.new("NodeGroupOutput").inputs[0])
     users_mod = ob.modifiers.new("URP Outline", "NODES")
     users_mod.node_group = mine
-    users_mat = bpy.data.materials.new("URP Outline")
+    users_mat = helpers.compat.new_material("URP Outline")
     outline = registry.get("outline_hull")
     for _ in range(3):
         assert bpy.ops.urp.apply_outline_hull(thickness=0.05) == {"FINISHED"}
@@ -104,7 +104,7 @@ def test_light_drivers_follow_the_socket_not_its_position(fresh, registry, build
 
 def test_add_node_group_refuses_a_linked_tree(fresh, tmp_path):
     library = tmp_path / "library.blend"
-    mat = bpy.data.materials.new("Shared")
+    mat = helpers.compat.new_material("Shared")
     mat.use_fake_user = True
     bpy.data.libraries.write(str(library), {mat})
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -143,4 +143,4 @@ def test_a_damaged_file_is_refused_naming_it_and_nothing_changes(fresh, kit, reg
         kit.apply_recipe(recipe, fresh, [ob], recipe.resolve({param: str(damaged)}))
     assert _counts() == before
     assert [s.material for s in ob.material_slots] == materials and not ob.modifiers
-    assert fresh.compositing_node_group is None
+    assert compat.compositor_tree(fresh) is None

@@ -72,7 +72,7 @@ def test_outdated_group_is_rebuilt_in_place_and_renders_right_again(fresh, regis
 def test_rebuild_keeps_values_set_on_group_nodes(fresh, builder, specs):
     spec = next(s for s in specs if s.name == "URP Toon Ramp")
     group = builder.build(spec)
-    mat = bpy.data.materials.new("M")
+    mat = helpers.compat.new_material("M")
     node = mat.node_tree.nodes.new("ShaderNodeGroup")
     node.node_tree = group
     node.inputs["Mid Value"].default_value = 0.42
@@ -221,7 +221,7 @@ def test_items_ramps_curves_and_nested_groups_work(fresh, builder, spec):
                       ramp_interpolation="CONSTANT"),
             "curve": N("ShaderNodeFloatCurve", curves=[[(0.0, 1.0), (0.5, 0.5), (1.0, 0.0)]]),
         },
-        links=[("curve:Value", "ramp:Factor"), ("ramp:Color", "out:Color")],
+        links=[("curve:Value", "ramp:Fac"), ("ramp:Color", "out:Color")],  # "Factor" since 5.0: by identifier
     )
     scene = fresh
     ob = _points_object(scene, 2)
@@ -230,7 +230,8 @@ def test_items_ramps_curves_and_nested_groups_work(fresh, builder, spec):
     assert [p[2] for p in _evaluated_positions(ob)] == pytest.approx([2.5, 2.5])  # menu "High" + index 2
     assert [g.name for g in bpy.data.node_groups].count("URP Test Lift") == 1
     capture = mod.node_group.nodes["capture"]
-    assert [s.name for s in capture.outputs][1:3] == ["Height", "Where"]
+    # The items' outputs in item order (5.3 adds a Selection output beside them).
+    assert [s.name for s in capture.outputs if s.name in ("Height", "Where")] == ["Height", "Where"]
     group = builder.build(shader)
     ramp = group.nodes["ramp"].color_ramp
     assert [round(ramp.evaluate(x)[0], 3) for x in (0.1, 0.5, 0.9)] == [0.0, 0.5, 1.0]
@@ -253,8 +254,7 @@ def test_every_socket_kind_builds_or_is_a_clear_spec_error(fresh, builder, spec)
                 assert [it.socket_type for it in builder.interface_sockets(group, "INPUT")] == [spec.SOCKET_TYPES[kind]]
                 built.add((kind, tree_type))
     assert {("ROTATION", "GeometryNodeTree"), ("MATRIX", "GeometryNodeTree"), ("MENU", "GeometryNodeTree"),
-            ("COLLECTION", "GeometryNodeTree"), ("IMAGE", "GeometryNodeTree"), ("STRING", "CompositorNodeTree"),
-            ("SHADER", "ShaderNodeTree")} <= built
+            ("COLLECTION", "GeometryNodeTree"), ("IMAGE", "GeometryNodeTree"), ("SHADER", "ShaderNodeTree")} <= built
     assert ("GEOMETRY", "CompositorNodeTree") in refused and ("ROTATION", "ShaderNodeTree") in refused
     assert not [g for g in bpy.data.node_groups if builder.SPEC_KEY not in g], "a failed build left a group behind"
     with pytest.raises(spec.SpecError, match="unknown kind 'QUATERNION'"):
@@ -273,12 +273,40 @@ def test_compositor_settings_as_attributes_or_input_sockets(fresh, builder, spec
     )
     group = builder.build(blur)
     assert tuple(group.nodes["blur"].inputs["Size"].default_value) == pytest.approx((3.0, 4.0))
-    assert group.nodes["blur"].inputs["Type"].default_value == "Gaussian"
+    blur_node = group.nodes["blur"]  # the filter is a menu socket since 5.0, a property before
+    assert (blur_node.inputs["Type"].default_value if "Type" in blur_node.inputs else blur_node.filter_type) in (
+        "Gaussian", "GAUSS")
     assert group.nodes["mix"].blend_type == "MULTIPLY"
     wrong = spec.GroupSpec("URP Test Wrong", "CompositorNodeTree", 1,
                            nodes={"blur": N("CompositorNodeBlur", props={"Radius": 3})})
     with pytest.raises(builder.SpecError, match="no setting or input 'Radius'"):
         builder.build(wrong)
+
+
+def test_links_to_sockets_the_node_does_not_offer_are_refused_naming_the_link(fresh, builder, spec):
+    """A Mix node set to Color has float and vector sockets too, unavailable; Random Value set to Float has one Max
+    on 5.3 and three (two unavailable) before: a link to an unavailable socket would build a group that silently
+    computes something else, on one version only, so the builder refuses it on every version."""
+    N = spec.Node
+
+    def group(name, links, nodes):
+        return spec.GroupSpec(name, "GeometryNodeTree", 1, inputs=[spec.Socket("X", "FLOAT")],
+                              outputs=[spec.Socket("Y", "FLOAT")], nodes=nodes, links=links)
+
+    mix = {"mix": N("ShaderNodeMix", props={"data_type": "RGBA"})}
+    with pytest.raises(builder.SpecError, match=r"link in:X -> mix:A_Float: socket 'A_Float' is unavailable"):
+        builder.build(group("URP Test Unavailable", [("in:X", "mix:A_Float")], mix))
+    random = {"random": N("FunctionNodeRandomValue", props={"data_type": "FLOAT"})}
+    # 5.3 has one Max; 4.5 three, two of them unavailable: refused either way.
+    with pytest.raises(builder.SpecError, match=r"link in:X -> random:Max#2: (no socket|socket 'Max#2' is unavail)"):
+        builder.build(group("URP Test Second Max", [("in:X", "random:Max#2")], random))
+    # By name, the one available socket of that name is taken, on every version.
+    built = builder.build(group("URP Test Max", [("in:X", "random:Max"), ("random:Value", "out:Y")], random))
+    node = built.nodes["random"]
+    linked = [s for s in node.inputs if s.is_linked]
+    assert [s.name for s in linked] == ["Max"] and helpers.compat.socket_available(linked[0])
+    assert helpers.compat.socket_available(next(s for s in node.outputs if s.is_linked))
+    assert not [g for g in bpy.data.node_groups if builder.SPEC_KEY not in g], "a failed build left a group behind"
 
 
 def _absolute(node):

@@ -195,7 +195,7 @@ def test_scene_recipe_acts_on_the_files_scene_and_bakes(fresh, tmp_path):
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     card = helpers.mesh_object(scene, "Card", "plane", size=4)
-    mat = bpy.data.materials.new("White")
+    mat = helpers.compat.new_material("White")
     mat.node_tree.nodes.clear()
     emit = mat.node_tree.nodes.new("ShaderNodeEmission")
     mat.node_tree.links.new(emit.outputs[0], mat.node_tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
@@ -249,7 +249,7 @@ def test_lut_from_a_cube_file_grades_a_users_file(fresh, tmp_path):
 
     scene = fresh
     card = helpers.mesh_object(scene, "Card", "plane", size=4)
-    mat = bpy.data.materials.new("Card")
+    mat = helpers.compat.new_material("Card")
     tree = mat.node_tree
     tree.nodes.clear()
     emit = tree.nodes.new("ShaderNodeEmission")
@@ -272,4 +272,4 @@ def test_lut_from_a_cube_file_grades_a_users_file(fresh, tmp_path):
     graded = colour.cctf_encoding(helpers.read(out)[8, 8, :3], function="sRGB")
     assert np.abs(graded - (1 - np.array(display))).max() < 1 / 255
     bpy.ops.wm.open_mainfile(filepath=str(blend))
-    assert bpy.context.scene.compositing_node_group is None  # the file on disk is unchanged
+    assert helpers.compat.compositor_tree(bpy.context.scene) is None  # the file on disk is unchanged

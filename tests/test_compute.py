@@ -354,3 +354,84 @@ def test_bad_input_is_refused_naming_it_and_nothing_changes(fresh, kit, registry
     with pytest.raises((registry.RecipeError, ValueError), match=message):
         kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
     assert {name: len(getattr(bpy.data, name)) for name in before} == before
+
+
+def _bake_with_blender(scene, directory):
+    """A 5-point cloud with a float ``life`` = index, baked by Blender itself through a Bake node: (the frame's
+    meta JSON, its blob's bytes, the Bake node)."""
+    import json
+
+    ob = bpy.data.objects.new("Reference", bpy.data.meshes.new("Reference"))
+    scene.collection.objects.link(ob)
+    group = bpy.data.node_groups.new("Reference bake", "GeometryNodeTree")
+    group.interface.new_socket("Geometry", in_out="OUTPUT", socket_type="NodeSocketGeometry")
+    points = group.nodes.new("GeometryNodePoints")
+    points.inputs["Count"].default_value = 5
+    points.inputs["Radius"].default_value = 0.25
+    position = group.nodes.new("ShaderNodeCombineXYZ")
+    index = group.nodes.new("GeometryNodeInputIndex")
+    store = group.nodes.new("GeometryNodeStoreNamedAttribute")
+    store.data_type = "FLOAT"
+    store.inputs["Name"].default_value = "life"
+    bake = group.nodes.new("GeometryNodeBake")
+    bake.bake_items.clear()
+    bake.bake_items.new("GEOMETRY", "Geometry")
+    out = group.nodes.new("NodeGroupOutput")
+    group.links.new(index.outputs[0], position.inputs["X"])
+    group.links.new(position.outputs[0], points.inputs["Position"])
+    group.links.new(points.outputs[0], store.inputs[0])
+    group.links.new(index.outputs[0], next(s for s in store.inputs if s.name == "Value" and s.enabled))
+    group.links.new(store.outputs[0], bake.inputs[0])
+    group.links.new(bake.outputs[0], out.inputs[0])
+    mod = ob.modifiers.new("Reference", "NODES")
+    mod.node_group = group
+    item = mod.bakes[0]
+    item.bake_mode = "ANIMATION"
+    item.use_custom_simulation_frame_range = True
+    item.frame_start = item.frame_end = 1
+    item.use_custom_path = True
+    item.directory = str(directory)
+    item.bake_target = "DISK"
+    with bpy.context.temp_override(object=ob, active_object=ob, selected_objects=[ob]):
+        assert bpy.ops.object.geometry_node_bake_single(session_uid=ob.session_uid, modifier_name=mod.name,
+                                                         bake_id=item.bake_id) == {"FINISHED"}
+    meta = json.loads((directory / "meta" / "00001_00000.json").read_text())
+    return meta, (directory / "blobs" / "00001_00000.blob").read_bytes(), bake
+
+
+def test_our_bake_frames_are_what_this_blender_writes_itself(fresh, urp, tmp_path):
+    """Blender's bake format is no interchange format and differs between versions (the item key, the name key,
+    extra fields): the frame we write for the same point cloud equals, key for key and byte for byte, the frame
+    this Blender bakes itself, except for the radius, which Blender stores and we leave to the drawing."""
+    import json
+
+    bakefile = importlib.import_module(f"{urp.__name__}.addon.sim.bakefile")
+    compat = importlib.import_module(f"{urp.__name__}.compat")
+    theirs, their_blob, bake = _bake_with_blender(fresh, tmp_path / "blender")
+    xyz = np.zeros((5, 3), np.float32)
+    xyz[:, 0] = np.arange(5)
+    life = np.arange(5, dtype=np.float32)
+    bakefile.write_frame(str(tmp_path / "ours"), 1, 5, [("position", "FLOAT_VECTOR", xyz), ("life", "FLOAT", life)],
+                         layout=compat.bake_layout(bake))
+    ours = json.loads((tmp_path / "ours" / "meta" / "00001_00000.json").read_text())
+    our_blob = (tmp_path / "ours" / "blobs" / "00001_00000.blob").read_bytes()
+
+    def without_radius(meta):
+        (item,) = meta["items"].values()
+        cloud = item["data"]["pointcloud"]
+        cloud["attributes"] = [a for a in cloud["attributes"] if a["name"] != "radius"]
+        return meta
+
+    def arrays(meta, blob):
+        (item,) = meta["items"].values()
+        return {a["name"]: blob[a["data"]["start"]:a["data"]["start"] + a["data"]["size"]]
+                for a in item["data"]["pointcloud"]["attributes"]}
+
+    their_arrays, our_arrays = arrays(theirs, their_blob), arrays(ours, our_blob)
+    assert {k: their_arrays[k] for k in our_arrays} == our_arrays  # the same bytes for position and life
+    theirs, ours = without_radius(theirs), without_radius(ours)
+    for meta in (theirs, ours):  # offsets into the blob differ by the radius Blender stores between
+        (item,) = meta["items"].values()
+        for a in item["data"]["pointcloud"]["attributes"]:
+            del a["data"]["start"]
+    assert ours == theirs

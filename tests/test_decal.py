@@ -37,7 +37,7 @@ def decal_module(urp):
 
 def _matte(name, color):
     """Principled, rough and without specular: lit straight down by a strength-pi sun it renders as its colour."""
-    mat = bpy.data.materials.new(name)
+    mat = helpers.compat.new_material(name)
     bsdf = mat.node_tree.nodes["Principled BSDF"]
     bsdf.inputs["Base Color"].default_value = (*color, 1.0)
     bsdf.inputs["Roughness"].default_value = 1.0

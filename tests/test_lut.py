@@ -58,13 +58,10 @@ def _image_scene(scene, display, tmp_path):
     path = tmp_path / "input.exr"
     _write_exr(path, _display_to_linear(display)[::-1])  # file rows top first, Blender rows bottom first
     image = bpy.data.images.load(str(path))
-    tree = bpy.data.node_groups.new("User Compositing", "CompositorNodeTree")
-    tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+    tree = helpers.compat.new_compositor_tree(scene, "User Compositing")
     source = tree.nodes.new("CompositorNodeImage")
     source.image = image
-    out = tree.nodes.new("NodeGroupOutput")
-    tree.links.new(source.outputs["Image"], out.inputs[0])
-    scene.compositing_node_group = tree
+    tree.links.new(source.outputs["Image"], helpers.compat.compositor_output(tree).inputs[0])
     helpers.setup(scene, display.shape[1], display.shape[0])
     scene.render.film_transparent = False
     return source
@@ -179,14 +176,14 @@ def test_malformed_cube_is_refused_with_the_line(fresh, kit, registry, tmp_path,
     with pytest.raises(registry.RecipeError, match=fault):
         kit.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
     assert (len(bpy.data.images), len(bpy.data.node_groups)) == before
-    assert fresh.compositing_node_group is None
+    assert helpers.compat.compositor_tree(fresh) is None
 
 
 def test_strip_of_another_size_is_refused_and_nothing_changes(fresh, kit, registry, tmp_path):
     path = tmp_path / "odd.png"
     _write_png(path, RNG.random((37, 100, 3)))
     _image_scene(fresh, _colours(8), tmp_path)
-    tree = fresh.compositing_node_group
+    tree = helpers.compat.compositor_tree(fresh)
     nodes = sorted(n.name for n in tree.nodes)
     images = len(bpy.data.images)
     view = fresh.view_settings.view_transform

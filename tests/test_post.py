@@ -160,7 +160,7 @@ def test_ssao_does_nothing_beyond_the_falloff_distance(ssao, engine):
 
 
 def _emitter(name, color):
-    mat = bpy.data.materials.new(name)
+    mat = helpers.compat.new_material(name)
     tree = mat.node_tree
     tree.nodes.clear()
     emit = tree.nodes.new("ShaderNodeEmission")
@@ -258,7 +258,7 @@ def test_stencil_refuses_a_lens_inside_what_it_sees_through(desk, kit, registry)
     recipe = registry.get("stencil_xray")
     with pytest.raises(registry.RecipeError, match="must be outside"):
         kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
-    assert len(scene.view_layers) == 1 and scene.compositing_node_group is None
+    assert len(scene.view_layers) == 1 and helpers.compat.compositor_tree(scene) is None
     with pytest.raises(registry.RecipeError, match="no collection named 'Drawers'"):
         kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Drawers"}))
     with pytest.raises(registry.RecipeError, match="Lens: pick"):

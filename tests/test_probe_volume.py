@@ -37,7 +37,7 @@ def corridor(fresh, kit, registry):
     wall = helpers.mesh_object(scene, "Wall", "cube", size=1.0, location=(0, 1.5, 1.5), color=(0.9, 0.3, 0.2))
     wall.scale = (27.0, 0.3, 3.0)
     helpers.sun(scene, (math.radians(-50), 0, 0), strength=4.0)
-    world = bpy.data.worlds.new("Sky")
+    world = helpers.compat.new_world("Sky")
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.3, 0.4, 0.6, 1.0)
     scene.world = world
     cam = helpers.ortho_camera(scene, (0, -8, 6), (math.radians(55), 0, 0), 12.0)

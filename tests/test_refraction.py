@@ -18,7 +18,7 @@ def stripes(fresh, kit, registry):
     helpers.black_world(scene)
     wall = helpers.mesh_object(scene, "Wall", "plane", location=(0, 3, 0), size=8)
     wall.rotation_euler = (math.radians(90), 0, 0)
-    mat = bpy.data.materials.new("Ruler")
+    mat = helpers.compat.new_material("Ruler")
     tree = mat.node_tree
     tree.nodes.clear()
     coords = tree.nodes.new("ShaderNodeTexCoord")

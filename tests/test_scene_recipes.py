@@ -61,7 +61,7 @@ def post(urp, registry, builder, spec):
 def _white_card(scene):
     """A plane emitting exactly 1.0 filling an 8 x 8 orthographic view: every pixel is 1 before compositing."""
     plane = helpers.mesh_object(scene, "Card", "plane", size=4)
-    mat = bpy.data.materials.new("White")
+    mat = helpers.compat.new_material("White")
     tree = mat.node_tree
     tree.nodes.clear()
     emit = tree.nodes.new("ShaderNodeEmission")
@@ -86,7 +86,7 @@ def test_post_processes_chain_in_urps_order_whatever_the_apply_order(fresh, kit,
     kit.apply_recipe(half, scene, [], {})  # ...still runs after ambient occlusion: 1 × 0.5 + 0.25
     assert _value(scene, "both") == pytest.approx(0.75, abs=1e-3)
     kit.apply_recipe(half, scene, [], {})  # applying again updates its node, adds none
-    assert len([n for n in scene.compositing_node_group.nodes if n.bl_idname == "CompositorNodeGroup"]) == 2
+    assert len([n for n in helpers.compat.compositor_tree(scene).nodes if n.bl_idname == "CompositorNodeGroup"]) == 2
     assert bpy.ops.urp.clear(recipe="test_half") == {"FINISHED"}  # removal reconnects the chain: 1 + 0.25
     assert _value(scene, "lift_only") == pytest.approx(1.25, abs=1e-3)
     bpy.ops.urp.clear(recipe="test_lift")
@@ -97,8 +97,7 @@ def test_a_users_compositor_tree_is_kept_and_ours_goes_in_front_of_its_output(fr
     half, lift, compositor = post
     scene = fresh
     _white_card(scene)
-    tree = bpy.data.node_groups.new("My Compositing", "CompositorNodeTree")
-    tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+    tree = helpers.compat.new_compositor_tree(scene, "My Compositing")
     layers = tree.nodes.new("CompositorNodeRLayers")
     mine = tree.nodes.new("ShaderNodeMix")
     mine.name = "My dimmer"
@@ -106,12 +105,11 @@ def test_a_users_compositor_tree_is_kept_and_ours_goes_in_front_of_its_output(fr
     socket = {s.identifier: s for s in [*mine.inputs, *mine.outputs]}
     socket["Factor_Float"].default_value = 1.0
     socket["B_Color"].default_value = (0.8, 0.8, 0.8, 1.0)
-    out = tree.nodes.new("NodeGroupOutput")
+    out = helpers.compat.compositor_output(tree)
     tree.links.new(layers.outputs["Image"], socket["A_Color"])
     tree.links.new(socket["Result_Color"], out.inputs[0])
-    scene.compositing_node_group = tree
     kit.apply_recipe(lift, scene, [], {})
-    assert scene.compositing_node_group == tree and "My dimmer" in tree.nodes
+    assert helpers.compat.compositor_tree(scene) == tree and "My dimmer" in tree.nodes
     assert _value(scene, "user_then_lift") == pytest.approx(0.8 + 0.25, abs=1e-3)
     compositor.remove(scene, "test_lift")
     assert _value(scene, "user_only") == pytest.approx(0.8, abs=1e-3)

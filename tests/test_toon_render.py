@@ -64,7 +64,7 @@ def test_toon_ramp_cast_shadow_in_darkest_band(fresh, registry, engine):
 
 def _outline_scene(scene, registry, thickness, engine):
     sphere = helpers.mesh_object(scene, "Sphere", "sphere")
-    mat = bpy.data.materials.new("White")
+    mat = helpers.compat.new_material("White")
     tree = mat.node_tree
     tree.nodes.clear()
     emit = tree.nodes.new("ShaderNodeEmission")
@@ -125,7 +125,7 @@ def test_toon_keeps_the_original_base_color_texture(fresh, registry):
     image = bpy.data.images.new("Leaf", 8, 8)
     image.pixels.foreach_set(np.tile([0.1, 0.8, 0.2, 1.0], 64).astype(np.float32))
     image.pack()
-    mat = bpy.data.materials.new("Leaf")
+    mat = helpers.compat.new_material("Leaf")
     tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
     tex.image = image
     mat.node_tree.links.new(tex.outputs["Color"], mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"])

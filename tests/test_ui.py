@@ -133,8 +133,7 @@ def test_a_scene_recipe_section_offers_apply_to_scene_bake_and_clear(urp, regist
 
 
 def test_post_groups_go_into_a_compositor_tree_of_the_users(fresh):
-    tree = bpy.data.node_groups.new("My Compositing", "CompositorNodeTree")
-    fresh.compositing_node_group = tree
+    tree = helpers.compat.new_compositor_tree(fresh, "My Compositing")
     with helpers.node_editor(tree):
         for name in ("URP Color Lookup", "URP Sobel Outline", "URP Ambient Occlusion", "URP Stencil"):
             assert bpy.ops.urp.add_node_group(group=name) == {"FINISHED"}

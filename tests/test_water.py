@@ -26,7 +26,7 @@ def pond(fresh, kit, registry, water_module):
     mesh = bpy.data.meshes.new("Bed")
     mesh.from_pydata([(x, y, -0.5 - SLOPE * x) for x, y in ((-12, -3), (12, -3), (12, 3), (-12, 3))], [],
                      [(0, 1, 2, 3)])
-    mat = bpy.data.materials.new("Grey")
+    mat = helpers.compat.new_material("Grey")
     mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"].default_value = (0.5, 0.5, 0.5, 1.0)
     mesh.materials.append(mat)
     scene.collection.objects.link(bpy.data.objects.new("Bed", mesh))

@@ -23,7 +23,7 @@ def board(fresh, builder, urp):
     scene.render.film_transparent = False
     scene.view_layers[0].aovs.add().name = "wood"
     group = builder.build(specs.wood_stylised())
-    mat = bpy.data.materials.new("Wood test")
+    mat = helpers.compat.new_material("Wood test")
     tree = mat.node_tree
     tree.nodes.clear()
     node = tree.nodes.new("ShaderNodeGroup")
@@ -113,7 +113,7 @@ def plank(fresh, builder, urp):
     scene.render.film_transparent = False
     scene.view_layers[0].aovs.add().name = "pattern"
     scene.view_layers[0].aovs[-1].type = "VALUE"
-    mat = bpy.data.materials.new("Realistic wood test")
+    mat = helpers.compat.new_material("Realistic wood test")
     tree = mat.node_tree
     tree.nodes.clear()
     node = tree.nodes.new("ShaderNodeGroup")

@@ -220,17 +220,15 @@ def _require_system(scene, recipe):
 def _fresh_modifier(ob, mod):
     """A new modifier in place of ``mod`` with the same group and inputs: Blender keeps each modifier's loaded
     bake frames, and only a new one reads a replaced bake (a new modifier, a reopened file)."""
+    from ... import compat
+
     index = list(ob.modifiers).index(mod)
     name, group, shown = mod.name, mod.node_group, (mod.show_viewport, mod.show_render)
-    inputs = {key: mod[key] for key in mod.keys()}
+    inputs = compat.modifier_inputs(mod)
     ob.modifiers.remove(mod)
     new = ob.modifiers.new(name, "NODES")
     new.node_group = group
-    for key, value in inputs.items():
-        try:
-            new[key] = value
-        except TypeError:  # a bool read back from a file as an int
-            new[key] = type(new[key])(value)
+    compat.copy_modifier_inputs(inputs, new)
     new.show_viewport, new.show_render = shown
     ob.modifiers.move(len(ob.modifiers) - 1, index)
     return new
@@ -313,6 +311,11 @@ def _targets(scene, ob, target, frames) -> list:
     return out
 
 
+def _bake_node(mod):
+    """The Bake node the system's modifier reads its frames through."""
+    return next(n for n in mod.node_group.nodes if n.bl_idname == "GeometryNodeBake")
+
+
 def _job(recipe_id, scene, ob, params, frames) -> dict:
     """The worker's job (addon/sim/worker.py) for this system and its parameters."""
     import bpy
@@ -363,12 +366,14 @@ def _baker(recipe_id):
     previous bake."""
 
     def bake(scene, params):
+        from ... import compat
         from .. import registry
 
         recipe = registry.get(recipe_id)
         ob, mod = _require_system(scene, recipe)
         frames = range(params["frame_start"], params["frame_end"] + 1)
         job = _job(recipe_id, scene, ob, params, frames)
+        job["layout"] = compat.bake_layout(_bake_node(mod))
         staging = _staging(ob, params)
         job["staging"] = staging
         committed, process, errors = False, None, None

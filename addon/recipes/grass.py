@@ -50,8 +50,9 @@ def blade_object():
 
 def _blade_material():
     import bpy
+    from ... import compat
 
-    mat = bpy.data.materials.new(BLADE)
+    mat = compat.new_material(BLADE)
     mat[KEY] = GRASS.id
     tree = mat.node_tree
     bsdf = tree.nodes["Principled BSDF"]

@@ -18,13 +18,14 @@ DEMO_OCTAVES = {"GRADIENT": 1, "SIMPLE": 3, "VORONOI": 1, "FBM": 6}
 def _material(group, kind, source):
     """A material showing the noise as emission (its value, unlit), one per kind and original material."""
     import bpy
+    from ... import compat
 
     name = f"URP {specs.KINDS[kind][0]} Noise" + (f" ({source.name})" if source is not None else "")
     for mat in bpy.data.materials:
         if (mat.library is None and mat.get(KEY) == NOISE.id and mat.get(KIND_KEY) == kind
                 and mat.get(SOURCE_KEY) == source):
             return mat
-    mat = bpy.data.materials.new(name)
+    mat = compat.new_material(name)
     mat[KEY], mat[KIND_KEY] = NOISE.id, kind
     if source is not None:
         mat[SOURCE_KEY] = source
@@ -69,10 +70,11 @@ def _apply(scene, objects, params):
 def _demo(scene, params):
     """Four tiles side by side, left to right Gradient, Simple, Voronoi and fBm, each labelled."""
     import bpy
+    from ... import compat
 
     from .. import kit
 
-    label_mat = bpy.data.materials.new("URP Label")
+    label_mat = compat.new_material("URP Label")
     label_mat.node_tree.nodes.clear()
     emit = label_mat.node_tree.nodes.new("ShaderNodeEmission")
     label_mat.node_tree.links.new(emit.outputs[0],
@@ -96,7 +98,7 @@ def _demo(scene, params):
     cam.location = (0, -0.3, 10)
     scene.collection.objects.link(cam)
     scene.camera = cam
-    world = bpy.data.worlds.new("URP Noise World")
+    world = compat.new_world("URP Noise World")
     world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.02, 0.02, 0.025, 1.0)
     scene.world = world
     scene.render.resolution_x, scene.render.resolution_y = 640, 360

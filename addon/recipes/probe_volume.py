@@ -275,6 +275,7 @@ def _demo(scene, params):
     global volume at 3 m spacing leaks the bright outside in through the walls; a local 1 m volume around
     the room is the fix (interior and exterior on separate volumes)."""
     import bpy
+    from ... import compat
 
     from .. import kit
 
@@ -300,7 +301,7 @@ def _demo(scene, params):
     del cam
     sun = scene.objects["Sun"]
     sun[SCENARIO_KEY] = "DAY"
-    night = bpy.data.worlds.new("URP Night Sky")
+    night = compat.new_world("URP Night Sky")
     night.node_tree.nodes["Background"].inputs["Color"].default_value = (0.005, 0.007, 0.02, 1.0)
     scene[WORLD_KEY + "DAY"], scene[WORLD_KEY + "NIGHT"] = scene.world.name, night.name
     lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", "POINT"))

@@ -25,6 +25,7 @@ PASSES = ["use_pass_ambient_occlusion", "use_pass_z", "use_pass_normal", "use_pa
 
 def _apply(scene, objects, params):
     import bpy
+    from ... import compat
 
     from ...node_groups import builder
     from .. import compositor, kit
@@ -37,7 +38,7 @@ def _apply(scene, objects, params):
     # The engines' AO over Radius: Cycles reads it from the world, EEVEE from the view layer.
     note = ""
     if scene.world is None:
-        scene.world = bpy.data.worlds.new("World")
+        scene.world = compat.new_world("World")
         scene.world.color = (0.0, 0.0, 0.0)
         note = "; added a black world (Cycles keeps its AO distance there)"
     scene.world.light_settings.distance = params["radius"]

@@ -74,11 +74,12 @@ def _view_layer(scene, name, like):
 
 def _mask_material():
     import bpy
+    from ... import compat
 
     mat = next((m for m in bpy.data.materials if m.get(KEY) == STENCIL_XRAY.id and m.library is None), None)
     if mat is None:
         # Black emission: the cheapest shading that still writes Cryptomatte (a Holdout does not).
-        mat = bpy.data.materials.new(MASK_MATERIAL)
+        mat = compat.new_material(MASK_MATERIAL)
         mat[KEY] = STENCIL_XRAY.id
         mat.cycles.emission_sampling = "NONE"
         tree = mat.node_tree
@@ -138,6 +139,7 @@ def _move_lens(lens, coll, scene):
 
 
 def _apply(scene, objects, params):
+    from ... import compat
     from ...node_groups import builder
     from .. import compositor, kit
 
@@ -159,7 +161,7 @@ def _apply(scene, objects, params):
     mask.pass_cryptomatte_depth = 2
 
     node = compositor.place(scene, STENCIL_XRAY.id, group, compositor.STAGES[STAGE])
-    tree = scene.compositing_node_group
+    tree = compat.compositor_tree(scene)
     without = compositor.helper(tree, STENCIL_XRAY.id, HIDDEN_LAYER, "CompositorNodeRLayers", node, 0)
     without.scene, without.layer = scene, HIDDEN_LAYER
     matte = compositor.helper(tree, STENCIL_XRAY.id, "Lens Matte", "CompositorNodeCryptomatteV2", node, 1)

@@ -35,13 +35,14 @@ def heights(ob):
     import bpy
     import numpy as np
 
+    from ... import compat
     from ...node_groups import builder
 
     mod = _modifier(ob)
     if mod is None:
         raise RecipeError(f"{ob.name!r} has no URP Terrain modifier: apply the Perlin Terrain recipe first")
     ids = builder.socket_identifiers(mod.node_group)
-    depth, size, res = mod[ids["Depth"]], mod[ids["Size"]], mod[ids["Resolution"]]
+    depth, size, res = (compat.modifier_input(mod, ids[k]) for k in ("Depth", "Size", "Resolution"))
     mesh = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
     try:
         co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
@@ -124,8 +125,9 @@ def _apply(scene, objects, params):
 def _material():
     """Grass low, rock and snow high, from the stored 0..1 height."""
     import bpy
+    from ... import compat
 
-    mat = bpy.data.materials.new("URP Terrain")
+    mat = compat.new_material("URP Terrain")
     tree = mat.node_tree
     bsdf = tree.nodes["Principled BSDF"]
     attr = tree.nodes.new("ShaderNodeAttribute")

@@ -4,7 +4,8 @@ A Bake node in Animation mode reads a folder holding ``meta/FFFFF_00000.json`` (
 ``blobs/FFFFF_00000.blob`` (the raw little-endian arrays it points into) per frame. Frames written here are
 read by Blender itself: the baked file renders without the add-on, any frame in any order, from the folder
 (a bake "next to the .blend") or packed into the .blend by Blender's Pack operator. Format version 3 is the one
-Blender 5.0 writes; ``FORMAT_VERSION`` says which this module writes.
+every supported Blender writes; the few keys that differ between versions come in ``layout``
+(``compat.bake_layout``, from the Bake node and the running Blender), so this module stays free of ``bpy``.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ import json
 import os
 
 FORMAT_VERSION = 3
+# The layout Blender 5.0 wrote (item key "0", named by "name"): the default where no layout is given.
+DEFAULT_LAYOUT = {"version": FORMAT_VERSION, "item": "0", "name_key": "name", "pointcloud": {}}
 # numpy dtype and components of each attribute type written here (Blender's type names).
 TYPES = {"FLOAT": ("<f4", 1), "FLOAT_VECTOR": ("<f4", 3), "INT": ("<i4", 1), "FLOAT_COLOR": ("<f4", 4)}
 
@@ -21,9 +24,12 @@ def frame_name(frame: int) -> str:
     return f"{frame:05d}_00000"
 
 
-def write_frame(directory: str, frame: int, count: int, attributes, item: str = "Geometry") -> int:
+def write_frame(directory: str, frame: int, count: int, attributes, item: str = "Geometry",
+                layout: dict | None = None) -> int:
     """One frame of a point cloud of ``count`` points: ``attributes`` is [(name, type, array)], each array
-    (count,) or (count, components) of the type's dtype. Returns the bytes written."""
+    (count,) or (count, components) of the type's dtype; ``layout`` the version's keys (``DEFAULT_LAYOUT``'s).
+    Returns the bytes written."""
+    layout = layout or DEFAULT_LAYOUT
     import numpy as np
 
     os.makedirs(os.path.join(directory, "meta"), exist_ok=True)
@@ -41,8 +47,9 @@ def write_frame(directory: str, frame: int, count: int, attributes, item: str = 
             described.append({"name": attr, "domain": "POINT", "type": kind,
                               "data": {"name": blob, "start": offset, "size": data.nbytes}})
             offset += data.nbytes
-    meta = {"version": FORMAT_VERSION, "items": {"0": {"name": item, "type": "GEOMETRY", "data": {
-        "pointcloud": {"num_points": int(count), "materials": [], "attributes": described}}}}}
+    pointcloud = {**layout["pointcloud"], "num_points": int(count), "materials": [], "attributes": described}
+    meta = {"version": layout["version"], "items": {layout["item"]: {layout["name_key"]: item, "type": "GEOMETRY",
+                                                                     "data": {"pointcloud": pointcloud}}}}
     with open(os.path.join(directory, "meta", name + ".json"), "w", encoding="utf-8") as out:
         json.dump(meta, out)
     return offset

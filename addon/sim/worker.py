@@ -38,7 +38,8 @@ def simulate(job, emit) -> None:
                 step(s, job["targets"][i], dt)
             xyz[:, 0], xyz[:, 1], xyz[:, 2] = s.x, s.y, s.z
             size = bakefile.write_frame(staging, frame, s.count, [("position", "FLOAT_VECTOR", xyz),
-                                                                  (names["life"], "FLOAT", s.life)])
+                                                                  (names["life"], "FLOAT", s.life)],
+                                        layout=job.get("layout"))
             emit(i + 1, len(frames), f"{s.count:,} particles, {size / 1e6:.1f} MB")
         return
     f = flocking.initial(job["count"], job["seed"], job["spawn_radius"], speed=job["speed"],
@@ -69,7 +70,7 @@ def simulate(job, emit) -> None:
         attributes = [("position", "FLOAT_VECTOR", xyz), (names["heading"], "FLOAT_VECTOR", heading)]
         if animation is not None:
             attributes.append((names["frame"], "FLOAT", animation))
-        bakefile.write_frame(staging, frame, n, attributes)
+        bakefile.write_frame(staging, frame, n, attributes, layout=job.get("layout"))
         emit(i + 1, len(frames), f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}")
 
 

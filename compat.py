@@ -1,0 +1,336 @@
+"""Everything that differs between the Blender versions we support: 4.5 LTS, 5.2 LTS and 5.3 (5.0 and 5.1 work
+through the same checks but are untested).
+
+Recipes, specs and the builder ask this module; nothing else compares version numbers. Each difference says where
+it was found: checked with the bpy wheels of each version on these machines (``bpy==4.5.17``, ``5.2.4``,
+``5.3.1``), with the release note or source file it comes from where there is one. The README's "Blender
+versions" section lists the same differences, one line each.
+
+Most checks test for the feature, not the version number, so a release in between takes the right branch.
+"""
+
+from __future__ import annotations
+
+import bpy
+
+VERSION = tuple(bpy.app.version)
+
+# The Pythons of the supported Blenders, for the wheels the extension ships (scripts/build_extension.py).
+PYTHONS = ("3.11", "3.13")  # 4.5 LTS: 3.11; 5.1 and later: 3.13 (the bpy wheels on PyPI need them)
+
+# --------------------------------------------------------------------------------------------------- engines
+
+# 4.5 names EEVEE "BLENDER_EEVEE_NEXT" (EEVEE Next, 4.2-4.5); 5.0 renamed it back to "BLENDER_EEVEE"
+# (Blender 5.0 release notes, Python API: "BLENDER_EEVEE_NEXT" is now "BLENDER_EEVEE").
+_ENGINE_IDS = {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
+EEVEE = "BLENDER_EEVEE_NEXT" if "BLENDER_EEVEE_NEXT" in _ENGINE_IDS else "BLENDER_EEVEE"
+ENGINES = {"eevee": EEVEE, "cycles": "CYCLES"}
+
+
+def engine_id(name_or_id: str) -> str:
+    """Blender's id of an engine given as ``eevee``/``cycles`` or as any version's id."""
+    if name_or_id in ENGINES:
+        return ENGINES[name_or_id]
+    return EEVEE if name_or_id in ("BLENDER_EEVEE", "BLENDER_EEVEE_NEXT") else name_or_id
+
+
+def is_eevee(engine: str) -> bool:
+    return engine in ("BLENDER_EEVEE", "BLENDER_EEVEE_NEXT")
+
+
+# --------------------------------------------------------------------------------------------- shader trees
+
+# 4.5: materials.new / worlds.new / lights have node_tree None until use_nodes = True. 5.0 creates the tree at
+# once and deprecates use_nodes (5.0 release notes, Python API: "use_nodes ... is deprecated, always True").
+_NEEDS_USE_NODES = VERSION < (5, 0, 0)
+
+
+def node_tree(id_data):
+    """The shader node tree of a material, world or light, created on versions that make it on request."""
+    if id_data.node_tree is None and _NEEDS_USE_NODES:
+        id_data.use_nodes = True
+    return id_data.node_tree
+
+
+def new_material(name: str):
+    """A material with its node tree (Principled BSDF into Material Output) on every version."""
+    mat = bpy.data.materials.new(name)
+    node_tree(mat)
+    return mat
+
+
+def new_world(name: str):
+    """A world with its node tree (Background into World Output) on every version."""
+    world = bpy.data.worlds.new(name)
+    node_tree(world)
+    return world
+
+
+# ----------------------------------------------------------------------------------------------- compositor
+
+# 4.5: the compositor is the scene's embedded tree, ``scene.node_tree`` after ``scene.use_nodes = True``, and its
+# output is a Composite node. 5.0 made it a node group datablock assigned to ``scene.compositing_node_group``,
+# whose output is the Group Output (5.0 release notes, Compositor: "compositing node group").
+# 5.3 made the compositor a stack of effects (``scene.compositor_effects``, each with a node group, enabled for
+# render and preview) and deprecated ``compositing_node_group`` ("expected to be removed in Blender 6.0"), which
+# now reads and sets the group of the active effect. We use the active effect, as that property did.
+COMPOSITOR_IS_GROUP = "compositing_node_group" in bpy.types.Scene.bl_rna.properties
+COMPOSITOR_EFFECTS = "compositor_effects" in bpy.types.Scene.bl_rna.properties
+
+
+def compositor_tree(scene):
+    """The scene's compositor tree, or None when the scene composites nothing."""
+    if COMPOSITOR_EFFECTS:
+        effect = scene.compositor_effects.active
+        return effect.node_group if effect is not None else None
+    if COMPOSITOR_IS_GROUP:
+        return scene.compositing_node_group
+    return scene.node_tree if scene.use_nodes else None
+
+
+def new_compositor_tree(scene, name: str):
+    """A new, empty compositor tree in use by ``scene`` (on 4.5: the scene's own tree, emptied)."""
+    if COMPOSITOR_IS_GROUP:
+        tree = bpy.data.node_groups.new(name, "CompositorNodeTree")
+        set_compositor_tree(scene, tree)
+        return tree
+    scene.use_nodes = True
+    tree = scene.node_tree
+    tree.nodes.clear()
+    return tree
+
+
+def set_compositor_tree(scene, tree) -> None:
+    """Use ``tree`` as the scene's compositor, or none (``tree`` None). On 4.5 a scene has one tree of its own:
+    only None (compositing off) or that tree can be set."""
+    if COMPOSITOR_EFFECTS:
+        effects = scene.compositor_effects
+        if effects.active is None:
+            if tree is None:
+                return
+            effects.active = effects.new(tree.name)
+        effects.active.node_group = tree
+    elif COMPOSITOR_IS_GROUP:
+        scene.compositing_node_group = tree
+    elif tree is None:
+        scene.use_nodes = False
+    elif tree != scene.node_tree:
+        raise ValueError("Blender 4.5 composites only through the scene's own tree (scene.node_tree)")
+    else:
+        scene.use_nodes = True
+
+
+def compositor_output(tree):
+    """The node the composited image goes to (made when missing): the Group Output on 5.x, Composite on 4.5."""
+    if COMPOSITOR_IS_GROUP:
+        outputs = [n for n in tree.nodes if n.bl_idname == "NodeGroupOutput"]
+        out = next((n for n in outputs if n.is_active_output), outputs[0] if outputs else None)
+        if out is None:
+            out = tree.nodes.new("NodeGroupOutput")
+            out.location = (600, 0)
+        if not any(it.item_type == "SOCKET" and it.in_out == "OUTPUT" for it in tree.interface.items_tree):
+            tree.interface.new_socket("Image", in_out="OUTPUT", socket_type="NodeSocketColor")
+        return out
+    out = next((n for n in tree.nodes if n.bl_idname == "CompositorNodeComposite"), None)
+    if out is None:
+        out = tree.nodes.new("CompositorNodeComposite")
+        out.location = (600, 0)
+    return out
+
+
+# --------------------------------------------------------------------------------- node settings and sockets
+
+# Settings that were node properties before 5.0 and are input sockets (menus) since: (node, socket) ->
+# (property, socket value -> property value). 5.0 release notes, Compositor: "many node options are now
+# inputs". Map UV's filter and Scale's space, checked on 4.5.17.
+_MOVED_TO_SOCKETS = {
+    ("CompositorNodeMapUV", "Interpolation"): ("filter_type", {"Nearest": "NEAREST", "Bilinear": "LINEAR",
+                                                               "Bicubic": "CUBIC", "Anisotropic": "ANISOTROPIC"}),
+    ("CompositorNodeScale", "Type"): ("space", {"Relative": "RELATIVE", "Absolute": "ABSOLUTE",
+                                                "Scene Size": "SCENE_SIZE", "Render Size": "RENDER_SIZE"}),
+    ("CompositorNodeSetAlpha", "Type"): ("mode", {"Apply Mask": "APPLY", "Replace Alpha": "REPLACE_ALPHA"}),
+    ("CompositorNodeBlur", "Type"): ("filter_type", {"Flat": "FLAT", "Tent": "TENT", "Quadratic": "QUAD",
+                                                     "Cubic": "CUBIC", "Gaussian": "GAUSS",
+                                                     "Fast Gaussian": "FAST_GAUSS", "Catmull-Rom": "CATROM",
+                                                     "Mitchell": "MITCH"}),
+}
+# 4.5's Map UV clamps nothing and extends at the edges: its Extension X/Y sockets (5.0) have no 4.5 setting.
+_NEW_IN_5 = {("CompositorNodeMapUV", "Extension X"): "Extend", ("CompositorNodeMapUV", "Extension Y"): "Extend"}
+
+
+def moved_setting(node, key: str, value):
+    """For a setting a spec gives by its 5.x input socket ``key``: the (property, value) that holds it on this
+    version, None when the socket exists here, or ``()`` when this version has no such setting and behaves as
+    ``value`` anyway (the spec's value is the old behaviour). Raises KeyError when nothing matches."""
+    if any(s.name == key for s in node.inputs):
+        return None
+    moved = _MOVED_TO_SOCKETS.get((node.bl_idname, key))
+    if moved is not None:
+        prop, values = moved
+        return prop, values[value]
+    if _NEW_IN_5.get((node.bl_idname, key)) == value:
+        return ()
+    raise KeyError(key)
+
+
+# Colour spaces by role: 5.x lists the role ``scene_linear`` in Convert Colorspace's menu, 4.5 only the spaces'
+# own names (its config's scene_linear role is "Linear Rec.709"). Never index these menus by position: 5.3
+# added entries (ARRI, ADX).
+_ENUM_ALIASES = {"scene_linear": ("Linear Rec.709", "Linear")}
+
+
+def enum_value(struct, prop: str, value: str) -> str:
+    """``value`` for the enum property ``prop``, or this version's name for it."""
+    items = {item.identifier for item in struct.bl_rna.properties[prop].enum_items}
+    if not items or value in items:  # dynamic enums list no items in bl_rna: try the value as given
+        return value
+    return next((alias for alias in _ENUM_ALIASES.get(value, ()) if alias in items), value)
+
+
+def _map_uv_bilinear() -> bool:
+    # 4.5's Map UV filters Nearest or Anisotropic (EWA, from the UV's derivatives) only; 5.0 added Bilinear and
+    # Bicubic to its Interpolation menu. Checked on 4.5.17: filter_type items ('NEAREST', 'ANISOTROPIC').
+    prop = bpy.types.CompositorNodeMapUV.bl_rna.properties.get("filter_type")
+    return prop is None or "LINEAR" in {item.identifier for item in prop.enum_items}
+
+
+# Capabilities some supported versions lack: a spec Node ``requires`` one and names what to build ``otherwise``.
+FEATURES = {"map_uv_bilinear": _map_uv_bilinear}
+_FEATURE_CACHE: dict[str, bool] = {}
+
+
+def supports(feature: str) -> bool:
+    if feature not in FEATURES:
+        raise KeyError(f"unknown feature {feature!r}; features: {', '.join(FEATURES)}")
+    if feature not in _FEATURE_CACHE:
+        _FEATURE_CACHE[feature] = FEATURES[feature]()
+    return _FEATURE_CACHE[feature]
+
+
+def socket_available(socket) -> bool:
+    """Whether a node socket exists for the node's current settings (its data type, operation...)."""
+    return not getattr(socket, "is_unavailable", False) and socket.enabled
+
+
+# Render Layers outputs: 5.0 spelled the passes out ("Diffuse Direct"); 4.5 has the short names ("DiffDir").
+_PASS_NAMES_4 = {"Diffuse Direct": "DiffDir", "Diffuse Indirect": "DiffInd", "Diffuse Color": "DiffCol",
+                 "Glossy Direct": "GlossDir", "Glossy Indirect": "GlossInd", "Glossy Color": "GlossCol",
+                 "Transmission Direct": "TransDir", "Transmission Indirect": "TransInd",
+                 "Transmission Color": "TransCol", "Ambient Occlusion": "AO", "Emission": "Emit",
+                 "Environment": "Env", "Shadow Catcher": "Shadow Catcher", "Volume Direct": "VolumeDir",
+                 "Volume Indirect": "VolumeInd"}
+
+
+def render_pass(layers_node, name: str):
+    """The Render Layers node's output for the pass ``name`` (as 5.x names it)."""
+    outputs = layers_node.outputs
+    if name in outputs:
+        return outputs[name]
+    return outputs[_PASS_NAMES_4.get(name, name)]
+
+
+# Output file formats: 5.0 added ``media_type`` (IMAGE, MULTI_LAYER_IMAGE, VIDEO), which must be set before the
+# format it offers; 4.5 has file_format alone (OPEN_EXR_MULTILAYER is a format there).
+_HAS_MEDIA_TYPE = "media_type" in bpy.types.ImageFormatSettings.bl_rna.properties
+
+
+def set_file_format(settings, file_format: str) -> None:
+    """``settings.file_format = file_format`` on every version (OPEN_EXR_MULTILAYER: the multilayer EXR)."""
+    if _HAS_MEDIA_TYPE:
+        settings.media_type = {"OPEN_EXR_MULTILAYER": "MULTI_LAYER_IMAGE", "FFMPEG": "VIDEO"}.get(file_format,
+                                                                                               "IMAGE")
+    settings.file_format = file_format
+
+
+# ------------------------------------------------------------------------------------------ group interface
+
+# 5.3: setting an interface socket's subtype replaces its idname (NodeSocketVector -> NodeSocketVectorDirection)
+# and the Python object made before no longer compares equal to the item in items_tree. Compare items by
+# pointer, and match by name and base type (socket_type), never by bl_socket_idname.
+
+
+def same_item(a, b) -> bool:
+    return a.as_pointer() == b.as_pointer()
+
+
+# --------------------------------------------------------------------------------- geometry-nodes modifiers
+
+# 5.2 moved a geometry-nodes modifier's input values out of the modifier's ID properties into
+# ``modifier.properties.inputs.<identifier>`` (``.value``, ``.type`` VALUE/ATTRIBUTE, ``.attribute_name``);
+# ``modifier[key] = value`` raises "id properties not supported for this type", and modifiers take no other ID
+# properties either. 4.5-5.1: ``modifier[identifier]``, ``modifier[identifier + "_use_attribute"]``.
+MODIFIER_INPUTS_ARE_PROPERTIES = \
+    "properties" in bpy.types.NodesModifier.bl_rna.properties
+
+
+def modifier_input(mod, identifier: str):
+    if MODIFIER_INPUTS_ARE_PROPERTIES:
+        return getattr(mod.properties.inputs, identifier).value
+    return mod[identifier]
+
+
+def set_modifier_input(mod, identifier: str, value) -> None:
+    if MODIFIER_INPUTS_ARE_PROPERTIES:
+        item = getattr(mod.properties.inputs, identifier)
+        current = item.value
+        if isinstance(current, bool) or isinstance(current, int) and not isinstance(value, bool):
+            value = type(current)(value)
+        item.value = value
+        return
+    try:
+        mod[identifier] = value
+    except TypeError:  # a bool read back from a file as an int
+        mod[identifier] = type(mod[identifier])(value)
+
+
+def modifier_inputs(mod) -> dict:
+    """The modifier's input values by socket identifier, to set on another modifier of the same group."""
+    group = mod.node_group
+    if group is None:
+        return {}
+    ids = [it.identifier for it in group.interface.items_tree
+           if it.item_type == "SOCKET" and it.in_out == "INPUT" and it.socket_type != "NodeSocketGeometry"]
+    values = {}
+    for identifier in ids:
+        try:
+            values[identifier] = modifier_input(mod, identifier)
+        except (KeyError, AttributeError):
+            pass
+    return values
+
+
+def copy_modifier_inputs(source_values: dict, mod) -> None:
+    for identifier, value in source_values.items():
+        try:
+            set_modifier_input(mod, identifier, value)
+        except (KeyError, AttributeError, TypeError):
+            pass
+
+
+# ------------------------------------------------------------------------------------------------- bakes
+
+# A Bake node's item is keyed in its bake files by the item's identifier, which is its socket identifier
+# without "Item_": 5.x numbers a Bake node's first item 0, 4.5 numbers items rebuilt after clear() from 1
+# (``Item_1``). Always take the key from the socket.
+
+
+def bake_item_key(bake_node, index: int = 0) -> str:
+    socket = [s for s in bake_node.inputs if s.identifier.startswith("Item_")][index]
+    return socket.identifier[len("Item_"):]
+
+
+# What a Bake node's frame file (meta/FFFFF_00000.json) says of a point-cloud item, as each version writes it
+# (read off bakes made by ``object.geometry_node_bake_single`` on 4.5.17, 5.2.4 and 5.3.1; all format version 3):
+# 4.5 names the item with "name", 5.2 with "value_name", 5.3 adds ``"type": 0`` to the point cloud. Blender's
+# manual says the bake format is no interchange format, so tests/test_compute.py compares what
+# addon/sim/bakefile.py writes with a bake Blender made itself, on every version.
+BAKE_FORMAT_VERSION = 3
+BAKE_ITEM_NAME_KEY = "name" if VERSION < (5, 2, 0) else "value_name"
+BAKE_POINTCLOUD_EXTRA = {"type": 0} if VERSION >= (5, 3, 0) else {}
+
+
+def bake_layout(bake_node) -> dict:
+    """What addon/sim/bakefile.py needs to write frames this Blender's Bake node reads (JSON-able: the
+    simulation process gets it with its job)."""
+    return {"version": BAKE_FORMAT_VERSION, "item": bake_item_key(bake_node), "name_key": BAKE_ITEM_NAME_KEY,
+            "pointcloud": dict(BAKE_POINTCLOUD_EXTRA)}
