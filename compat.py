@@ -21,7 +21,7 @@ PYTHONS = ("3.11", "3.13")  # 4.5 LTS: 3.11; 5.1 and later: 3.13 (the bpy wheels
 # --------------------------------------------------------------------------------------------------- engines
 
 # 4.5 names EEVEE "BLENDER_EEVEE_NEXT" (EEVEE Next, 4.2-4.5); 5.0 renamed it back to "BLENDER_EEVEE"
-# (Blender 5.0 release notes, Python API: "BLENDER_EEVEE_NEXT" is now "BLENDER_EEVEE").
+# (Blender 5.0 Python API notes, developer.blender.org/docs/release_notes/5.0/python_api/; checked on both).
 _ENGINE_IDS = {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
 EEVEE = "BLENDER_EEVEE_NEXT" if "BLENDER_EEVEE_NEXT" in _ENGINE_IDS else "BLENDER_EEVEE"
 ENGINES = {"eevee": EEVEE, "cycles": "CYCLES"}
@@ -41,7 +41,7 @@ def is_eevee(engine: str) -> bool:
 # --------------------------------------------------------------------------------------------- shader trees
 
 # 4.5: materials.new / worlds.new / lights have node_tree None until use_nodes = True. 5.0 creates the tree at
-# once and deprecates use_nodes (5.0 release notes, Python API: "use_nodes ... is deprecated, always True").
+# once and deprecates material/world ``use_nodes`` (the 5.0 Python API notes above; checked on 4.5.17 and 5.3.1).
 _NEEDS_USE_NODES = VERSION < (5, 0, 0)
 
 
@@ -69,8 +69,8 @@ def new_world(name: str):
 # ----------------------------------------------------------------------------------------------- compositor
 
 # 4.5: the compositor is the scene's embedded tree, ``scene.node_tree`` after ``scene.use_nodes = True``, and its
-# output is a Composite node. 5.0 made it a node group datablock assigned to ``scene.compositing_node_group``,
-# whose output is the Group Output (5.0 release notes, Compositor: "compositing node group").
+# output is a Composite node. 5.0 removed ``scene.node_tree`` and made the compositor a node group datablock on
+# ``scene.compositing_node_group``, whose output is the Group Output (the 5.0 Python API notes).
 # 5.3 made the compositor a stack of effects (``scene.compositor_effects``, each with a node group, enabled for
 # render and preview) and deprecated ``compositing_node_group`` ("expected to be removed in Blender 6.0"), which
 # now reads and sets the group of the active effect. We use the active effect, as that property did.
@@ -141,8 +141,8 @@ def compositor_output(tree):
 # --------------------------------------------------------------------------------- node settings and sockets
 
 # Settings that were node properties before 5.0 and are input sockets (menus) since: (node, socket) ->
-# (property, socket value -> property value). 5.0 release notes, Compositor: "many node options are now
-# inputs". Map UV's filter and Scale's space, checked on 4.5.17.
+# (property, socket value -> property value). 5.0 turned many compositor node options into inputs (the 5.0
+# Python API change log lists the removed properties); these four checked on 4.5.17.
 _MOVED_TO_SOCKETS = {
     ("CompositorNodeMapUV", "Interpolation"): ("filter_type", {"Nearest": "NEAREST", "Bilinear": "LINEAR",
                                                                "Bicubic": "CUBIC", "Anisotropic": "ANISOTROPIC"}),
@@ -240,6 +240,20 @@ def set_file_format(settings, file_format: str) -> None:
         settings.media_type = {"OPEN_EXR_MULTILAYER": "MULTI_LAYER_IMAGE", "FFMPEG": "VIDEO"}.get(file_format,
                                                                                                "IMAGE")
     settings.file_format = file_format
+
+
+# EEVEE's ambient-occlusion distance (the AO pass and horizon scan): a scene setting in 4.5
+# (``scene.eevee.gtao_distance``), a view-layer setting from 5.0 (``view_layer.eevee.ambient_occlusion_distance``).
+_AO_DISTANCE_PER_LAYER = "ambient_occlusion_distance" in bpy.types.ViewLayerEEVEE.bl_rna.properties
+
+
+def set_eevee_ao_distance(scene, layers, distance: float) -> None:
+    """EEVEE's AO distance for ``layers`` of ``scene`` (on 4.5: for the whole scene)."""
+    if _AO_DISTANCE_PER_LAYER:
+        for layer in layers:
+            layer.eevee.ambient_occlusion_distance = distance
+    else:
+        scene.eevee.gtao_distance = distance
 
 
 # ------------------------------------------------------------------------------------------ group interface

@@ -141,12 +141,15 @@ def render_layers(scene, engine, name, samples=4):
     inp = oiio.ImageInput.open(str(path))
     try:
         index = 0
-        while inp.seek_subimage(index, 0):
+        while inp.seek_subimage(index, 0):  # 5.x writes a part per pass, 4.5 one part with every channel
             names = inp.spec().channelnames
-            layer, kind = names[0].split(".")[:2]
             pixels = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
-            key = kind if layer != "Composite" else "Composite"
-            out[key] = pixels[..., 0] if len(names) == 1 else pixels
+            passes: dict = {}
+            for channel, name in enumerate(names):
+                layer, kind = name.split(".")[:2]
+                passes.setdefault(kind if layer != "Composite" else "Composite", []).append(channel)
+            for key, channels in passes.items():
+                out[key] = pixels[..., channels[0]] if len(channels) == 1 else pixels[..., channels]
             index += 1
     finally:
         inp.close()

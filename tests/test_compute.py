@@ -89,12 +89,13 @@ def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_targ
 def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, kit, registry):
     recipe, params, ob = _particles(fresh, kit, registry, frame_end=10)
     before = _cloud(ob, 8, "position")["position"]
-    staged = set(os.listdir(tempfile.gettempdir()))
+    staged = {n for n in os.listdir(tempfile.gettempdir()) if n.startswith("urp_bake_")}  # our staging folders
     steps = recipe.hook("bake")(fresh, recipe.resolve({**params, "seed": 1}))
     for _ in range(4):
         next(steps)
     steps.close()  # Esc
-    assert set(os.listdir(tempfile.gettempdir())) <= staged, "the cancelled bake left its staging folder"
+    left = {n for n in os.listdir(tempfile.gettempdir()) if n.startswith("urp_bake_")}
+    assert left <= staged, "the cancelled bake left its staging folder"
     assert np.array_equal(_cloud(ob, 8, "position")["position"], before)
     kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 1}), report=lambda line: None)
     assert not np.array_equal(_cloud(ob, 8, "position")["position"], before)
@@ -154,7 +155,7 @@ def _instances(ob, frame):
     bpy.context.scene.frame_set(frame)
     geo = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry()
     pc = geo.instances_pointcloud()
-    if pc is None:  # no instances
+    if pc is None or not len(pc.points):  # no instances (4.5 gives an empty cloud without attributes)
         return np.empty((0, 4, 4), np.float32)
     data = np.empty(len(pc.points) * 16, np.float32)
     pc.attributes["instance_transform"].data.foreach_get("value", data)

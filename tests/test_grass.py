@@ -30,7 +30,7 @@ def instances(ob):
     depsgraph = bpy.context.evaluated_depsgraph_get()
     geo = ob.evaluated_get(depsgraph).evaluated_geometry()
     cloud = geo.instances_pointcloud()
-    if cloud is None:
+    if cloud is None or not len(cloud.points):  # 4.5 gives an empty cloud without attributes
         return np.zeros((0, 3)), np.zeros((0, 4, 4)), geo
     data = cloud.attributes["instance_transform"].data
     flat = np.empty(len(data) * 16, dtype=np.float32)

@@ -140,7 +140,9 @@ def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssa
     print(f"{engine}: darkening at the ball's contact {dark[contact].mean():.3f}, open floor "
           f"{dark[open_floor].mean():.3f}")
     assert dark[contact].mean() > dark[open_floor].mean() + 0.15
-    assert dark[open_floor].mean() < 0.05  # EEVEE's horizon scan reads an open floor as 0.99 open, × Intensity 4
+    # EEVEE's horizon scan reads an open floor as about 0.99 open, × Intensity 4.02: 0.04 darker on 4.5 and 5.2,
+    # 0.055 on 5.3 (its horizon scan changed); Cycles' AO rays as open. The URP-faithful SSAO is issue 19's.
+    assert dark[open_floor].mean() < 0.06
 
     layers, dark = ssao(engine, "ao_off", radius=0.5, intensity=0.0)
     assert np.abs(layers["Composite"][..., :3] - layers["Combined"][..., :3]).max() < 1e-4

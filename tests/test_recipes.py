@@ -5,6 +5,12 @@ A new recipe gets these tests without editing this file. Budget: about 15 s per 
 render per engine here, one in the add-on-free process, a group build), so twenty recipes stay near 5 minutes.
 
     UPDATE=1 python -m pytest tests/test_recipes.py   rewrites the reference images on purpose
+
+The references in tests/reference/ are rendered on the current release (REFERENCE_VERSION). Where another
+supported version really renders a demo differently (Cycles' sampling pattern changed after 4.5, EEVEE changed
+between releases), its own image lies in tests/reference/<version>/ and tests/reference/README.md says why; the
+tolerance is the same everywhere. On another version, UPDATE=1 writes an image of its own only where the
+current release's does not match, and removes one that is no longer needed.
 """
 
 import os
@@ -21,6 +27,8 @@ import helpers
 from conftest import RECIPE_ENGINES, RECIPE_IDS, ROOT
 
 REFERENCE = pathlib.Path(__file__).parent / "reference"
+REFERENCE_VERSION = "5.3"  # the release the shared references are rendered on (the README's test platform)
+VERSION = "{}.{}".format(*bpy.app.version[:2])
 SIZE = (128, 72)
 FAIL = 0.06  # per channel, display values
 FAIL_PERCENT = 1.5
@@ -63,6 +71,10 @@ def _compare(a, b, fail=FAIL):
     return oiio.ImageBufAlgo.compare(oiio.ImageBuf(str(a)), oiio.ImageBuf(str(b)), fail, fail)
 
 
+def _matches(image, reference) -> bool:
+    return _compare(image, reference).nfail <= FAIL_PERCENT / 100 * SIZE[0] * SIZE[1]
+
+
 @pytest.mark.parametrize("recipe_id, engine", RECIPE_ENGINES)
 def test_demo_renders_and_matches_reference(demos, recipe_id, engine):
     rendered, _, _ = demos
@@ -70,14 +82,23 @@ def test_demo_renders_and_matches_reference(demos, recipe_id, engine):
     pixels = helpers.read(image)[..., :3]
     assert pixels.std() > 0.02 and np.unique(np.round(pixels, 2).reshape(-1, 3), axis=0).shape[0] > 8, \
         "the demo renders a flat image"
-    reference = REFERENCE / f"{recipe_id}_{engine}.png"
-    if os.environ.get("UPDATE") == "1" or not reference.exists():
-        if os.environ.get("CI") and not reference.exists():
-            pytest.fail(f"missing reference {reference.name}: run UPDATE=1 locally and commit it")
-        oiio.ImageBuf(str(image)).write(str(reference))
-        pytest.skip(f"wrote {reference.name}")
+    name = f"{recipe_id}_{engine}.png"
+    shared, own = REFERENCE / name, REFERENCE / VERSION / name
+    reference = own if own.exists() and VERSION != REFERENCE_VERSION else shared
+    if os.environ.get("UPDATE") == "1" or not shared.exists():
+        if os.environ.get("CI") and not shared.exists():
+            pytest.fail(f"missing reference {shared.name}: run UPDATE=1 locally and commit it")
+        if VERSION == REFERENCE_VERSION or not shared.exists():
+            oiio.ImageBuf(str(image)).write(str(shared))
+            pytest.skip(f"wrote {shared.name}")
+        if _matches(image, shared):
+            own.unlink(missing_ok=True)
+            pytest.skip(f"{name} matches the {REFERENCE_VERSION} reference on {VERSION}: no image of its own")
+        own.parent.mkdir(exist_ok=True)
+        oiio.ImageBuf(str(image)).write(str(own))
+        pytest.skip(f"wrote {VERSION}/{name}: say why in tests/reference/README.md")
     result = _compare(image, reference)
-    assert result.nfail <= FAIL_PERCENT / 100 * SIZE[0] * SIZE[1], (
+    assert _matches(image, reference), (
         f"{result.nfail} pixels differ by more than {FAIL} (max {result.maxerror:.3f}); "
         f"if the change is intended, run UPDATE=1"
     )

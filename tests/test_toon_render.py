@@ -92,7 +92,8 @@ def test_outline_hull_rim_width_matches_thickness(fresh, registry, engine):
 
     yy, xx = np.mgrid[0:160, 0:160] + 0.5
     r = np.hypot(xx - 80, yy - 80)
-    rim = (r > r_plain + 1) & (r < r_outlined - 1)
+    # Cycles' pixel filter is 1.5 px wide: a pixel nearer the silhouette than that mixes in what lies beyond it.
+    rim = (r > r_plain + 1.5) & (r < r_outlined - 1.5)
     assert outlined[rim][:, 3].min() > 0.95 and outlined[rim][:, :3].max() < 0.05, "rim is not solid black"
     face = r < r_plain - 2
     assert np.abs(outlined[face] - plain[face]).max() < 0.02, "the outline shows across the object's face"

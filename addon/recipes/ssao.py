@@ -42,8 +42,7 @@ def _apply(scene, objects, params):
         scene.world.color = (0.0, 0.0, 0.0)
         note = "; added a black world (Cycles keeps its AO distance there)"
     scene.world.light_settings.distance = params["radius"]
-    for layer in kit.render_layers(scene):
-        layer.eevee.ambient_occlusion_distance = params["radius"]
+    compat.set_eevee_ao_distance(scene, kit.render_layers(scene), params["radius"])
     scene.eevee.fast_gi_step_count = SAMPLES[params["samples"]]
     return (f"Ambient Occlusion: intensity {params['intensity']:.3g}, radius {params['radius']:.3g} m, "
             f"falloff {params['falloff_distance']:.4g} m{note}")
