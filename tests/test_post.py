@@ -140,8 +140,9 @@ def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssa
     print(f"{engine}: darkening at the ball's contact {dark[contact].mean():.3f}, open floor "
           f"{dark[open_floor].mean():.3f}")
     assert dark[contact].mean() > dark[open_floor].mean() + 0.15
-    # EEVEE's horizon scan reads an open floor as about 0.99 open, × Intensity 4.02: 0.04 darker on 4.5 and 5.2,
-    # 0.055 on 5.3 (its horizon scan changed); Cycles' AO rays as open. The URP-faithful SSAO is issue 19's.
+    # EEVEE's horizon scan reads an open floor as about 0.99 open, × Intensity 4.02: 0.032 darker on 4.5, 0.056 on
+    # 5.2 and 5.3 (measured here; the contact 0.54 and 0.74); Cycles' AO rays as open (0.000). The URP-faithful
+    # SSAO in the compositor is issue 19's.
     assert dark[open_floor].mean() < 0.06
 
     layers, dark = ssao(engine, "ao_off", radius=0.5, intensity=0.0)
