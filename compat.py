@@ -298,7 +298,8 @@ def set_modifier_input(mod, identifier: str, value) -> None:
 
 
 def modifier_inputs(mod) -> dict:
-    """The modifier's input values by socket identifier, to set on another modifier of the same group."""
+    """The modifier's input values by socket identifier, to set on another modifier of the same group:
+    {identifier: (value, attribute name or None when the input takes its value)}."""
     group = mod.node_group
     if group is None:
         return {}
@@ -307,16 +308,29 @@ def modifier_inputs(mod) -> dict:
     values = {}
     for identifier in ids:
         try:
-            values[identifier] = modifier_input(mod, identifier)
+            if MODIFIER_INPUTS_ARE_PROPERTIES:
+                item = getattr(mod.properties.inputs, identifier)
+                attribute = item.attribute_name if getattr(item, "type", "VALUE") == "ATTRIBUTE" else None
+            else:
+                attribute = mod[identifier + "_attribute_name"] if mod.get(identifier + "_use_attribute") else None
+            values[identifier] = (modifier_input(mod, identifier), attribute)
         except (KeyError, AttributeError):
             pass
     return values
 
 
 def copy_modifier_inputs(source_values: dict, mod) -> None:
-    for identifier, value in source_values.items():
+    """Set what ``modifier_inputs`` read on ``mod`` (inputs it lacks are skipped)."""
+    for identifier, (value, attribute) in source_values.items():
         try:
             set_modifier_input(mod, identifier, value)
+            if attribute is None:
+                continue
+            if MODIFIER_INPUTS_ARE_PROPERTIES:
+                item = getattr(mod.properties.inputs, identifier)
+                item.type, item.attribute_name = "ATTRIBUTE", attribute
+            else:
+                mod[identifier + "_use_attribute"], mod[identifier + "_attribute_name"] = True, attribute
         except (KeyError, AttributeError, TypeError):
             pass
 

@@ -13,8 +13,8 @@ supported Blender of its platform, because Blender installs only the wheels whos
 (``_extensions_wheel_filter_for_this_system`` in Blender's bl_pkg). Downloads are cached in ``build/wheels/``
 (ignored by git).
 
-A platform with no numba wheel for either Python (Windows on ARM, Intel Macs) gets a zip without wheels: the
-add-on runs without numba, on its numpy fallback. Blender's own ``extension build`` on the repository builds such
+A platform with no numba wheel for either Python (Intel Macs) gets a zip without wheels, and one with wheels for one
+Python only (Windows on ARM: 3.13) a zip with those: a Blender without its numba runs the numpy fallback. Blender's own ``extension build`` on the repository builds such
 a zip for every platform.
 """
 

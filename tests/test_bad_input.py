@@ -30,7 +30,7 @@ def test_operators_refuse_non_finite_numbers(fresh, op, values):
         result = {"CANCELLED"}
     if result == {"FINISHED"}:  # Blender clamped the value to the property's range: it must be finite now
         for mod in ob.modifiers:
-            for value in compat.modifier_inputs(mod).values():
+            for value, _attribute in compat.modifier_inputs(mod).values():
                 assert not isinstance(value, float) or math.isfinite(value)
         node = ob.active_material.node_tree.nodes.get("URP")
         if node is not None:
