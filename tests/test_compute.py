@@ -86,16 +86,16 @@ def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_targ
     assert np.isfinite(got["position"]).all()
 
 
-def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, kit, registry):
+def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, kit, registry, tmp_path, monkeypatch):
     recipe, params, ob = _particles(fresh, kit, registry, frame_end=10)
     before = _cloud(ob, 8, "position")["position"]
-    staged = {n for n in os.listdir(tempfile.gettempdir()) if n.startswith("urp_bake_")}  # our staging folders
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # staging of this test's bakes only, not of others'
     steps = recipe.hook("bake")(fresh, recipe.resolve({**params, "seed": 1}))
     for _ in range(4):
         next(steps)
+    assert [n for n in os.listdir(tmp_path) if n.startswith("urp_bake_")], "the bake staged nowhere to look"
     steps.close()  # Esc
-    left = {n for n in os.listdir(tempfile.gettempdir()) if n.startswith("urp_bake_")}
-    assert left <= staged, "the cancelled bake left its staging folder"
+    assert not [n for n in os.listdir(tmp_path) if n.startswith("urp_bake_")], "the cancelled bake left its staging"
     assert np.array_equal(_cloud(ob, 8, "position")["position"], before)
     kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 1}), report=lambda line: None)
     assert not np.array_equal(_cloud(ob, 8, "position")["position"], before)
