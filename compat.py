@@ -221,6 +221,11 @@ _PASS_NAMES_4 = {"Diffuse Direct": "DiffDir", "Diffuse Indirect": "DiffInd", "Di
                  "Volume Indirect": "VolumeInd"}
 
 
+def pass_name(name: str) -> str:
+    """The 5.x name of a pass given by any version's name (4.5's EXR layers and outputs say "DiffDir")."""
+    return next((new for new, old in _PASS_NAMES_4.items() if old == name and new != name), name)
+
+
 def render_pass(layers_node, name: str):
     """The Render Layers node's output for the pass ``name`` (as 5.x names it)."""
     outputs = layers_node.outputs

@@ -185,11 +185,11 @@ def _compat():
     return import_module(f"{_package.load().__name__}.compat")
 
 
-def _all_specs(specs):
-    """The specs and the groups they use, each once, in build order."""
+def _all_specs(specs, builder):
+    """The specs and the groups they use in the running Blender, each once, in build order."""
     found = {}
     for spec in specs:
-        for s in spec.nested() + [spec]:
+        for s in builder.nested(spec) + [spec]:
             found.setdefault(s.name, s)
     return list(found.values())
 
@@ -202,7 +202,7 @@ def bench_node_groups(ctx: Context) -> list[Figure]:
     builder = ctx.source("node_groups.builder")
     recipes = registry.recipes()
     specs = [spec for r in recipes for spec in r.groups()]
-    every = _all_specs(specs)
+    every = _all_specs(specs, builder)
     sizes = {"recipes": len(recipes), "groups": len(every), "nodes": sum(len(s.nodes) for s in every)}
 
     def build():
@@ -300,7 +300,7 @@ def bench_panel(ctx: Context) -> list[Figure]:
         specs = [spec for r in recipes for spec in r.groups()]
         for spec in specs:
             builder.build(spec)
-        built = [s for s in _all_specs(specs) if builder.find(s) is not None]
+        built = [s for s in _all_specs(specs, builder) if builder.find(s) is not None]
         sizes = {"recipes": len(recipes), "panels": len(panels), "groups": len(built)}
         draw()  # fills the status cache, as the first redraw after building does
         redraw = ctx.measure(draw)
@@ -314,7 +314,7 @@ def bench_panel(ctx: Context) -> list[Figure]:
         table = operators.group_specs()
         extra = {}
         for i in range(1, copies):
-            for spec in _all_specs(specs):
+            for spec in _all_specs(specs, builder):
                 clone = dataclasses.replace(spec, name=f"{spec.name} (copy {i})")
                 extra[clone.name] = clone
         table.update(extra)
@@ -381,12 +381,18 @@ def _passes_frame(ctx, folder):
     paths = {}
     inp = oiio.ImageInput.open(str(folder / "frame.exr"))
     index = 0
-    while inp.seek_subimage(index, 0):
+    while inp.seek_subimage(index, 0):  # 5.x writes a part per pass, 4.5 one part with every channel
         names = inp.spec().channelnames
-        layer, kind = names[0].split(".")[:2]
-        if layer != "Composite":
+        pixels = inp.read_image(index, 0, 0, len(names), oiio.FLOAT)
+        passes: dict = {}
+        for channel, name in enumerate(names):
+            layer, kind = name.split(".")[:2]
+            if layer != "Composite":
+                passes.setdefault(kind, []).append(channel)
+        for kind, channels in passes.items():
+            kind = _compat().pass_name(kind)
             paths[kind] = folder / f"{kind}.exr"
-            _exr(paths[kind], inp.read_image(index, 0, 0, len(names), oiio.FLOAT))
+            _exr(paths[kind], pixels[..., channels])
         index += 1
     inp.close()
     return paths
@@ -956,7 +962,7 @@ def bench_recipes(ctx: Context) -> list[Figure]:
         demo = ctx.measure(lambda: kit.build_demo(recipe, bpy.context.scene, recipe.resolve()), setup=empty)
         render(bpy.context.scene)  # first render: BVH, shaders and bakes warm
         rendered = ctx.measure(lambda: render(bpy.context.scene))
-        sizes = {"groups": len(_all_specs(specs)), "objects": len(bpy.context.scene.objects)}
+        sizes = {"groups": len(_all_specs(specs, builder)), "objects": len(bpy.context.scene.objects)}
         figures += [
             timing(f"{recipe.id}, groups", groups, "demo stage, build", stage_build, **sizes),
             timing(f"{recipe.id}, demo", demo, "demo stage, build", stage_build, **sizes),

@@ -149,6 +149,7 @@ def render_layers(scene, engine, name, samples=4):
                 layer, kind = name.split(".")[:2]
                 passes.setdefault(kind if layer != "Composite" else "Composite", []).append(channel)
             for key, channels in passes.items():
+                key = compat.pass_name(key)
                 out[key] = pixels[..., channels[0]] if len(channels) == 1 else pixels[..., channels]
             index += 1
     finally:
