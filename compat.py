@@ -15,9 +15,6 @@ import bpy
 
 VERSION = tuple(bpy.app.version)
 
-# The Pythons of the supported Blenders, for the wheels the extension ships (scripts/build_extension.py).
-PYTHONS = ("3.11", "3.13")  # 4.5 LTS: 3.11; 5.1 and later: 3.13 (the bpy wheels on PyPI need them)
-
 # --------------------------------------------------------------------------------------------------- engines
 
 # 4.5 names EEVEE "BLENDER_EEVEE_NEXT" (EEVEE Next, 4.2-4.5); 5.0 renamed it back to "BLENDER_EEVEE"
@@ -25,17 +22,6 @@ PYTHONS = ("3.11", "3.13")  # 4.5 LTS: 3.11; 5.1 and later: 3.13 (the bpy wheels
 _ENGINE_IDS = {item.identifier for item in bpy.types.RenderSettings.bl_rna.properties["engine"].enum_items}
 EEVEE = "BLENDER_EEVEE_NEXT" if "BLENDER_EEVEE_NEXT" in _ENGINE_IDS else "BLENDER_EEVEE"
 ENGINES = {"eevee": EEVEE, "cycles": "CYCLES"}
-
-
-def engine_id(name_or_id: str) -> str:
-    """Blender's id of an engine given as ``eevee``/``cycles`` or as any version's id."""
-    if name_or_id in ENGINES:
-        return ENGINES[name_or_id]
-    return EEVEE if name_or_id in ("BLENDER_EEVEE", "BLENDER_EEVEE_NEXT") else name_or_id
-
-
-def is_eevee(engine: str) -> bool:
-    return engine in ("BLENDER_EEVEE", "BLENDER_EEVEE_NEXT")
 
 
 # --------------------------------------------------------------------------------------------- shader trees

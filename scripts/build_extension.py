@@ -32,7 +32,7 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CACHE = ROOT / "build" / "wheels"
-# The Pythons of the supported Blenders: 3.11 (4.5 LTS), 3.13 (5.2 LTS, 5.3). Keep in step with compat.PYTHONS.
+# The Pythons of the supported Blenders: 3.11 (4.5 LTS), 3.13 (5.1 and later; the bpy wheels on PyPI need them).
 PYTHONS = ("3.11", "3.13")
 SHIPPED = ("numba", "llvmlite")  # numpy comes with Blender
 # Blender platform -> the wheel platform tags pip may take for it.
