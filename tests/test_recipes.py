@@ -3,8 +3,13 @@ each engine it lists, its groups build idempotently, and its saved demo renders 
 
 A new recipe gets these tests without editing this file. Budget: about 15 s per recipe on 2 cores (one 128 x 72
 render per engine here, one in the add-on-free process, a group build), so twenty recipes stay near 5 minutes.
+Only the demos the selected tests need are built: `-k toon_simple` builds, renders and re-renders toon_simple's
+alone (`-k toon_simple-cycles` one engine of it).
 
-    UPDATE=1 python -m pytest tests/test_recipes.py   rewrites the reference images on purpose
+    UPDATE=1 scripts/suite.sh 5.3 tests/test_recipes.py               rewrites the reference images on purpose
+    UPDATE=1 scripts/suite.sh 5.3 tests/test_recipes.py -k vignette   only vignette's
+
+Nothing else writes one: a missing reference image fails its test, with the command that writes it.
 
 The references in tests/reference/ are rendered on the current release (REFERENCE_VERSION). Where another
 supported version really renders a demo differently (Cycles' sampling pattern changed after 4.5, EEVEE changed
@@ -34,16 +39,27 @@ FAIL = 0.06  # per channel, display values
 FAIL_PERCENT = 1.5
 
 
-@pytest.fixture(scope="session")
-def demos(urp, registry, kit, tmp_path_factory):
-    """Each recipe's demo built once, rendered in each of its engines, saved, and re-rendered in a fresh
-    process without the add-on (one process for all, so EEVEE compiles its shaders once)."""
-    out = tmp_path_factory.mktemp("demos")
-    rendered, blends = {}, []
-    for recipe in registry.recipes():
+class Demos:
+    """Demos built on demand, once per recipe (cached by id): built, rendered here in the engines asked for, saved,
+    and re-rendered without the add-on. The saved files are re-rendered together, in one fresh process for every
+    demo built so far (EEVEE compiles its shaders once there; a process per recipe would add 10-30 s each)."""
+
+    def __init__(self, registry, kit, out):
+        self.registry, self.kit, self.out = registry, kit, out
+        self.rendered = {}  # (recipe id, engine) -> image rendered with the add-on
+        self.blends = {}  # recipe id -> saved .blend
+        self.runs = {}  # recipe id -> the add-on-free process that re-rendered its saved file
+        self.engines = {}  # recipe id -> the engines its tests ask for
+
+    def build(self, recipe_id):
+        if recipe_id in self.blends:
+            return
+        recipe = self.registry.get(recipe_id)
+        engines = [e for e in recipe.engines if e in self.engines.get(recipe_id, recipe.engines)]
+        self.engines[recipe_id] = engines
         bpy.ops.wm.read_homefile(use_empty=True)
         scene = bpy.context.scene
-        kit.build_demo(recipe, scene, recipe.resolve())
+        self.kit.build_demo(recipe, scene, recipe.resolve())
         scene.render.resolution_x, scene.render.resolution_y = SIZE
         scene.render.resolution_percentage = 100
         scene.cycles.samples = 16
@@ -52,19 +68,57 @@ def demos(urp, registry, kit, tmp_path_factory):
         scene.eevee.taa_render_samples = 8
         scene.render.image_settings.file_format = "PNG"
         scene.render.use_file_extension = False
-        for engine in recipe.engines:
+        for engine in engines:
             scene.render.engine = helpers.ENGINES[engine]
-            scene.render.filepath = str(out / f"{recipe.id}_{engine}.png")
+            scene.render.filepath = str(self.out / f"{recipe.id}_{engine}.png")
             bpy.ops.render.render(write_still=True)
-            rendered[recipe.id, engine] = pathlib.Path(scene.render.filepath)
-        blend = out / f"{recipe.id}.blend"
+            self.rendered[recipe.id, engine] = pathlib.Path(scene.render.filepath)
+        blend = self.out / f"{recipe.id}.blend"
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-        blends.append((blend, recipe.engines))
-    jobs = [f"{blend}={','.join(engines)}" for blend, engines in blends]
-    run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(out), *jobs],
-                         capture_output=True, text=True, timeout=1200)
-    bpy.ops.wm.read_homefile(use_empty=True)
-    return rendered, out, run
+        self.blends[recipe.id] = blend
+        bpy.ops.wm.read_homefile(use_empty=True)
+
+    def image(self, recipe_id, engine):
+        if (recipe_id, engine) not in self.rendered:  # a test the fixture did not see coming: build it now
+            self.engines[recipe_id] = [*self.engines.get(recipe_id, []), engine]
+            self.blends.pop(recipe_id, None)
+            self.runs.pop(recipe_id, None)
+            self.build(recipe_id)
+        return self.rendered[recipe_id, engine]
+
+    def reopened(self, recipe_id, engine):
+        """(the add-on-free process, its image of the saved demo): the first call re-renders every saved demo
+        not re-rendered yet, in one process."""
+        self.image(recipe_id, engine)
+        if recipe_id not in self.runs:
+            batch = [i for i in self.blends if i not in self.runs]
+            jobs = [f"{self.blends[i]}={','.join(self.engines[i])}" for i in batch]
+            run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(self.out),
+                                  *jobs], capture_output=True, text=True, timeout=1200)
+            self.runs.update(dict.fromkeys(batch, run))
+        return self.runs[recipe_id], self.out / f"reopened_{recipe_id}_{engine}.png"
+
+
+@pytest.fixture(scope="session")
+def demos(request, urp, registry, kit, tmp_path_factory):
+    """The demos of the recipes (and engines) that the selected tests ask for, and only those: `-k toon_simple`
+    builds and renders toon_simple's alone. Built here, before the first test that uses them, as before."""
+    cache = Demos(registry, kit, tmp_path_factory.mktemp("demos"))
+    for item in request.session.items:
+        params = getattr(getattr(item, "callspec", None), "params", {})
+        if "demos" in getattr(item, "fixturenames", ()) and "recipe_id" in params and "engine" in params:
+            engines = cache.engines.setdefault(params["recipe_id"], [])
+            if params["engine"] not in engines:
+                engines.append(params["engine"])
+    for recipe_id in list(cache.engines):
+        cache.build(recipe_id)
+    return cache
+
+
+def update_command(recipe_id, engine, version=REFERENCE_VERSION):
+    """The command that rewrites one reference on `version`: `-k <recipe>-<engine>` (the tests' id) selects that
+    image's tests alone, where a bare recipe id may match another recipe too (flocking: flocking_skinned)."""
+    return f"UPDATE=1 scripts/suite.sh {version} tests/test_recipes.py -k {recipe_id}-{engine}"
 
 
 def _compare(a, b, fail=FAIL):
@@ -77,17 +131,14 @@ def _matches(image, reference) -> bool:
 
 @pytest.mark.parametrize("recipe_id, engine", RECIPE_ENGINES)
 def test_demo_renders_and_matches_reference(demos, recipe_id, engine):
-    rendered, _, _ = demos
-    image = rendered[recipe_id, engine]
+    image = demos.image(recipe_id, engine)
     pixels = helpers.read(image)[..., :3]
     assert pixels.std() > 0.02 and np.unique(np.round(pixels, 2).reshape(-1, 3), axis=0).shape[0] > 8, \
         "the demo renders a flat image"
     name = f"{recipe_id}_{engine}.png"
     shared, own = REFERENCE / name, REFERENCE / VERSION / name
     reference = own if own.exists() and VERSION != REFERENCE_VERSION else shared
-    if os.environ.get("UPDATE") == "1" or not shared.exists():
-        if os.environ.get("CI") and not shared.exists():
-            pytest.fail(f"missing reference {shared.name}: run UPDATE=1 locally and commit it")
+    if os.environ.get("UPDATE") == "1":
         if VERSION == REFERENCE_VERSION or not shared.exists():
             oiio.ImageBuf(str(image)).write(str(shared))
             pytest.skip(f"wrote {shared.name}")
@@ -97,18 +148,21 @@ def test_demo_renders_and_matches_reference(demos, recipe_id, engine):
         own.parent.mkdir(exist_ok=True)
         oiio.ImageBuf(str(image)).write(str(own))
         pytest.skip(f"wrote {VERSION}/{name}: say why in tests/reference/README.md")
+    if not shared.exists():
+        pytest.fail(f"missing reference tests/reference/{name}: write it with "
+                    f"`{update_command(recipe_id, engine)}`, look at it, and commit it", pytrace=False)
     result = _compare(image, reference)
     assert _matches(image, reference), (
         f"{result.nfail} pixels differ by more than {FAIL} (max {result.maxerror:.3f}); "
-        f"if the change is intended, run UPDATE=1"
+        f"if the change is intended, run `{update_command(recipe_id, engine, VERSION)}`"
     )
 
 
 @pytest.mark.parametrize("recipe_id, engine", RECIPE_ENGINES)
 def test_saved_demo_renders_the_same_without_the_addon(demos, recipe_id, engine):
-    rendered, out, run = demos
+    run, reopened = demos.reopened(recipe_id, engine)
     assert run.returncode == 0 and "RENDERED" in run.stdout, run.stdout[-2000:] + run.stderr[-2000:]
-    result = _compare(out / f"reopened_{recipe_id}_{engine}.png", rendered[recipe_id, engine], 0.02)
+    result = _compare(reopened, demos.image(recipe_id, engine), 0.02)
     # Blender's render tests: per-pixel threshold, and at most 1 % of the pixels over it.
     assert result.nfail <= 0.01 * SIZE[0] * SIZE[1], (result.nfail, result.maxerror)
 
