@@ -2,10 +2,10 @@
 URP node groups. Every one checks its input before changing anything and reports what is wrong."""
 
 import bpy
+import bpy.app.handlers
 
-from . import properties
-from . import recipes as _recipes  # noqa: F401  (importing the recipe modules fills the registry)
-from . import registry
+from ..node_groups import builder
+from . import applying, properties, registry
 
 ERRORS = (registry.RecipeError, ValueError, KeyError)
 
@@ -33,11 +33,9 @@ def apply_operator_class(recipe: registry.Recipe):
         return self.execute(context)
 
     def execute(self, context):
-        from . import kit
-
         try:
             params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
-            message = kit.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
+            message = applying.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))
             return {"CANCELLED"}
@@ -96,12 +94,10 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
     recipe: bpy.props.EnumProperty(name="Recipe", items=_recipe_items, description="Recipe to demonstrate")
 
     def execute(self, context):
-        from . import kit
-
         try:
             recipe = registry.get(self.recipe)
             params = properties.scene_params(context, recipe)
-            scene = kit.create_demo_scene(recipe, params, f"URP Demo: {recipe.title}")
+            scene = applying.create_demo_scene(recipe, params, f"URP Demo: {recipe.title}")
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -133,11 +129,9 @@ class SCENE_OT_urp_bake(bpy.types.Operator):
 
     def execute(self, context):
         """Without a window (background mode, scripts): the whole bake, one line per step on stdout."""
-        from . import kit
-
         try:
             recipe, _bake = _hooked(self.recipe, "bake")
-            kit.run_bake(recipe, context.scene, properties.scene_params(context, recipe))
+            applying.run_bake(recipe, context.scene, properties.scene_params(context, recipe))
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -214,8 +208,6 @@ class SCENE_OT_urp_clear(bpy.types.Operator):
 def group_specs() -> dict:
     """Every recipe's node-group specs by name, nested groups included (made once: specs are plain data)."""
     if "specs" not in _ENUM_CACHE:
-        from ..node_groups import builder
-
         found = {}
         for r in registry.recipes():
             for spec in r.groups():
@@ -248,8 +240,6 @@ class NODE_OT_urp_add_node_group(bpy.types.Operator):
         return True
 
     def execute(self, context):
-        from ..node_groups import builder
-
         spec = group_specs()[self.group]
         tree = context.space_data.edit_tree
         if tree.bl_idname != spec.tree_type:
@@ -282,8 +272,6 @@ def stale_groups(cached: bool = False):
     """Our groups in the file that need a rebuild, as (group, spec, status): 'outdated' (an older add-on made
     them) or 'modified' (edited since they were built). ``cached`` (the panel's redraws) reuses a group's
     status while its version and its node, link and socket counts stay the same."""
-    from ..node_groups import builder
-
     found = []
     for spec in group_specs().values():
         group = builder.find(spec)
@@ -317,8 +305,6 @@ class NODE_OT_urp_update_node_groups(bpy.types.Operator):
         return True
 
     def execute(self, context):
-        from ..node_groups import builder
-
         groups = stale_groups()
         for _group, spec, _state in groups:
             builder.build(spec, force=True)
@@ -333,8 +319,7 @@ def recipe_operators() -> list:
     """The operators recipes bring through their ``operators`` hook, in registry order."""
     out = []
     for recipe in registry.recipes():
-        if recipe.hook("operators"):
-            out.extend(cls for cls in recipe.hook("operators")() if cls not in out)
+        out.extend(cls for cls in recipe.operators if cls not in out)
     return out
 
 
@@ -342,17 +327,15 @@ _HANDLERS: list = []
 
 
 def _add_handlers():
-    import bpy.app.handlers as handlers
-
+    handlers = bpy.app.handlers
     for recipe in registry.recipes():
-        for name, fn in (recipe.hook("handlers")() if recipe.hook("handlers") else {}).items():
+        for name, fn in recipe.handlers.items():
             getattr(handlers, name).append(fn)
             _HANDLERS.append((name, fn))
 
 
 def _remove_handlers():
-    import bpy.app.handlers as handlers
-
+    handlers = bpy.app.handlers
     for name, fn in _HANDLERS:
         if fn in getattr(handlers, name):
             getattr(handlers, name).remove(fn)

@@ -2,7 +2,6 @@
 
 import bpy
 
-from . import recipes as _recipes  # noqa: F401  (importing the recipe modules fills the registry)
 from . import registry
 
 

@@ -11,19 +11,16 @@ import math
 import os
 from dataclasses import KW_ONLY, dataclass, field
 from functools import cached_property
-from typing import Any, Callable
+from importlib import import_module
+from typing import TYPE_CHECKING, Any, Callable, Generator, Mapping
+
+if TYPE_CHECKING:  # the types only: this module runs without Blender
+    from bpy.types import Object, Scene
 
 from ..node_groups.spec import srgb_to_linear
 
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
-ENGINES = ("eevee", "cycles")  # what recipes list; Blender's ids differ between versions: engine_id()
-
-
-def engine_id(engine: str) -> str:
-    """Blender's id of the engine ``eevee`` or ``cycles`` in the running Blender (compat knows which)."""
-    from .. import compat
-
-    return compat.ENGINES[engine]
+ENGINES = ("eevee", "cycles")  # what recipes list; Blender's ids differ between versions: compat.ENGINES
 
 
 # What a recipe changes: the selected objects, or the scene (compositor, passes, view layers, probes, bakes).
@@ -33,20 +30,48 @@ PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "VECTOR", "ENUM", "PATH", "OBJEC
 # Parameters that name a datablock of the file (a picker in the panel, a name on the CLI).
 ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 
-# Hooks a recipe may offer (looked up by name on ``Recipe.hooks``; a recipe without them needs nothing):
-#   validate(params)            raise ValueError on a rule across parameters (checked with the arguments)
-#   passes(params) -> [str]     view-layer pass settings the recipe needs on, e.g. "use_pass_normal"
-#   bake(scene, params)         a generator of (done, total, text) steps; it commits after its last step,
-#                               so closing it early (cancel) keeps the previous bake
-#   clear(scene)                remove what the recipe (and its bake) added
-#   operators() -> [classes]    the recipe's own operators (import bpy inside): registered with the add-on and
-#                               shown in its sidebar section (e.g. exporting a LUT strip)
-#   handlers() -> {name: fn}    bpy.app.handlers the add-on keeps while enabled (e.g. "depsgraph_update_post")
-#   views(scene) -> [(label, engine, prepare)]  more gallery renders of the demo (a comparison): prepare()
-#                               changes the scene and returns a function that puts it back
-#   status(scene) -> str        one line the sidebar shows under Bake and Clear: what is baked (cheap: it runs
-#                               on every redraw)
+# The names ``Recipe.hook`` answers: the declaration's rule, the implementation's steps, the tools' operators.
 HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status")
+# Where a recipe's Blender side lives: ``addon/impl/<Recipe.impl>.py`` (its ``HOOKS``, one per recipe id) and the
+# module its sidebar operators come from, ``addon/impl/<Recipe.tools>.py`` (its ``TOOLS``).
+IMPL_PACKAGE = __name__.rpartition(".")[0] + ".impl"
+
+Params = dict  # parameter id -> value, as ``Recipe.resolve`` returns them
+# One more gallery render of a demo (a comparison): (label, engine, prepare). prepare() changes the scene and
+# returns a function that puts it back.
+View = tuple
+
+
+@dataclass(frozen=True)
+class Hooks:
+    """What a recipe does in Blender: made by its implementation module (``addon/impl``), most often through
+    one of the kinds in ``addon/kinds.py``. Every function gets checked parameters (``Recipe.resolve``)."""
+
+    # Change the objects (or the scene) and return a report line; raise RecipeError before changing anything.
+    apply: Callable[[Scene, list[Object], Params], str]
+    # Fill an empty scene with the recipe's demo (the e-book's scene) and apply the recipe to it.
+    build_demo: Callable[[Scene, Params], None]
+    _: KW_ONLY
+    # View-layer pass settings the recipe needs on, e.g. "use_pass_normal" (set inside the apply's transaction).
+    passes: tuple[str, ...] = ()
+    # Long work (simulations, probes): yields (done, total, text) steps and commits after its last one, so
+    # closing it early (cancel) keeps the previous bake.
+    bake: Callable[[Scene, Params], Generator[tuple[int, int, str], None, None]] | None = None
+    # Remove what the recipe (and its bake) added; may return a report line.
+    clear: Callable[[Scene], str | None] | None = None
+    # More gallery renders of the demo.
+    views: Callable[[Scene], list[View]] | None = None
+    # One line the sidebar shows under Bake and Clear: what is baked (cheap: it runs on every redraw).
+    status: Callable[[Scene], str] | None = None
+
+
+@dataclass(frozen=True)
+class Tools:
+    """A recipe's own operators and app handlers, registered with the add-on (``addon/impl/<Recipe.tools>.py``)."""
+
+    operators: tuple[type, ...] = ()  # shown in the recipe's sidebar section (e.g. exporting a LUT strip)
+    handlers: Mapping[str, Callable] = field(default_factory=dict)  # bpy.app.handlers name -> function
+
 
 STRING_MAX = 1024
 
@@ -241,11 +266,9 @@ class Recipe:
     description: str
     engines: tuple[str, ...]  # keys of ENGINES
     _: KW_ONLY
-    # apply(scene, objects, params) -> str: changes the objects (or the scene), returns a report line; raises
-    # RecipeError before changing anything.
-    apply: Callable = field(compare=False)
-    # build_demo(scene, params) -> None: fills an empty scene with the recipe's demo and applies the recipe.
-    build_demo: Callable = field(compare=False)
+    # The module under addon/impl doing the recipe's work in Blender (its HOOKS[id]), imported when first needed;
+    # a script's own recipe (a test, a studio's one-off) may give its Hooks here instead.
+    impl: str | Hooks = field(compare=False)
     # The node groups the recipe builds, as bpy-free spec factories. The inputs of the first ``param_groups``
     # are the recipe's parameters, except the kinds that are no parameter (geometry, shaders...) and ``skip``.
     specs: tuple[Callable, ...] = field(compare=False, default=())
@@ -253,7 +276,9 @@ class Recipe:
     skip: tuple[str, ...] = ()
     extra_params: tuple[Param, ...] = ()  # parameters with no group input (files, objects, bake settings)
     target: str = "OBJECTS"  # one of TARGETS
-    hooks: Any = field(compare=False, default=None)
+    # A rule across parameters (checked with the arguments, before Blender does anything): raise ValueError.
+    validate: Callable[[Params], None] | None = field(compare=False, default=None)
+    tools: str | Tools | None = field(compare=False, default=None)  # the module under addon/impl with its TOOLS
 
     def __post_init__(self):
         if self.target not in TARGETS:
@@ -283,10 +308,46 @@ class Recipe:
             raise TypeError(f"recipe {self.id}: parameter ids repeat: {ids}")
         return out
 
+    @property
+    def implementation(self):
+        """The recipe's module under addon/impl, imported on first use (it needs bpy; the declaration does not).
+        Its tools reach its functions through this, so registering them imports nothing more."""
+        return import_module(f"{IMPL_PACKAGE}.{self.impl}")
+
+    @cached_property
+    def hooks(self) -> Hooks:
+        """The recipe's Blender side (its implementation's ``HOOKS[id]``), imported on first use."""
+        if isinstance(self.impl, Hooks):
+            return self.impl
+        hooks = self.implementation.HOOKS[self.id]
+        if not isinstance(hooks, Hooks):
+            raise TypeError(f"recipe {self.id}: addon/impl/{self.impl}.py HOOKS[{self.id!r}] is not a Hooks")
+        return hooks
+
+    @cached_property
+    def _tools(self) -> Tools:
+        if self.tools is None or isinstance(self.tools, Tools):
+            return self.tools or Tools()
+        return import_module(f"{IMPL_PACKAGE}.{self.tools}").TOOLS
+
+    @property
+    def operators(self) -> tuple[type, ...]:
+        """The recipe's own operator classes (imports its tools module: the add-on registers them)."""
+        return tuple(self._tools.operators)
+
+    @property
+    def handlers(self) -> Mapping[str, Callable]:
+        return self._tools.handlers
+
     def hook(self, name: str):
+        """The hook ``name`` (one of HOOKS), or None (an empty ``passes`` too) when the recipe has none."""
         if name not in HOOKS:
             raise KeyError(f"unknown hook {name!r}; hooks: {', '.join(HOOKS)}")
-        return getattr(self.hooks, name, None)
+        if name == "validate":
+            return self.validate
+        if name in ("operators", "handlers"):
+            return getattr(self._tools, name) or None
+        return getattr(self.hooks, name) or None
 
     def param(self, pid: str) -> Param:
         for p in self.params:
@@ -305,9 +366,8 @@ class Recipe:
                 choices = ", ".join(out) or "none"
                 raise KeyError(f"unknown parameter {key!r} for recipe {self.id}; choices: {choices}")
             out[key] = self.param(key).coerce(value, base_dir)
-        validate = self.hook("validate")
-        if validate is not None:
-            validate(out)
+        if self.validate is not None:
+            self.validate(out)
         return out
 
     def socket_values(self, params: dict) -> dict:
@@ -327,9 +387,22 @@ class Recipe:
             "description": self.description,
             "engines": list(self.engines),
             "target": self.target.lower(),
-            "hooks": [h for h in HOOKS if self.hook(h) is not None],
             "parameters": [p.describe() for p in self.params],
         }
+
+
+def ordered(low: str, high: str, *, strict: bool = False) -> Callable[[Params], None]:
+    """A ``validate`` rule: parameter ``low`` must not be above ``high`` (``strict``: must be below it)."""
+
+    def rule(params):
+        a, b = params[low], params[high]
+        shown = {k: f"{v:.4g}" if isinstance(v, float) else str(v) for k, v in ((low, a), (high, b))}
+        if strict and a >= b:
+            raise ValueError(f"{low} ({shown[low]}) must be below {high} ({shown[high]})")
+        if a > b:
+            raise ValueError(f"{high} ({shown[high]}) must not be below {low} ({shown[low]})")
+
+    return rule
 
 
 _RECIPES: dict[str, Recipe] = {}

@@ -33,15 +33,16 @@ def recipe_panel_class(recipe: registry.Recipe):
         text = "Apply to Scene" if recipe.target == "SCENE" else "Apply to Selected"
         op = row.operator("urp.apply_" + recipe.id, text=text, icon="CHECKMARK")
         properties.set_values(op, settings, recipe)  # the panel's values go in; the redo panel can change them
-        if recipe.hook("bake") or recipe.hook("clear"):
+        hooks = recipe.hooks  # the recipe's Blender side, imported the first time its section is drawn
+        if hooks.bake or hooks.clear:
             row = layout.row(align=True)
-            if recipe.hook("bake"):
+            if hooks.bake:
                 row.operator("urp.bake", icon="RENDER_ANIMATION").recipe = recipe.id
-            if recipe.hook("clear"):
+            if hooks.clear:
                 row.operator("urp.clear", icon="TRASH").recipe = recipe.id
-        if recipe.hook("status"):
-            layout.label(text=recipe.hook("status")(context.scene), icon="INFO")
-        for cls in recipe.hook("operators")() if recipe.hook("operators") else ():
+        if hooks.status:
+            layout.label(text=hooks.status(context.scene), icon="INFO")
+        for cls in recipe.operators:
             layout.operator(cls.bl_idname, icon=getattr(cls, "urp_icon", "NONE"))
         layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id
         layout.label(text=f"Engines: {', '.join(e.upper() if e == 'eevee' else e.title() for e in recipe.engines)}")

@@ -69,12 +69,12 @@ def main(argv=None) -> int:
     pkg = _package.load()
     from importlib import import_module
 
-    import_module(f"{pkg.__name__}.addon.recipes")  # fills the registry
-    registry = import_module(f"{pkg.__name__}.addon.registry")
+    registry = import_module(f"{pkg.__name__}.addon").load()
     args = parse(sys.argv[1:] if argv is None else argv, registry)
     import bpy
 
-    kit = import_module(f"{pkg.__name__}.addon.kit")
+    applying = import_module(f"{pkg.__name__}.addon.applying")
+    compat = import_module(f"{pkg.__name__}.compat")
 
     renders, blends = pathlib.Path(args.renders), pathlib.Path(args.blends)
     renders.mkdir(parents=True, exist_ok=True)
@@ -85,14 +85,14 @@ def main(argv=None) -> int:
     for recipe in args.recipes:
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
-        kit.build_demo(recipe, scene, recipe.resolve())
+        applying.build_demo(recipe, scene, recipe.resolve())
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         blend = blends / f"{recipe.id}.blend"
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))
         print(f"saved {blend}", flush=True)
         for engine in recipe.engines:
             done += 1
-            scene.render.engine = registry.engine_id(engine)
+            scene.render.engine = compat.ENGINES[engine]
             if args.samples:
                 scene.cycles.samples = args.samples
                 scene.eevee.taa_render_samples = args.samples
@@ -108,10 +108,10 @@ def main(argv=None) -> int:
                 return 1
             print(f"        wrote {out} in {time.perf_counter() - start:.1f} s", flush=True)
             tiles.append((recipe, engine, out))
-        views = recipe.hook("views")
+        views = recipe.hooks.views
         for label, engine, prepare in views(scene) if views else ():
             restore = prepare()
-            scene.render.engine = registry.engine_id(engine)
+            scene.render.engine = compat.ENGINES[engine]
             out = renders / f"{recipe.id}_{bpy.path.clean_name(label).lower()}.png"
             scene.render.filepath = str(out)
             start = time.perf_counter()

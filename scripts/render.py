@@ -178,11 +178,11 @@ def step(n, total, text):
 def run(args, registry):
     import bpy
 
-    kit = _kit(registry)
+    applying = _applying(registry)
     recipe = args.recipe
     opened = bpy.data.filepath  # "blender -b FILE --python render.py": the open file counts as --blend
     # A demo bakes itself; a recipe applied to a file is baked after applying.
-    bake = recipe.hook("bake") if (args.blend or opened) else None
+    bake = recipe.hooks.bake if (args.blend or opened) else None
     total = 5 if bake else 4
     if args.blend:
         step(1, total, f"opening {args.blend}")
@@ -190,7 +190,7 @@ def run(args, registry):
     if args.blend or opened:
         scene = bpy.context.scene
         try:  # an OBJECT parameter can only be checked once the file is open: still an argument error
-            kit.require_objects(recipe, args.params)
+            applying.require_objects(recipe, args.params)
         except registry.RecipeError as exc:
             raise ArgumentError(str(exc)) from None
         if not args.blend:
@@ -202,19 +202,19 @@ def run(args, registry):
             meshes = [ob for ob in bpy.context.view_layer.objects if ob.type == "MESH"]
             targets = [ob for ob in meshes if ob.select_get()] or meshes
             step(2, total, f"applying {recipe.id} to {len(targets)} mesh(es)")
-        print("       " + kit.apply_recipe(recipe, scene, targets, args.params), flush=True)
+        print("       " + applying.apply_recipe(recipe, scene, targets, args.params), flush=True)
     else:
         step(1, total, f"building the {recipe.id} demo scene")
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
         step(2, total, f"applying {recipe.id}")
-        kit.build_demo(recipe, scene, args.params)
+        applying.build_demo(recipe, scene, args.params)
     if bake:
         step(3, total, f"baking {recipe.id}")
-        kit.run_bake(recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
+        applying.run_bake(recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
 
     render = scene.render
-    render.engine = registry.engine_id(args.engine)
+    render.engine = _compat().ENGINES[args.engine]
     if args.samples:
         if args.engine == "cycles":
             scene.cycles.samples = args.samples
@@ -244,18 +244,17 @@ def _compat():
     return import_module(f"{_package.load().__name__}.compat")
 
 
-def _kit(registry):
+def _applying(registry):
     from importlib import import_module
 
-    return import_module(registry.__name__.rsplit(".", 1)[0] + ".kit")
+    return import_module(registry.__name__.rsplit(".", 1)[0] + ".applying")
 
 
 def main(argv=None) -> int:
     pkg = _package.load()
     from importlib import import_module
 
-    import_module(f"{pkg.__name__}.addon.recipes")  # fills the registry
-    registry = import_module(f"{pkg.__name__}.addon.registry")
+    registry = import_module(f"{pkg.__name__}.addon").load()  # the declarations only: no bpy yet
     argv = sys.argv if argv is None else argv
     script_args = _script_args(argv)
     try:

@@ -34,7 +34,7 @@ def source_package():
     from importlib import import_module
 
     pkg = _package.load()
-    import_module(f"{pkg.__name__}.addon.recipes")
+    import_module(f"{pkg.__name__}.addon").load()
     return pkg
 
 
@@ -115,10 +115,18 @@ def builder(urp):
 
 
 @pytest.fixture(scope="session")
-def kit(urp):
+def applying(urp):
+    """The installed add-on's ``addon.applying``: apply_recipe, build_demo, run_bake as a user's script calls them."""
     import importlib
 
-    return importlib.import_module(f"{MODULE}.addon.kit")
+    return importlib.import_module(f"{MODULE}.addon.applying")
+
+
+@pytest.fixture(scope="session")
+def stage(urp):
+    import importlib
+
+    return importlib.import_module(f"{MODULE}.addon.stage")
 
 
 @pytest.fixture(scope="session")

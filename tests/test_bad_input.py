@@ -43,7 +43,7 @@ def test_a_group_with_another_interface_is_refused_and_the_users_material_kept(f
     scene = fresh
     ob = _ball(scene)
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [ob], recipe.resolve())
+    recipe.hooks.apply(scene, [ob], recipe.resolve())
     toon = ob.active_material
     group = toon.node_tree.nodes["URP"].node_tree
     nodes = sorted(n.name for n in toon.node_tree.nodes)
@@ -77,7 +77,7 @@ def test_our_data_is_found_by_marker_not_by_name(fresh, registry):
     assert len([m for m in bpy.data.materials if m.get("urp_recipe") == "outline_hull"]) == 1
     assert not [m.name for m in bpy.data.materials if m.name.startswith("URP Outline.00")][1:]
     ours[0].name = "My renamed outline"
-    outline.apply(scene, [ob], outline.resolve({"thickness": 0.07}))
+    outline.hooks.apply(scene, [ob], outline.resolve({"thickness": 0.07}))
     assert len([m for m in ob.modifiers if m.node_group == ours[0].node_group]) == 1
     evaluated = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).data
     assert len(evaluated.vertices) == 2 * len(ob.data.vertices)
@@ -87,7 +87,7 @@ def test_light_drivers_follow_the_socket_not_its_position(fresh, registry, build
     scene = fresh
     ob = _ball(scene)
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [ob], recipe.resolve())
+    recipe.hooks.apply(scene, [ob], recipe.resolve())
     tree = ob.active_material.node_tree
     group = tree.nodes["URP"].node_tree
     # A later spec inserts an input before Light Direction.
@@ -131,7 +131,7 @@ def _counts():
 
 
 @pytest.mark.parametrize("recipe_id, param, ext", _path_params())
-def test_a_damaged_file_is_refused_naming_it_and_nothing_changes(fresh, kit, registry, tmp_path, recipe_id, param,
+def test_a_damaged_file_is_refused_naming_it_and_nothing_changes(fresh, applying, registry, tmp_path, recipe_id, param,
                                                                  ext):
     """Every file parameter, handed a file that is not what its name says (as a truncated download is)."""
     ob = _ball(fresh)
@@ -140,7 +140,7 @@ def test_a_damaged_file_is_refused_naming_it_and_nothing_changes(fresh, kit, reg
     recipe = registry.get(recipe_id)
     before, materials = _counts(), [s.material for s in ob.material_slots]
     with pytest.raises(registry.RecipeError, match=f"damaged\\{ext}"):
-        kit.apply_recipe(recipe, fresh, [ob], recipe.resolve({param: str(damaged)}))
+        applying.apply_recipe(recipe, fresh, [ob], recipe.resolve({param: str(damaged)}))
     assert _counts() == before
     assert [s.material for s in ob.material_slots] == materials and not ob.modifiers
     assert compat.compositor_tree(fresh) is None

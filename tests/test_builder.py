@@ -44,7 +44,7 @@ def test_outdated_group_is_rebuilt_in_place_and_renders_right_again(fresh, regis
     scene = fresh
     sphere = helpers.side_lit_sphere(scene, size=64)
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    recipe.hooks.apply(scene, [sphere], recipe.resolve({"shades": 4}))
     material = sphere.active_material
     group = bpy.data.node_groups["URP Toon Simple"]
     pointer = group.as_pointer()
@@ -58,7 +58,7 @@ def test_outdated_group_is_rebuilt_in_place_and_renders_right_again(fresh, regis
     assert helpers.share_near(covered, steps) < 0.6, "the sabotaged group should render a gradient"
 
     # A newer add-on rebuilds the same datablock: the material keeps using it and keeps its Shades value.
-    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    recipe.hooks.apply(scene, [sphere], recipe.resolve({"shades": 4}))
     group = bpy.data.node_groups["URP Toon Simple"]
     assert group.as_pointer() == pointer and "URP Toon Simple.001" not in bpy.data.node_groups
     assert group["urp_version"] == next(s for s in specs if s.name == group.name).version
@@ -97,7 +97,7 @@ def test_a_users_tree_with_our_name_is_never_touched(fresh, registry, builder):
     mine.nodes.new("ShaderNodeMath").name = "my math"
     other = bpy.data.node_groups.new("URP Outline Hull", "ShaderNodeTree")  # another tree type, same name
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    recipe.hooks.apply(scene, [sphere], recipe.resolve({"shades": 4}))
     assert [n.name for n in mine.nodes] == ["my math"] and builder.SPEC_KEY not in mine
     ours = sphere.active_material.node_tree.nodes["URP"].node_tree
     assert ours != mine and ours[builder.SPEC_KEY] == "URP Toon Simple"
@@ -115,13 +115,13 @@ def test_an_edited_group_is_noticed_and_rebuilt(fresh, registry, builder, urp):
     scene = fresh
     sphere = helpers.side_lit_sphere(scene, size=64)
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [sphere], recipe.resolve({"shades": 4}))
+    recipe.hooks.apply(scene, [sphere], recipe.resolve({"shades": 4}))
     group = sphere.active_material.node_tree.nodes["URP"].node_tree
     assert operators.stale_groups(cached=True) == []
     group.nodes.remove(group.nodes["round"])  # same version, different contents
     assert [(g.name, state) for g, _s, state in operators.stale_groups(cached=True)] == [(group.name, "modified")]
-    kit = importlib.import_module(urp.__name__ + ".addon.kit")
-    message = kit.apply_recipe(recipe, scene, [sphere], recipe.resolve({"shades": 4}))
+    applying = importlib.import_module(urp.__name__ + ".addon.applying")
+    message = applying.apply_recipe(recipe, scene, [sphere], recipe.resolve({"shades": 4}))
     assert "rebuilt the edited node group(s) URP Toon Simple" in message
     assert "round" in group.nodes and operators.stale_groups() == []
     values = helpers.render(scene, "cycles", samples=4, name="edited_rebuilt")

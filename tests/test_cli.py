@@ -153,12 +153,11 @@ sys.path.insert(0, {str(ROOT / "scripts")!r})
 import _package, render
 from importlib import import_module
 pkg = _package.load()
-import_module(pkg.__name__ + ".addon.recipes")
-registry = import_module(pkg.__name__ + ".addon.registry")
+registry = import_module(pkg.__name__ + ".addon").load()
 toon = registry.get("toon_simple")
 registry.register_recipe(registry.Recipe("test_picks", "Picks", "Test", "Picks an object", ("cycles",),
     extra_params=(registry.Param("bed", "Bed", "OBJECT", "", object_types=("MESH",), description="A mesh"),),
-    apply=toon.apply, build_demo=toon.build_demo))
+    impl=toon.hooks))
 sys.exit(render.main(["render.py", "--recipe", "test_picks", "--blend", {str(blend)!r}, "--set", "bed=Nowhere",
                       "--out", {str(tmp_path / "x.png")!r}]))
 """
@@ -209,13 +208,11 @@ def test_scene_recipe_acts_on_the_files_scene_and_bakes(fresh, tmp_path):
     out = tmp_path / "card.exr"
     script = f"""
 import sys
-from types import SimpleNamespace
 sys.path.insert(0, {str(ROOT / "scripts")!r})
 import _package, render
 from importlib import import_module
 pkg = _package.load()
-import_module(pkg.__name__ + ".addon.recipes")
-registry = import_module(pkg.__name__ + ".addon.registry")
+registry = import_module(pkg.__name__ + ".addon").load()
 spec = import_module(pkg.__name__ + ".node_groups.spec")
 half = spec.GroupSpec("URP Test Half", "CompositorNodeTree", 1,
     inputs=[spec.Socket("Image", "COLOR", default=(0, 0, 0, 1))], outputs=[spec.Socket("Image", "COLOR")],
@@ -231,7 +228,7 @@ def bake(scene, params):
     for i in range(3):
         yield i + 1, 3, "baking"
 registry.register_recipe(registry.Recipe("test_half", "Half", "Test", "Halves the image", ("cycles",),
-    target="SCENE", apply=apply, build_demo=lambda s, p: None, hooks=SimpleNamespace(bake=bake)))
+    target="SCENE", impl=registry.Hooks(apply, lambda s, p: None, bake=bake)))
 sys.exit(render.main(["render.py", "--recipe", "test_half", "--blend", {str(blend)!r}, "--engine", "cycles",
                       "--samples", "1", "--out", {str(out)!r}]))
 """

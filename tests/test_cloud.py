@@ -14,7 +14,7 @@ VIEW = 1.2  # metres across the view: the unit cube fills 53 pixels
 
 
 @pytest.fixture
-def cube(fresh, kit, registry):
+def cube(fresh, applying, registry):
     scene = fresh
     helpers.black_world(scene)
     box = helpers.mesh_object(scene, "Domain", "cube", size=1.0)
@@ -26,7 +26,7 @@ def cube(fresh, kit, registry):
     recipe = registry.get("cloud")
 
     def shot(engine, name, samples=4, **values):
-        kit.apply_recipe(recipe, scene, [box], recipe.resolve(values))
+        applying.apply_recipe(recipe, scene, [box], recipe.resolve(values))
         return helpers.render(scene, engine, samples=samples, name=f"cloud_{name}")
 
     return scene, shot

@@ -26,7 +26,7 @@ def sim(urp):
 
 
 def _system(scene, recipe_id):
-    return next(ob for ob in scene.objects if ob.get("urp_simulation") == recipe_id and ob.type == "MESH")
+    return next(ob for ob in scene.objects if ob.get("urp_recipe") == recipe_id and ob.type == "MESH")
 
 
 def _cloud(ob, frame, *names):
@@ -44,11 +44,11 @@ def _cloud(ob, frame, *names):
     return out
 
 
-def _particles(scene, kit, registry, **values):
+def _particles(scene, applying, registry, **values):
     recipe = registry.get("particles")
     params = recipe.resolve({"count": 3000, "frame_end": 40, **values})
-    kit.apply_recipe(recipe, scene, [], params)
-    kit.run_bake(recipe, scene, params, report=lambda line: None)
+    applying.apply_recipe(recipe, scene, [], params)
+    applying.run_bake(recipe, scene, params, report=lambda line: None)
     return recipe, params, _system(scene, "particles")
 
 
@@ -64,9 +64,9 @@ def moving_target(fresh):
     return fresh, target
 
 
-def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_target, kit, registry, sim):
+def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_target, applying, registry, sim):
     scene, target = moving_target
-    _recipe, params, ob = _particles(scene, kit, registry, target="Mouse")
+    _recipe, params, ob = _particles(scene, applying, registry, target="Mouse")
     # The chapter's kernel, stepped here with the target where the animation puts it each frame.
     expected, s = {}, sim["particles"].initial(3000, 0)
     for frame in range(1, 41):
@@ -86,35 +86,35 @@ def test_particle_bake_is_the_simulation_at_every_frame_in_any_order(moving_targ
     assert np.isfinite(got["position"]).all()
 
 
-def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, kit, registry, tmp_path, monkeypatch):
-    recipe, params, ob = _particles(fresh, kit, registry, frame_end=10)
+def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, applying, registry, tmp_path, monkeypatch):
+    recipe, params, ob = _particles(fresh, applying, registry, frame_end=10)
     before = _cloud(ob, 8, "position")["position"]
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))  # staging of this test's bakes only, not of others'
-    steps = recipe.hook("bake")(fresh, recipe.resolve({**params, "seed": 1}))
+    steps = recipe.hooks.bake(fresh, recipe.resolve({**params, "seed": 1}))
     for _ in range(4):
         next(steps)
     assert [n for n in os.listdir(tmp_path) if n.startswith("urp_bake_")], "the bake staged nowhere to look"
     steps.close()  # Esc
     assert not [n for n in os.listdir(tmp_path) if n.startswith("urp_bake_")], "the cancelled bake left its staging"
     assert np.array_equal(_cloud(ob, 8, "position")["position"], before)
-    kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 1}), report=lambda line: None)
+    applying.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 1}), report=lambda line: None)
     assert not np.array_equal(_cloud(ob, 8, "position")["position"], before)
-    kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    applying.run_bake(recipe, fresh, params, report=lambda line: None)
     assert np.array_equal(_cloud(ob, 8, "position")["position"], before)
 
 
-def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, kit, registry, tmp_path):
+def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, applying, registry, tmp_path):
     recipe = registry.get("particles")
     params = recipe.resolve({"count": 500, "frame_end": 6, "storage": "DISK"})
-    kit.apply_recipe(recipe, fresh, [], params)
+    applying.apply_recipe(recipe, fresh, [], params)
     with pytest.raises(registry.RecipeError, match="Save the .blend"):
-        kit.run_bake(recipe, fresh, params, report=lambda line: None)
+        applying.run_bake(recipe, fresh, params, report=lambda line: None)
     ob = _system(fresh, "particles")
     bpy.context.scene.frame_set(3)
     assert ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry().pointcloud is None
     blend = tmp_path / "flock.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    applying.run_bake(recipe, fresh, params, report=lambda line: None)
     folder = tmp_path / "urp_bake" / "URP_Particles"
     assert sorted(os.listdir(folder / "meta")) == [f"{f:05d}_00000.json" for f in range(1, 7)]
     baked = _cloud(ob, 5, "position", "life")
@@ -122,32 +122,32 @@ def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, kit, 
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     ob = _system(bpy.context.scene, "particles")
     assert np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
-    kit.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "seed": 3}), report=lambda line: None)
+    applying.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "seed": 3}), report=lambda line: None)
     assert sorted(os.listdir(tmp_path / "urp_bake")) == ["URP_Particles"]  # no staging or previous folder left
     ob = _system(bpy.context.scene, "particles")
     assert not np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
     # Renamed, the system bakes into a folder of its new name and the old one goes; packed, no folder is left.
     ob.name = "Sparks"
-    kit.run_bake(recipe, bpy.context.scene, params, report=lambda line: None)
+    applying.run_bake(recipe, bpy.context.scene, params, report=lambda line: None)
     assert sorted(os.listdir(tmp_path / "urp_bake")) == ["Sparks"]
-    kit.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "storage": "PACKED"}), report=lambda line: None)
+    applying.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "storage": "PACKED"}), report=lambda line: None)
     assert os.listdir(tmp_path / "urp_bake") == []
     assert np.array_equal(_cloud(_system(bpy.context.scene, "particles"), 5, "position")["position"],
                           baked["position"])
 
 
-def test_bake_before_apply_is_refused_naming_the_step(fresh, kit, registry):
+def test_bake_before_apply_is_refused_naming_the_step(fresh, applying, registry):
     recipe = registry.get("flocking")
     with pytest.raises(registry.RecipeError, match="apply Flocking first"):
-        kit.run_bake(recipe, fresh, recipe.resolve(), report=lambda line: None)
+        applying.run_bake(recipe, fresh, recipe.resolve(), report=lambda line: None)
     assert len(bpy.data.objects) == 0
 
 
-def _flock(scene, kit, registry, recipe_id, **values):
+def _flock(scene, applying, registry, recipe_id, **values):
     recipe = registry.get(recipe_id)
     params = recipe.resolve({"count": 120, "frame_end": 30, **values})
-    kit.apply_recipe(recipe, scene, [], params)
-    kit.run_bake(recipe, scene, params, report=lambda line: None)
+    applying.apply_recipe(recipe, scene, [], params)
+    applying.run_bake(recipe, scene, params, report=lambda line: None)
     return params, _system(scene, recipe_id)
 
 
@@ -162,10 +162,10 @@ def _instances(ob, frame):
     return data.reshape(-1, 4, 4).transpose(0, 2, 1)  # Blender's column-major matrices, as rows
 
 
-def test_boids_are_the_simulation_drawn_facing_their_heading(fresh, kit, registry, sim):
+def test_boids_are_the_simulation_drawn_facing_their_heading(fresh, applying, registry, sim):
     fresh.render.fps, fresh.render.fps_base = 24, 1.0
     # Rotation Speed high: the drawn bird turns fully to its direction each frame.
-    params, ob = _flock(fresh, kit, registry, "flocking", rotation_speed=1000.0)
+    params, ob = _flock(fresh, applying, registry, "flocking", rotation_speed=1000.0)
     flocking = sim["flocking"]
     flock = flocking.initial(120, 0, params["spawn_radius"], speed=params["boid_speed"],
                              variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"])
@@ -193,8 +193,8 @@ def _kabsch(rest, moved):
 
 
 @pytest.mark.parametrize("interpolation", [False, True])
-def test_skinned_birds_show_the_pose_of_their_own_frame(fresh, kit, registry, sim, interpolation):
-    _params, ob = _flock(fresh, kit, registry, "flocking_skinned", count=60, frame_end=14,
+def test_skinned_birds_show_the_pose_of_their_own_frame(fresh, applying, registry, sim, interpolation):
+    _params, ob = _flock(fresh, applying, registry, "flocking_skinned", count=60, frame_end=14,
                          frame_interpolation=interpolation)
     bird = sim["bird"]
     rest = np.array(bird.rest()[0], np.float32)
@@ -236,7 +236,7 @@ SAVED = (("particles", {"count": 4000, "point_radius": 0.06}, 14.0),
          ("flocking_skinned", {"count": 300, "bird_scale": 2.0}, 40.0))
 
 
-def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, kit, registry, tmp_path):
+def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying, registry, tmp_path):
     """Every system: rendered at frame 20 in both engines, saved, and rendered again in a fresh process with no
     add-on installed (one process for the three files)."""
     before, jobs = {}, []
@@ -254,8 +254,8 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, kit, regi
         helpers.sun(scene, (0.3, 0.2, 0.0))
         recipe = registry.get(recipe_id)
         params = recipe.resolve({**values, "frame_end": 20})
-        kit.apply_recipe(recipe, scene, [], params)
-        kit.run_bake(recipe, scene, params, report=lambda line: None)
+        applying.apply_recipe(recipe, scene, [], params)
+        applying.run_bake(recipe, scene, params, report=lambda line: None)
         scene.frame_set(20)
         for engine in ("cycles", "eevee"):
             image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
@@ -273,7 +273,7 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, kit, regi
         assert np.abs(after - image).max() < 1e-5, (recipe_id, engine)
 
 
-def test_particle_colour_follows_life_as_the_chapter(fresh, kit, registry):
+def test_particle_colour_follows_life_as_the_chapter(fresh, applying, registry):
     """One big particle per life value, frozen at frame 1 (no step): its rendered colour is the chapter's
     (1 - l + 0.1, l + 0.1, 1) with l = life / 4, clamped."""
     scene = fresh
@@ -282,7 +282,7 @@ def test_particle_colour_follows_life_as_the_chapter(fresh, kit, registry):
     helpers.black_world(scene)
     cam = helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 2.0)
     del cam
-    recipe, params, ob = _particles(scene, kit, registry, count=1, frame_end=1, point_radius=0.9)
+    recipe, params, ob = _particles(scene, applying, registry, count=1, frame_end=1, point_radius=0.9)
     life = float(_cloud(ob, 1, "life")["life"][0])
     pixels = helpers.render(scene, "cycles", samples=4, name="particle_colour")
     centre = pixels[20:28, 20:28, :3].reshape(-1, 3).mean(0)
@@ -292,31 +292,31 @@ def test_particle_colour_follows_life_as_the_chapter(fresh, kit, registry):
     assert not math.isnan(life)
 
 
-def test_the_simulation_runs_outside_blender_and_caches_its_kernels_in_the_extension_folder(fresh, kit, registry,
+def test_the_simulation_runs_outside_blender_and_caches_its_kernels_in_the_extension_folder(fresh, applying, registry,
                                                                                             sim, urp):
     """The bake's kernels run in a process of their own (no numba, so no second LLVM, in Blender's), and numba
     keeps what it compiled in the extension's user folder."""
     if importlib.util.find_spec("numba") is None:
         pytest.skip("numba is not installed here")
-    _particles(fresh, kit, registry, count=100, frame_end=3)
+    _particles(fresh, applying, registry, count=100, frame_end=3)
     assert "numba" not in sys.modules, "numba was imported into Blender's process (by the bake, or a test before)"
     cache = bpy.utils.extension_path_user(urp.__name__, path="numba_cache")
     assert cache.startswith(os.environ["BLENDER_USER_RESOURCES"]), cache
     assert any(name.endswith(".nbi") for _root, _dirs, files in os.walk(cache) for name in files)
 
 
-def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, kit, registry):
+def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, applying, registry):
     recipe = registry.get("flocking")
-    status = recipe.hook("status")
+    status = recipe.hooks.status
     assert status(fresh) == "No system yet: Apply to Scene creates Flocking"
     params = recipe.resolve({"count": 50, "frame_end": 5})
-    kit.apply_recipe(recipe, fresh, [], params)
+    applying.apply_recipe(recipe, fresh, [], params)
     assert status(fresh) == "URP Flock: not baked"
-    kit.run_bake(recipe, fresh, params, report=lambda line: None)
+    applying.run_bake(recipe, fresh, params, report=lambda line: None)
     assert status(fresh) == "URP Flock: frames 1-5 baked, in .blend"
     # Applying again changes the drawing and keeps the bake.
     before = _instances(_system(fresh, "flocking"), 3)
-    kit.apply_recipe(recipe, fresh, [], recipe.resolve({**params, "bird_scale": 2.0}))
+    applying.apply_recipe(recipe, fresh, [], recipe.resolve({**params, "bird_scale": 2.0}))
     after = _instances(_system(fresh, "flocking"), 3)
     assert len(after) == 50 and np.allclose(after[:, :3, :3], 2.0 * before[:, :3, :3], atol=1e-6)
     assert np.array_equal(after[:, :3, 3], before[:, :3, 3])
@@ -325,10 +325,10 @@ def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, kit, regi
     assert len(_instances(_system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too
 
 
-def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, kit, registry, urp, monkeypatch):
-    recipe, params, ob = _particles(fresh, kit, registry, count=200, frame_end=4)
+def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, applying, registry, urp, monkeypatch):
+    recipe, params, ob = _particles(fresh, applying, registry, count=200, frame_end=4)
     before = _cloud(ob, 3, "position")["position"]
-    compute = importlib.import_module(f"{urp.__name__}.addon.recipes.compute")
+    compute = importlib.import_module(f"{urp.__name__}.addon.impl.compute")
     real = compute._job
 
     def broken(*args):
@@ -338,7 +338,7 @@ def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, kit
 
     monkeypatch.setattr(compute, "_job", broken)
     with pytest.raises(registry.RecipeError, match="The simulation failed: KeyError"):
-        kit.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 5}), report=lambda line: None)
+        applying.run_bake(recipe, fresh, recipe.resolve({**params, "seed": 5}), report=lambda line: None)
     assert np.array_equal(_cloud(ob, 3, "position")["position"], before)
 
 
@@ -348,12 +348,12 @@ def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, kit
     ("flocking_skinned", {"clip_length": "nan"}, "clip_length must be a finite number"),
     ("flocking", {"count": 0}, "count must be between 1"),
 ])
-def test_bad_input_is_refused_naming_it_and_nothing_changes(fresh, kit, registry, recipe_id, values, message):
+def test_bad_input_is_refused_naming_it_and_nothing_changes(fresh, applying, registry, recipe_id, values, message):
     fresh.collection.objects.link(bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera")))
     recipe = registry.get(recipe_id)
     before = {name: len(getattr(bpy.data, name)) for name in ("objects", "meshes", "node_groups", "materials")}
     with pytest.raises((registry.RecipeError, ValueError), match=message):
-        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
     assert {name: len(getattr(bpy.data, name)) for name in before} == before
 
 

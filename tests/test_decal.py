@@ -32,7 +32,7 @@ def red_png(tmp_path_factory):
 def decal_module(urp):
     import importlib
 
-    return importlib.import_module(urp.__name__ + ".addon.recipes.decal")
+    return importlib.import_module(urp.__name__ + ".addon.impl.decal")
 
 
 def _matte(name, color):

@@ -13,13 +13,13 @@ import helpers
 
 
 @pytest.fixture
-def field(fresh, kit, registry):
+def field(fresh, applying, registry):
     scene = fresh
     ground = helpers.mesh_object(scene, "Ground", "plane", size=40)
     recipe = registry.get("grass_instancing")
 
     def apply(ob=ground, **values):
-        kit.apply_recipe(recipe, scene, [ob], recipe.resolve(values))
+        applying.apply_recipe(recipe, scene, [ob], recipe.resolve(values))
         return ob
 
     return scene, ground, apply

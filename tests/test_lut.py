@@ -25,7 +25,7 @@ def lutmod(urp):
 
 @pytest.fixture(scope="module")
 def recipe_module(urp):
-    return importlib.import_module(urp.__name__ + ".addon.recipes.lut")
+    return importlib.import_module(urp.__name__ + ".addon.impl.lut")
 
 
 def _display_to_linear(display):
@@ -67,9 +67,9 @@ def _image_scene(scene, display, tmp_path):
     return source
 
 
-def _grade(scene, kit, registry, values, name="lut"):
+def _grade(scene, applying, registry, values, name="lut"):
     recipe = registry.get("lut_grading")
-    kit.apply_recipe(recipe, scene, [], recipe.resolve(values))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve(values))
     linear = helpers.render(scene, "cycles", samples=1, name=name)[::-1, :, :3]
     return _linear_to_display(linear)
 
@@ -79,17 +79,17 @@ def _colours(n=48):
 
 
 @pytest.mark.parametrize("size", [16, 32])
-def test_neutral_strip_is_the_identity(fresh, kit, registry, recipe_module, lutmod, tmp_path, size):
+def test_neutral_strip_is_the_identity(fresh, applying, registry, recipe_module, lutmod, tmp_path, size):
     strip = tmp_path / f"neutral{size}.png"
     recipe_module.export_lut(str(strip), lutmod.neutral(size))
     display = _colours()
     _image_scene(fresh, display, tmp_path)
-    graded = _grade(fresh, kit, registry, {"lut": str(strip), "contribution": 1.0})
+    graded = _grade(fresh, applying, registry, {"lut": str(strip), "contribution": 1.0})
     print(f"neutral {size}: max abs error {np.abs(graded - display).max() * 255:.3f}/255")
     assert np.abs(graded - display).max() <= 1 / 255
 
 
-def test_compositor_matches_colour_science_trilinear(fresh, kit, registry, tmp_path):
+def test_compositor_matches_colour_science_trilinear(fresh, applying, registry, tmp_path):
     # A smooth random LUT, written and applied by colour-science as the reference.
     rng = np.random.default_rng(3)
     table = colour.LUT3D.linear_table(17)
@@ -102,22 +102,22 @@ def test_compositor_matches_colour_science_trilinear(fresh, kit, registry, tmp_p
     colour.io.write_LUT(reference, str(path))
     display = _colours()
     _image_scene(fresh, display, tmp_path)
-    graded = _grade(fresh, kit, registry, {"lut": str(path), "contribution": 1.0})
+    graded = _grade(fresh, applying, registry, {"lut": str(path), "contribution": 1.0})
     expected = reference.apply(display, interpolator=colour.algebra.table_interpolation_trilinear)
     print(f"colour-science trilinear: max abs error {np.abs(graded - expected).max() * 255:.4f}/255")
     assert np.abs(graded - expected).max() <= 2 / 255
     assert np.abs(display - expected).max() > 0.05  # the LUT does change the image
 
 
-def test_contribution_mixes_and_zero_is_the_identity(fresh, kit, registry):
+def test_contribution_mixes_and_zero_is_the_identity(fresh, applying, registry):
     import tempfile, pathlib
 
     tmp = pathlib.Path(tempfile.mkdtemp())
     display = _colours(32)
     _image_scene(fresh, display, tmp)
-    none = _grade(fresh, kit, registry, {"look": "BLACK_WHITE", "contribution": 0.0}, "c0")
-    full = _grade(fresh, kit, registry, {"look": "BLACK_WHITE", "contribution": 1.0}, "c1")
-    half = _grade(fresh, kit, registry, {"look": "BLACK_WHITE", "contribution": 0.5}, "c5")
+    none = _grade(fresh, applying, registry, {"look": "BLACK_WHITE", "contribution": 0.0}, "c0")
+    full = _grade(fresh, applying, registry, {"look": "BLACK_WHITE", "contribution": 1.0}, "c1")
+    half = _grade(fresh, applying, registry, {"look": "BLACK_WHITE", "contribution": 0.5}, "c5")
     assert np.abs(none - display).max() < 1e-4
     assert np.abs(full[..., 0] - full[..., 2]).max() < 1e-4  # black and white
     assert np.abs(half - (display + full) / 2).max() < 1e-4  # Contribution lerps in display space
@@ -168,18 +168,18 @@ def test_cube_round_trip_and_conversion(fresh, recipe_module, lutmod, tmp_path):
     ("LUT_1D_SIZE 4\n0 0 0\n", "1D LUT"),
     ("LUT_3D_SIZE 1.5\n", "line 1"),
 ])
-def test_malformed_cube_is_refused_with_the_line(fresh, kit, registry, tmp_path, body, fault):
+def test_malformed_cube_is_refused_with_the_line(fresh, applying, registry, tmp_path, body, fault):
     path = tmp_path / "bad.cube"
     path.write_text(body)
     recipe = registry.get("lut_grading")
     before = (len(bpy.data.images), len(bpy.data.node_groups))
     with pytest.raises(registry.RecipeError, match=fault):
-        kit.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
     assert (len(bpy.data.images), len(bpy.data.node_groups)) == before
     assert helpers.compat.compositor_tree(fresh) is None
 
 
-def test_strip_of_another_size_is_refused_and_nothing_changes(fresh, kit, registry, tmp_path):
+def test_strip_of_another_size_is_refused_and_nothing_changes(fresh, applying, registry, tmp_path):
     path = tmp_path / "odd.png"
     _write_png(path, RNG.random((37, 100, 3)))
     _image_scene(fresh, _colours(8), tmp_path)
@@ -189,18 +189,18 @@ def test_strip_of_another_size_is_refused_and_nothing_changes(fresh, kit, regist
     view = fresh.view_settings.view_transform
     recipe = registry.get("lut_grading")
     with pytest.raises(registry.RecipeError, match=r"odd\.png.*256 x 16 or 1024 x 32.*100 x 37"):
-        kit.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
     assert sorted(n.name for n in tree.nodes) == nodes
     assert len(bpy.data.images) == images
     assert fresh.view_settings.view_transform == view
 
 
-def test_lut_is_packed_so_the_file_stands_alone(fresh, kit, registry, recipe_module, lutmod, tmp_path):
+def test_lut_is_packed_so_the_file_stands_alone(fresh, applying, registry, recipe_module, lutmod, tmp_path):
     strip = tmp_path / "bw.png"
     recipe_module.export_lut(str(strip), lutmod.look_table("BLACK_WHITE", 32))
     display = _colours(16)
     _image_scene(fresh, display, tmp_path)
-    before = _grade(fresh, kit, registry, {"lut": str(strip), "contribution": 1.0}, "pack0")
+    before = _grade(fresh, applying, registry, {"lut": str(strip), "contribution": 1.0}, "pack0")
     blend = tmp_path / "graded.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
     os.remove(strip)  # the strip file is gone: the packed copy in the .blend is what renders

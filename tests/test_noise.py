@@ -10,7 +10,7 @@ KINDS = ["GRADIENT", "SIMPLE", "VORONOI", "FBM"]
 
 
 @pytest.fixture
-def tile(fresh, kit, registry):
+def tile(fresh, applying, registry):
     scene = fresh
     helpers.black_world(scene)
     plane = helpers.mesh_object(scene, "Tile", "plane", size=2.0)
@@ -20,7 +20,7 @@ def tile(fresh, kit, registry):
     recipe = registry.get("noise_gallery")
 
     def shot(name, **values):
-        kit.apply_recipe(recipe, scene, [plane], recipe.resolve(values))
+        applying.apply_recipe(recipe, scene, [plane], recipe.resolve(values))
         scene.cycles.seed = 0
         return helpers.render(scene, "cycles", samples=1, name=name)[..., 0]
 

@@ -66,12 +66,12 @@ def _discontinuities(depth, normal, depth_jump=0.03, normal_jump=0.2):
 
 
 @pytest.fixture
-def sobel(fresh, kit, registry):
+def sobel(fresh, applying, registry):
     objects_on_a_floor(fresh)
     recipe = registry.get("outline_sobel")
 
     def apply(**values):
-        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
         return fresh
 
     return apply
@@ -109,7 +109,7 @@ def test_sobel_overlay_draws_lines_over_the_image(sobel, engine):
 
 
 @pytest.fixture
-def ssao(fresh, kit, registry):
+def ssao(fresh, applying, registry):
     floor, cube, ball = objects_on_a_floor(fresh)
     world = fresh.world.node_tree.nodes["Background"]
     world.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
@@ -118,7 +118,7 @@ def ssao(fresh, kit, registry):
     recipe = registry.get("ssao")
 
     def apply(engine, name, **values):
-        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
         layers = helpers.render_layers(fresh, engine, name, samples=16)
         luma = lambda rgb: rgb[..., :3] @ [0.2126, 0.7152, 0.0722]  # noqa: E731
         darkening = 1 - luma(layers["Composite"]) / np.maximum(luma(layers["Combined"]), 1e-6)
@@ -210,12 +210,12 @@ def _regions(lens_x):
 
 
 @pytest.mark.parametrize("engine", ["eevee", "cycles"])
-def test_stencil_lens_reveals_inside_and_follows_the_lens(desk, kit, registry, engine):
+def test_stencil_lens_reveals_inside_and_follows_the_lens(desk, applying, registry, engine):
     scene, lens = desk
     recipe = registry.get("stencil_xray")
 
     def look(name, **values):
-        kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk", **values}))
+        applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk", **values}))
         return helpers.render(scene, engine, samples=4, name=name)[::-1, :, :3]
 
     red, green = np.array([0.9, 0, 0]), np.array([0, 0.8, 0])
@@ -238,13 +238,13 @@ def test_stencil_lens_reveals_inside_and_follows_the_lens(desk, kit, registry, e
     assert near(image[outside], green).mean() > 0.95
 
 
-def test_stencil_clear_restores_the_scene(desk, kit, registry):
+def test_stencil_clear_restores_the_scene(desk, applying, registry):
     scene, lens = desk
     before = helpers.render(scene, "cycles", samples=2, name="stencil_before")
     homes = [c.name for c in lens.users_collection]
     layers = [layer.name for layer in scene.view_layers]
     recipe = registry.get("stencil_xray")
-    kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
     assert len(scene.view_layers) == 3
     bpy.ops.urp.clear(recipe="stencil_xray")
     assert [c.name for c in lens.users_collection] == homes
@@ -254,21 +254,21 @@ def test_stencil_clear_restores_the_scene(desk, kit, registry):
     assert np.abs(after - before).max() < 1e-5
 
 
-def test_stencil_refuses_a_lens_inside_what_it_sees_through(desk, kit, registry):
+def test_stencil_refuses_a_lens_inside_what_it_sees_through(desk, applying, registry):
     scene, lens = desk
     bpy.data.collections["Room"].objects.unlink(lens)
     bpy.data.collections["Desk"].objects.link(lens)
     recipe = registry.get("stencil_xray")
     with pytest.raises(registry.RecipeError, match="must be outside"):
-        kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
+        applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
     assert len(scene.view_layers) == 1 and helpers.compat.compositor_tree(scene) is None
     with pytest.raises(registry.RecipeError, match="no collection named 'Drawers'"):
-        kit.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Drawers"}))
+        applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Drawers"}))
     with pytest.raises(registry.RecipeError, match="Lens: pick"):
-        kit.apply_recipe(recipe, scene, [], recipe.resolve({"see_through": "Desk"}))
+        applying.apply_recipe(recipe, scene, [], recipe.resolve({"see_through": "Desk"}))
 
 
-def test_ao_sobel_and_lut_chain_in_urps_order_and_survive_removal(fresh, kit, registry, urp):
+def test_ao_sobel_and_lut_chain_in_urps_order_and_survive_removal(fresh, applying, registry, urp):
     import importlib
 
     lut = importlib.import_module(urp.__name__ + ".addon.color.lut")
@@ -284,7 +284,7 @@ def test_ao_sobel_and_lut_chain_in_urps_order_and_survive_removal(fresh, kit, re
 
     def apply(recipe_id, **values):
         recipe = registry.get(recipe_id)
-        kit.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
 
     def shot(name):
         return helpers.render(fresh, "cycles", samples=8, name=name)

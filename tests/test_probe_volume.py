@@ -15,7 +15,7 @@ import helpers
 
 @pytest.fixture
 def module(urp):
-    return importlib.import_module(f"{urp.__name__}.addon.recipes.probe_volume")
+    return importlib.import_module(f"{urp.__name__}.addon.impl.probe_volume")
 
 
 def test_fit_follows_the_spacing_and_covers_the_box(module):
@@ -30,7 +30,7 @@ def test_fit_follows_the_spacing_and_covers_the_box(module):
 
 
 @pytest.fixture
-def corridor(fresh, kit, registry):
+def corridor(fresh, applying, registry):
     """A floor and a wall 27 m long, lit by a sun past the wall's top: the floor behind it is lit indirectly."""
     scene = fresh
     helpers.mesh_object(scene, "Floor", "plane", size=1.0, color=(0.8, 0.8, 0.8)).scale = (27.0, 6.0, 1.0)
@@ -48,9 +48,9 @@ def corridor(fresh, kit, registry):
     return scene, recipe
 
 
-def test_applied_volume_covers_the_scene_at_the_spacing(corridor, kit, module):
+def test_applied_volume_covers_the_scene_at_the_spacing(corridor, applying, module):
     scene, recipe = corridor
-    kit.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))
     vols = module.volumes(scene, "GLOBAL")
     assert sorted(ob[module.SCENARIO_KEY] for ob in vols) == ["DAY", "NIGHT"]
     day = module.volumes(scene, "GLOBAL", "DAY")[0]
@@ -60,13 +60,13 @@ def test_applied_volume_covers_the_scene_at_the_spacing(corridor, kit, module):
     assert not day.hide_render and module.volumes(scene, "GLOBAL", "NIGHT")[0].hide_render
 
 
-def test_bake_changes_the_render_survives_reload_and_clears(corridor, kit, module, tmp_path):
+def test_bake_changes_the_render_survives_reload_and_clears(corridor, applying, module, tmp_path):
     scene, recipe = corridor
     params = recipe.resolve({"spacing": "3M", "samples": 64})
-    kit.apply_recipe(recipe, scene, [], params)
+    applying.apply_recipe(recipe, scene, [], params)
     unbaked = helpers.render(scene, "eevee", samples=2, name="probe_unbaked")
     lines = []
-    kit.run_bake(recipe, scene, params, report=lines.append)
+    applying.run_bake(recipe, scene, params, report=lines.append)
     assert lines[-1].startswith("[2/2]")  # one step per scenario's volume
     baked = helpers.render(scene, "eevee", samples=2, name="probe_baked")
     change = np.abs(baked - unbaked)[..., :3].mean()
@@ -81,14 +81,14 @@ def test_bake_changes_the_render_survives_reload_and_clears(corridor, kit, modul
     assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_cleared"), unbaked)
 
 
-def test_cancelled_bake_keeps_the_previous_one(corridor, kit, module):
+def test_cancelled_bake_keeps_the_previous_one(corridor, applying, module):
     scene, recipe = corridor
     params = recipe.resolve({"spacing": "9M", "samples": 32})
-    kit.apply_recipe(recipe, scene, [], params)
-    kit.run_bake(recipe, scene, params, report=lambda line: None)
+    applying.apply_recipe(recipe, scene, [], params)
+    applying.run_bake(recipe, scene, params, report=lambda line: None)
     before = helpers.render(scene, "eevee", samples=2, name="probe_before")
     names = sorted(ob.name for ob in scene.objects)
-    steps = recipe.hook("bake")(scene, recipe.resolve({"spacing": "9M", "samples": 32, "sky_occlusion": False}))
+    steps = recipe.hooks.bake(scene, recipe.resolve({"spacing": "9M", "samples": 32, "sky_occlusion": False}))
     next(steps)  # one volume rebaked (into a copy) ...
     steps.close()  # ... then Esc
     assert sorted(ob.name for ob in scene.objects) == names
@@ -96,12 +96,12 @@ def test_cancelled_bake_keeps_the_previous_one(corridor, kit, module):
 
 
 @pytest.fixture(scope="module")
-def demo_room(urp, registry, kit):
+def demo_room(urp, registry, applying):
     """The demo room, baked, with a Cycles reference of the same view."""
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     recipe = registry.get("probe_volume")
-    kit.build_demo(recipe, scene, recipe.resolve({}))
+    applying.build_demo(recipe, scene, recipe.resolve({}))
     helpers.setup(scene, 96, 54)
     scene.render.film_transparent = False
     scene.view_settings.view_transform = "Standard"
@@ -109,7 +109,7 @@ def demo_room(urp, registry, kit):
     return scene, recipe, reference
 
 
-def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenarios_switch(demo_room, module, kit):
+def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenarios_switch(demo_room, module, applying):
     scene, recipe, reference = demo_room
     module.set_scenario(scene, "DAY")
     fixed = helpers.render(scene, "eevee", samples=8, name="probe_room_fixed")[..., :3]
@@ -135,17 +135,17 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     assert without_global < 0.02 * without_local
     baked = fixed
     # Switching as the CLI does (--set scenario=night): applying again, no bake.
-    kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
     night = helpers.render(scene, "eevee", samples=8, name="probe_room_night")[..., :3]
     print(f"night against day: mean difference {np.abs(night - baked).mean():.4f}")
     assert np.abs(night - baked).mean() > 0.02
-    kit.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY"}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY"}))
     assert np.array_equal(helpers.render(scene, "eevee", samples=8, name="probe_room_day")[..., :3], baked)
 
 
-def test_lights_follow_their_scenario(corridor, kit, module):
+def test_lights_follow_their_scenario(corridor, applying, module):
     scene, recipe = corridor
-    kit.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))
     sun = scene.objects["Sun"]
     with bpy.context.temp_override(selected_objects=[sun]):
         assert bpy.ops.urp.assign_lighting_scenario(scenario="NIGHT") == {"FINISHED"}
@@ -158,19 +158,19 @@ def test_lights_follow_their_scenario(corridor, kit, module):
     assert not sun.hide_render and module.SCENARIO_KEY not in sun
 
 
-def test_nothing_to_fit_or_bake_is_refused_and_nothing_changes(fresh, kit, registry, module):
+def test_nothing_to_fit_or_bake_is_refused_and_nothing_changes(fresh, applying, registry, module):
     scene = fresh
     recipe = registry.get("probe_volume")
     helpers.sun(scene, (0, 0, 0))
     names = sorted(ob.name for ob in scene.objects)
     with pytest.raises(registry.RecipeError, match="No mesh in the scene"):
-        kit.apply_recipe(recipe, scene, [], recipe.resolve({}))
+        applying.apply_recipe(recipe, scene, [], recipe.resolve({}))
     with pytest.raises(registry.RecipeError, match="No probe volume to bake"):
-        kit.run_bake(recipe, scene, recipe.resolve({}))
+        applying.run_bake(recipe, scene, recipe.resolve({}))
     with pytest.raises(registry.RecipeError, match="Select the meshes"):
         module.add_local(scene, list(scene.objects), recipe.resolve({}))
     helpers.mesh_object(scene, "Floor", "plane", size=4.0)
     with bpy.context.temp_override(selected_objects=[]):
         with pytest.raises(registry.RecipeError, match="No mesh selected"):
-            kit.apply_recipe(recipe, scene, [], recipe.resolve({"fit": "SELECTION"}))
+            applying.apply_recipe(recipe, scene, [], recipe.resolve({"fit": "SELECTION"}))
     assert sorted(ob.name for ob in scene.objects) == sorted(names + ["Floor"]) and not bpy.data.lightprobes

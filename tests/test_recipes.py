@@ -44,8 +44,8 @@ class Demos:
     and re-rendered without the add-on. The saved files are re-rendered together, in one fresh process for every
     demo built so far (EEVEE compiles its shaders once there; a process per recipe would add 10-30 s each)."""
 
-    def __init__(self, registry, kit, out):
-        self.registry, self.kit, self.out = registry, kit, out
+    def __init__(self, registry, applying, out):
+        self.registry, self.applying, self.out = registry, applying, out
         self.rendered = {}  # (recipe id, engine) -> image rendered with the add-on
         self.blends = {}  # recipe id -> saved .blend
         self.runs = {}  # recipe id -> the add-on-free process that re-rendered its saved file
@@ -59,7 +59,7 @@ class Demos:
         self.engines[recipe_id] = engines
         bpy.ops.wm.read_homefile(use_empty=True)
         scene = bpy.context.scene
-        self.kit.build_demo(recipe, scene, recipe.resolve())
+        self.applying.build_demo(recipe, scene, recipe.resolve())
         scene.render.resolution_x, scene.render.resolution_y = SIZE
         scene.render.resolution_percentage = 100
         scene.cycles.samples = 16
@@ -100,10 +100,10 @@ class Demos:
 
 
 @pytest.fixture(scope="session")
-def demos(request, urp, registry, kit, tmp_path_factory):
+def demos(request, urp, registry, applying, tmp_path_factory):
     """The demos of the recipes (and engines) that the selected tests ask for, and only those: `-k toon_simple`
     builds and renders toon_simple's alone. Built here, before the first test that uses them, as before."""
-    cache = Demos(registry, kit, tmp_path_factory.mktemp("demos"))
+    cache = Demos(registry, applying, tmp_path_factory.mktemp("demos"))
     for item in request.session.items:
         params = getattr(getattr(item, "callspec", None), "params", {})
         if "demos" in getattr(item, "fixturenames", ()) and "recipe_id" in params and "engine" in params:

@@ -11,7 +11,7 @@ import helpers
 
 
 @pytest.fixture
-def stripes(fresh, kit, registry):
+def stripes(fresh, applying, registry):
     """A wall 3 m behind a unit sphere, seen straight on by an orthographic camera, emitting its own x position
     ((x + 4) / 8): each pixel's value says which point of the wall its ray reached."""
     scene = fresh
@@ -38,7 +38,7 @@ def stripes(fresh, kit, registry):
     recipe = registry.get("refraction")
 
     def shot(engine, name, **values):
-        kit.apply_recipe(recipe, scene, [ball], recipe.resolve({"normal_strength": 0.0, **values}))
+        applying.apply_recipe(recipe, scene, [ball], recipe.resolve({"normal_strength": 0.0, **values}))
         return helpers.render(scene, engine, samples=8, name=name)[..., :3]
 
     y, x = np.mgrid[0:48, 0:48]

@@ -121,7 +121,8 @@ def test_unknown_recipe_names_the_choices(source):
 
 
 def test_registry_specs_and_recipes_load_without_bpy():
-    """The CLI and tools read recipes and specs without Blender: no bpy import on the way."""
+    """The CLI and tools read recipes and specs without Blender: no bpy import on the way, and none of the
+    recipes' implementations (addon/impl) loaded."""
     script = f"""
 import builtins, json, sys
 real = builtins.__import__
@@ -134,14 +135,17 @@ sys.path.insert(0, {str(ROOT / "scripts")!r})
 import _package
 from importlib import import_module
 pkg = _package.load()
-import_module(pkg.__name__ + ".addon.recipes")
-registry = import_module(pkg.__name__ + ".addon.registry")
+registry = import_module(pkg.__name__ + ".addon").load()
+for recipe in registry.recipes():
+    recipe.resolve()
 print(json.dumps([[r.id, len(r.params), [s.name for s in r.groups()]] for r in registry.recipes()]))
+print(json.dumps(sorted(m for m in sys.modules if ".addon.impl" in m)))
 """
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
     assert run.returncode == 0, run.stderr[-2000:]
-    listed = json.loads(run.stdout)
+    listed, loaded = (json.loads(line) for line in run.stdout.splitlines()[-2:])
     assert [row[0] for row in listed] == RECIPE_IDS
+    assert loaded == []
 
 
 

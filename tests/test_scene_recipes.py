@@ -3,7 +3,6 @@ and cancel, clears, and all-or-nothing applies. Test recipes are registered for 
 
 import contextlib
 import math
-from types import SimpleNamespace
 
 import bpy
 import numpy as np
@@ -43,8 +42,7 @@ def _post_recipe(registry, compositor, builder, spec, recipe_id, stage, blend, v
         compositor.remove(scene, recipe_id)
 
     return registry.Recipe(recipe_id, recipe_id, "Test", "A test post-process", ("cycles",), target="SCENE",
-                           apply=apply, build_demo=lambda scene, params: None,
-                           hooks=SimpleNamespace(clear=clear))
+                           impl=registry.Hooks(apply, lambda scene, params: None, clear=clear))
 
 
 @pytest.fixture
@@ -77,15 +75,15 @@ def _value(scene, name):
     return float(np.median(helpers.render(scene, "cycles", samples=1, name=name)[..., 0]))
 
 
-def test_post_processes_chain_in_urps_order_whatever_the_apply_order(fresh, kit, post):
+def test_post_processes_chain_in_urps_order_whatever_the_apply_order(fresh, applying, post):
     half, lift, compositor = post
     scene = fresh
     _white_card(scene)
     assert _value(scene, "plain") == pytest.approx(1.0, abs=1e-3)
-    kit.apply_recipe(lift, scene, [], {})  # grading applied first...
-    kit.apply_recipe(half, scene, [], {})  # ...still runs after ambient occlusion: 1 × 0.5 + 0.25
+    applying.apply_recipe(lift, scene, [], {})  # grading applied first...
+    applying.apply_recipe(half, scene, [], {})  # ...still runs after ambient occlusion: 1 × 0.5 + 0.25
     assert _value(scene, "both") == pytest.approx(0.75, abs=1e-3)
-    kit.apply_recipe(half, scene, [], {})  # applying again updates its node, adds none
+    applying.apply_recipe(half, scene, [], {})  # applying again updates its node, adds none
     assert len([n for n in helpers.compat.compositor_tree(scene).nodes if n.bl_idname == "CompositorNodeGroup"]) == 2
     assert bpy.ops.urp.clear(recipe="test_half") == {"FINISHED"}  # removal reconnects the chain: 1 + 0.25
     assert _value(scene, "lift_only") == pytest.approx(1.25, abs=1e-3)
@@ -93,7 +91,7 @@ def test_post_processes_chain_in_urps_order_whatever_the_apply_order(fresh, kit,
     assert _value(scene, "none") == pytest.approx(1.0, abs=1e-3)
 
 
-def test_a_users_compositor_tree_is_kept_and_ours_goes_in_front_of_its_output(fresh, kit, post):
+def test_a_users_compositor_tree_is_kept_and_ours_goes_in_front_of_its_output(fresh, applying, post):
     half, lift, compositor = post
     scene = fresh
     _white_card(scene)
@@ -108,7 +106,7 @@ def test_a_users_compositor_tree_is_kept_and_ours_goes_in_front_of_its_output(fr
     out = helpers.compat.compositor_output(tree)
     tree.links.new(layers.outputs["Image"], socket["A_Color"])
     tree.links.new(socket["Result_Color"], out.inputs[0])
-    kit.apply_recipe(lift, scene, [], {})
+    applying.apply_recipe(lift, scene, [], {})
     assert helpers.compat.compositor_tree(scene) == tree and "My dimmer" in tree.nodes
     assert _value(scene, "user_then_lift") == pytest.approx(0.8 + 0.25, abs=1e-3)
     compositor.remove(scene, "test_lift")
@@ -121,8 +119,7 @@ class _Baker:
     def __init__(self):
         self.fail = False
 
-    def passes(self, params):
-        return ["use_pass_normal", "use_pass_z"]
+    passes = ("use_pass_normal", "use_pass_z")
 
     def bake(self, scene, params):
         staged = []
@@ -148,17 +145,18 @@ def baker(urp, registry):
     recipe = registry.Recipe(
         "test_bake", "Test Bake", "Test", "A scene recipe with a bake", ("cycles",), target="SCENE",
         extra_params=(registry.Param("count", "Count", "INT", 2, description="Count (no minimum on purpose)"),),
-        apply=apply, build_demo=lambda scene, params: None, hooks=hooks)
+        impl=registry.Hooks(apply, lambda scene, params: None, passes=hooks.passes, bake=hooks.bake,
+                            clear=hooks.clear))
     with registered(registry, recipe):
         yield recipe, hooks
 
 
-def test_scene_recipe_enables_its_passes_and_bakes_with_progress(fresh, kit, baker, capfd):
+def test_scene_recipe_enables_its_passes_and_bakes_with_progress(fresh, applying, baker, capfd):
     recipe, hooks = baker
     scene = fresh
     layer = scene.view_layers[0]
     layer.use_pass_normal = layer.use_pass_z = False
-    assert kit.apply_recipe(recipe, scene, [], recipe.resolve()) == "applied"
+    assert applying.apply_recipe(recipe, scene, [], recipe.resolve()) == "applied"
     assert layer.use_pass_normal and layer.use_pass_z
     capfd.readouterr()
     assert bpy.ops.urp.bake(recipe="test_bake") == {"FINISHED"}
@@ -169,17 +167,17 @@ def test_scene_recipe_enables_its_passes_and_bakes_with_progress(fresh, kit, bak
     assert "urp_test_bake" not in scene
 
 
-def test_a_cancelled_bake_keeps_the_previous_bake(fresh, kit, baker):
+def test_a_cancelled_bake_keeps_the_previous_bake(fresh, applying, baker):
     recipe, hooks = baker
     scene = fresh
-    kit.run_bake(recipe, scene, recipe.resolve(), report=lambda line: None)
+    applying.run_bake(recipe, scene, recipe.resolve(), report=lambda line: None)
     steps = hooks.bake(scene, recipe.resolve({"count": 10}))
     next(steps), next(steps)
     steps.close()  # what Esc does in the modal operator
     assert list(scene["urp_test_bake"]) == [2, 4, 6, 8]
 
 
-def test_a_failed_apply_leaves_the_file_as_it_was(fresh, kit, baker, registry):
+def test_a_failed_apply_leaves_the_file_as_it_was(fresh, applying, baker, registry):
     recipe, hooks = baker
     scene = fresh
     hooks.fail = True
@@ -187,17 +185,17 @@ def test_a_failed_apply_leaves_the_file_as_it_was(fresh, kit, baker, registry):
     layer.use_pass_normal = False
     meshes = len(bpy.data.meshes)
     with pytest.raises(registry.RecipeError, match="half way"):
-        kit.apply_recipe(recipe, scene, [], recipe.resolve())
+        applying.apply_recipe(recipe, scene, [], recipe.resolve())
     assert len(bpy.data.meshes) == meshes and not layer.use_pass_normal
 
 
-def test_a_failed_demo_leaves_no_scene_or_data_behind(fresh, kit, registry):
+def test_a_failed_demo_leaves_no_scene_or_data_behind(fresh, stage, registry):
     def build_demo(scene, params):
-        kit.demo_stage(scene)
+        stage.demo_stage(scene)
         raise registry.RecipeError("the demo failed after making its objects")
 
     recipe = registry.Recipe("test_bad_demo", "Bad Demo", "Test", "Fails", ("cycles",), target="SCENE",
-                             apply=lambda *a: "", build_demo=build_demo)
+                             impl=registry.Hooks(lambda *a: "", build_demo))
     counts = {name: len(getattr(bpy.data, name)) for name in ("scenes", "objects", "meshes", "materials", "lights",
                                                               "cameras", "worlds")}
     with registered(registry, recipe):

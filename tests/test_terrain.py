@@ -10,15 +10,15 @@ import pytest
 
 
 @pytest.fixture
-def terrain(fresh, kit, registry, urp):
-    module = importlib.import_module(urp.__name__ + ".addon.recipes.terrain")
+def terrain(fresh, applying, registry, urp):
+    module = importlib.import_module(urp.__name__ + ".addon.impl.terrain")
     mesh = bpy.data.meshes.new("Terrain")
     ob = bpy.data.objects.new("Terrain", mesh)
     fresh.collection.objects.link(ob)
     recipe = registry.get("terrain_heightmap")
 
     def apply(**values):
-        kit.apply_recipe(recipe, fresh, [ob], recipe.resolve(values))
+        applying.apply_recipe(recipe, fresh, [ob], recipe.resolve(values))
         bpy.context.view_layer.update()
         return module.heights(ob)[0]
 

@@ -24,7 +24,7 @@ def test_toon_simple_shows_shades_levels_and_no_gradient(fresh, registry, engine
     recipe = registry.get("toon_simple")
     counts = {}
     for shades in (3, 5):
-        recipe.apply(scene, [sphere], recipe.resolve({"shades": shades}))
+        recipe.hooks.apply(scene, [sphere], recipe.resolve({"shades": shades}))
         values = sphere_values(helpers.render(scene, engine, samples=4, name=f"simple{shades}"))
         expected = [k / shades for k in range(shades + 1)]
         # Unity's graph: level = round(remap(N·L) * Shades) / Shades. Lit levels are the non-black ones.
@@ -41,7 +41,7 @@ def test_toon_ramp_cast_shadow_in_darkest_band(fresh, registry, engine):
     ground, ball = helpers.ball_over_ground(scene, sun_color=(1.0, 0.9, 0.8))
     recipe = registry.get("toon_ramp")
     params = recipe.resolve()
-    recipe.apply(scene, [ground, ball], params)
+    recipe.hooks.apply(scene, [ground, ball], params)
     px = helpers.render(scene, engine, samples=16, name="ramp")
 
     def at(x, y):  # world x, y on the ground -> pixel (the camera sees x, y in [-3, 3])
@@ -77,7 +77,7 @@ def _outline_scene(scene, registry, thickness, engine):
     helpers.setup(scene, 160, 160)  # 40 px per object unit
     plain = helpers.render(scene, engine, samples=4, name="no_outline")
     recipe = registry.get("outline_hull")
-    recipe.apply(scene, [sphere], recipe.resolve({"thickness": thickness}))
+    recipe.hooks.apply(scene, [sphere], recipe.resolve({"thickness": thickness}))
     return sphere, plain, helpers.render(scene, engine, samples=4, name="outline")
 
 
@@ -108,10 +108,10 @@ def test_outline_shell_casts_no_shadow(fresh, registry, engine):
     scene = fresh
     ground, ball = helpers.ball_over_ground(scene)
     ramp = registry.get("toon_ramp")
-    ramp.apply(scene, [ground, ball], ramp.resolve())
+    ramp.hooks.apply(scene, [ground, ball], ramp.resolve())
     without = helpers.render(scene, engine, samples=16, name="shell_off")
     outline = registry.get("outline_hull")
-    outline.apply(scene, [ball], outline.resolve({"thickness": 0.1}))
+    outline.hooks.apply(scene, [ball], outline.resolve({"thickness": 0.1}))
     with_outline = helpers.render(scene, engine, samples=16, name="shell_on")
     yy, xx = np.mgrid[0:96, 0:96] + 0.5
     beyond_rim = np.hypot(xx - 48, yy - 48) > (0.5 + 0.1) / 6 * 96 + 1
@@ -132,7 +132,7 @@ def test_toon_keeps_the_original_base_color_texture(fresh, registry):
     mat.node_tree.links.new(tex.outputs["Color"], mat.node_tree.nodes["Principled BSDF"].inputs["Base Color"])
     sphere.data.materials.append(mat)
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [sphere], recipe.resolve())
+    recipe.hooks.apply(scene, [sphere], recipe.resolve())
     px = helpers.render(scene, "cycles", samples=4, name="textured")
     brightest = px[px[..., 3] > 0.999][:, :3]
     brightest = brightest[brightest.sum(axis=1) > 0.9 * brightest.sum(axis=1).max()]
@@ -154,7 +154,7 @@ def test_toon_follows_the_strongest_sun_live(fresh, registry):
     sphere = helpers.side_lit_sphere(scene, size=64)  # a strength-pi sun lighting from +x (image right)
     strong = helpers.sun(scene, (0.0, math.radians(-90), 0.0), strength=5.0)  # lights from -x (image left)
     recipe = registry.get("toon_simple")
-    recipe.apply(scene, [sphere], recipe.resolve())
+    recipe.hooks.apply(scene, [sphere], recipe.resolve())
     assert _lit_side(helpers.render(scene, "cycles", samples=2, name="strongest")) == -1
     # The light direction is driven: turning the sun turns the bands, with no re-apply.
     strong.rotation_euler = (0.0, math.radians(90), 0.0)

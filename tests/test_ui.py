@@ -50,9 +50,9 @@ def test_each_recipe_section_shows_its_parameters_and_buttons(fresh, registry):
         assert shown == [p.id for p in recipe.params]
         operators = [args[0] for kind, args, _ in log if kind == "operator"]
         steps = [f"urp.{hook}" for hook in ("bake", "clear") if recipe.hook(hook)]
-        own = [cls.bl_idname for cls in recipe.hook("operators")()] if recipe.hook("operators") else []
+        own = [cls.bl_idname for cls in recipe.operators]
         assert operators == ["urp.apply_" + recipe.id, *steps, *own, "urp.create_demo_scene"]
-        assert all(hasattr(bpy.types, cls.__name__) for cls in (recipe.hook("operators") or list)())
+        assert all(hasattr(bpy.types, cls.__name__) for cls in recipe.operators)
         assert ("set", "recipe", recipe.id) in log
     # The tab lives in the 3D View sidebar under "URP".
     panel = bpy.types.VIEW3D_PT_urp
@@ -99,7 +99,7 @@ def test_update_node_groups_rebuilds_outdated_groups_in_place(fresh, registry):
     scene = fresh
     helpers.sun(scene, (0.5, 0, 0))
     ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 0, 0))
-    registry.get("toon_simple").apply(scene, [ob], registry.get("toon_simple").resolve())
+    registry.get("toon_simple").hooks.apply(scene, [ob], registry.get("toon_simple").resolve())
     assert not bpy.ops.urp.update_node_groups.poll()
     group = bpy.data.node_groups["URP Toon Simple"]
     pointer = group.as_pointer()
@@ -121,8 +121,8 @@ def test_a_scene_recipe_section_offers_apply_to_scene_bake_and_clear(urp, regist
     recipe = registry.Recipe(
         "test_scene", "Test Scene", "Test", "A scene recipe", ("cycles",), target="SCENE",
         extra_params=(registry.Param("count", "Count", "INT", 2, min=1, description="How many"),),
-        apply=lambda *a: "", build_demo=lambda *a: None,
-        hooks=SimpleNamespace(bake=lambda scene, params: iter(()), clear=lambda scene: None))
+        impl=registry.Hooks(lambda *a: "", lambda *a: None, bake=lambda scene, params: iter(()),
+                            clear=lambda scene: None))
     panel = ui.recipe_panel_class(recipe)
     context = SimpleNamespace(scene=SimpleNamespace(urp=SimpleNamespace(test_scene=SimpleNamespace(count=5))))
     log = _draw(panel, context)

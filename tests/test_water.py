@@ -16,11 +16,11 @@ SLOPE = 1.0  # the bed falls 1 m per metre along +x: z = -0.5 - x
 def water_module(urp):
     import importlib
 
-    return importlib.import_module(f"{urp.__name__}.addon.recipes.water")
+    return importlib.import_module(f"{urp.__name__}.addon.impl.water")
 
 
 @pytest.fixture
-def pond(fresh, kit, registry, water_module):
+def pond(fresh, applying, registry, water_module):
     scene = fresh
     helpers.black_world(scene)
     mesh = bpy.data.meshes.new("Bed")
@@ -36,7 +36,7 @@ def pond(fresh, kit, registry, water_module):
     recipe = registry.get("water")
 
     def apply(**values):
-        kit.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Bed", **values}))
+        applying.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Bed", **values}))
         bpy.context.view_layer.update()
 
     return scene, water, apply, water_module
@@ -110,25 +110,25 @@ def test_colour_runs_from_shallow_to_deep_and_moves_with_time(pond, engine):
     assert moved > 0.002
 
 
-def test_bad_bed_is_refused_and_nothing_changes(pond, kit, registry):
+def test_bad_bed_is_refused_and_nothing_changes(pond, applying, registry):
     scene, water, _apply, _module = pond
     recipe = registry.get("water")
     before = (len(water.modifiers), [s.material for s in water.material_slots])
     with pytest.raises(registry.RecipeError, match="Bed: pick"):
-        kit.apply_recipe(recipe, scene, [water], recipe.resolve({}))
+        applying.apply_recipe(recipe, scene, [water], recipe.resolve({}))
     with pytest.raises(registry.RecipeError, match="the bed"):
-        kit.apply_recipe(recipe, scene, [bpy.data.objects["Bed"]], recipe.resolve({"bed": "Bed"}))
+        applying.apply_recipe(recipe, scene, [bpy.data.objects["Bed"]], recipe.resolve({"bed": "Bed"}))
     assert (len(water.modifiers), [s.material for s in water.material_slots]) == before
 
 
-def test_a_bed_that_is_missing_or_no_mesh_is_refused(pond, kit, registry):
+def test_a_bed_that_is_missing_or_no_mesh_is_refused(pond, applying, registry):
     scene, water, _apply, _module = pond
     recipe = registry.get("water")
     camera = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
     scene.collection.objects.link(camera)
     before = (len(water.modifiers), [s.material for s in water.material_slots], len(bpy.data.node_groups))
     with pytest.raises(registry.RecipeError, match="Bed: no object named 'Nothing'"):
-        kit.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Nothing"}))
+        applying.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Nothing"}))
     with pytest.raises(registry.RecipeError, match="Bed: 'Camera' is a camera"):
-        kit.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Camera"}))
+        applying.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Camera"}))
     assert (len(water.modifiers), [s.material for s in water.material_slots], len(bpy.data.node_groups)) == before

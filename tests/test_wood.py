@@ -83,12 +83,12 @@ def lit_board(fresh):
     return scene, board
 
 
-def test_presets_change_the_look(lit_board, kit, registry):
+def test_presets_change_the_look(lit_board, applying, registry):
     scene, board = lit_board
     recipe = registry.get("wood_stylised")
     shots = {}
     for preset in ("CUSTOM", "LIGHT", "DARK"):
-        kit.apply_recipe(recipe, scene, [board], recipe.resolve({"preset": preset}))
+        applying.apply_recipe(recipe, scene, [board], recipe.resolve({"preset": preset}))
         node = board.active_material.node_tree.nodes["URP"]
         expected = {"LIGHT": 11.5, "DARK": 30.0}.get(preset, 2.0)
         assert node.inputs["Frequency"].default_value == pytest.approx(expected)
@@ -163,12 +163,12 @@ def test_realistic_wood_grain_runs_along_z(plank):
         assert across > 1.3 * along
 
 
-def test_realistic_wood_colours_change_the_look(lit_board, kit, registry):
+def test_realistic_wood_colours_change_the_look(lit_board, applying, registry):
     scene, board = lit_board
     recipe = registry.get("wood_realistic")
     shots = {}
     for name, wood in (("default", None), ("green", (0.05, 0.4, 0.05))):
-        kit.apply_recipe(recipe, scene, [board], recipe.resolve({"wood_color": wood} if wood else {}))
+        applying.apply_recipe(recipe, scene, [board], recipe.resolve({"wood_color": wood} if wood else {}))
         shots[name] = helpers.render(scene, "cycles", samples=2, name=f"wood_realistic_{name}")[..., :3]
     green_shift = (shots["green"] - shots["default"]).mean(axis=(0, 1))
     assert green_shift[1] > 0.05 and green_shift[0] < 0  # more green, less red where the wood colour shows

@@ -1,6 +1,8 @@
-"""Recipe modules: importing this package imports each one, and each registers its recipes in the registry.
+"""The recipes' declarations: importing this package imports each module, and each registers its recipes.
 
-To add a chapter, add a module here and one import line below.
+A declaration module imports no bpy: the CLI, the tests and the add-on's panel read it without Blender doing any
+work. What a recipe does in Blender lives in ``addon/impl/<its impl>.py``. To add a chapter, add a module here
+(and its implementation there) and one import line below.
 """
 
 from . import toon  # noqa: F401

@@ -10,14 +10,15 @@
   volumes, lights and world; the others are hidden, their bakes kept.
 - **Bake** bakes every scenario's volumes under its own lighting, into copies, swapped in at the end: Esc
   keeps the previous bake. **Clear Baked Data** frees them.
+
+What it does in Blender: addon/impl/probe_volume.py; its operators: addon/impl/probe_volume_tools.py.
 """
 
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
-from ..registry import Param, Recipe, RecipeError, register_recipe
+from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "Adaptive Probe Volumes"
 KIND_KEY = "urp_probe_volume"  # on our volumes: GLOBAL or LOCAL
@@ -34,9 +35,11 @@ LEAK_REDUCTION = (
      "the normal and no probe behind a surface is used (Unity: Leak Reduction Mode, Validity and Normal Based)"),
 )
 VOLUME_NAMES = {"GLOBAL": "URP Probe Volume", "LOCAL": "URP Local Probe Volume"}
+TAG_KEY = "urp_volume_tag"  # on our volumes: "" for the global one, " <n>" for the n-th local one
 
 
 # ------------------------------------------------------------------------------------------------ placement
+
 
 def fit(low, high, spacing):
     """(centre, half extent, probes per axis) of a volume whose probes, spacing apart at its cell centres,
@@ -45,275 +48,6 @@ def fit(low, high, spacing):
     centre = [(a + b) / 2 for a, b in zip(low, high)]
     half = [spacing * n / 2 for n in probes]
     return centre, half, probes
-
-
-def scene_bounds(objects):
-    """World-space (low, high) corners of the renderable meshes among ``objects``, or None."""
-    import bpy
-    from mathutils import Vector
-
-    bpy.context.view_layer.update()  # objects made or moved since the last update hold stale matrices
-
-    corners = [ob.matrix_world @ Vector(c) for ob in objects
-               if ob.type == "MESH" and not ob.hide_render and KIND_KEY not in ob for c in ob.bound_box]
-    if not corners:
-        return None
-    return ([min(c[i] for c in corners) for i in range(3)], [max(c[i] for c in corners) for i in range(3)])
-
-
-def volumes(scene, kind=None, scenario=None):
-    return [ob for ob in scene.objects if ob.type == "LIGHT_PROBE" and ob.get(KIND_KEY)
-            and (kind is None or ob[KIND_KEY] == kind) and (scenario is None or ob.get(SCENARIO_KEY) == scenario)]
-
-
-def _place(scene, kind, low, high, spacing, scenario, name_suffix=""):
-    import bpy
-
-    centre, half, probes = fit(low, high, spacing)
-    found = [ob for ob in volumes(scene, kind, scenario) if ob.get("urp_volume_tag", "") == name_suffix]
-    if found:
-        ob = found[0]
-    else:
-        data = bpy.data.lightprobes.new(f"{VOLUME_NAMES[kind]}{name_suffix}", "VOLUME")
-        label = dict((s[0], s[1]) for s in SCENARIOS)[scenario]
-        ob = bpy.data.objects.new(f"{VOLUME_NAMES[kind]}{name_suffix} [{label}]", data)
-        scene.collection.objects.link(ob)
-        ob[KIND_KEY], ob[SCENARIO_KEY], ob["urp_volume_tag"] = kind, scenario, name_suffix
-    same = (all(abs(a - b) < 1e-5 for a, b in zip((*ob.location, *ob.scale, *ob.rotation_euler), (*centre, *half, 0, 0, 0)))
-            and (ob.data.resolution_x, ob.data.resolution_y, ob.data.resolution_z) == tuple(probes))
-    if not same:  # touching the placement at all drops the bake: leave an unchanged one alone
-        ob.location, ob.scale, ob.rotation_euler = centre, half, (0, 0, 0)
-        ob.data.resolution_x, ob.data.resolution_y, ob.data.resolution_z = probes
-    return ob
-
-
-def _settings(data, params):
-    """The APV fixes on EEVEE's volume settings."""
-    values = {"validity_threshold": params["validity_threshold"],
-              "dilation_threshold": params["dilation_threshold"] if params["dilation"] else 0.0,
-              "dilation_radius": params["dilation_radius"] if params["dilation"] else 0.0,
-              "surface_bias": params["virtual_offset"], "escape_bias": params["virtual_offset"] * 2.0,
-              "normal_bias": params["normal_bias"], "view_bias": params["view_bias"],
-              "facing_bias": 0.0 if params["leak_reduction"] == "VALIDITY_NORMAL" else 0.5,
-              "capture_world": params["sky_occlusion"], "bake_samples": params["samples"]}
-    for key, value in values.items():
-        if getattr(data, key) != value and not (isinstance(value, float) and abs(getattr(data, key) - value) < 1e-6):
-            setattr(data, key, value)  # only what changed, so an unchanged volume keeps its bake
-
-
-# ------------------------------------------------------------------------------------------------ scenarios
-
-def set_scenario(scene, scenario):
-    """Show the scenario's volumes, lights and world; hide the others' (their bakes stay)."""
-    import bpy
-
-    for ob in scene.objects:
-        tag = ob.get(SCENARIO_KEY)
-        if tag is None or ob.type not in ("LIGHT", "LIGHT_PROBE"):
-            continue
-        ob.hide_render = ob.hide_viewport = tag != scenario
-    world = bpy.data.worlds.get(scene.get(WORLD_KEY + scenario, ""))
-    if world is not None:
-        scene.world = world
-    scene[ACTIVE_KEY] = scenario
-
-
-def _check(scene, params):
-    import bpy
-
-    pool = bpy.context.selected_objects if params["fit"] == "SELECTION" else scene.objects
-    bounds = scene_bounds(pool)
-    if bounds is None:
-        where = "selected" if params["fit"] == "SELECTION" else "in the scene"
-        raise RecipeError(f"No mesh {where} to fit the probe volume to")
-    return bounds
-
-
-def _apply(scene, objects, params):
-    low, high = _check(scene, params)
-    spacing = float(params["spacing"][:-1])
-    kept = bool(volumes(scene, "GLOBAL")) and not params["recalculate"]
-    made = [(volumes(scene, "GLOBAL", s[0]) or [None])[0] if kept else None for s in SCENARIOS]
-    made = [ob or _place(scene, "GLOBAL", low, high, spacing, s[0]) for ob, s in zip(made, SCENARIOS)]
-    for ob in volumes(scene):
-        _settings(ob.data, params)
-    set_scenario(scene, params["scenario"])
-    probes = made[0].data
-    scenario = f"scenario {params['scenario'].title()}"
-    if kept:
-        return (f"Probe volumes kept where they are ({probes.resolution_x} x {probes.resolution_y} x "
-                f"{probes.resolution_z} probes; Recalculate Positions moves them); {scenario}")
-    size = " x ".join(f"{b - a:.3g}" for a, b in zip(low, high))
-    return (f"Probe volume over {size} m at {spacing:g} m spacing: {probes.resolution_x} x {probes.resolution_y} x "
-            f"{probes.resolution_z} probes, one per scenario; {scenario}. Bake to light it")
-
-
-def add_local(scene, objects, params):
-    """A denser volume around ``objects`` (one spacing beyond them), in every scenario; where volumes overlap
-    EEVEE uses the smaller one, so it wins inside. Around a room, it keeps the coarse global probes outside
-    the walls from leaking in (EEVEE captures only what lies inside a volume's bounds, so a volume must
-    reach past the walls, not stop at their inner faces)."""
-    bounds = scene_bounds(objects)
-    if bounds is None:
-        raise RecipeError("Select the meshes the local probe volume should surround")
-    spacing = float(params["local_spacing"][:-1])
-    low, high = ([v - spacing for v in bounds[0]], [v + spacing for v in bounds[1]])
-    tag = f" {len({ob.get('urp_volume_tag') for ob in volumes(scene, 'LOCAL')}) + 1}"
-    made = [_place(scene, "LOCAL", low, high, spacing, s[0], tag) for s in SCENARIOS]
-    for ob in made:
-        _settings(ob.data, params)
-    set_scenario(scene, scene.get(ACTIVE_KEY, params["scenario"]))
-    r = made[0].data
-    return f"Local probe volume at {spacing:g} m spacing: {r.resolution_x} x {r.resolution_y} x {r.resolution_z} probes"
-
-
-# ------------------------------------------------------------------------------------------------ bake, clear
-
-def _bake_one(ob):
-    import bpy
-
-    with bpy.context.temp_override(active_object=ob, object=ob, selected_objects=[ob]):
-        bpy.ops.object.lightprobe_cache_bake("EXEC_DEFAULT", subset="ACTIVE")
-
-
-def _bake(scene, params):
-    """Each scenario's volumes under its lighting, baked into copies; the copies replace the volumes after the
-    last step (closing the generator early discards them: the previous bake stays)."""
-    import bpy
-
-    todo = [ob for s in SCENARIOS for ob in volumes(scene, scenario=s[0])]
-    if params["bake_selected"]:
-        todo = [ob for ob in todo if ob.select_get() or any(o.select_get() and o.get("urp_volume_tag") ==
-                                                              ob.get("urp_volume_tag") and o.get(KIND_KEY) ==
-                                                              ob.get(KIND_KEY) for o in volumes(scene))]
-    if not todo:
-        raise RecipeError("No probe volume to bake: apply Probe Volume first" if not params["bake_selected"]
-                          else "No probe volume selected")
-    active = scene.get(ACTIVE_KEY, params["scenario"])
-    staged, committed = [], False
-    try:
-        for i, ob in enumerate(todo):
-            set_scenario(scene, ob[SCENARIO_KEY])
-            copy = ob.copy()
-            for coll in ob.users_collection:
-                coll.objects.link(copy)
-            ob.hide_render = ob.hide_viewport = True
-            copy.hide_render = copy.hide_viewport = False
-            staged.append((ob, copy))
-            _bake_one(copy)
-            yield i + 1, len(todo), f"{ob.name}: {ob.data.resolution_x * ob.data.resolution_y * ob.data.resolution_z} probes"
-        for ob, copy in staged:
-            name = ob.name
-            bpy.data.objects.remove(ob)
-            copy.name = name
-        committed = True
-    finally:
-        if not committed:
-            for ob, copy in staged:
-                bpy.data.objects.remove(copy)
-        set_scenario(scene, active)
-
-
-def _clear(scene):
-    found = volumes(scene)
-    for ob in found:
-        import bpy
-
-        with bpy.context.temp_override(active_object=ob, object=ob, selected_objects=[ob]):
-            bpy.ops.object.lightprobe_cache_free("EXEC_DEFAULT", subset="ACTIVE")
-    return f"Cleared the baked data of {len(found)} probe volume(s)"
-
-
-def light_probes(scene, objects, samples):
-    """The e-book's "light probes" to compare APV with: 8 probes at the corners of ``objects``' bounds (a
-    baked 2 x 2 x 2 volume, in no scenario). Returns the probe object; remove it when done."""
-    import bpy
-
-    low, high = scene_bounds(objects)
-    ob = bpy.data.objects.new("URP Light Probes", bpy.data.lightprobes.new("URP Light Probes", "VOLUME"))
-    scene.collection.objects.link(ob)
-    ob.location = [(a + b) / 2 for a, b in zip(low, high)]
-    ob.scale = [(b - a) / 2 * 2.0 for a, b in zip(low, high)]  # 2 cells per axis: centres at ± half the size
-    ob.data.resolution_x = ob.data.resolution_y = ob.data.resolution_z = 2
-    ob.data.bake_samples = samples
-    _bake_one(ob)
-    return ob
-
-
-def _views(scene):
-    """The e-book's light probes vs APV: the demo in EEVEE with 8 probes at the room's corners instead."""
-
-    def prepare():
-        shown = [ob for ob in volumes(scene) if not ob.hide_render]
-        for ob in shown:
-            ob.hide_render = True
-        probes = light_probes(scene, [ob for ob in scene.objects if ob.type == "MESH" and not ob.animation_data],
-                              PROBE_VOLUME.param("samples").default)
-
-        def restore():
-            import bpy
-
-            bpy.data.objects.remove(probes)
-            for ob in shown:
-                ob.hide_render = False
-        return restore
-
-    return [("light probes", "eevee", prepare)]
-
-
-def _operators():
-    from . import probe_volume_tools
-
-    return probe_volume_tools.classes()
-
-
-# ------------------------------------------------------------------------------------------------ demo
-
-def _demo(scene, params):
-    """A room with a wide opening in its south wall: the sun falls through onto the floor, the bounce lights
-    the room (what the probes capture); a ball moves through the room (a dynamic object lit by them). The
-    global volume at 3 m spacing leaks the bright outside in through the walls; a local 1 m volume around
-    the room is the fix (interior and exterior on separate volumes)."""
-    import bpy
-    from ... import compat
-
-    from .. import kit
-
-    room = bpy.data.collections.new("Room")
-    scene.collection.children.link(room)
-    walls = (("Floor", (0, 0, -0.1), (8, 8, 0.2)), ("Ceiling", (0, 0, 3.1), (8, 8, 0.2)),
-             ("North Wall", (0, 4.1, 1.5), (8.4, 0.2, 3.4)), ("West Wall", (-4.1, 0, 1.5), (0.2, 8.4, 3.4)),
-             ("East Wall", (4.1, 0, 1.5), (0.2, 8.4, 3.4)), ("South Wall West", (-2.6, -4.1, 1.5), (3.2, 0.2, 3.4)),
-             ("South Wall East", (2.6, -4.1, 1.5), (3.2, 0.2, 3.4)), ("Lintel", (0, -4.1, 2.75), (2.0, 0.2, 0.9)))
-    for name, location, size in walls:
-        kit._mesh_object(scene, name, kit._box(name, size), location, "Plaster", (0.8, 0.78, 0.74), room)
-    table = kit._mesh_object(scene, "Table", kit._box("Table", (1.6, 1.0, 0.8)), (-1.8, 1.8, 0.4), "Wood",
-                             (0.5, 0.3, 0.15), room)
-    del table
-    ball = kit._mesh_object(scene, "Ball", kit._uv_sphere("Ball"), (-2.0, -1.5, 0.6), "Ball", (0.9, 0.9, 0.9))
-    ball.scale = (0.5, 0.5, 0.5)
-    for frame, x in ((1, -2.0), (48, 2.0)):
-        ball.location.x = x
-        ball.keyframe_insert("location", frame=frame)
-    cam = kit.demo_setting(scene, sun_energy=5.0, sun_rotation=(55, 0, 20), camera_location=(3.3, 3.3, 2.4),
-                           camera_rotation=(72, 0, 135), lens=16, world_name="URP Day Sky",
-                           world_color=(0.45, 0.6, 0.9), samples=(16, 16), view_transform="AgX")
-    del cam
-    sun = scene.objects["Sun"]
-    sun[SCENARIO_KEY] = "DAY"
-    night = compat.new_world("URP Night Sky")
-    night.node_tree.nodes["Background"].inputs["Color"].default_value = (0.005, 0.007, 0.02, 1.0)
-    scene[WORLD_KEY + "DAY"], scene[WORLD_KEY + "NIGHT"] = scene.world.name, night.name
-    lamp = bpy.data.objects.new("Lamp", bpy.data.lights.new("Lamp", "POINT"))
-    lamp.data.energy, lamp.data.color = 300.0, (1.0, 0.75, 0.45)
-    lamp.location = (1.5, 1.5, 2.5)
-    lamp[SCENARIO_KEY] = "NIGHT"
-    scene.collection.objects.link(lamp)
-    params = {**params, "fit": "SCENE"}
-    kit.apply_recipe(PROBE_VOLUME, scene, [], params)
-    # Against the coarse global probes outside the walls leaking in: a 1 m volume around the room.
-    add_local(scene, list(room.objects), {**params, "local_spacing": "1M"})
-    kit.run_bake(PROBE_VOLUME, scene, params, report=lambda line: None)
 
 
 PROBE_VOLUME = register_recipe(
@@ -325,6 +59,8 @@ PROBE_VOLUME = register_recipe(
         "APV fixes on EEVEE's settings, Day and Night scenarios baked side by side (Unity: Adaptive Probe "
         "Volumes with Lighting Scenarios)",
         ("eevee", "cycles"),
+        impl="probe_volume",
+        tools="probe_volume_tools",
         extra_params=(
             Param("spacing", "Probe Spacing", "ENUM", "3M", choices=SPACINGS,
                   description="Distance between probes of the global volume (Unity: Min/Max Probe Spacing)"),
@@ -370,8 +106,5 @@ PROBE_VOLUME = register_recipe(
                   description="Bake only the selected probe volumes (in every scenario)"),
         ),
         target="SCENE",
-        apply=_apply,
-        build_demo=_demo,
-        hooks=SimpleNamespace(bake=_bake, clear=_clear, operators=_operators, views=_views),
     )
 )

@@ -24,9 +24,8 @@ import _package  # noqa: E402  (bpy-free: loading the package imports nothing fr
 EXTENSION = f"bl_ext.user_default.{_package.NAME}"
 
 # The add-on's modules with apply_recipe, build_demo and run_bake (APPLYING) and demo_stage (STAGE): the one place
-# the bench names them (groups call ctx.applying() and ctx.stage()). After kit.py's split: "addon.applying",
-# "addon.stage".
-APPLYING, STAGE = "addon.kit", "addon.kit"
+# the bench names them (groups call ctx.applying() and ctx.stage()).
+APPLYING, STAGE = "addon.applying", "addon.stage"
 
 
 @dataclass(frozen=True)
@@ -108,7 +107,7 @@ class Context:
 def source(module: str):
     """A module of the repository's own package (``urp_cookbook``, not installed), every recipe loaded."""
     pkg = _package.load()
-    import_module(f"{pkg.__name__}.addon.recipes")  # the registry is a leaf: the recipe modules fill it
+    import_module(f"{pkg.__name__}.addon").load()  # the declarations fill the registry
     return import_module(f"{pkg.__name__}.{module}")
 
 

@@ -55,7 +55,7 @@ def run(ctx: Context) -> list[Figure]:
     import bpy
     import numpy as np
 
-    grass = ctx.source("addon.recipes.grass")
+    grass = ctx.source("addon.impl.grass")
     registry, applying = ctx.source("addon.registry"), ctx.applying()
     variant_only = getattr(ctx.options, "grass_variant", None)  # set in the child processes
     side = max(1, round(math.sqrt(getattr(ctx.options, "blades", BLADES))))

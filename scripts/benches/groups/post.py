@@ -134,7 +134,7 @@ def run(ctx: Context) -> list[Figure]:
         import colour
 
     builder, post, lut = ctx.source("node_groups.builder"), ctx.source("node_groups.post"), ctx.source("addon.color.lut")
-    lut_recipe = ctx.source("addon.recipes.lut")
+    lut_recipe = ctx.source("addon.impl.lut")
     folder = pathlib.Path(tempfile.mkdtemp(prefix="urp_bench_post_"))  # removed at the end
     paths = _passes_frame(ctx, folder)
     sizes = {"width": POST_SIZE[0], "height": POST_SIZE[1]}

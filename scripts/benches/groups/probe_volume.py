@@ -35,7 +35,7 @@ def run(ctx: Context) -> list[Figure]:
     import numpy as np
 
     registry, applying = ctx.source("addon.registry"), ctx.applying()
-    module = ctx.source("addon.recipes.probe_volume")
+    module = ctx.source("addon.impl.probe_volume")
     bpy.ops.wm.read_factory_settings(use_empty=True)
     scene = bpy.context.scene
     recipe = registry.get(RECIPES[0])

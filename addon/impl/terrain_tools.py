@@ -5,8 +5,8 @@ from __future__ import annotations
 import bpy
 from bpy_extras.io_utils import ExportHelper
 
-from ..registry import RecipeError
-from . import terrain as recipe
+from ..registry import RecipeError, Tools
+from ..recipes.terrain import TERRAIN
 
 
 class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
@@ -24,7 +24,7 @@ class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
     @classmethod
     def poll(cls, context):
         ob = context.active_object
-        if ob is None or recipe._modifier(ob) is None:
+        if ob is None or TERRAIN.implementation.terrain_modifier(ob) is None:
             cls.poll_message_set("Select a terrain made by the Perlin Terrain recipe")
             return False
         return True
@@ -34,7 +34,7 @@ class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
 
     def execute(self, context):
         try:
-            message = recipe.export_heightmap(context.active_object, bpy.path.abspath(self.filepath))
+            message = TERRAIN.implementation.export_heightmap(context.active_object, bpy.path.abspath(self.filepath))
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -42,5 +42,4 @@ class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
-def classes():
-    return [URP_OT_export_heightmap]
+TOOLS = Tools(operators=(URP_OT_export_heightmap,))

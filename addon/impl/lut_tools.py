@@ -8,8 +8,8 @@ import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from .. import color
-from ..registry import RecipeError
-from . import lut as recipe
+from ..registry import RecipeError, Tools
+from ..recipes.lut import LUT_GRADING
 
 
 class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
@@ -44,17 +44,15 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
                 source = bpy.path.abspath(self.source)
                 if not os.path.isfile(source):
                     raise RecipeError(f"Source: no file at {source}")
-                table = recipe.read_table(source)
+                table = LUT_GRADING.implementation.read_table(source)
                 if not path.lower().endswith(".cube"):
                     n = table.shape[0]
                     if n not in color.STRIP_SIZES:
                         raise RecipeError(f"{os.path.basename(source)} is a {n}³ LUT: strips hold "
                                           f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a .cube instead")
             else:
-                from ..color import lut
-
-                table = lut.look_table(self.look, int(self.size))
-            recipe.export_lut(path, table)
+                table = LUT_GRADING.implementation.lut.look_table(self.look, int(self.size))
+            LUT_GRADING.implementation.export_lut(path, table)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -62,5 +60,4 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
         return {"FINISHED"}
 
 
-def classes():
-    return [URP_OT_export_lut]
+TOOLS = Tools(operators=(URP_OT_export_lut,))

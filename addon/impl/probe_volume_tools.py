@@ -5,8 +5,8 @@ from __future__ import annotations
 import bpy
 
 from .. import properties
-from ..registry import RecipeError
-from . import probe_volume as recipe
+from ..recipes.probe_volume import ACTIVE_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS
+from ..registry import RecipeError, Tools
 
 
 class URP_OT_add_local_probe_volume(bpy.types.Operator):
@@ -27,8 +27,8 @@ class URP_OT_add_local_probe_volume(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            params = properties.scene_params(context, recipe.PROBE_VOLUME)
-            message = recipe.add_local(context.scene, context.selected_objects, params)
+            params = properties.scene_params(context, PROBE_VOLUME)
+            message = PROBE_VOLUME.implementation.add_local(context.scene, context.selected_objects, params)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -45,10 +45,10 @@ class URP_OT_set_lighting_scenario(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     urp_icon = "LIGHT_SUN"
 
-    scenario: bpy.props.EnumProperty(name="Scenario", items=recipe.SCENARIOS, description="The scenario to show")
+    scenario: bpy.props.EnumProperty(name="Scenario", items=SCENARIOS, description="The scenario to show")
 
     def execute(self, context):
-        recipe.set_scenario(context.scene, self.scenario)
+        PROBE_VOLUME.implementation.set_scenario(context.scene, self.scenario)
         self.report({"INFO"}, f"Lighting scenario: {self.scenario.title()}")
         return {"FINISHED"}
 
@@ -63,7 +63,7 @@ class URP_OT_assign_lighting_scenario(bpy.types.Operator):
     urp_icon = "LIGHT"
 
     scenario: bpy.props.EnumProperty(
-        name="Scenario", items=(*recipe.SCENARIOS, ("ALL", "All Scenarios", "Light every scenario")),
+        name="Scenario", items=(*SCENARIOS, ("ALL", "All Scenarios", "Light every scenario")),
         description="The scenario the selected lights belong to")
 
     @classmethod
@@ -77,15 +77,15 @@ class URP_OT_assign_lighting_scenario(bpy.types.Operator):
         lights = [ob for ob in context.selected_objects if ob.type == "LIGHT"]
         for ob in lights:
             if self.scenario == "ALL":
-                ob.pop(recipe.SCENARIO_KEY, None)
+                ob.pop(SCENARIO_KEY, None)
                 ob.hide_render = ob.hide_viewport = False
             else:
-                ob[recipe.SCENARIO_KEY] = self.scenario
-        recipe.set_scenario(context.scene, context.scene.get(recipe.ACTIVE_KEY, "DAY"))
+                ob[SCENARIO_KEY] = self.scenario
+        PROBE_VOLUME.implementation.set_scenario(context.scene, context.scene.get(ACTIVE_KEY, "DAY"))
         where = "every scenario" if self.scenario == "ALL" else f"the {self.scenario.title()} scenario"
         self.report({"INFO"}, f"{len(lights)} light(s) now light {where}")
         return {"FINISHED"}
 
 
-def classes():
-    return [URP_OT_add_local_probe_volume, URP_OT_set_lighting_scenario, URP_OT_assign_lighting_scenario]
+TOOLS = Tools(operators=(URP_OT_add_local_probe_volume, URP_OT_set_lighting_scenario,
+                         URP_OT_assign_lighting_scenario))

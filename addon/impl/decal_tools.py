@@ -1,13 +1,16 @@
-"""The decal recipe's tools: click surfaces in the 3D Viewport to add decals (the e-book's AddDecal), and remove
-the selected decals with everything they added to their receivers."""
+"""The decal recipe's tools: click surfaces in the 3D Viewport to add decals (the e-book's AddDecal), remove the
+selected decals with everything they added to their receivers, and the handlers that take away the decals of
+projectors deleted by hand."""
 
 from __future__ import annotations
 
 import bpy
+from bpy.app.handlers import persistent
 from bpy_extras import view3d_utils
 
-from . import decal as recipe
-from ..registry import RecipeError
+from .. import ownership, properties
+from ..recipes.decal import DECAL
+from ..registry import RecipeError, Tools
 
 
 def _view_region(context):
@@ -29,7 +32,7 @@ def hit_under_mouse(context, event):
     direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, coord)
     depsgraph = context.evaluated_depsgraph_get()
     hit, point, normal, _index, ob, _matrix = context.scene.ray_cast(depsgraph, origin, direction)
-    if not hit or ob.get(recipe.KEY) == recipe.DECAL.id:
+    if not hit or ownership.is_ours(ob, DECAL.id):
         return None
     return point, normal
 
@@ -46,8 +49,8 @@ def handle_event(operator, context, event):
         if found is None:
             return {"RUNNING_MODAL"}
         try:
-            params = recipe.DECAL.resolve(operator.values)
-            recipe.place_decal(context.scene, found[0], found[1], params)
+            params = DECAL.resolve(operator.values)
+            DECAL.implementation.place_decal(context.scene, found[0], found[1], params)
         except (RecipeError, ValueError, KeyError) as exc:
             operator.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -76,10 +79,8 @@ class URP_OT_place_decal(bpy.types.Operator):
         return True
 
     def invoke(self, context, event):
-        from .. import properties
-
-        settings = getattr(context.scene.urp, recipe.DECAL.id, None) if hasattr(context.scene, "urp") else None
-        self.values = properties.values_of(settings, recipe.DECAL) if settings else {}
+        settings = getattr(context.scene.urp, DECAL.id, None) if hasattr(context.scene, "urp") else None
+        self.values = properties.values_of(settings, DECAL) if settings else {}
         self.placed = 0
         if context.workspace:
             context.workspace.status_text_set("Click a surface to add a decal · Esc / right click: done")
@@ -100,17 +101,37 @@ class URP_OT_remove_decal(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not [ob for ob in context.selected_objects if ob in recipe.projectors()]:
+        if not [ob for ob in context.selected_objects if ob in DECAL.implementation.projectors()]:
             cls.poll_message_set("Select decal projectors first")
             return False
         return True
 
     def execute(self, context):
-        chosen = [ob for ob in context.selected_objects if ob in recipe.projectors()]
-        changed = sum(recipe.remove_decal(ob) for ob in chosen)
+        chosen = [ob for ob in context.selected_objects if ob in DECAL.implementation.projectors()]
+        changed = sum(DECAL.implementation.remove_decal(ob) for ob in chosen)
         self.report({"INFO"}, f"Removed {len(chosen)} decal(s) from {changed} material(s)")
         return {"FINISHED"}
 
 
-def classes():
-    return [URP_OT_place_decal, URP_OT_remove_decal]
+# ---------------------------------------------------------------------------------------------- handlers
+
+_OBJECT_COUNT = [0]
+
+
+@persistent
+def on_depsgraph_update(scene, depsgraph=None):
+    """After an object was deleted (the count of objects dropped), prune decals left without a projector."""
+    count = len(bpy.data.objects)
+    if count < _OBJECT_COUNT[0]:
+        DECAL.implementation.prune()
+    _OBJECT_COUNT[0] = count
+
+
+@persistent
+def on_load(*_args):
+    DECAL.implementation.prune()  # decals whose projector was deleted while the add-on was off
+    _OBJECT_COUNT[0] = 0
+
+
+TOOLS = Tools(operators=(URP_OT_place_decal, URP_OT_remove_decal),
+              handlers={"depsgraph_update_post": on_depsgraph_update, "load_post": on_load})

@@ -1,0 +1,414 @@
+"""The compute-shader recipes in Blender: a system object per recipe, its bake run by the simulation process.
+
+Applying makes (or reuses) the system, marked as the recipe's (``ownership``), whose geometry-nodes modifier
+draws a Bake node. The bake hook starts addon/sim/worker.py in a process of its own, turns each frame it writes
+into a progress step, and after the last one puts the staged frames in as the modifier's bake (packed, or in a
+folder next to the .blend). The three recipes share every hook but their apply and demo (``_hooks``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+import bpy
+import numpy as np
+
+from ... import compat
+from ...node_groups import builder
+from ...node_groups import compute as specs
+from .. import applying, ownership, shading, stage
+from ..recipes.compute import BIRD_COLOR, FLOCKING, PARTICLES, SKINNED, STORAGE
+from ..registry import Hooks, RecipeError
+from ..sim import bird as bird_sim
+from ..sim import flocking, worker
+
+TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
+BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set when a bake goes in
+ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", or "poses <count>"
+BAKE_FOLDER = "urp_bake"  # next to the .blend: one folder per system
+DEMO_PARTICLES = 250_000  # the gallery's ParticleFun: a quarter of the default, to keep the baked demo file small
+DEMO_FRAME = {"particles": 36, "flocking": 240}  # the frame the demos show (ParticleFun's bake ends there)
+
+
+def _numba_cache() -> str:
+    """Where the simulation process keeps numba's compiled kernels: the extension's user folder (a temporary
+    one when the add-on runs from a source tree, not installed)."""
+    try:
+        return bpy.utils.extension_path_user(__package__.rsplit(".", 2)[0], path="numba_cache", create=True)
+    except (ValueError, KeyError, AttributeError):
+        return os.path.join(tempfile.gettempdir(), "urp_cookbook_numba_cache")
+
+
+# ------------------------------------------------------------------------------------------------ systems
+
+
+def system(scene, recipe_id):
+    """The recipe's system object in ``scene`` (the active one if it is one), or None."""
+    active = bpy.context.view_layer.objects.active if bpy.context.scene == scene else None
+    if ownership.is_ours(active, recipe_id) and active.type == "MESH":
+        return active
+    return next((ob for ob in scene.objects if ownership.is_ours(ob, recipe_id) and ob.type == "MESH"), None)
+
+
+def _make_system(scene, recipe, name, group, values):
+    """The recipe's system object (made at the world origin when the scene has none), its modifier's inputs
+    set from ``values``."""
+    ob = system(scene, recipe.id)
+    if ob is None:
+        ob = ownership.mark(bpy.data.objects.new(name, bpy.data.meshes.new(name)), recipe.id)
+        scene.collection.objects.link(ob)
+    shading.group_modifier(ob, group, name, values)
+    return ob
+
+
+def _hidden_object(name, data, recipe_id, role):
+    """An object outside every scene that a system draws (the bird, its poses), made once per file and found
+    again by its markers, whatever it is called now."""
+    ob = ownership.find(bpy.data.objects, recipe_id, **{ROLE_KEY: role})
+    if ob is None:
+        ob = ownership.mark(bpy.data.objects.new(name, data()), recipe_id, **{ROLE_KEY: role})
+    return ob
+
+
+def _bird_mesh(name="URP Bird"):
+    verts, faces = bird_sim.rest()
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, [], faces)
+    index = mesh.attributes.new(specs.VERTEX, "INT", "POINT")
+    index.data.foreach_set("value", np.arange(len(verts), dtype=np.int32))
+    mat = stage.principled_material(name, BIRD_COLOR)
+    mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.6
+    mesh.materials.append(mat)
+    return mesh
+
+
+def _pose_mesh(count: int):
+    """The flap clip baked into ``count`` poses: a mesh of points only, pose p's vertex v at p × V + v."""
+    positions = bird_sim.poses(count)
+    mesh = bpy.data.meshes.new(f"URP Bird Poses ({count})")
+    mesh.vertices.add(len(positions))
+    mesh.attributes["position"].data.foreach_set("vector", positions.ravel())
+    return mesh
+
+
+def _particle_target(scene):
+    """The add-on's target: an empty at the world origin (animate it: Unity's mouse position)."""
+    ob = next((o for o in scene.objects if ownership.is_ours(o, PARTICLES.id) and o.type == "EMPTY"), None)
+    if ob is None:
+        ob = ownership.mark(bpy.data.objects.new("URP Particle Target", None), PARTICLES.id)
+        ob.empty_display_type, ob.empty_display_size = "SPHERE", 0.3
+        scene.collection.objects.link(ob)
+    return ob
+
+
+# ------------------------------------------------------------------------------------------------ apply
+
+
+def _apply_particles(scene, objects, params):
+    target = bpy.data.objects[params["target"]] if params["target"] else None
+    draw, color = builder.build_all(PARTICLES.groups())
+    material, _node = shading.group_material("URP Particles", color, PARTICLES.id, {"ALL": "Shader"})
+    target = target or _particle_target(scene)
+    ob = _make_system(scene, PARTICLES, "URP Particles", draw,
+                      {**PARTICLES.socket_values(params), "Material": material})
+    ob[TARGET_KEY] = target
+    return (f"URP Particles: {params['count']:,} particles pulled towards {target.name}; Bake simulates frames "
+            f"{params['frame_start']}-{params['frame_end']}")
+
+
+def _pose_count(scene, params) -> int:
+    """How many poses the flap clip is baked into: the power of two nearest to the scene's fps × its length."""
+    return flocking.frame_count(scene.render.fps / scene.render.fps_base, params["clip_length"])
+
+
+def _apply_flock(recipe):
+    skinned = recipe is SKINNED
+
+    def apply(scene, objects, params):
+        given = params.get("bird")
+        bird = bpy.data.objects[given] if given else _hidden_object("URP Bird", _bird_mesh, recipe.id, "bird")
+        (draw,) = builder.build_all(recipe.groups())
+        values = {**recipe.socket_values(params), "Bird": bird}
+        if skinned:
+            count = _pose_count(scene, params)
+            values["Poses"] = _hidden_object(f"URP Bird Poses ({count})", lambda: _pose_mesh(count), recipe.id,
+                                             f"poses {count}")
+        _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
+        flap = f", the flap baked into {count} poses" if skinned else ""
+        return (f"{recipe.title}: {params['count']:,} boids{flap}; Bake simulates frames "
+                f"{params['frame_start']}-{params['frame_end']}")
+
+    return apply
+
+
+# ------------------------------------------------------------------------------------------------ bake
+
+
+def _folder(ob) -> str:
+    """The bake folder of a system next to the .blend, relative (//) as Blender stores paths."""
+    safe = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in ob.name)
+    return f"//{BAKE_FOLDER}/{safe}"
+
+
+def _require_system(scene, recipe):
+    """The system and its modifier (the one drawing the recipe's first group), or a RecipeError."""
+    ob = system(scene, recipe.id)
+    mod = shading.find_group_modifier(ob, builder.find(recipe.groups()[0])) if ob is not None else None
+    if mod is None or not mod.bakes:
+        raise RecipeError(f"No {recipe.title} system in the scene: apply {recipe.title} first")
+    return ob, mod
+
+
+def _fresh_modifier(ob, mod):
+    """A new modifier in place of ``mod`` with the same group and inputs: Blender keeps each modifier's loaded
+    bake frames, and only a new one reads a replaced bake (a new modifier, a reopened file)."""
+    index = list(ob.modifiers).index(mod)
+    name, group, shown = mod.name, mod.node_group, (mod.show_viewport, mod.show_render)
+    inputs = compat.modifier_inputs(mod)
+    ob.modifiers.remove(mod)
+    new = ob.modifiers.new(name, "NODES")
+    new.node_group = group
+    compat.copy_modifier_inputs(inputs, new)
+    new.show_viewport, new.show_render = shown
+    ob.modifiers.move(len(ob.modifiers) - 1, index)
+    return new
+
+
+def _commit(ob, mod, staging, params):
+    """Put the staged frames in as the system's bake (replacing the previous one)."""
+    previous = mod.bakes[0].directory if mod.bakes[0].bake_target == "DISK" else ""
+    mod = _fresh_modifier(ob, mod)
+    bake = mod.bakes[0]
+    bake.bake_mode = "ANIMATION"
+    bake.use_custom_simulation_frame_range = True
+    bake.frame_start, bake.frame_end = params["frame_start"], params["frame_end"]
+    bake.use_custom_path = True
+    bake.bake_target = "DISK"
+    if params["storage"] == "DISK":
+        final = bpy.path.abspath(_folder(ob))
+        old = final + ".previous"
+        shutil.rmtree(old, ignore_errors=True)
+        if os.path.isdir(final):
+            os.replace(final, old)
+        os.replace(staging, final)
+        shutil.rmtree(old, ignore_errors=True)
+        bake.directory = _folder(ob)
+        _drop_folder(previous, keep=_folder(ob))
+    else:
+        _drop_folder(previous, keep="")
+        bake.directory = staging
+        with bpy.context.temp_override(object=ob, active_object=ob):
+            bpy.ops.object.geometry_node_bake_pack_single(session_uid=ob.session_uid, modifier_name=mod.name,
+                                                           bake_id=bake.bake_id)
+        shutil.rmtree(staging, ignore_errors=True)
+        bake.use_custom_path = False
+    ob[BAKED_KEY] = f"{params['frame_start']} {params['frame_end']} {params['storage']}"
+
+
+def _drop_folder(directory: str, keep: str) -> None:
+    """Remove a previous bake's folder next to the .blend (the system was renamed, or its bake is packed now):
+    only one of ours, under urp_bake/."""
+    if not directory.startswith(f"//{BAKE_FOLDER}/") or directory == keep or not bpy.data.filepath:
+        return
+    shutil.rmtree(bpy.path.abspath(directory), ignore_errors=True)
+
+
+def _staging(ob, params) -> str:
+    """A new folder for the frames being baked: beside the final folder for DISK (so it moves in at once)."""
+    if params["storage"] == "DISK":
+        if not bpy.data.filepath:
+            raise RecipeError("Save the .blend file first: a bake next to it needs its folder (or choose "
+                              "Storage: In .blend)")
+        parent = os.path.dirname(bpy.path.abspath(_folder(ob)))
+        try:
+            os.makedirs(parent, exist_ok=True)
+            return tempfile.mkdtemp(prefix=".staging_", dir=parent)
+        except OSError as exc:
+            raise RecipeError(f"Cannot write the bake next to the .blend file: {exc}") from None
+    return tempfile.mkdtemp(prefix="urp_bake_")
+
+
+def _targets(scene, ob, target, frames) -> list:
+    """The target's (x, y) in the system's space at each frame: one frame change per frame only if it moves."""
+    moving = target.animation_data is not None or target.parent is not None or len(target.constraints) > 0 \
+        or ob.animation_data is not None
+    here, out = scene.frame_current, []
+    for frame in frames:
+        if moving:
+            scene.frame_set(frame)
+        local = ob.matrix_world.inverted() @ target.matrix_world.translation
+        out.append((float(local.x), float(local.y)))
+    if moving:
+        scene.frame_set(here)
+    return out
+
+
+def _bake_node(mod):
+    """The Bake node the system's modifier reads its frames through."""
+    return next(n for n in mod.node_group.nodes if n.bl_idname == "GeometryNodeBake")
+
+
+def _job(recipe, scene, ob, params, frames) -> dict:
+    """The worker's job (addon/sim/worker.py) for this system and its parameters."""
+    job = {"frames": list(frames), "dt": scene.render.fps_base / scene.render.fps, "count": params["count"],
+           "seed": params["seed"], "names": {"life": specs.LIFE, "heading": specs.HEADING, "frame": specs.FRAME}}
+    if recipe is PARTICLES:
+        target = bpy.data.objects.get(params["target"]) if params["target"] else ob.get(TARGET_KEY)
+        if target is None:
+            raise RecipeError("The particles have no target: set Target or apply Particles again")
+        return {**job, "kind": "particles", "targets": _targets(scene, ob, target, frames)}
+    job.update(kind="flock", spawn_radius=params["spawn_radius"], speed=params["boid_speed"],
+               variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"],
+               rotation_speed=params["rotation_speed"])
+    if recipe is SKINNED:
+        job.update(poses=_pose_count(scene, params), frame_speed=params["frame_speed"])
+    return job
+
+
+def _worker(job):
+    """Start the simulation process: Blender's Python running addon/sim/worker.py on ``job``. Returns the
+    process and the file its error output goes to."""
+    sim_dir = os.path.dirname(os.path.abspath(worker.__file__))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p), "NUMBA_CACHE_DIR": _numba_cache()}
+    errors = tempfile.TemporaryFile(mode="w+")
+    try:
+        process = subprocess.Popen([sys.executable, "-c", worker.BOOT, sim_dir], stdin=subprocess.PIPE,
+                                   stdout=subprocess.PIPE, stderr=errors, text=True, env=env,
+                                   creationflags=getattr(subprocess, "CREATE_NO_WINDOW", 0))  # Windows: no console
+    except OSError as exc:
+        errors.close()
+        raise RecipeError(f"Cannot start the simulation ({sys.executable}): {exc}") from None
+    process.stdin.write(json.dumps(job))
+    process.stdin.close()
+    return process, errors
+
+
+def _baker(recipe):
+    """The bake hook: the worker simulates and writes each frame into the staging folder, one progress step per
+    frame; after the last, the frames go in as the bake. Closing it early stops the worker and keeps the
+    previous bake."""
+
+    def bake(scene, params):
+        ob, mod = _require_system(scene, recipe)
+        frames = range(params["frame_start"], params["frame_end"] + 1)
+        job = _job(recipe, scene, ob, params, frames)
+        job["layout"] = compat.bake_layout(_bake_node(mod))
+        staging = _staging(ob, params)
+        job["staging"] = staging
+        committed, process, errors = False, None, None
+        try:
+            process, errors = _worker(job)
+            for line in process.stdout:
+                kind, _, rest = line.rstrip("\n").partition(" ")
+                if kind == "FRAME":
+                    done, total, text = rest.split(" ", 2)
+                    yield int(done), int(total), f"frame {frames[int(done) - 1]}: {text}"
+                elif kind == "ERROR":
+                    raise RecipeError(f"The simulation failed: {rest}")
+            if process.wait() != 0:
+                errors.seek(0)
+                last = (errors.read().strip().splitlines() or ["no message"])[-1]
+                raise RecipeError(f"The simulation stopped (exit {process.returncode}): {last}")
+            _commit(ob, mod, staging, params)
+            committed = True
+        finally:
+            if process is not None and process.poll() is None:
+                process.kill()
+                process.wait()
+            if process is not None:
+                process.stdout.close()
+            if errors is not None:
+                errors.close()
+            if not committed:
+                shutil.rmtree(staging, ignore_errors=True)
+
+    return bake
+
+
+def _clear(recipe):
+    def clear(scene):
+        ob, mod = _require_system(scene, recipe)
+        bake = mod.bakes[0]
+        with bpy.context.temp_override(object=ob, active_object=ob):
+            bpy.ops.object.geometry_node_bake_delete_single(session_uid=ob.session_uid, modifier_name=mod.name,
+                                                            bake_id=bake.bake_id)
+        _fresh_modifier(ob, mod)
+        ob.pop(BAKED_KEY, None)
+        return f"Cleared the bake of {ob.name}"
+
+    return clear
+
+
+def _status(recipe):
+    def status(scene):
+        ob = system(scene, recipe.id)
+        if ob is None:
+            return f"No system yet: Apply to Scene creates {recipe.title}"
+        baked = ob.get(BAKED_KEY, "").split()
+        if len(baked) != 3:
+            return f"{ob.name}: not baked"
+        where = dict((k, v) for k, v, _d in STORAGE)[baked[2]].lower()
+        return f"{ob.name}: frames {baked[0]}-{baked[1]} baked, {where}"
+
+    return status
+
+
+# ------------------------------------------------------------------------------------------------ demos
+
+
+def _demo_particles(scene, params):
+    """The e-book's view: particles swirling about a target moving in a circle over the XY plane (Unity's
+    mouse), seen from above on black."""
+    target = _particle_target(scene)
+    for frame in range(1, 49, 4):
+        a = 2 * math.pi * frame / 48
+        target.location = (2.0 * math.cos(a), 2.0 * math.sin(a), 0.0)
+        target.keyframe_insert("location", frame=frame)
+    stage.demo_setting(scene, sun_energy=0.0, sun_rotation=(0, 0, 0), camera_location=(0.0, 0.0, 16.0),
+                       camera_rotation=(0, 0, 0), lens=22, world_name="URP Black", world_color=(0.0, 0.0, 0.0),
+                       samples=(4, 4), view_transform="Standard")
+    # Left at their defaults, the count and the bake's end are the demo's own (a smaller file).
+    for key, value in (("count", DEMO_PARTICLES), ("frame_end", DEMO_FRAME["particles"])):
+        if params[key] == PARTICLES.param(key).default:
+            params = {**params, key: value}
+    applying.apply_recipe(PARTICLES, scene, [], params)
+    applying.run_bake(PARTICLES, scene, params, report=_progress)
+    scene.frame_current = params["frame_end"]
+
+
+def _demo_flock(recipe):
+    def demo(scene, params):
+        stage.demo_setting(scene, sun_energy=4.0, sun_rotation=(40, 0, 30), camera_location=(0.0, -22.0, 13.0),
+                           camera_rotation=(60, 0, 0), lens=30, world_name="URP Sky",
+                           world_color=(0.6, 0.75, 1.0), samples=(8, 8), view_transform="AgX")
+        applying.apply_recipe(recipe, scene, [], params)
+        applying.run_bake(recipe, scene, params, report=_progress)
+        scene.frame_current = min(DEMO_FRAME["flocking"], params["frame_end"])
+
+    return demo
+
+
+def _progress(line):
+    print("       " + line, flush=True)
+
+
+# ------------------------------------------------------------------------------------------------ hooks
+
+
+def _hooks(recipe, apply, build_demo) -> Hooks:
+    """What every simulation has besides its apply and demo: bake, clear and the sidebar's status line (the
+    frame range's rule is the declaration's ``validate``)."""
+    return Hooks(apply, build_demo, bake=_baker(recipe), clear=_clear(recipe), status=_status(recipe))
+
+
+HOOKS = {
+    PARTICLES.id: _hooks(PARTICLES, _apply_particles, _demo_particles),
+    FLOCKING.id: _hooks(FLOCKING, _apply_flock(FLOCKING), _demo_flock(FLOCKING)),
+    SKINNED.id: _hooks(SKINNED, _apply_flock(SKINNED), _demo_flock(SKINNED)),
+}

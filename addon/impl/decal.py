@@ -1,0 +1,327 @@
+"""Decal projectors in Blender: the wire box, its receivers' tagged nodes and drivers, the splat image, placing
+(the e-book's AddDecal) and removing; a scene recipe whose Clear removes every projector."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import bpy
+import numpy as np
+from mathutils import Matrix, Vector
+
+from ...node_groups import builder
+from .. import applying, kinds, ownership, shading, stage
+from ..recipes.decal import (DECAL, DEFAULT_IMAGE, ID_KEY, LINKED_INPUTS, PIVOT, RECEIVERS_KEY,
+                             SURFACE_OFFSET)
+
+# ---------------------------------------------------------------------------------------------- projectors
+
+
+def projectors(scene=None):
+    obs = scene.objects if scene is not None else bpy.data.objects
+    return [ob for ob in ownership.find_all(obs, DECAL.id) if ID_KEY in ob]
+
+
+def _box_mesh(name, width, height, depth, pivot):
+    cx, cy, cz = pivot[0], pivot[1], -pivot[2]  # Unity's forward +Z is Blender's -Z
+    xs, ys, zs = (cx - width / 2, cx + width / 2), (cy - height / 2, cy + height / 2), (cz - depth / 2, cz + depth / 2)
+    verts = [(x, y, z) for z in zs for y in ys for x in xs]
+    edges = [(0, 1), (1, 3), (3, 2), (2, 0), (4, 5), (5, 7), (7, 6), (6, 4), (0, 4), (1, 5), (2, 6), (3, 7)]
+    # The projection direction: a short arrow from the box's top face centre.
+    verts += [(cx, cy, zs[1]), (cx, cy, zs[1] - min(depth, width, height) * 0.4)]
+    edges.append((8, 9))
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, edges, [])
+    return mesh
+
+
+def _new_projector(scene, matrix, params):
+    mesh = _box_mesh("URP Decal", params["width"], params["height"], params["projection_depth"], PIVOT)
+    ob = bpy.data.objects.new("URP Decal", mesh)
+    ob.matrix_world = matrix
+    ob.display_type = "WIRE"
+    ob.hide_render = True
+    ob.visible_camera = ob.visible_shadow = False
+    taken = {p[ID_KEY] for p in projectors()}
+    ownership.mark(ob, DECAL.id, **{ID_KEY: next(i for i in iter(lambda: random.randrange(1, 2**31 - 1), None)
+                                                 if i not in taken)})
+    scene.collection.objects.link(ob)
+    return ob
+
+
+def _box_corners_local(projector, ob):
+    """The receiver's world bounding box corners in the projector's space."""
+    to_local = projector.matrix_world.inverted() @ ob.matrix_world
+    return [to_local @ Vector(c) for c in ob.bound_box]
+
+
+def receivers(scene, projector, params):
+    """Mesh objects whose bounds meet the projector's box (their bounding boxes in its space overlap it)."""
+    half = (params["width"] / 2, params["height"] / 2, params["projection_depth"] / 2)
+    centre = (0.0, 0.0, -PIVOT[2])
+    out = []
+    for ob in scene.objects:
+        if ob.type != "MESH" or ownership.is_ours(ob, DECAL.id) or ob.hide_render or ob.library is not None:
+            continue
+        corners = _box_corners_local(projector, ob)
+        if all(min(c[a] for c in corners) <= centre[a] + half[a] and max(c[a] for c in corners) >= centre[a] - half[a]
+               for a in range(3)):
+            out.append(ob)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- receivers
+
+
+def _principled(material):
+    if material is None or material.node_tree is None or material.library is not None:
+        return None
+    return next((n for n in material.node_tree.nodes if n.bl_idname == "ShaderNodeBsdfPrincipled"), None)
+
+
+def _tag(node, decal_id):
+    node[ID_KEY] = decal_id
+    return node
+
+
+def _attach(material, projector, group, image, values, normal_image=None):
+    """Add the decal's nodes to ``material`` in front of its Principled BSDF's Base Color (and Normal, with a
+    normal map)."""
+    tree = material.node_tree
+    bsdf = _principled(material)
+    decal_id = projector[ID_KEY]
+    base = bsdf.inputs["Base Color"]
+    x, y = bsdf.location.x - 900, bsdf.location.y + 300 + 60 * len([n for n in tree.nodes if ID_KEY in n])
+    coords = _tag(tree.nodes.new("ShaderNodeTexCoord"), decal_id)
+    coords.object = projector
+    coords.label = f"Decal space: {projector.name}"
+    node = _tag(tree.nodes.new("ShaderNodeGroup"), decal_id)
+    node.node_tree = group
+    node.label = f"URP Decal: {projector.name}"
+    texture = _tag(tree.nodes.new("ShaderNodeTexImage"), decal_id)
+    texture.image = image
+    texture.extension = "CLIP"
+    amount = _tag(tree.nodes.new("ShaderNodeMath"), decal_id)
+    amount.operation = "MULTIPLY"
+    amount.label = "Mask × alpha"
+    mix = _tag(tree.nodes.new("ShaderNodeMix"), decal_id)
+    mix.data_type = "RGBA"
+    mix.label = f"Decal {projector.name}"
+    for i, n in enumerate((coords, node, texture, amount, mix)):
+        n.location = (x + 190 * i, y)
+    ins = {s.identifier: s for s in mix.inputs}
+    outs = {s.identifier: s for s in mix.outputs}
+    if base.is_linked:
+        tree.links.new(base.links[0].from_socket, ins["A_Color"])
+    else:
+        ins["A_Color"].default_value = tuple(base.default_value)
+    tree.links.new(coords.outputs["Object"], node.inputs["Coordinates"])
+    tree.links.new(node.outputs["UV"], texture.inputs["Vector"])
+    tree.links.new(node.outputs["Mask"], amount.inputs[0])
+    tree.links.new(texture.outputs["Alpha"], amount.inputs[1])
+    tree.links.new(amount.outputs[0], ins["Factor_Float"])
+    tree.links.new(texture.outputs["Color"], ins["B_Color"])
+    tree.links.new(outs["Result_Color"], base)
+    shading.set_inputs(node, values)
+    _drive_axis(tree, node, projector)
+    if normal_image is not None:
+        _attach_normal(tree, bsdf, node, amount, normal_image, decal_id, (x, y - 260))
+
+
+def _attach_normal(tree, bsdf, node, amount, image, decal_id, location):
+    """The decal's normal map, mixed over the surface's normal by the same mask × alpha."""
+    texture = _tag(tree.nodes.new("ShaderNodeTexImage"), decal_id)
+    texture.image = image
+    texture.extension = "CLIP"
+    normal_map = _tag(tree.nodes.new("ShaderNodeNormalMap"), decal_id)
+    mix = _tag(tree.nodes.new("ShaderNodeMix"), decal_id)
+    mix.data_type = "VECTOR"
+    mix.label = "Decal normal"
+    for i, n in enumerate((texture, normal_map, mix)):
+        n.location = (location[0] + 380 + 190 * i, location[1])
+    ins = {s.identifier: s for s in mix.inputs}
+    outs = {s.identifier: s for s in mix.outputs}
+    target = bsdf.inputs["Normal"]
+    if target.is_linked:
+        tree.links.new(target.links[0].from_socket, ins["A_Vector"])
+    else:
+        geometry = _tag(tree.nodes.new("ShaderNodeNewGeometry"), decal_id)
+        geometry.location = (location[0] + 190, location[1] - 200)
+        tree.links.new(geometry.outputs["Normal"], ins["A_Vector"])
+    tree.links.new(node.outputs["UV"], texture.inputs["Vector"])
+    tree.links.new(texture.outputs["Color"], normal_map.inputs["Color"])
+    tree.links.new(normal_map.outputs["Normal"], ins["B_Vector"])
+    tree.links.new(amount.outputs[0], ins["Factor_Float"])
+    tree.links.new(outs["Result_Vector"], target)
+
+
+def _drive_axis(tree, node, projector):
+    """The projector's world +Z on the group's Projector Axis, from its world rotation (simple expressions)."""
+    quat = [(c, "TRANSFORMS", projector, "ROT_" + c.upper()) for c in "wxyz"]
+    path = shading.socket_path(node, "Projector Axis")
+    for axis, expr in enumerate(("2*(x*z+w*y)", "2*(y*z-w*x)", "1-2*(x*x+y*y)")):
+        shading.driver(tree, path, axis, expr, quat)
+
+
+def _detach(material, decal_id):
+    """Remove the decal's nodes (and drivers) from ``material``, reconnecting what fed them. True if any."""
+    tree = material.node_tree
+    ours = [n for n in tree.nodes if n.get(ID_KEY) == decal_id]
+    if not ours:
+        return False
+    for mix in [n for n in ours if n.bl_idname == "ShaderNodeMix"]:
+        kind = "Vector" if mix.data_type == "VECTOR" else "Color"
+        ins = {s.identifier: s for s in mix.inputs}
+        outs = {s.identifier: s for s in mix.outputs}
+        a = ins[f"A_{kind}"]
+        source = a.links[0].from_socket if a.is_linked else None
+        if source is not None and source.node.get(ID_KEY) == decal_id:
+            source = None  # the Geometry normal we added: the input goes back to unlinked
+        for target in [link.to_socket for link in outs[f"Result_{kind}"].links]:
+            if source is not None:
+                tree.links.new(source, target)
+            else:
+                for link in list(target.links):
+                    tree.links.remove(link)
+                if kind == "Color":
+                    target.default_value = tuple(a.default_value)
+    if tree.animation_data:
+        names = {n.name for n in ours}
+        for fc in list(tree.animation_data.drivers):
+            if any(f'nodes["{name}"]' in fc.data_path for name in names):
+                tree.animation_data.drivers.remove(fc)
+    for n in ours:
+        tree.nodes.remove(n)
+    return True
+
+
+def prune() -> int:
+    """Remove the nodes of decals whose projector is gone (deleted by hand): without it their Texture
+    Coordinate would fall back to the receiver's own space and show the decal there. Returns materials changed."""
+    changed = 0
+    for mat in bpy.data.materials:
+        if mat.node_tree is None or mat.library is not None:
+            continue
+        orphans = {n[ID_KEY] for n in mat.node_tree.nodes
+                   if ID_KEY in n and n.bl_idname == "ShaderNodeTexCoord" and n.object is None}
+        changed += sum(_detach(mat, decal_id) for decal_id in orphans)
+    return changed
+
+
+def remove_decal(projector) -> int:
+    """Remove a projector and everything it added to its receivers; returns the materials it had changed."""
+    decal_id = projector[ID_KEY]
+    changed = sum(_detach(m, decal_id) for m in bpy.data.materials if m.node_tree is not None and m.library is None)
+    bpy.data.objects.remove(projector)
+    return changed
+
+
+# ---------------------------------------------------------------------------------------------- placing
+
+
+def decal_image(params):
+    """The decal's base colour image: the file in ``image``, or a splat made by the add-on (packed)."""
+    if params["image"]:
+        return shading.load_image(params["image"])
+    return ownership.find(bpy.data.images, DECAL.id) or _splat_image()
+
+
+def _normal_image(params):
+    """The optional normal map (tangent space, read as data), or None."""
+    return shading.load_image(params["normal_map"], colorspace="Non-Color") if params["normal_map"] else None
+
+
+def _splat_image():
+    """A paint splat with soft edges and transparent surroundings, in the e-book's decal colours."""
+    n = 256
+    y, x = np.mgrid[0:n, 0:n] / (n - 1) * 2 - 1
+    angle, radius = np.arctan2(y, x), np.hypot(x, y)
+    edge = 0.62 + 0.1 * np.sin(7 * angle) + 0.05 * np.sin(13 * angle + 1.0)
+    alpha = np.clip((edge - radius) / 0.04, 0.0, 1.0)
+    rgba = np.zeros((n, n, 4))
+    rgba[..., 0], rgba[..., 1], rgba[..., 2] = 0.95, 0.45 * (1 - radius), 0.08
+    rgba[..., 3] = alpha
+    return ownership.mark(shading.packed_image(DEFAULT_IMAGE, rgba), DECAL.id)
+
+
+def add_decal(scene, matrix, params):
+    """A projector with ``matrix`` (its -Z is the projection direction) and its receivers. Returns the projector."""
+    image = decal_image(params)  # checks first
+    normal_image = _normal_image(params)
+    (group,) = builder.build_all(DECAL.groups())
+    values = DECAL.socket_values(params)
+    applying.require_inputs(group, [*LINKED_INPUTS, *values])
+    projector = _new_projector(scene, matrix, params)
+    done = set()
+    for ob in receivers(scene, projector, params):
+        for slot in ob.material_slots:
+            mat = slot.material
+            if mat is not None and mat.name not in done and _principled(mat) is not None:
+                _attach(mat, projector, group, image, values, normal_image)
+                done.add(mat.name)
+    projector[RECEIVERS_KEY] = sorted(done)
+    return projector
+
+
+def placement(point, normal, roll: float):
+    """The e-book's AddDecal: at ``point`` moved SURFACE_OFFSET along ``normal``, projecting along -normal
+    (local -Z), turned by ``roll`` radians about the normal. A 4 x 4 Matrix."""
+    z = Vector(normal).normalized()
+    helper = Vector((0.0, 0.0, 1.0)) if abs(z.z) < 0.9 else Vector((1.0, 0.0, 0.0))
+    x = helper.cross(z).normalized()
+    y = z.cross(x)
+    basis = Matrix((x, y, z)).transposed() @ Matrix.Rotation(roll, 3, "Z")
+    matrix = basis.to_4x4()
+    matrix.translation = Vector(point) + SURFACE_OFFSET * z
+    return matrix
+
+
+def place_decal(scene, point, normal, params=None, roll=None):
+    """Add a decal on a surface at ``point`` with ``normal`` (the e-book's AddDecal): a random roll about the
+    normal unless ``roll`` (radians) is given. For scripts; the click tool calls it too."""
+    params = DECAL.resolve(params or {})
+    if roll is None:
+        roll = random.uniform(0.0, 2.0 * math.pi)
+    return add_decal(scene, placement(point, normal, roll), params)
+
+
+def _apply(scene, objects, params):
+    """Apply to Scene: a decal at the 3D cursor, projecting along the cursor's -Z (straight down by default)."""
+    projector = add_decal(scene, scene.cursor.matrix.copy(), params)
+    count = len(projector[RECEIVERS_KEY])
+    return f"URP Decal {projector.name!r}: {count} material(s) receive it"
+
+
+def _clear(scene):
+    for projector in projectors(scene):
+        remove_decal(projector)
+
+
+# ------------------------------------------------------------------------------------------------------ demo
+
+
+def _demo(scene, params):
+    """The chapter's scene: a few shapes on a floor, decals wrapping a step's corner and a curved object."""
+
+    def box(name, size, location, color):
+        return stage.mesh_object(scene, name, stage.box(name, size), location, name, color)
+
+    box("Floor", (10, 10, 0.1), (0, 0, -0.05), (0.55, 0.55, 0.58))
+    box("Step", (2.0, 1.6, 0.8), (-1.4, 0.4, 0.4), (0.35, 0.45, 0.6))
+    stage.mesh_object(scene, "Ball", stage.uv_sphere("Ball", radius=0.8), (1.5, 0.2, 0.8), "Ball", (0.8, 0.8, 0.75))
+    stage.demo_setting(scene, sun_energy=3.0, sun_rotation=(40, 0, 30), camera_location=(0.2, -7.6, 4.4),
+                       camera_rotation=(62, 0, 2), world_name="URP Decal World", world_color=(0.3, 0.32, 0.36),
+                       samples=(32, 16))
+    # Over the step's front corner, tilted so it wraps the top and the front face.
+    corner = placement((-1.4, -0.4, 0.8), (0.0, -0.6, 0.8), math.radians(15))
+    add_decal(scene, corner, params)
+    # On the ball, through the placement function as a click would.
+    place_decal(scene, (1.5, -0.35, 1.35), (0.0, -0.7, 0.7), params, roll=math.radians(40))
+    # Straight down on the floor.
+    place_decal(scene, (0.2, -1.6, 0.0), (0.0, 0.0, 1.0), {**params, "width": 1.2, "height": 1.2}, roll=0.3)
+
+
+HOOKS = {
+    DECAL.id: kinds.scene(DECAL, apply=_apply, clear=_clear, build_demo=_demo),
+}

@@ -1,0 +1,224 @@
+"""The stencil lens in Blender: its own collection and view layers, a Cryptomatte mask, and the compositor stage
+that mixes them (a scene recipe: the checks need the scene before the group node is placed)."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+
+from ... import compat
+from ...node_groups import builder
+from .. import applying, compositor, kinds, ownership, stage
+from ..recipes.stencil import (HIDDEN_LAYER, HOME_KEY, INPUTS, MASK_COLLECTION, MASK_LAYER, MASK_MATERIAL,
+                               MASK_SAMPLES, STAGE, STENCIL_XRAY)
+from ..registry import RecipeError
+
+
+def _recipe_layer(layer) -> bool:
+    """One of the view layers the recipe adds (known by name: a user's layer of that name is reused)."""
+    return layer.name in (HIDDEN_LAYER, MASK_LAYER)
+
+
+def _main_layers(scene):
+    return [layer for layer in scene.view_layers if layer.use and not _recipe_layer(layer)]
+
+
+def _layer_collection(layer, collection):
+    stack = [layer.layer_collection]
+    while stack:
+        lc = stack.pop()
+        if lc.collection == collection:
+            return lc
+        stack.extend(lc.children)
+    return None
+
+
+def _copy_visibility(source, target):
+    """Copy exclude/holdout/indirect-only from one view layer's collection tree onto another's."""
+    pairs = [(source.layer_collection, target.layer_collection)]
+    while pairs:
+        a, b = pairs.pop()
+        for ca in a.children:
+            cb = b.children.get(ca.name)
+            if cb is None:
+                continue
+            cb.exclude, cb.holdout, cb.indirect_only = ca.exclude, ca.holdout, ca.indirect_only
+            pairs.append((ca, cb))
+
+
+def _view_layer(scene, name, like):
+    layer = scene.view_layers.get(name) or scene.view_layers.new(name)
+    _copy_visibility(like, layer)
+    layer.use = True
+    return layer
+
+
+def _mask_material():
+    mat = ownership.find(bpy.data.materials, STENCIL_XRAY.id)
+    if mat is None:
+        # Black emission: the cheapest shading that still writes Cryptomatte (a Holdout does not).
+        mat = ownership.mark(compat.new_material(MASK_MATERIAL), STENCIL_XRAY.id)
+        mat.cycles.emission_sampling = "NONE"
+        tree = mat.node_tree
+        tree.nodes.clear()
+        black = tree.nodes.new("ShaderNodeEmission")
+        black.inputs["Color"].default_value = (0.0, 0.0, 0.0, 1.0)
+        tree.links.new(black.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs["Surface"])
+    return mat
+
+
+def _check(scene, params):
+    lens_name, see_name = params["lens"], params["see_through"]
+    if not lens_name:
+        raise RecipeError("Lens: pick the object that reveals (Unity: the lens in the Mask layer)")
+    if not see_name:
+        raise RecipeError("See-Through: pick the collection the lens sees through (Unity: the SeeThrough layer)")
+    lens, see = bpy.data.objects[lens_name], bpy.data.collections[see_name]
+    if lens.library is not None:
+        raise RecipeError(f"Lens: {lens.name!r} is linked from a library: make it local first")
+    if lens.name not in scene.objects:
+        raise RecipeError(f"Lens: {lens.name!r} is not in the scene {scene.name!r}")
+    if see.name == MASK_COLLECTION:
+        raise RecipeError(f"See-Through: {see.name!r} is the recipe's own mask collection")
+    if lens.name in see.all_objects:
+        raise RecipeError(f"Lens: {lens.name!r} is in the see-through collection {see.name!r}: the lens must be "
+                          "outside what it sees through")
+    if not _main_layers(scene):
+        raise RecipeError("The scene has no view layer to render")
+    main = _main_layers(scene)[0]
+    if _layer_collection(main, see) is None:
+        raise RecipeError(f"See-Through: the collection {see.name!r} is not in the scene {scene.name!r}")
+    return lens, see, main
+
+
+def _mask_collection(scene):
+    coll = ownership.find(bpy.data.collections, STENCIL_XRAY.id)
+    if coll is None:
+        coll = ownership.mark(bpy.data.collections.new(MASK_COLLECTION), STENCIL_XRAY.id)
+    if coll.name not in scene.collection.children:
+        scene.collection.children.link(coll)
+    return coll
+
+
+def _move_lens(lens, coll, scene):
+    if HOME_KEY not in lens:
+        lens[HOME_KEY] = [c.name for c in lens.users_collection if c != coll]
+    if lens.name not in coll.objects:
+        coll.objects.link(lens)
+    for c in list(lens.users_collection):
+        if c != coll:
+            c.objects.unlink(lens)
+
+
+def _apply(scene, objects, params):
+    lens, see, main = _check(scene, params)  # every check before the first change
+    (group,) = builder.build_all(STENCIL_XRAY.groups())
+    applying.require_inputs(group, INPUTS)
+    coll = _mask_collection(scene)
+    _move_lens(lens, coll, scene)
+    for layer in _main_layers(scene):
+        _layer_collection(layer, coll).exclude = True  # the lens never shows: ColorMask 0
+    hidden = _view_layer(scene, HIDDEN_LAYER, main)
+    _layer_collection(hidden, see).exclude = True
+    _layer_collection(hidden, coll).exclude = True
+    mask = _view_layer(scene, MASK_LAYER, main)
+    _layer_collection(mask, coll).exclude = False
+    mask.material_override = _mask_material()  # only coverage counts here: cheap to shade
+    mask.use_pass_cryptomatte_object = True
+    mask.samples = MASK_SAMPLES
+    mask.pass_cryptomatte_depth = 2
+
+    node = compositor.place(scene, STENCIL_XRAY.id, group, compositor.STAGES[STAGE])
+    tree = compat.compositor_tree(scene)
+    without = compositor.helper(tree, STENCIL_XRAY.id, HIDDEN_LAYER, "CompositorNodeRLayers", node, 0)
+    without.scene, without.layer = scene, HIDDEN_LAYER
+    matte = compositor.helper(tree, STENCIL_XRAY.id, "Lens Matte", "CompositorNodeCryptomatteV2", node, 1)
+    matte.source, matte.scene = "RENDER", scene
+    matte.layer_name = f"{MASK_LAYER}.CryptoObject"
+    matte.matte_id = lens.name
+    tree.links.new(without.outputs["Image"], node.inputs["Without See-Through"])
+    tree.links.new(matte.outputs["Matte"], node.inputs["Mask"])
+    node.inputs["Equal"].default_value = params["compare"] == "EQUAL"
+    return (f"Stencil: {lens.name!r} sees through {see.name!r} (Compare {params['compare'].replace('_', ' ').title()});"
+            f" view layers {HIDDEN_LAYER!r} and {MASK_LAYER!r}")
+
+
+def _clear(scene):
+    compositor.remove(scene, STENCIL_XRAY.id)
+    for name in (HIDDEN_LAYER, MASK_LAYER):
+        if name in scene.view_layers and len(scene.view_layers) > 1:
+            scene.view_layers.remove(scene.view_layers[name])
+    coll = ownership.find(bpy.data.collections, STENCIL_XRAY.id)
+    if coll is None:
+        return
+    for ob in list(coll.objects):
+        homes = [bpy.data.collections.get(n) for n in ob.get(HOME_KEY, [])]
+        homes = [c for c in homes if c is not None] or [scene.collection]
+        for home in homes:
+            if ob.name not in home.objects:
+                home.objects.link(ob)
+        coll.objects.unlink(ob)
+        if HOME_KEY in ob:
+            del ob[HOME_KEY]
+    bpy.data.collections.remove(coll)
+
+
+# ------------------------------------------------------------------------------------------------------ demo
+
+
+def _demo(scene, params):
+    """The SmallRoom desk in miniature: a desk with things in its drawers, a magnifying glass sweeping over it."""
+
+    def box(name, size, location, color, collection):
+        return stage.mesh_object(scene, name, stage.box(name, size), location, name, color, collection)
+
+    room = bpy.data.collections.new("Room")
+    desk = bpy.data.collections.new("See Through")
+    glass = bpy.data.collections.new("Magnifying Glass")
+    for coll in (room, desk, glass):
+        scene.collection.children.link(coll)
+    box("Floor", (8, 8, 0.1), (0, 0, -0.05), (0.12, 0.14, 0.18), room)
+    box("Desk Top", (3.0, 1.6, 0.08), (0, 0, 1.0), (0.55, 0.33, 0.16), desk)
+    box("Desk Front", (3.0, 0.06, 0.9), (0, -0.8, 0.52), (0.5, 0.3, 0.15), desk)
+    box("Desk Back", (3.0, 0.06, 0.9), (0, 0.8, 0.52), (0.5, 0.3, 0.15), desk)
+    for x in (-1.5, 0.0, 1.5):
+        box(f"Desk Side {x:+.0f}", (0.06, 1.6, 0.9), (x, 0, 0.52), (0.5, 0.3, 0.15), desk)
+    # What is in the drawers: only the lens shows them.
+    contents = bpy.data.collections.new("Drawer Contents")
+    scene.collection.children.link(contents)
+    box("Book", (0.7, 0.9, 0.15), (-0.75, 0.0, 0.3), (0.85, 0.08, 0.06), contents)
+    box("Box", (0.4, 0.4, 0.4), (-0.1, -0.15, 0.4), (0.1, 0.45, 0.95), contents)
+    box("Case", (0.8, 0.6, 0.25), (0.75, 0.1, 0.35), (0.95, 0.8, 0.1), contents)
+
+    ring = stage.mesh_object(scene, "Glass Ring", stage.torus("Glass Ring", major=0.55, minor=0.04), (0, 0, 0),
+                             "Brass", (0.8, 0.6, 0.2), glass)
+    handle = box("Glass Handle", (0.08, 0.7, 0.08), (0, -0.9, 0), (0.1, 0.08, 0.06), glass)
+    lens_mesh = bpy.data.meshes.new("Lens")
+    verts = [(0.55 * math.cos(a), 0.55 * math.sin(a), 0.0) for a in (2 * math.pi * i / 48 for i in range(48))]
+    lens_mesh.from_pydata(verts, [], [tuple(range(48))])
+    lens = bpy.data.objects.new("Lens", lens_mesh)
+    glass.objects.link(lens)
+    holder = bpy.data.objects.new("Magnifying Glass", None)
+    glass.objects.link(holder)
+    for ob in (ring, handle, lens):
+        ob.parent = holder
+    # The glass sweeps over the desk (Unity: dragged with the mouse): frames 1 to 48.
+    holder.location = (-1.0, -0.1, 1.4)
+    holder.keyframe_insert("location", frame=1)
+    holder.location = (1.0, -0.1, 1.4)
+    holder.keyframe_insert("location", frame=48)
+    scene.frame_start, scene.frame_end, scene.frame_current = 1, 48, 12
+
+    stage.demo_setting(scene, sun_energy=3.0, sun_rotation=(35, 0, -30), camera_location=(0, -3.4, 5.6),
+                       camera_rotation=(30, 0, 0), lens=40, world_name="URP Stencil Room",
+                       world_color=(0.2, 0.22, 0.25))
+    scene.eevee.taa_render_samples = 6  # three view layers per frame
+    scene.cycles.samples = 32
+    scene.cycles.use_denoising = False  # flat lighting needs none, and it would run once per view layer
+    applying.apply_recipe(STENCIL_XRAY, scene, [], {**params, "lens": lens.name, "see_through": desk.name})
+
+
+HOOKS = {
+    STENCIL_XRAY.id: kinds.scene(STENCIL_XRAY, apply=_apply, clear=_clear, build_demo=_demo),
+}

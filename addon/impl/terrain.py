@@ -1,0 +1,150 @@
+"""The Perlin terrain in Blender: a modifier recipe (the object's material on the terrain) whose apply may also
+export the heightmap, and the heightmap read back from the evaluated mesh (the Export Heightmap operator's too,
+addon/impl/terrain_tools.py)."""
+
+from __future__ import annotations
+
+import os
+
+import bpy
+import numpy as np
+
+from ... import compat
+from ...node_groups import builder
+from .. import applying, kinds, stage
+from ..recipes.terrain import EXPORT_EXTENSIONS, MODIFIER, TERRAIN
+from ..registry import RecipeError
+
+try:
+    import OpenImageIO as oiio
+except ImportError:  # a Blender without it: .raw heightmaps still export
+    oiio = None
+
+
+def terrain_modifier(ob):
+    """The object's modifier running (any version of) the recipe's group, or None."""
+    spec = TERRAIN.groups()[0]
+    for mod in ob.modifiers:
+        if mod.type == "NODES" and mod.node_group is not None and builder.is_ours(mod.node_group, spec):
+            return mod
+    return None
+
+
+def heights(ob):
+    """The terrain's heights in metres as a (Resolution, Resolution) array, row 0 at -Y, column 0 at -X, and the
+    modifier's (depth, size, resolution)."""
+    mod = terrain_modifier(ob)
+    if mod is None:
+        raise RecipeError(f"{ob.name!r} has no URP Terrain modifier: apply the Perlin Terrain recipe first")
+    ids = builder.socket_identifiers(mod.node_group)
+    depth, size, res = (compat.modifier_input(mod, ids[k]) for k in ("Depth", "Size", "Resolution"))
+    mesh = ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh()
+    try:
+        co = np.empty(len(mesh.vertices) * 3, dtype=np.float32)
+        mesh.vertices.foreach_get("co", co)
+    finally:
+        ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).to_mesh_clear()
+    co = co.reshape(-1, 3)
+    step = size / (res - 1)
+    i = np.rint((co[:, 0] + size / 2) / step).astype(int)
+    j = np.rint((co[:, 1] + size / 2) / step).astype(int)
+    grid = np.zeros((res, res), dtype=np.float64)
+    grid[j, i] = co[:, 2]
+    return grid, float(depth), float(size), int(res)
+
+
+def unity_resample(grid):
+    """(N, N) samples spanning the terrain -> (N + 1, N + 1) spanning the same extent, bilinear: Unity's
+    heightmap resolution is 2^n + 1."""
+    n = grid.shape[0]
+    t = np.linspace(0.0, n - 1, n + 1)
+    rows = np.array([np.interp(t, np.arange(n), r) for r in grid])
+    return np.array([np.interp(t, np.arange(n), c) for c in rows.T]).T
+
+
+def export_heightmap(ob, path: str) -> str:
+    """Write the terrain's heightmap, normalised by Depth to 0..65535: .png (16-bit grey, Resolution², top row
+    = +Y) or .raw (16-bit little-endian, (Resolution + 1)², row 0 = -Y, as Unity's Import Raw reads it)."""
+    grid, depth, _size, res = heights(ob)
+    unit = np.clip(grid / depth if depth > 0 else np.zeros_like(grid), 0.0, 1.0)
+    lower = path.lower()
+    if lower.endswith(".raw"):
+        data = np.rint(unity_resample(unit) * 65535).astype("<u2")
+        try:
+            data.tofile(path)
+        except OSError as exc:
+            raise RecipeError(f"{os.path.basename(path)}: cannot write it ({exc})") from None
+        return f"{path}: {res + 1} x {res + 1} 16-bit little-endian RAW (Unity: Import Raw, Depth 16 Bit, Windows)"
+    if not lower.endswith(".png"):
+        raise RecipeError(f"{os.path.basename(path)}: export a .png or a .raw heightmap")
+    if oiio is None:
+        raise RecipeError("16-bit PNG export needs OpenImageIO in Blender's Python; export a .raw instead")
+    pixels = np.ascontiguousarray(np.rint(unit[::-1, :, None] * 65535).astype(np.uint16))  # rows: top (+Y) first
+    out = oiio.ImageOutput.create(path)
+    if out is None or not out.open(path, oiio.ImageSpec(res, res, 1, oiio.UINT16)):
+        raise RecipeError(f"{os.path.basename(path)}: cannot write it ({oiio.geterror()})")
+    out.write_image(pixels)
+    out.close()
+    return f"{path}: {res} x {res} 16-bit PNG"
+
+
+def _check(scene, objects, params):
+    export = params["export"]
+    if export and not export.lower().endswith(EXPORT_EXTENSIONS):
+        raise RecipeError(f"Export: {os.path.basename(export)!r} is not a .png or .raw file")
+    if export and not os.path.isdir(os.path.dirname(os.path.abspath(export))):
+        raise RecipeError(f"Export: no folder {os.path.dirname(os.path.abspath(export))}")
+
+
+def _material_input(scene, ob, params):
+    return {"Material": ob.active_material}
+
+
+def _summary(params):
+    return (f", {params['resolution']}² samples, depth {params['depth']:.3g}, scale {params['scale']:.3g}, "
+            f"seed {params['seed']}")
+
+
+def _export(scene, objects, params):
+    """The optional export after applying (the first object's terrain, evaluated with its new inputs)."""
+    if not params["export"]:
+        return ""
+    bpy.context.view_layer.update()
+    return "; wrote " + export_heightmap(objects[0], params["export"])
+
+
+def _material():
+    """Grass low, rock and snow high, from the stored 0..1 height."""
+    mat = compat.new_material("URP Terrain")
+    tree = mat.node_tree
+    bsdf = tree.nodes["Principled BSDF"]
+    attr = tree.nodes.new("ShaderNodeAttribute")
+    attr.attribute_name = "height"
+    ramp = tree.nodes.new("ShaderNodeValToRGB")
+    stops = ((0.0, (0.08, 0.2, 0.05)), (0.45, (0.18, 0.3, 0.08)), (0.65, (0.35, 0.3, 0.25)), (0.85, (0.9, 0.9, 0.92)))
+    ramp.color_ramp.elements[0].position, ramp.color_ramp.elements[0].color = stops[0][0], (*stops[0][1], 1)
+    ramp.color_ramp.elements[1].position, ramp.color_ramp.elements[1].color = stops[1][0], (*stops[1][1], 1)
+    for pos, color in stops[2:]:
+        ramp.color_ramp.elements.new(pos).color = (*color, 1)
+    attr.location, ramp.location = (-700, 300), (-450, 300)
+    tree.links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
+    tree.links.new(ramp.outputs["Color"], bsdf.inputs["Base Color"])
+    return mat
+
+
+def _demo(scene, params):
+    """The e-book's Terrain scene: a 256 m Perlin terrain (depth 17, as in the sample's scene) under a sun."""
+    mesh = bpy.data.meshes.new("Terrain")
+    mesh.materials.append(_material())
+    terrain = bpy.data.objects.new("Terrain", mesh)
+    scene.collection.objects.link(terrain)
+    stage.demo_setting(scene, sun_energy=4.0, sun_rotation=(55, 0, 40), camera_location=(0.0, -190.0, 95.0),
+                       camera_rotation=(64, 0, 0), lens=30, clip_end=2000, world_name="URP Terrain Sky",
+                       world_color=(0.45, 0.6, 0.85), samples=(16, 8))
+    applying.apply_recipe(TERRAIN, scene, [terrain], {**params, "depth": params["depth"] * 17 / 20, "export": ""})
+
+
+HOOKS = {
+    TERRAIN.id: kinds.modifier(TERRAIN, MODIFIER, check=_check, inputs=_material_input, configure=_export,
+                               summary=_summary, build_demo=_demo),
+}
