@@ -11,9 +11,9 @@ are kept as they are.
 from __future__ import annotations
 
 from .. import compat
+from . import ownership
 
 TREE_NAME = "URP Compositing"
-RECIPE_KEY = "urp_recipe"
 STAGE_KEY = "urp_stage"
 # Helper nodes a recipe's group node reads from (an Image node with a LUT strip): "recipe id:group input".
 HELPER_KEY = "urp_helper"
@@ -49,14 +49,15 @@ def ensure_tree(scene):
     return tree
 
 
-def _ours(node) -> bool:
-    return node.bl_idname == "CompositorNodeGroup" and RECIPE_KEY in node
+def _ours(node, recipe_id: str | None = None) -> bool:
+    """One of the recipes' group nodes in the chain (any recipe's, or ``recipe_id``'s)."""
+    return node.bl_idname == "CompositorNodeGroup" and ownership.is_ours(node, recipe_id)
 
 
 def find(tree, recipe_id: str):
     if tree is None:
         return None
-    return next((n for n in tree.nodes if _ours(n) and n[RECIPE_KEY] == recipe_id), None)
+    return next((n for n in tree.nodes if _ours(n, recipe_id)), None)
 
 
 def chain(tree):
@@ -109,7 +110,7 @@ def place(scene, recipe_id: str, group, stage: int, passes: dict[str, str] | Non
     node = find(tree, recipe_id)
     if node is None:
         node = tree.nodes.new("CompositorNodeGroup")
-        node[RECIPE_KEY] = recipe_id
+        ownership.mark(node, recipe_id)
     elif node in nodes:
         nodes.remove(node)
     node.node_tree = group
