@@ -24,7 +24,6 @@ def require_meshes(objects) -> list:
     return meshes
 
 
-
 def require_inputs(group, names) -> None:
     """Refuse, before any change, a group that lacks an input the recipe sets (made by a newer add-on)."""
     have = {it.name for it in builder.interface_sockets(group, "INPUT")}
@@ -32,7 +31,6 @@ def require_inputs(group, names) -> None:
     if missing:
         raise RecipeError(f"The node group {group.name!r} has no input {', '.join(map(repr, missing))}: it was made "
                           "by another version of the add-on. Update the add-on, or delete the group to rebuild it")
-
 
 
 # Datablock collections a recipe may add to; objects first, so data they use is free when it is removed.
@@ -132,4 +130,3 @@ def run_bake(recipe, scene, params, report=print) -> None:
             report(f"[{done}/{total}] {text}")
     finally:
         steps.close()
-

@@ -117,19 +117,18 @@ def export_lut(path: str, table) -> None:
         bpy.data.images.remove(image)
 
 
-def _view_transform(scene, node, params):
-    node.inputs["LUT Size"].default_value = node.inputs["Lookup Texture"].links[0].from_node.image.size[1]
-    if scene.view_settings.view_transform == VIEW_TRANSFORM:
-        return ""
-    note = f"; view transform {scene.view_settings.view_transform} -> {VIEW_TRANSFORM} (the LUT grades display values)"
-    scene.view_settings.view_transform = VIEW_TRANSFORM
-    scene.view_settings.look = "None"
+def _finish(scene, node, params):
+    """The LUT's size from the strip the node reads (N blocks of N x N), and Standard view: the LUT grades display
+    values."""
+    image = node.inputs["Lookup Texture"].links[0].from_node.image
+    size = node.inputs["LUT Size"].default_value = image.size[1]
+    note = f": {image.name} ({size} blocks), contribution {params['contribution']:.3g}"
+    if scene.view_settings.view_transform != VIEW_TRANSFORM:
+        note += (f"; view transform {scene.view_settings.view_transform} -> {VIEW_TRANSFORM} (the LUT grades "
+                 "display values)")
+        scene.view_settings.view_transform = VIEW_TRANSFORM
+        scene.view_settings.look = "None"
     return note
-
-
-def _summary(params):
-    image, size = strip_image(params)  # cached: the packed image the apply made
-    return f": {image.name} ({size} blocks), contribution {params['contribution']:.3g}"
 
 
 def _demo(scene, params):
@@ -139,6 +138,5 @@ def _demo(scene, params):
 
 HOOKS = {
     LUT_GRADING.id: kinds.compositor_stage(LUT_GRADING, STAGE, images=lambda p: {"Lookup Texture": strip_image(p)[0]},
-                                           needs=("LUT Size",), finish=_view_transform, summary=_summary,
-                                           build_demo=_demo),
+                                           needs=("LUT Size",), finish=_finish, build_demo=_demo),
 }

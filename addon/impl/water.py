@@ -45,7 +45,7 @@ def _normal_image():
 
 
 def _inputs(group, values):
-    names = {s.name for s in group.interface.items_tree if getattr(s, "in_out", "") == "INPUT"}
+    names = builder.socket_identifiers(group)
     return {k: v for k, v in values.items() if k in names}
 
 
