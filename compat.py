@@ -353,3 +353,26 @@ def bake_layout(bake_node) -> dict:
     simulation process gets it with its job)."""
     return {"version": BAKE_FORMAT_VERSION, "item": bake_item_key(bake_node), "name_key": BAKE_ITEM_NAME_KEY,
             "pointcloud": dict(BAKE_POINTCLOUD_EXTRA)}
+
+
+# --------------------------------------------------------------------------------------------- asset libraries
+
+# 5.2 made "Pack" (link, and pack the linked data into the file) the import method of a new asset library, and a
+# library's menu offers Link, Append and Pack: setting "Append (Reuse Data)", 4.5's default and still listed in
+# bl_rna, raises TypeError there (checked on 5.2.4 and 5.3.1). A linked or packed group belongs to its library
+# (ownership.is_ours), so the node group library asks for an append: the reusing one where it is offered.
+# Otherwise the same on all three: ``asset_libraries.new(name=, directory=)`` and an entry's ``path`` (5.2 adds
+# ``enabled``, 5.3 ``extension_id``), ``asset_mark()``, ``asset_data`` (catalog_id, description, tags), and
+# ``ID.asset_generate_preview()``, which renders nothing in background mode (the preview stays None), so the
+# library draws its own previews (addon/assets.py).
+
+
+def set_append_import(library) -> str:
+    """Make assets dropped in from ``library`` appended, local copies; returns the method set."""
+    for method in ("APPEND_REUSE", "APPEND"):
+        try:
+            library.import_method = method
+            return method
+        except TypeError:
+            continue
+    return library.import_method

@@ -15,9 +15,9 @@ def load():
 
 
 def _modules():
-    from . import operators, properties, ui
+    from . import operators, preferences, properties, ui
 
-    return (properties, operators, ui)
+    return (preferences, properties, operators, ui)
 
 
 def register():
