@@ -1,8 +1,13 @@
 #!/usr/bin/env python3
 """Build the demo gallery: every registered recipe's demo scene, saved to demo_blend/ and rendered into
-renders/ in each engine it supports, plus a labelled contact sheet (renders/contact_sheet.png).
+renders/ in each engine it supports, plus a labelled contact sheet (renders/contact_sheet.png, the tiles in a
+grid near square) and one small picture per recipe meant to be committed (docs/gallery/<recipe>.jpg, its
+engines side by side).
 
     python scripts/build_demos.py [--recipes toon_simple,outline_hull] [--resolution 640x360] [--samples N]
+        [--gallery docs/gallery] [--gallery-size 640x360] [--columns N]
+
+renders/ and demo_blend/ stay out of git; docs/gallery/ is committed (JPEG quality 85, about 100 KB a picture).
 """
 
 from __future__ import annotations
@@ -15,7 +20,21 @@ import time
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
 
-LABEL_HEIGHT = 28
+LABEL_HEIGHT = 28  # the contact sheet's label strip under each tile
+BACKGROUND = (0.08, 0.08, 0.09)
+TEXT = (0.95, 0.95, 0.95)
+GALLERY_LABEL_HEIGHT = 24  # the gallery's: the engine under each picture
+GALLERY_QUALITY = 85  # JPEG quality of the committed gallery pictures
+ENGINE_NAMES = {"eevee": "EEVEE", "cycles": "Cycles"}
+
+
+def _size(text, option, parser):
+    try:
+        size = tuple(int(v) for v in text.lower().split("x"))
+        assert len(size) == 2 and min(size) > 0
+    except (ValueError, AssertionError):
+        parser.error(f"{option} must be WxH, not {text!r}")
+    return size
 
 
 def parse(argv, registry):
@@ -25,6 +44,11 @@ def parse(argv, registry):
     parser.add_argument("--samples", type=int, help="render samples (default: the demo scene's)")
     parser.add_argument("--renders", default=str(_package.ROOT / "renders"), help="folder for the images")
     parser.add_argument("--blends", default=str(_package.ROOT / "demo_blend"), help="folder for the .blend files")
+    parser.add_argument("--gallery", default=str(_package.ROOT / "docs" / "gallery"),
+                        help="folder for the small committed pictures, <recipe>.jpg, the engines side by side "
+                             "(default: docs/gallery; empty: none)")
+    parser.add_argument("--gallery-size", default="640x360", help="WxH of each engine's picture in the gallery")
+    parser.add_argument("--columns", type=int, help="columns of the contact sheet (default: nearest to square)")
     args = parser.parse_args(argv)
     known = {r.id: r for r in registry.recipes()}
     wanted = args.recipes.split(",") if args.recipes else list(known)
@@ -32,37 +56,89 @@ def parse(argv, registry):
     if unknown:
         parser.error(f"unknown recipe {unknown[0]!r}; choices: {', '.join(known)}")
     args.recipes = [known[w] for w in wanted]
-    try:
-        args.resolution = tuple(int(v) for v in args.resolution.lower().split("x"))
-        assert len(args.resolution) == 2 and min(args.resolution) > 0
-    except (ValueError, AssertionError):
-        parser.error(f"--resolution must be WxH, not {args.resolution!r}")
+    args.resolution = _size(args.resolution, "--resolution", parser)
+    args.gallery_size = _size(args.gallery_size, "--gallery-size", parser)
+    if args.columns is not None and args.columns < 1:
+        parser.error(f"--columns must be at least 1, not {args.columns}")
     return args
 
 
-def contact_sheet(tiles, path):
-    """Tiles (label, image path) in rows per recipe, one column per engine, each labelled under the image."""
+def sheet_columns(count: int, width: int, height: int) -> int:
+    """The number of columns that makes a grid of ``count`` cells of width x height nearest to square (the fewer
+    columns on a tie). Filled row by row, only the last row can have empty cells, fewer than a row's worth."""
+    import math
+
+    def squareness(columns):
+        rows = -(-count // columns)
+        return abs(math.log(columns * width / (rows * height)))
+
+    return min(range(1, max(count, 1) + 1), key=lambda c: (squareness(c), c))
+
+
+def _rgb(buf):
+    """``buf`` as three channels (an alpha, premultiplied on reading, is dropped: the picture over black)."""
     import OpenImageIO as oiio
 
-    rows = {}
-    for recipe, engine, image in tiles:
-        rows.setdefault(recipe, []).append((engine, image))
-    bufs = {image: oiio.ImageBuf(str(image)) for _, _, image in tiles}
-    width = max(b.spec().width for b in bufs.values())
-    height = max(b.spec().height for b in bufs.values()) + LABEL_HEIGHT
-    columns = max(len(r) for r in rows.values())
-    sheet = oiio.ImageBuf(oiio.ImageSpec(width * columns, height * len(rows), 3, oiio.UINT8))
-    oiio.ImageBufAlgo.fill(sheet, (0.08, 0.08, 0.09))
-    for row, (recipe, items) in enumerate(rows.items()):
-        for col, (engine, image) in enumerate(items):
-            x, y = col * width, row * height
-            oiio.ImageBufAlgo.paste(sheet, x, y, 0, 0, bufs[image], nthreads=1)
-            ok = oiio.ImageBufAlgo.render_text(sheet, x + 8, y + height - 8, f"{recipe.title} ({recipe.id}) - {engine}",
-                                               18, "", (0.95, 0.95, 0.95))
-            if not ok:  # a build of OpenImageIO without fonts still gets the pictures
-                print(f"  (no label: {oiio.geterror()})")
+    if buf.nchannels == 3:
+        return buf
+    if buf.nchannels < 3:  # grey
+        return oiio.ImageBufAlgo.channels(buf, (0, 0, 0))
+    return oiio.ImageBufAlgo.channels(buf, (0, 1, 2))
+
+
+def grid(cells, columns, cell_size, label_height, font_size):
+    """An RGB image of ``cells`` (label, ImageBuf) filled row by row, ``columns`` wide; each cell is cell_size
+    (w, h) with its label in a strip of ``label_height`` under it, clipped to the cell."""
+    import OpenImageIO as oiio
+
+    width, height = cell_size[0], cell_size[1] + label_height
+    rows = -(-len(cells) // columns)
+    sheet = oiio.ImageBuf(oiio.ImageSpec(width * columns, height * rows, 3, oiio.UINT8))
+    oiio.ImageBufAlgo.fill(sheet, BACKGROUND)
+    for index, (label, buf) in enumerate(cells):
+        x, y = index % columns * width, index // columns * height
+        oiio.ImageBufAlgo.paste(sheet, x, y, 0, 0, _rgb(buf), nthreads=1)
+        strip = oiio.ROI(x, x + width, y + cell_size[1], y + height)
+        baseline = y + cell_size[1] + (label_height + font_size) // 2 - 3
+        if not oiio.ImageBufAlgo.render_text(sheet, x + 8, baseline, label, font_size, "", TEXT, roi=strip):
+            print(f"  (no label: {oiio.geterror()})")  # a build of OpenImageIO without fonts still gets the pictures
+    return sheet
+
+
+def contact_sheet(tiles, path, columns=None):
+    """Every tile (recipe, caption, image path) in a grid filled row by row, ``columns`` wide (default: the
+    sheet nearest to square), each labelled under the image with its recipe and caption (the engine)."""
+    import OpenImageIO as oiio
+
+    bufs = [oiio.ImageBuf(str(image)) for _, _, image in tiles]
+    width = max(b.spec().width for b in bufs)
+    height = max(b.spec().height for b in bufs)
+    columns = columns or sheet_columns(len(tiles), width, height + LABEL_HEIGHT)
+    cells = [(f"{recipe.title} ({recipe.id}) - {caption}", buf) for (recipe, caption, _), buf in zip(tiles, bufs)]
+    sheet = grid(cells, min(columns, len(cells)), (width, height), LABEL_HEIGHT, 18)
     if not sheet.write(str(path)):
         raise RuntimeError(oiio.geterror())
+    return sheet.spec().width, sheet.spec().height
+
+
+def gallery_picture(tiles, path, size=(640, 360), quality=GALLERY_QUALITY):
+    """One recipe's tiles (recipe, caption, image path) side by side, each fitted into ``size`` and captioned
+    under it (the engine), written as a JPEG small enough to commit. Returns its size in bytes."""
+    import OpenImageIO as oiio
+
+    cells = []
+    for _, caption, image in tiles:
+        buf = _rgb(oiio.ImageBuf(str(image)))
+        if (buf.spec().width, buf.spec().height) != tuple(size):
+            buf = oiio.ImageBufAlgo.fit(buf, filtername="lanczos3", roi=oiio.ROI(0, size[0], 0, size[1], 0, 1, 0, 3))
+        cells.append((caption, buf))
+    picture = grid(cells, len(cells), size, GALLERY_LABEL_HEIGHT, 16)
+    picture.specmod().attribute("Compression", f"jpeg:{quality}")
+    path = pathlib.Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if not picture.write(str(path), "uint8"):
+        raise RuntimeError(oiio.geterror())
+    return path.stat().st_size
 
 
 def main(argv=None) -> int:
@@ -80,6 +156,8 @@ def main(argv=None) -> int:
     renders.mkdir(parents=True, exist_ok=True)
     blends.mkdir(parents=True, exist_ok=True)
     tiles = []
+    gallery_bytes = 0
+    began = time.perf_counter()
     jobs = [(r, e) for r in args.recipes for e in r.engines]
     done = 0
     for recipe in args.recipes:
@@ -107,7 +185,7 @@ def main(argv=None) -> int:
                 print(f"build_demos.py: error: {recipe.id} ({engine}) wrote no image", file=sys.stderr)
                 return 1
             print(f"        wrote {out} in {time.perf_counter() - start:.1f} s", flush=True)
-            tiles.append((recipe, engine, out))
+            tiles.append((recipe, ENGINE_NAMES.get(engine, engine), out))
         views = recipe.hooks.views
         for label, engine, prepare in views(scene) if views else ():
             restore = prepare()
@@ -118,10 +196,18 @@ def main(argv=None) -> int:
             bpy.ops.render.render(write_still=True)
             restore()
             print(f"        wrote {out} ({label}) in {time.perf_counter() - start:.1f} s", flush=True)
-            tiles.append((recipe, f"{engine}, {label}", out))
+            tiles.append((recipe, f"{ENGINE_NAMES.get(engine, engine)}, {label}", out))
+        if args.gallery:
+            picture = pathlib.Path(args.gallery) / f"{recipe.id}.jpg"
+            size = gallery_picture([t for t in tiles if t[0] is recipe], picture, args.gallery_size)
+            gallery_bytes += size
+            print(f"        wrote {picture} ({size / 1024:.0f} KB)", flush=True)
     sheet = renders / "contact_sheet.png"
-    contact_sheet(tiles, sheet)
-    print(f"wrote {sheet}")
+    width, height = contact_sheet(tiles, sheet, args.columns)
+    print(f"wrote {sheet} ({width} x {height}, {len(tiles)} tiles)")
+    if args.gallery:
+        print(f"gallery: {len(args.recipes)} pictures in {args.gallery}, {gallery_bytes / 1024:.0f} KB in all")
+    print(f"done in {time.perf_counter() - began:.0f} s")
     return 0
 
 

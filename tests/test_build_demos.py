@@ -1,0 +1,77 @@
+"""The gallery's images from scripts/build_demos.py, on synthetic tiles (no rendering): the contact sheet's grid
+and the committed per-recipe pictures."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import OpenImageIO as oiio
+import pytest
+
+import build_demos
+
+W, H = 64, 36
+
+
+def _tiles(tmp_path, count, channels=3):
+    """``count`` tiles (recipe, caption, path) of W x H, each one flat colour of its own."""
+    tiles, colours = [], []
+    for i in range(count):
+        colour = (0.2 + 0.6 * (i % 4) / 3, 0.2 + 0.6 * (i // 4 % 4) / 3, 0.9 - 0.05 * (i // 16))
+        buf = oiio.ImageBuf(oiio.ImageSpec(W, H, channels, oiio.UINT8))
+        oiio.ImageBufAlgo.fill(buf, colour + (1.0,) * (channels - 3))
+        path = tmp_path / f"tile{i}.png"
+        assert buf.write(str(path))
+        recipe = SimpleNamespace(id=f"recipe_{i // 2}", title=f"Recipe {i // 2}")
+        tiles.append((recipe, ("EEVEE", "Cycles")[i % 2], path))
+        colours.append(colour)
+    return tiles, colours
+
+
+def _pixels(path):
+    return oiio.ImageBuf(str(path)).get_pixels(oiio.FLOAT)
+
+
+@pytest.mark.parametrize("count", [1, 2, 7, 40, 41])
+def test_contact_sheet_is_a_grid_without_empty_cells(tmp_path, count):
+    tiles, colours = _tiles(tmp_path, count, channels=4 if count == 7 else 3)
+    sheet = tmp_path / "sheet.png"
+    width, height = build_demos.contact_sheet(tiles, sheet)
+    cell_h = H + build_demos.LABEL_HEIGHT
+    columns = build_demos.sheet_columns(count, W, cell_h)
+    rows = -(-count // columns)
+    assert (width, height) == (columns * W, rows * cell_h)
+    assert rows * columns - count < columns  # only the last row has empty cells
+    if count > 2:  # near square: neither side more than twice the other
+        assert 0.5 <= width / height <= 2
+    pixels = _pixels(sheet)
+    assert pixels.shape == (height, width, 3)
+    background = np.array(build_demos.BACKGROUND)
+    for cell in range(rows * columns):
+        x, y = cell % columns * W, cell // columns * cell_h
+        picture = pixels[y:y + H, x:x + W]
+        expected = np.array(colours[cell]) if cell < count else background
+        assert np.abs(picture - expected).max() < 0.01, f"cell {cell} of {count}"
+        label = pixels[y + H:y + cell_h, x:x + W]
+        assert np.abs(label - background).max(axis=2).min() < 0.01  # the label strip is not the picture
+
+
+def test_contact_sheet_columns():
+    # the full gallery: 41 tiles of 640 x 360 with their labels -> 5 columns, 9 rows (3200 x 3492)
+    assert build_demos.sheet_columns(41, 640, 360 + build_demos.LABEL_HEIGHT) == 5
+    assert build_demos.sheet_columns(1, 640, 388) == 1
+    assert build_demos.sheet_columns(4, 100, 100) == 2
+
+
+def test_gallery_picture_is_the_engines_side_by_side(tmp_path):
+    tiles, colours = _tiles(tmp_path, 3, channels=4)
+    out = tmp_path / "gallery" / "recipe.jpg"
+    size = build_demos.gallery_picture(tiles, out, size=(2 * W, 2 * H))  # scaled up to the gallery's size
+    assert size == out.stat().st_size < 1_000_000
+    assert out.read_bytes()[:3] == b"\xff\xd8\xff"  # a JPEG
+    pixels = _pixels(out)
+    assert pixels.shape == (2 * H + build_demos.GALLERY_LABEL_HEIGHT, 3 * 2 * W, 3)
+    for i, colour in enumerate(colours):  # JPEG: compared inside each picture, away from its edges
+        inner = pixels[8:2 * H - 8, i * 2 * W + 8:(i + 1) * 2 * W - 8]
+        assert np.abs(inner - np.array(colour)).max() < 0.05, f"picture {i}"
