@@ -1,5 +1,6 @@
 """scripts/render.py as a pipeline uses it: listing, exit codes, one-line errors, real renders."""
 
+import importlib
 import json
 import math
 import subprocess
@@ -239,9 +240,18 @@ sys.exit(render.main(["render.py", "--recipe", "test_half", "--blend", {str(blen
     assert float(helpers.read(out)[..., 0].mean()) == pytest.approx(0.5, abs=1e-3)
 
 
-def test_lut_from_a_cube_file_grades_a_users_file(fresh, tmp_path):
-    """`--set lut=graded.cube --set contribution=1` on a file of the user's: an inverting .cube made with
-    colour-science turns a display colour c into 1 - c."""
+# The CLI as a stock Blender runs it: colour-science cannot be imported, and PyOpenColorIO is not on sys.path (a
+# real Blender has it in its bundled site-packages; the bpy module carries that folder off the path).
+STOCK = ("import importlib.util, runpy, sys; sys.modules['colour'] = None; "
+         "assert importlib.util.find_spec('PyOpenColorIO') is None, 'PyOpenColorIO is on sys.path'; "
+         "sys.argv = sys.argv[1:]; runpy.run_path(sys.argv[0], run_name='__main__')")
+
+
+@pytest.mark.parametrize("ext", ["cube", "3dl"])
+def test_a_stock_blender_grades_a_users_file_through_a_lut_file(urp, fresh, tmp_path, ext):
+    """`--set lut=invert.<ext> --set contribution=1` on a file of the user's, in a Python without colour-science:
+    an inverting LUT turns a display colour c into 1 - c. colour-science writes the .cube (an independent
+    writer); the .3dl is baked by OpenColorIO in this test process."""
     import colour
 
     scene = fresh
@@ -260,11 +270,17 @@ def test_lut_from_a_cube_file_grades_a_users_file(fresh, tmp_path):
     scene.render.film_transparent = False
     blend = tmp_path / "user.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-    cube = tmp_path / "invert.cube"
-    colour.io.write_LUT(colour.LUT3D(1 - colour.LUT3D.linear_table(17), name="invert"), str(cube))
+    lut = tmp_path / f"invert.{ext}"
+    inverse = colour.LUT3D(1 - colour.LUT3D.linear_table(17), name="invert")
+    if ext == "cube":
+        colour.io.write_LUT(inverse, str(lut))
+    else:
+        ocio = importlib.import_module(urp.__name__ + ".addon.color.ocio")
+        ocio.write(str(lut), inverse.table)
     out = tmp_path / "graded.exr"
-    run = cli("--recipe", "lut_grading", "--blend", str(blend), "--set", f"lut={cube}", "--set", "contribution=1",
-              "--engine", "cycles", "--samples", "1", "--out", str(out))
+    run = subprocess.run([sys.executable, "-c", STOCK, CLI, "--recipe", "lut_grading", "--blend", str(blend),
+                          "--set", f"lut={lut}", "--set", "contribution=1", "--engine", "cycles", "--samples", "1",
+                          "--out", str(out)], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     graded = colour.cctf_encoding(helpers.read(out)[8, 8, :3], function="sRGB")
     assert np.abs(graded - (1 - np.array(display))).max() < 1 / 255

@@ -1,5 +1,6 @@
 """LUT colour grading: the compositor group against colour-science's own trilinear apply, the neutral strips as
-the identity, Unity's strip layout, .cube round trips, and bad LUT files refused before anything changes.
+the identity, Unity's strip layout, LUT files of every format through the OpenColorIO Blender ships (colour-science
+only as the independent oracle), and bad LUT files refused before anything changes.
 
 These run the compositor on an image (no Render Layers node), so no engine renders: each grade takes a moment.
 """
@@ -21,6 +22,17 @@ RNG = np.random.default_rng(7)
 @pytest.fixture(scope="module")
 def lutmod(urp):
     return importlib.import_module(urp.__name__ + ".addon.color.lut")
+
+
+@pytest.fixture(scope="module")
+def ociomod(urp):
+    return importlib.import_module(urp.__name__ + ".addon.color.ocio")
+
+
+@pytest.fixture(scope="module")
+def formats(urp):
+    color = importlib.import_module(urp.__name__ + ".addon.color")
+    return color.LUT_FILE_FORMATS, color.LUT_WRITE_FORMATS
 
 
 @pytest.fixture(scope="module")
@@ -165,8 +177,13 @@ def test_cube_round_trip_and_conversion(fresh, recipe_module, lutmod, tmp_path):
     ("LUT_3D_SIZE 2\n0 0 0\n1 0 0\n0 1 x\n", "line 4"),
     ("TITLE \"t\"\nLUT_3D_SIZE 2\n0 0 0\n1 0\n", "line 4"),
     ("LUT_3D_SIZE 2\n" + "0 0 0\n" * 7, "7 table rows"),
-    ("LUT_1D_SIZE 4\n0 0 0\n", "1D LUT"),
+    ("LUT_1D_SIZE 4\n0 0 0\n", "1 table rows, the sizes declared need 4"),
     ("LUT_3D_SIZE 1.5\n", "line 1"),
+    ("LUT_3D_SIZE inf\n", "line 1.*finite"),
+    ("LUT_3D_SIZE nan\n", "line 1.*finite"),
+    ("# c\nLUT_3D_SIZE 2\n" + "0 0 0\n" * 5 + "1e39 0 0\n0 0 0\n", "line 8.*32-bit"),
+    ("LUT_3D_SIZE 2\n" + "0 0 0\n" * 3 + "nan 0 0\n" + "0 0 0\n" * 4, "line 5"),
+    ("LUT_3D_SIZE 2\nLUT_3D_SIZE 99\n", "line 2.*from 2 to 65"),
 ])
 def test_malformed_cube_is_refused_with_the_line(fresh, applying, registry, tmp_path, body, fault):
     path = tmp_path / "bad.cube"
@@ -227,3 +244,121 @@ def test_export_lut_operator_writes_strips_and_converts(fresh, lutmod, recipe_mo
     with pytest.raises(RuntimeError, match="33³ LUT"):
         bpy.ops.urp.export_lut(filepath=str(tmp_path / "big.png"), source=str(big))
     assert not (tmp_path / "big.png").exists()
+
+
+# ------------------------------------------------------------------------------------------ through OpenColorIO
+
+
+def test_every_format_offered_is_one_this_blenders_opencolorio_has(ociomod, formats):
+    reads, writes = formats
+    ocio = ociomod.module()
+    print(f"OpenColorIO {ocio.__version__} from {ocio.__file__}")
+    readable = {ext for _name, ext in ocio.FileTransform.getFormats()}
+    bakers = dict(ocio.Baker.getFormats())
+    assert set(reads) <= readable, set(reads) - readable
+    assert all(bakers.get(name) == ext for ext, name in writes.items()), writes
+    assert set(writes) <= set(reads)
+
+
+@pytest.mark.parametrize("ext", ["cube", "3dl", "csp", "spi3d", "cub", "clf", "ctf", "itx"])
+def test_every_written_format_reads_back_as_the_same_table(fresh, recipe_module, lutmod, formats, tmp_path, ext):
+    assert ext in formats[1]
+    table = lutmod.look_table("NIGHT", 17)
+    path = tmp_path / f"night.{ext}"
+    recipe_module.export_lut(str(path), table)
+    back = recipe_module.read_table(str(path))
+    # .3dl stores 12-bit integers: half a step of 4095; the others store floats (seven decimals in the text ones).
+    tolerance = 0.5 / 4095 + 1e-6 if ext == "3dl" else 1e-6
+    print(f".{ext}: {path.stat().st_size} bytes, max difference {np.abs(back - table).max():.2e}")
+    assert back.shape == table.shape and np.abs(back - table).max() <= tolerance
+
+
+@pytest.mark.parametrize("method, ext", [("Iridas Cube", "cube"), ("Resolve Cube", "cube"), ("Sony SPI3D", "spi3d"),
+                                         ("Cinespace", "csp")])
+def test_files_colour_science_writes_read_as_colour_science_reads_them(recipe_module, tmp_path, method, ext):
+    """colour-science, an independent implementation, writes a graded 33³ LUT; OpenColorIO's reading of it is the
+    same table, and so is its trilinear apply of random colours."""
+    table = np.clip(colour.LUT3D.linear_table(33) + RNG.normal(0.0, 0.05, (33, 33, 33, 3)), 0.0, 1.0)
+    path = tmp_path / f"graded.{ext}"
+    colour.io.write_LUT(colour.LUT3D(table, name="graded"), str(path), method=method)
+    reference = colour.io.read_LUT(str(path))
+    ours = recipe_module.read_table(str(path))
+    print(f"{method}: max difference from colour-science {np.abs(ours - reference.table).max():.2e}")
+    assert np.abs(ours - reference.table).max() < 1e-6
+    display = RNG.random((500, 3))
+    expected = reference.apply(display, interpolator=colour.algebra.table_interpolation_trilinear)
+    from_ocio = recipe_module.lut.apply_trilinear(ours, display)
+    assert np.abs(from_ocio - expected).max() < 1e-6
+
+
+def test_a_1d_lut_and_a_domain_are_applied_as_opencolorio_applies_them(recipe_module, lutmod, tmp_path):
+    """A Resolve-style 1D .cube (a gamma curve) becomes a 3D table whose lattice is the curve; a 3D .cube with
+    DOMAIN_MAX 2 is read over the display range [0, 1] (its first half)."""
+    curve = np.linspace(0.0, 1.0, 1024) ** 2.2
+    one_d = tmp_path / "gamma.cube"
+    one_d.write_text("LUT_1D_SIZE 1024\n" + "".join(f"{v:.7f} {v:.7f} {v:.7f}\n" for v in curve))
+    table = recipe_module.read_table(str(one_d))
+    lattice = lutmod.neutral(table.shape[0])
+    assert np.abs(table - lattice ** 2.2).max() < 2e-3  # the 1D LUT's own linear interpolation
+    domain = tmp_path / "domain.cube"
+    rows = lutmod.neutral(2).transpose(2, 1, 0, 3).reshape(-1, 3) * 2.0  # the identity over [0, 2]
+    domain.write_text("LUT_3D_SIZE 2\nDOMAIN_MIN 0 0 0\nDOMAIN_MAX 2 2 2\n"
+                      + "".join(" ".join(f"{v:g}" for v in row) + "\n" for row in rows))
+    assert np.abs(recipe_module.read_table(str(domain)) - lutmod.neutral(2)).max() < 1e-6
+
+
+@pytest.mark.parametrize("name, body, fault", [
+    ("junk.3dl", "this is not a LUT\n", "junk.3dl: OpenColorIO cannot read it"),
+    ("short.spi3d", "SPILUT 1.0\n3 3\n2 2 2\n0 0 0 0 0 0\n", "short.spi3d: OpenColorIO cannot read it"),
+    ("empty.csp", "", "empty.csp: OpenColorIO cannot read it"),
+    ("note.txt", "LUT_3D_SIZE 2\n", "lut must be a"),
+])
+def test_malformed_lut_files_of_other_formats_are_refused(fresh, applying, registry, tmp_path, name, body, fault):
+    path = tmp_path / name
+    path.write_text(body)
+    recipe = registry.get("lut_grading")
+    before = (len(bpy.data.images), len(bpy.data.node_groups))
+    with pytest.raises((registry.RecipeError, ValueError), match=fault) as refused:
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
+    assert (len(bpy.data.images), len(bpy.data.node_groups)) == before
+    if isinstance(refused.value, registry.RecipeError):
+        assert str(tmp_path) not in str(refused.value)  # OCIO's message, with the file's name for its full path
+
+
+@pytest.mark.parametrize("ext", ["cube", "3dl", "csp", "spi3d"])
+def test_mutated_lut_files_give_a_table_or_a_lut_error_never_a_hang(recipe_module, ociomod, lutmod, tmp_path,
+                                                                    monkeypatch, ext):
+    """A seeded mutation loop over a valid file: each mutant is either read as a finite table or refused with a
+    RecipeError naming the file, whatever bytes it holds. (This loop found a .csp whose damaged END METADATA line
+    makes OpenColorIO's parser loop forever: files are read in a child with a time limit, shortened here.)"""
+    monkeypatch.setattr(ociomod, "READ_TIMEOUT", 5.0)
+    seed = tmp_path / f"seed.{ext}"
+    ociomod.write(str(seed), lutmod.look_table("NIGHT", 3))
+    text = seed.read_text()
+    rng = np.random.default_rng(11)
+    tokens = ["nan", "inf", "-inf", "1e39", "-1", "0", "65", "1e300", "x", "", " ", "\n", "LUT_3D_SIZE", "#",
+              "DOMAIN_MAX", "3.5", "\x00", "9" * 40]
+    outcomes = {"read": 0, "refused": 0}
+    for case in range(60):
+        chars = list(text)
+        for _ in range(rng.integers(1, 4)):
+            at = int(rng.integers(0, len(chars)))
+            action = rng.integers(0, 3)
+            if action == 0:
+                chars[at:at + int(rng.integers(1, 6))] = []
+            elif action == 1:
+                chars[at:at] = list(tokens[int(rng.integers(0, len(tokens)))])
+            else:
+                chars[at:at + 1] = list(tokens[int(rng.integers(0, len(tokens)))])
+        path = tmp_path / f"m{case}.{ext}"
+        path.write_text("".join(chars), encoding="utf-8", errors="surrogatepass")
+        try:
+            table = recipe_module.read_table(str(path))
+        except recipe_module.RecipeError as exc:
+            assert path.name in str(exc) and str(tmp_path) not in str(exc), exc
+            outcomes["refused"] += 1
+            continue
+        assert np.isfinite(table).all() and table.ndim == 4 and table.shape[-1] == 3
+        outcomes["read"] += 1
+    print(f".{ext} mutants: {outcomes}")
+    assert outcomes["refused"] > 0

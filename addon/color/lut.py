@@ -1,4 +1,4 @@
-"""3D LUTs as numpy tables, Unity's strip layout, example looks, and .cube files through colour-science.
+"""3D LUTs as numpy tables, Unity's strip layout, example looks, and the .cube checker (files: ``ocio``).
 
 No bpy here: the recipe moves pixels between these arrays and Blender images, and the tests and the benchmark
 use the same functions.
@@ -14,11 +14,10 @@ from __future__ import annotations
 
 import math
 import os
-import warnings
 
 import numpy as np
 
-from . import CUBE_SIZE_RANGE, DEFAULT_SIZE, LOOKS, STRIP_SIZES  # noqa: F401  (constants without numpy)
+from . import CUBE_1D_SIZE_RANGE, CUBE_SIZE_RANGE, DEFAULT_SIZE, LOOKS, STRIP_SIZES  # noqa: F401  (constants without numpy)
 
 # Rec. 709 luma weights, applied to display values as a paint program's gradient map does.
 _LUMA = np.array([0.2126, 0.7152, 0.0722])
@@ -106,26 +105,22 @@ def apply_trilinear(table: np.ndarray, rgb: np.ndarray) -> np.ndarray:
 
 # ------------------------------------------------------------------------------------------------ .cube files
 
-
-def _colour():
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # colour-science warns about optional packages it does not need here
-            import colour
-    except ImportError:
-        raise LUTError(".cube files need the colour-science package, which this Blender's Python lacks "
-                       "(install it with Blender's Python: python -m pip install colour-science)") from None
-    return colour
-
-
 _CUBE_KEYWORDS = {"TITLE": None, "LUT_3D_SIZE": 1, "LUT_1D_SIZE": 1, "DOMAIN_MIN": 3, "DOMAIN_MAX": 3,
                   "LUT_3D_INPUT_RANGE": 2, "LUT_1D_INPUT_RANGE": 2}
+FLOAT32_MAX = 3.4028234663852886e38  # OpenColorIO reads LUT values as 32-bit floats
+
+
+def _size(where: str, keyword: str, value: float, line: str, limits) -> int:
+    if value != int(value) or not limits[0] <= value <= limits[1]:
+        raise LUTError(f"{where}: {keyword} must be a whole number from {limits[0]} to {limits[1]}: {line!r}")
+    return int(value)
 
 
 def check_cube(path: str) -> int:
-    """Check a .cube file line by line before colour-science reads it; returns its 3D size.
+    """Check a .cube file (Adobe/Iridas or Resolve, 3D, 1D or both) line by line; returns its 3D size (0: 1D only).
 
-    Raises LUTError naming the line at fault: colour-science's own errors do not say where the file is wrong.
+    Raises LUTError naming the line at fault, for what OpenColorIO's own parser lets through too (NaN rows,
+    values beyond 32-bit floats) and with a shorter message for the rest.
     """
     name = os.path.basename(path)
     try:
@@ -133,7 +128,7 @@ def check_cube(path: str) -> int:
             lines = fh.read().splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise LUTError(f"{name}: cannot read it ({exc})") from None
-    size, rows = None, 0
+    size3, size1, rows = 0, 0, 0
     for number, raw in enumerate(lines, 1):
         line = raw.strip()
         if not line or line.startswith("#"):
@@ -143,22 +138,22 @@ def check_cube(path: str) -> int:
         keyword = words[0].upper()
         if keyword in _CUBE_KEYWORDS:
             count = _CUBE_KEYWORDS[keyword]
-            if count is not None:
-                if len(words) != count + 1:
-                    raise LUTError(f"{where}: {keyword} takes {count} value(s): {line!r}")
-                try:
-                    values = [float(w) for w in words[1:]]
-                except ValueError:
-                    raise LUTError(f"{where}: {keyword} takes numbers: {line!r}") from None
-                if keyword == "LUT_1D_SIZE":
-                    raise LUTError(f"{where}: a 1D LUT; use a 3D LUT (LUT_3D_SIZE)")
-                if keyword == "LUT_3D_SIZE":
-                    if rows:
-                        raise LUTError(f"{where}: LUT_3D_SIZE comes after table rows")
-                    if values[0] != int(values[0]) or not CUBE_SIZE_RANGE[0] <= values[0] <= CUBE_SIZE_RANGE[1]:
-                        raise LUTError(f"{where}: LUT_3D_SIZE must be a whole number from {CUBE_SIZE_RANGE[0]} to "
-                                       f"{CUBE_SIZE_RANGE[1]}: {line!r}")
-                    size = int(values[0])
+            if count is None:
+                continue
+            if len(words) != count + 1:
+                raise LUTError(f"{where}: {keyword} takes {count} value(s): {line!r}")
+            try:
+                values = [float(w) for w in words[1:]]
+            except ValueError:
+                raise LUTError(f"{where}: {keyword} takes numbers: {line!r}") from None
+            if not all(math.isfinite(v) for v in values):
+                raise LUTError(f"{where}: {keyword} takes finite numbers: {line!r}")
+            if keyword in ("LUT_3D_SIZE", "LUT_1D_SIZE") and rows:
+                raise LUTError(f"{where}: {keyword} comes after table rows")
+            if keyword == "LUT_3D_SIZE":
+                size3 = _size(where, keyword, values[0], line, CUBE_SIZE_RANGE)
+            elif keyword == "LUT_1D_SIZE":
+                size1 = _size(where, keyword, values[0], line, CUBE_1D_SIZE_RANGE)
             continue
         if len(words) != 3:
             raise LUTError(f"{where}: a table row has three numbers: {line!r}")
@@ -166,40 +161,15 @@ def check_cube(path: str) -> int:
             values = [float(w) for w in words]
         except ValueError:
             raise LUTError(f"{where}: not a number in {line!r}") from None
-        if not all(math.isfinite(v) for v in values):
-            raise LUTError(f"{where}: not a finite number in {line!r}")
-        if size is None:
-            raise LUTError(f"{where}: a table row before LUT_3D_SIZE")
+        if not all(math.isfinite(v) and abs(v) <= FLOAT32_MAX for v in values):
+            raise LUTError(f"{where}: not a finite 32-bit number in {line!r}")
+        if not size3 and not size1:
+            raise LUTError(f"{where}: a table row before LUT_3D_SIZE or LUT_1D_SIZE")
         rows += 1
-        if rows > size**3:
-            raise LUTError(f"{where}: more rows than LUT_3D_SIZE {size} allows ({size ** 3})")
-    if size is None:
-        raise LUTError(f"{name}: no LUT_3D_SIZE line: not a 3D .cube LUT")
-    if rows != size**3:
-        raise LUTError(f"{name}, line {len(lines)}: {rows} table rows, LUT_3D_SIZE {size} needs {size ** 3}")
-    return size
-
-
-def read_cube(path: str) -> np.ndarray:
-    """A .cube file's table, read by colour-science after ``check_cube``; its domain must be [0, 1]."""
-    check_cube(path)
-    colour = _colour()
-    try:
-        lut = colour.io.read_LUT(path)
-    except Exception as exc:  # colour-science raises plain errors of several kinds
-        raise LUTError(f"{os.path.basename(path)}: colour-science cannot read it ({exc})") from None
-    if not isinstance(lut, colour.LUT3D):
-        raise LUTError(f"{os.path.basename(path)}: not a single 3D LUT ({type(lut).__name__})")
-    if not np.allclose(lut.domain, [[0, 0, 0], [1, 1, 1]]):
-        raise LUTError(f"{os.path.basename(path)}: its domain is {lut.domain.tolist()}; only [0, 1] is supported "
-                       "(display-referred LUTs)")
-    return np.asarray(lut.table, dtype=np.float64)
-
-
-def write_cube(path: str, table: np.ndarray, title: str = "URP Cookbook LUT") -> None:
-    colour = _colour()
-    lut = colour.LUT3D(np.asarray(table, dtype=np.float64), name=title)
-    try:
-        colour.io.write_LUT(lut, path, method="Iridas Cube")
-    except OSError as exc:
-        raise LUTError(f"{os.path.basename(path)}: cannot write it ({exc})") from None
+        if rows > size1 + size3**3:
+            raise LUTError(f"{where}: more rows than the sizes declared allow ({size1 + size3 ** 3})")
+    if not size3 and not size1:
+        raise LUTError(f"{name}: no LUT_3D_SIZE or LUT_1D_SIZE line: not a .cube LUT")
+    if rows != size1 + size3**3:
+        raise LUTError(f"{name}, line {len(lines)}: {rows} table rows, the sizes declared need {size1 + size3 ** 3}")
+    return size3

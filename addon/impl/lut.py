@@ -7,7 +7,7 @@ import os
 import bpy
 import numpy as np
 
-from ..color import lut
+from ..color import LUT_FILE_FORMATS, LUT_WRITE_FORMATS, lut, ocio
 from .. import applying, kinds, shading, stage
 from ..recipes.lut import IMAGE_KEY, LUT_GRADING, STAGE, VIEW_TRANSFORM
 from ..registry import RecipeError
@@ -18,10 +18,19 @@ def _stamp(path: str) -> str:
     return f"{os.path.abspath(path)}|{st.st_mtime_ns}|{st.st_size}"
 
 
+def is_lut_file(path: str) -> bool:
+    """Whether ``path`` names a LUT file read through OpenColorIO (not a strip image)."""
+    return ocio.extension(path) in LUT_FILE_FORMATS
+
+
 def read_table(path: str):
-    """The (N, N, N, 3) table in a strip image or .cube file, as an operator or script reads it."""
-    if path.lower().endswith(".cube"):
-        return lut.read_cube(path)
+    """The (N, N, N, 3) table in a strip image or a LUT file (any format OpenColorIO reads), as an operator or
+    script reads it."""
+    if is_lut_file(path):
+        try:
+            return ocio.read(path)
+        except lut.LUTError as exc:
+            raise RecipeError(str(exc)) from None
     image = _load_strip_image(path)
     try:
         return lut.strip_to_table(_pixels(image))
@@ -77,11 +86,8 @@ def strip_image(params):
         return image, lut.DEFAULT_SIZE
     key = f"file:{_stamp(path)}"
     image = _cached(key)
-    if image is None and path.lower().endswith(".cube"):
-        try:
-            table = lut.read_cube(path)
-        except lut.LUTError as exc:
-            raise RecipeError(str(exc)) from None
+    if image is None and is_lut_file(path):
+        table = read_table(path)
         image = _image_from_table(table, f"URP LUT {os.path.splitext(os.path.basename(path))[0]}", key)
     elif image is None:
         image = _load_strip_image(path)
@@ -91,13 +97,18 @@ def strip_image(params):
 
 
 def export_lut(path: str, table) -> None:
-    """Write ``table`` as a strip image (.png: 8-bit like Unity's NeutralLUT.png; .exr: float) or a .cube."""
+    """Write ``table`` as a strip image (.png: 8-bit like Unity's NeutralLUT.png; .exr: float) or a LUT file that
+    OpenColorIO bakes (.cube, .3dl, .csp, ...: ``LUT_WRITE_FORMATS``)."""
     lower = path.lower()
-    if lower.endswith(".cube"):
-        lut.write_cube(path, table)
+    if ocio.extension(path) in LUT_WRITE_FORMATS:
+        try:
+            ocio.write(path, table)
+        except lut.LUTError as exc:
+            raise RecipeError(str(exc)) from None
         return
     if not lower.endswith((".png", ".exr")):
-        raise RecipeError(f"{os.path.basename(path)}: write a .png or .exr strip, or a .cube file")
+        raise RecipeError(f"{os.path.basename(path)}: write a .png or .exr strip, or a LUT file ("
+                          f"{', '.join('.' + e for e in LUT_WRITE_FORMATS)})")
     strip = lut.table_to_strip(table)
     height, width = strip.shape[:2]
     is_float = lower.endswith(".exr")

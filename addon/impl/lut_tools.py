@@ -1,4 +1,4 @@
-"""The LUT recipe's operator: write a neutral or example LUT strip (or .cube), or convert between the two."""
+"""The LUT recipe's operator: write a neutral or example LUT strip or LUT file, or convert between formats."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ from ..recipes.lut import LUT_GRADING
 
 
 class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
-    """Write a LUT strip to grade in Krita or Photoshop (Unity's layout), or a .cube for DaVinci Resolve.
-    With a source file, convert it: a graded strip to .cube, or a .cube to a strip"""
+    """Write a LUT strip to grade in Krita or Photoshop (Unity's layout), or a LUT file (.cube for DaVinci Resolve,
+    .3dl, .csp, .clf...). With a source file, convert it: a graded strip to a LUT file, a LUT file to a strip, or
+    one LUT format to another"""
 
     bl_idname = "urp.export_lut"
     bl_label = "Export LUT"
@@ -22,7 +23,8 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
     urp_icon = "EXPORT"
 
     filename_ext = ".png"
-    filter_glob: bpy.props.StringProperty(default="*.png;*.exr;*.cube", options={"HIDDEN"})
+    filter_glob: bpy.props.StringProperty(
+        default=";".join(["*.png", "*.exr", *(f"*.{ext}" for ext in color.LUT_WRITE_FORMATS)]), options={"HIDDEN"})
     look: bpy.props.EnumProperty(
         name="Look", items=[(k, v[0], v[1]) for k, v in color.LOOKS.items()], default="NEUTRAL",
         description="What to write when no source file is given: Neutral is the strip to grade in a paint program")
@@ -31,10 +33,10 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
         default=str(color.DEFAULT_SIZE), description="Blocks in the strip (URP Asset > Post-processing > LUT size)")
     source: bpy.props.StringProperty(
         name="Source", subtype="FILE_PATH", default="",
-        description="Optional LUT to convert (a strip image or a .cube); empty writes Look")
+        description="Optional LUT to convert (a strip image or a LUT file OpenColorIO reads); empty writes Look")
 
     def check(self, context):
-        # Keep the extension the user typed (.png, .exr or .cube) instead of forcing filename_ext.
+        # Keep the extension the user typed (.png, .exr, .cube, .3dl...) instead of forcing filename_ext.
         return False
 
     def execute(self, context):
@@ -45,11 +47,12 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
                 if not os.path.isfile(source):
                     raise RecipeError(f"Source: no file at {source}")
                 table = LUT_GRADING.implementation.read_table(source)
-                if not path.lower().endswith(".cube"):
+                if not LUT_GRADING.implementation.is_lut_file(path):
                     n = table.shape[0]
                     if n not in color.STRIP_SIZES:
                         raise RecipeError(f"{os.path.basename(source)} is a {n}³ LUT: strips hold "
-                                          f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a .cube instead")
+                                          f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a LUT file "
+                                          "(.cube) instead")
             else:
                 table = LUT_GRADING.implementation.lut.look_table(self.look, int(self.size))
             LUT_GRADING.implementation.export_lut(path, table)

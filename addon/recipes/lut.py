@@ -1,8 +1,8 @@
 """Chapter "LUT for color grading": URP's Color Lookup as a compositor group fed by a LUT strip.
 
 The LUT comes from a strip image (Unity's layout, 16 or 32 blocks, e.g. a NeutralLUT.png graded in Krita or
-Photoshop), from a .cube file (DaVinci Resolve, Photoshop; read by colour-science), or from one of the example
-looks made in code. Whatever the source, the file gets a packed strip image, so it renders on another machine
+Photoshop), from a LUT file of any format OpenColorIO reads (.cube from DaVinci Resolve or Photoshop, .3dl, .csp, .spi3d,
+.clf...; through the PyOpenColorIO Blender ships), or from one of the example looks made in code. Whatever the source, the file gets a packed strip image, so it renders on another machine
 without the add-on and without the LUT file (addon/impl/lut.py; the Export LUT operator: addon/impl/lut_tools.py).
 """
 
@@ -17,7 +17,8 @@ STAGE = "color_grading"
 IMAGE_EXTENSIONS = (".png", ".exr", ".tif", ".tiff", ".tga", ".bmp", ".jpg", ".jpeg")
 # The grade is applied to display values: Standard is the view transform that leaves them as they are.
 VIEW_TRANSFORM = "Standard"
-IMAGE_KEY = "urp_lut"  # on images the recipe made or loaded: what they hold (look, .cube or strip file + stamp)
+LUT_FILE_EXTENSIONS = tuple("." + ext for ext in color.LUT_FILE_FORMATS)
+IMAGE_KEY = "urp_lut"  # on images the recipe made or loaded: what they hold (look, or LUT or strip file + stamp)
 
 LUT_GRADING = register_recipe(
     Recipe(
@@ -32,9 +33,9 @@ LUT_GRADING = register_recipe(
         specs=(specs.color_lookup,),
         skip=("Image", "Lookup Texture", "LUT Size"),
         extra_params=(
-            Param("lut", "LUT", "PATH", "", extensions=(*IMAGE_EXTENSIONS, ".cube"),
-                  description="A LUT strip image (1024 x 32 or 256 x 16, Unity's layout) or a .cube file; "
-                  "empty uses Look"),
+            Param("lut", "LUT", "PATH", "", extensions=(*IMAGE_EXTENSIONS, *LUT_FILE_EXTENSIONS),
+                  description="A LUT strip image (1024 x 32 or 256 x 16, Unity's layout) or a LUT file "
+                  "(.cube, .3dl, .csp, .spi3d, .clf and the other formats OpenColorIO reads); empty uses Look"),
             Param("look", "Look", "ENUM", "NIGHT", choices=tuple((k, v[0], v[1]) for k, v in color.LOOKS.items()),
                   description="Example LUT made by the add-on, used when no LUT file is given"),
         ),
