@@ -154,6 +154,22 @@ def test_package_holds_only_the_extension(extension_zip):
     assert not any(name.endswith(".pyc") or "__pycache__" in name for name in names)
 
 
+def test_manifest_asks_for_file_access_and_uses_blenders_tags(extension_zip):
+    """The platform's moderation rules: an add-on that writes files says so in [permissions]; tags come from this
+    Blender's own list; the zip's manifest is the repository's."""
+    import tomllib
+    import zipfile
+
+    from _bpy_internal.extensions import tags
+
+    manifest = tomllib.loads(zipfile.ZipFile(extension_zip).read("blender_manifest.toml").decode())
+    assert set(manifest["permissions"]) == {"files"}, manifest.get("permissions")
+    reason = manifest["permissions"]["files"]
+    assert len(reason) <= 64 and reason[-1].isalnum(), reason  # Blender's own rule for a permission's reason
+    assert set(manifest["tags"]) <= tags.addons, set(manifest["tags"]) - tags.addons
+    assert {"Compositing", "Geometry Nodes", "Physics"} <= set(manifest["tags"])
+
+
 def test_blenders_own_build_of_the_repository_holds_only_the_extension(extension_zip, tmp_path):
     """The README's wheel-less build (Blender's tool on the repository), after the wheels have been fetched into
     build/: the zip leaves the wheel cache, the tests and the scripts out."""
