@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import operators, properties, registry
+from . import farm, operators, properties, registry
 
 
 class VIEW3D_PT_urp(bpy.types.Panel):
@@ -42,6 +42,9 @@ def recipe_panel_class(recipe: registry.Recipe):
                 row.operator("urp.clear", icon="TRASH").recipe = recipe.id
         if hooks.status:
             layout.label(text=hooks.status(context.scene), icon="INFO")
+        if hooks.bake:  # what a render farm needs: where the bake is stored, and a warning when it is not usable
+            for text, warning in farm.panel_lines(context.scene, recipe):
+                layout.label(text=text, icon="ERROR" if warning else "FILE_BLEND")
         for cls in recipe.operators:
             layout.operator(cls.bl_idname, icon=getattr(cls, "urp_icon", "NONE"))
         layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id

@@ -22,7 +22,7 @@ import numpy as np
 from ... import compat
 from ...node_groups import builder
 from ...node_groups import compute as specs
-from .. import applying, ownership, shading, stage
+from .. import applying, farm, ownership, shading, stage
 from ..recipes.compute import BIRD_COLOR, FLOCKING, PARTICLES, SKINNED, STORAGE
 from ..registry import Hooks, RecipeError
 from ..sim import bird as bird_sim
@@ -357,6 +357,33 @@ def _status(recipe):
         return f"{ob.name}: frames {baked[0]}-{baked[1]} baked, {where}"
 
     return status
+
+
+def bake_states(scene, recipe):
+    """What a farm needs of the system's bake (addon/farm.py): where it is stored and whether it is missing (never
+    baked, its folder next to the .blend gone) or stale (the sidebar's frame range or storage changed since)."""
+    ob = system(scene, recipe.id)
+    mod = shading.find_group_modifier(ob, builder.find(recipe.groups()[0])) if ob is not None else None
+    if mod is None or not mod.bakes:
+        return []
+    baked = ob.get(BAKED_KEY, "").split()
+    if len(baked) != 3 or baked[2] not in ("PACKED", "DISK"):
+        return [farm.BakeState(recipe.id, ob.name, farm.IN_FILE, "not baked")]
+    frames, storage = (int(baked[0]), int(baked[1])), baked[2]
+    where = farm.NEXT_TO_FILE if storage == "DISK" else farm.IN_FILE
+    folder = mod.bakes[0].directory if storage == "DISK" else ""
+    problem = ""
+    if storage == "DISK":
+        path = bpy.path.abspath(folder) if bpy.data.filepath else ""
+        if not path or not os.path.isdir(path) or not os.listdir(path):
+            problem = f"has lost its bake folder {folder} (keep it next to the .blend)"
+    settings = getattr(getattr(scene, "urp", None), recipe.id, None)
+    if not problem and settings is not None:
+        wanted = (settings.frame_start, settings.frame_end, settings.storage)
+        if wanted != (*frames, storage):
+            problem = (f"is stale: baked frames {frames[0]}-{frames[1]} {storage.lower()}, the settings say "
+                       f"{wanted[0]}-{wanted[1]} {wanted[2].lower()}")
+    return [farm.BakeState(recipe.id, ob.name, where, problem, folder, frames)]
 
 
 # ------------------------------------------------------------------------------------------------ demos

@@ -8,7 +8,7 @@ import bpy
 from mathutils import Vector
 
 from ... import compat
-from .. import applying, kinds, stage
+from .. import applying, farm, kinds, stage
 from ..recipes.probe_volume import (ACTIVE_KEY, KIND_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS, TAG_KEY,
                                     VOLUME_NAMES, WORLD_KEY, fit)
 from ..registry import RecipeError
@@ -163,6 +163,7 @@ def _bake(scene, params):
             name = ob.name
             bpy.data.objects.remove(ob)
             copy.name = name
+            copy[BAKED_KEY] = _fingerprint(copy)
         committed = True
     finally:
         if not committed:
@@ -176,7 +177,38 @@ def _clear(scene):
     for ob in found:
         with bpy.context.temp_override(active_object=ob, object=ob, selected_objects=[ob]):
             bpy.ops.object.lightprobe_cache_free("EXEC_DEFAULT", subset="ACTIVE")
+        ob.pop(BAKED_KEY, None)
     return f"Cleared the baked data of {len(found)} probe volume(s)"
+
+
+BAKED_KEY = "urp_baked"  # on a baked volume: its placement and settings when baked (_fingerprint)
+_BAKED_SETTINGS = ("resolution_x", "resolution_y", "resolution_z", "bake_samples", "capture_world", "capture_indirect",
+                   "capture_emission", "surfel_density", "capture_distance")
+
+
+def _fingerprint(ob) -> str:
+    """What the volume's bake depends on and Blender stores no flag for: where it is and how it samples."""
+    placement = [round(v, 5) for v in (*ob.matrix_world.col[0], *ob.matrix_world.col[1], *ob.matrix_world.col[2],
+                                       *ob.matrix_world.col[3])]
+    settings = [getattr(ob.data, key) for key in _BAKED_SETTINGS if hasattr(ob.data, key)]
+    return repr((placement, [round(v, 5) if isinstance(v, float) else v for v in settings]))
+
+
+def bake_states(scene, recipe):
+    """What a farm needs of the probe volumes' bakes (addon/farm.py): EEVEE keeps them in the .blend; one never
+    baked, or moved or changed since its bake, needs a bake. Blender has no flag for a baked volume: the add-on's
+    bake records each volume's fingerprint."""
+    found = volumes(scene)
+    if not found:
+        return []
+    unbaked = [ob.name for ob in found if BAKED_KEY not in ob]
+    changed = [ob.name for ob in found if BAKED_KEY in ob and ob[BAKED_KEY] != _fingerprint(ob)]
+    problem = ""
+    if unbaked:
+        problem = f"not baked ({', '.join(unbaked)})" if len(unbaked) < len(found) else "not baked"
+    elif changed:
+        problem = f"is stale: {', '.join(changed)} moved or changed since the bake"
+    return [farm.BakeState(recipe.id, f"{len(found)} probe volume(s)", farm.IN_FILE, problem)]
 
 
 def light_probes(scene, objects, samples):
