@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Bake a saved file's URP bakes headless (simulations, probe volumes), then save it: the bake-only step a render
+farm runs before rendering, on a Blender that has the extension.
+
+    blender -b shot.blend --python-exit-code 1 --python scripts/bake.py -- [--recipe particles] [--no-save]
+    python scripts/bake.py --blend shot.blend          # from a checkout, with the bpy module
+
+It bakes every recipe the file holds something to bake for (a simulation system, probe volumes), or only the
+``--recipe`` ones, each with the parameters of the file's sidebar settings (what the panel's Bake uses), one
+progress line per step, and saves the file (the bake goes into it, or into urp_bake/ next to it, as the recipe's
+Storage says). Inside Blender it uses the enabled URP Cookbook extension; run from a checkout without one, the
+checkout's package.
+
+Exit status: 0 done (or nothing to bake), 1 the bake failed (the recipe's error on stderr, one line), 2 bad
+arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+from importlib import import_module
+
+PROG = "bake.py"
+
+
+class ArgumentError(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2
+        raise ArgumentError(message)
+
+
+def _script_args(argv):
+    if "--" in argv:
+        return argv[argv.index("--") + 1 :]
+    return argv[1:] if argv and argv[0].endswith(".py") else []
+
+
+def parse(argv):
+    parser = _Parser(prog=PROG, description="Bake a .blend file's URP bakes and save it.")
+    parser.add_argument("--blend", help="the file to bake (default: the file Blender opened)")
+    parser.add_argument("--recipe", action="append", default=[], help="bake only this recipe (repeatable)")
+    parser.add_argument("--no-save", action="store_true", help="bake without saving the file (a check)")
+    args = parser.parse_args(argv)
+    if args.blend and not pathlib.Path(args.blend).is_file():
+        raise ArgumentError(f"--blend {args.blend!r} is not a file")
+    return args
+
+
+def find_package():
+    """The registered URP Cookbook package: the enabled extension (bl_ext.<repo>.urp_cookbook), or, run from a
+    checkout, the checkout's own (registered here). None where neither is there."""
+    for name, module in list(sys.modules.items()):
+        if (name == "urp_cookbook" or name.endswith(".urp_cookbook")) and f"{name}.addon.operators" in sys.modules:
+            return module
+    here = pathlib.Path(__file__).resolve().parent
+    if (here / "_package.py").is_file() and (here.parent / "blender_manifest.toml").is_file():
+        sys.path.insert(0, str(here))
+        import _package
+
+        package = _package.load()
+        package.register()
+        return package
+    return None
+
+
+def main(argv=None) -> int:
+    argv = sys.argv if argv is None else argv
+    try:
+        args = parse(_script_args(argv))
+    except ArgumentError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr, flush=True)
+        return 2
+    import bpy
+
+    package = find_package()
+    if package is None:
+        print(f"{PROG}: error: the URP Cookbook extension is not enabled in this Blender ({bpy.app.version_string}): "
+              "install it on the workers that bake", file=sys.stderr, flush=True)
+        return 1
+    registry = import_module(f"{package.__name__}.addon.registry")
+    farm = import_module(f"{package.__name__}.addon.farm")
+    properties = import_module(f"{package.__name__}.addon.properties")
+    applying = import_module(f"{package.__name__}.addon.applying")
+    try:
+        recipes = []
+        for rid in args.recipe:
+            try:
+                recipe = registry.get(rid)
+            except KeyError as exc:
+                raise ArgumentError(exc.args[0]) from None
+            if recipe.hook("bake") is None:
+                raise ArgumentError(f"recipe {rid} has no bake; recipes with one: "
+                                    + ", ".join(r.id for r in registry.recipes() if r.hook("bake")))
+            recipes.append(recipe)
+        if args.blend:
+            bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(args.blend).resolve()))
+        if not bpy.data.filepath:
+            raise ArgumentError("no .blend file is open: give --blend FILE, or run blender -b FILE --python bake.py")
+    except ArgumentError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr, flush=True)
+        return 2
+    except RuntimeError as exc:  # open_mainfile on a file Blender cannot read
+        print(f"{PROG}: error: cannot open {args.blend}: {str(exc).strip().splitlines()[-1]}", file=sys.stderr,
+              flush=True)
+        return 1
+    scene = bpy.context.scene
+    held = farm.states(scene)
+    if not recipes:
+        recipes = [registry.get(rid) for rid in dict.fromkeys(s.recipe for s in held)]
+    if not recipes:
+        print(f"nothing to bake in {bpy.data.filepath}", flush=True)
+        return 0
+    for n, recipe in enumerate(recipes, 1):
+        print(f"[{n}/{len(recipes)}] baking {recipe.id} in the scene {scene.name!r}", flush=True)
+        try:
+            params = properties.scene_params(bpy.context, recipe)
+            applying.run_bake(recipe, scene, params, report=lambda line: print("       " + line, flush=True))
+        except (registry.RecipeError, ValueError, KeyError) as exc:
+            print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
+            return 1
+        except Exception as exc:  # a farm needs a status and the reason, not a traceback
+            print(f"{PROG}: error: {recipe.id}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+            return 1
+    for state in farm.states(scene):
+        where = f" ({state.folder})" if state.folder else ""
+        print(f"       {state.recipe}: {state.name} baked {state.where}{where}"
+              + (f"; {state.problem}" if state.problem else ""), flush=True)
+    if args.no_save:
+        return 0
+    try:
+        bpy.ops.wm.save_mainfile()
+    except RuntimeError as exc:
+        print(f"{PROG}: error: cannot save {bpy.data.filepath}: {exc}", file=sys.stderr, flush=True)
+        return 1
+    print(f"saved {bpy.data.filepath}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
