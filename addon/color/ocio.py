@@ -79,12 +79,12 @@ def extension(path: str) -> str:
 
 
 def _short(message: str, path: str) -> str:
-    """OCIO's error, without its preamble, with the file's name instead of its full path."""
+    """OCIO's error, without its preamble, each format's reason once, with the file's name for its full path."""
     name = os.path.basename(path)
-    message = message.replace(os.path.abspath(path), name).replace(path, name)
-    parts = [line.strip() for line in message.splitlines() if "failed with:" in line]
-    text = "; ".join(part.split("failed with:", 1)[1].strip() for part in parts) if parts else message.strip()
-    return re.sub(r"\s+", " ", text)
+    message = re.sub(r"\s+", " ", message.replace(os.path.abspath(path), name).replace(path, name)).strip()
+    reasons = [r.strip() for r in re.split(r"'[^']+' failed with:", message)[1:]]
+    # The formats of one extension (Flame and Lustre .3dl) often give the same reason.
+    return "; ".join(dict.fromkeys(reasons)) if reasons else message
 
 
 READ_TIMEOUT = 30.0  # seconds a child may take to read one LUT file (a 65³ .cube takes well under one)
