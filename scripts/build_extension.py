@@ -44,8 +44,8 @@ PLATFORMS = {
     "windows-x64": ("win_amd64",),
     "windows-arm64": ("win_arm64",),
 }
-COPY_IGNORE = (".git", ".venv", ".venv-*", "requirements", ".ci", "build", "dist", "renders", "demo_blend", "docs", "farm",
-               "tests", "scripts", "__pycache__", ".pytest_cache", "*.pyc")
+COPY_IGNORE = (".git", ".venv", ".venv-*", "requirements", ".ci", "build", "dist", "renders", "demo_blend", "docs",
+               "farm", "tests", "scripts", "__pycache__", ".pytest_cache", "*.pyc")
 
 
 class BuildError(Exception):
