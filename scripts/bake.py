@@ -64,8 +64,13 @@ def find_package():
 
         package = _package.load()
         package.register()
+        _REGISTERED.append(package)
         return package
     return None
+
+
+_REGISTERED = []  # the checkout's package when this registered it: unregistered at the end (4.5's bpy module
+# hangs at exit with classes of ours still registered)
 
 
 def main(argv=None) -> int:
@@ -141,5 +146,14 @@ def main(argv=None) -> int:
     return 0
 
 
+def run(argv=None) -> int:
+    try:
+        return main(argv)
+    finally:
+        for package in _REGISTERED:
+            package.unregister()
+        _REGISTERED.clear()
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run())

@@ -225,8 +225,17 @@ def prepare(args, folder: pathlib.Path) -> dict:
     registry = import_module(f"{pkg.__name__}.addon").load()
     properties = import_module(f"{pkg.__name__}.addon.properties")
     farm = import_module(f"{pkg.__name__}.addon.farm")
-    if not hasattr(bpy.types.Scene, "urp"):
+    registered = not hasattr(bpy.types.Scene, "urp")
+    if registered:
         properties.register()  # the sidebar settings, which the farm's bake reads (and --recipe writes)
+    try:
+        return _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder)
+    finally:
+        if registered:  # 4.5's bpy module hangs at exit with classes of ours still registered
+            properties.unregister()
+
+
+def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder):
     if bake_folder.is_dir():  # a bake next to the file travels with it; relative paths stay as they are
         shutil.copytree(bake_folder, folder / "urp_bake")
     shutil.copy2(source, target)

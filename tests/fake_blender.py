@@ -140,9 +140,21 @@ def _compat():
     return import_module(f"{loader.load().__name__}.compat")
 
 
+def _exit(code) -> None:
+    """End the process as Blender does, without Python's finalisation (with its output in a file, 4.5's bpy
+    module can hang there after the leak report)."""
+    code = code if isinstance(code, int) else (0 if code is None else 1)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
     try:
-        sys.exit(main(sys.argv))
+        status = main(sys.argv)
+    except SystemExit as exc:
+        status = exc.code
     except Fail as exc:
         print(f"Error: {exc}", file=sys.stderr, flush=True)
-        sys.exit(1)
+        status = 1
+    _exit(status)

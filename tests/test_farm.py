@@ -200,6 +200,15 @@ class Farm:
                "XDG_DATA_HOME": str(folder / "data"), "XDG_CACHE_HOME": str(folder / "cache")}
         return self.start([str(exe)], folder, env=env, name=name)
 
+    def logs(self, lines=15) -> str:
+        """The end of each Worker's and the Manager's log, for a failure's message."""
+        out = []
+        for name in ("baker", "plain", "manager"):
+            path = self.root / f"{name}.log"
+            if path.is_file():
+                out.append(f"--- {name}.log\n" + "\n".join(path.read_text(errors="replace").splitlines()[-lines:]))
+        return "\n".join(out)
+
     def stop(self):
         for process in reversed(self.processes):
             if process.poll() is None:
@@ -308,11 +317,17 @@ def test_bake_then_chunked_renders_a_broken_bake_fails_and_a_cancel_stops(farm, 
     assert farm.api(f"/jobs/{cancel_id}")["settings"]["bake"] is False  # nothing to bake: renders only
 
     extension = {"URP_FAKE_BLENDER_EXTENSION": str(ROOT)}
+    workers_started = time.monotonic()
     farm.start_worker("baker", ["urp-bake"], extension)
     farm.start_worker("plain", ["blender"], {})
 
-    assert good.wait(240) == 0, good_out.rest(1) + good.stderr.read()
-    farm_seconds = time.monotonic() - submitted_good
+    try:
+        code = good.wait(150)
+    except subprocess.TimeoutExpired:
+        code = None
+    assert code == 0, good_out.rest(1) + "\n" + farm.logs()
+    done = time.monotonic()
+    farm_seconds, worker_seconds = done - submitted_good, done - workers_started
     text = good_out.rest(1)
     assert "task bake: active on baker" in text and "task bake: completed" in text, text
     assert "task render-1,2: completed" in text and "task render-3,4: completed" in text, text
@@ -375,9 +390,11 @@ def test_bake_then_chunked_renders_a_broken_bake_fails_and_a_cancel_stops(farm, 
         assert mine.shape == theirs.shape == (36, 64, 4)
         assert np.abs(mine - theirs).max() <= 1 / 255 + 1e-6, f"frame {frame} differs from the local render"
     assert not math.isclose(float(helpers.read(farm_frames[4])[..., :3].std()), 0.0)
-    farm.metrics = {"farm_submit_to_done_s": round(farm_seconds, 1), "local_loop_s": round(local_seconds, 1),
+    farm.metrics = {"farm_submit_to_done_s": round(farm_seconds, 1), "workers_start_to_done_s":
+                    round(worker_seconds, 1), "local_loop_s": round(local_seconds, 1),
                     "test_s": round(time.monotonic() - started, 1)}
-    print(f"\nfarm job (bake + 2 chunks of 2 frames) submit to done: {farm_seconds:.1f} s; the same bake and "
+    print(f"\nfarm job (bake + 2 chunks of 2 frames): submit to done {farm_seconds:.1f} s (two more submissions "
+          f"and the Workers' start included), Workers' start to done {worker_seconds:.1f} s; the same bake and "
           f"frames in one local loop: {local_seconds:.1f} s")
 
 
