@@ -19,7 +19,7 @@ const JOB_TYPE = {
     settings: [
         { key: "blendfile", type: "string", subtype: "file_path", required: true,
           description: "The job's own copy of the .blend, on the shared storage" },
-        { key: "frames", type: "string", required: true,
+        { key: "frames", type: "string", required: true, eval: "f'{C.scene.frame_start}-{C.scene.frame_end}'",
           description: "Frames to render: '1-30', '3, 5-10, 47'" },
         { key: "chunk_size", type: "int32", default: 1, required: true,
           description: "Frames per render task" },
@@ -27,6 +27,7 @@ const JOB_TYPE = {
           description: "Output path; ###### becomes the frame number, Blender adds the format's extension" },
         { key: "format", type: "string", required: true,
           choices: ["PNG", "JPEG", "OPEN_EXR", "OPEN_EXR_MULTILAYER", "TIFF"],
+          eval: "C.scene.render.image_settings.file_format",
           description: "Image format of the frames (Blender's --render-format)" },
         { key: "bake", type: "bool", default: false, required: true,
           description: "Bake first, on a Worker with the URP Cookbook extension (task type urp-bake)" },
