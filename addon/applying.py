@@ -24,6 +24,15 @@ def require_meshes(objects) -> list:
     return meshes
 
 
+def file_targets(recipe, view_layer) -> list:
+    """What a recipe applied to a whole file acts on (the CLI, the farm's copy): nothing for a scene recipe, else
+    the view layer's selected meshes, or every mesh when none is selected."""
+    if recipe.target == "SCENE":
+        return []
+    meshes = [ob for ob in view_layer.objects if ob.type == "MESH"]
+    return [ob for ob in meshes if ob.select_get()] or meshes
+
+
 def require_inputs(group, names) -> None:
     """Refuse, before any change, a group that lacks an input the recipe sets (made by a newer add-on)."""
     have = {it.name for it in builder.interface_sockets(group, "INPUT")}

@@ -2,8 +2,8 @@
 .blend, or in a folder next to it that must travel with it) and whether it is missing or stale.
 
 The sidebar shows it, ``scripts/bake.py`` bakes what it lists, and ``scripts/farm.py`` decides from it whether a
-job bakes first. Each recipe's implementation (``addon/impl``) answers for its own bakes with a module-level
-``bake_states(scene, recipe)``; a recipe without one is left out.
+job bakes first. Each recipe answers for its own bakes through its ``bake_states`` hook; a recipe without one
+is left out.
 """
 
 from __future__ import annotations
@@ -29,11 +29,9 @@ def states(scene, recipe: registry.Recipe | None = None) -> list[BakeState]:
     """The bakes ``scene`` holds (of ``recipe`` only, when given): one state per baked thing."""
     out = []
     for r in [recipe] if recipe is not None else registry.recipes():
-        if r.hook("bake") is None or isinstance(r.impl, registry.Hooks):
-            continue
-        answer = getattr(r.implementation, "bake_states", None)
+        answer = r.hook("bake_states")
         if answer is not None:
-            out.extend(answer(scene, r))
+            out.extend(answer(scene))
     return out
 
 

@@ -91,6 +91,16 @@ def values_of(settings, recipe: registry.Recipe) -> dict:
     return out
 
 
+def store(settings, recipe: registry.Recipe, params: dict) -> None:
+    """Write checked parameter values (``Recipe.resolve``'s) into a settings group: the reverse of ``values_of``,
+    datablock names as pointers."""
+    for p in recipe.params:
+        value = params[p.id]
+        if p.type in registry.ID_TYPES:
+            value = getattr(bpy.data, registry.ID_TYPES[p.type]).get(value) if value else None
+        setattr(settings, p.id, value)
+
+
 def base_dir():
     """Folder of the saved .blend, for PATH parameters written Blender's relative way (//file.cube)."""
     return bpy.path.abspath("//") if bpy.data.filepath else None

@@ -31,7 +31,7 @@ PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "VECTOR", "ENUM", "PATH", "OBJEC
 ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 
 # The names ``Recipe.hook`` answers: the declaration's rule, the implementation's steps, the tools' operators.
-HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status")
+HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status", "bake_states")
 # Where a recipe's Blender side lives: ``addon/impl/<Recipe.impl>.py`` (its ``HOOKS``, one per recipe id) and the
 # module its sidebar operators come from, ``addon/impl/<Recipe.tools>.py`` (its ``TOOLS``).
 IMPL_PACKAGE = __name__.rpartition(".")[0] + ".impl"
@@ -63,6 +63,9 @@ class Hooks:
     views: Callable[[Scene], list[View]] | None = None
     # One line the sidebar shows under Bake and Clear: what is baked (cheap: it runs on every redraw).
     status: Callable[[Scene], str] | None = None
+    # What a render farm needs of the recipe's bakes: an addon/farm.py BakeState per baked thing (where it is
+    # stored, whether it is missing or stale); the sidebar, scripts/bake.py and scripts/farm.py read it.
+    bake_states: Callable[[Scene], list] | None = None
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ renders/ and demo_blend/ stay out of git; docs/gallery/ is committed (JPEG quali
 from __future__ import annotations
 
 import argparse
+import math
 import pathlib
 import sys
 import time
@@ -66,7 +67,6 @@ def parse(argv, registry):
 def sheet_columns(count: int, width: int, height: int) -> int:
     """The number of columns that makes a grid of ``count`` cells of width x height nearest to square (the fewer
     columns on a tie). Filled row by row, only the last row can have empty cells, fewer than a row's worth."""
-    import math
 
     def squareness(columns):
         rows = -(-count // columns)

@@ -252,13 +252,13 @@ def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder
             applying.require_objects(recipe, args.params)
         except registry.RecipeError as exc:
             raise ArgumentError(str(exc)) from None
-        meshes = [ob for ob in bpy.context.view_layer.objects if ob.type == "MESH"]
-        targets = [] if recipe.target == "SCENE" else [ob for ob in meshes if ob.select_get()] or meshes
+        targets = applying.file_targets(recipe, bpy.context.view_layer)
         try:
             notes.append(applying.apply_recipe(recipe, scene, targets, args.params))
         except registry.RecipeError as exc:
             raise JobError(f"{recipe.id}: {exc}") from None
-        _store_settings(bpy, scene, recipe, args.params)
+        properties = import_module(f"{pkg.__name__}.addon.properties")
+        properties.store(getattr(scene.urp, recipe.id), recipe, args.params)  # what the farm's bake reads
         bpy.ops.wm.save_mainfile()
     frames = args.frames or f"{scene.frame_start}-{scene.frame_end}"
     states = farm.states(scene)
@@ -273,18 +273,6 @@ def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder
     if bake:
         shutil.copyfile(BAKE_SCRIPT, folder / BAKE_SCRIPT.name)
     return {"blend": target, "frames": frames, "bake": bake, "notes": notes}
-
-
-def _store_settings(bpy, scene, recipe, params):
-    """The recipe's values as the file's sidebar settings: what the farm's bake (scripts/bake.py) bakes with."""
-    settings = getattr(scene.urp, recipe.id)
-    for p in recipe.params:
-        value = params[p.id]
-        if p.type == "OBJECT":
-            value = bpy.data.objects.get(value) if value else None
-        elif p.type == "COLLECTION":
-            value = bpy.data.collections.get(value) if value else None
-        setattr(settings, p.id, value)
 
 
 def _frame_numbers(frames: str) -> list[int]:

@@ -195,13 +195,9 @@ def run(args, registry):
             raise ArgumentError(str(exc)) from None
         if not args.blend:
             step(1, total, f"using the open file {opened}")
-        if recipe.target == "SCENE":
-            targets = []
-            step(2, total, f"applying {recipe.id} to the scene {scene.name!r}")
-        else:
-            meshes = [ob for ob in bpy.context.view_layer.objects if ob.type == "MESH"]
-            targets = [ob for ob in meshes if ob.select_get()] or meshes
-            step(2, total, f"applying {recipe.id} to {len(targets)} mesh(es)")
+        targets = applying.file_targets(recipe, bpy.context.view_layer)
+        step(2, total, f"applying {recipe.id} to the scene {scene.name!r}" if recipe.target == "SCENE"
+             else f"applying {recipe.id} to {len(targets)} mesh(es)")
         print("       " + applying.apply_recipe(recipe, scene, targets, args.params), flush=True)
     else:
         step(1, total, f"building the {recipe.id} demo scene")

@@ -359,7 +359,14 @@ def _status(recipe):
     return status
 
 
-def bake_states(scene, recipe):
+def _bake_states(recipe):
+    def bake_states(scene):
+        return _system_bake_states(scene, recipe)
+
+    return bake_states
+
+
+def _system_bake_states(scene, recipe):
     """What a farm needs of the system's bake (addon/farm.py): where it is stored and whether it is missing (never
     baked, its folder next to the .blend gone) or stale (the sidebar's frame range or storage changed since)."""
     ob = system(scene, recipe.id)
@@ -429,9 +436,10 @@ def _progress(line):
 
 
 def _hooks(recipe, apply, build_demo) -> Hooks:
-    """What every simulation has besides its apply and demo: bake, clear and the sidebar's status line (the
-    frame range's rule is the declaration's ``validate``)."""
-    return Hooks(apply, build_demo, bake=_baker(recipe), clear=_clear(recipe), status=_status(recipe))
+    """What every simulation has besides its apply and demo: bake, clear, the sidebar's status line and what a
+    farm needs of the bake (the frame range's rule is the declaration's ``validate``)."""
+    return Hooks(apply, build_demo, bake=_baker(recipe), clear=_clear(recipe), status=_status(recipe),
+                 bake_states=_bake_states(recipe))
 
 
 HOOKS = {

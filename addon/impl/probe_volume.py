@@ -194,7 +194,7 @@ def _fingerprint(ob) -> str:
     return repr((placement, [round(v, 5) if isinstance(v, float) else v for v in settings]))
 
 
-def bake_states(scene, recipe):
+def _bake_states(scene):
     """What a farm needs of the probe volumes' bakes (addon/farm.py): EEVEE keeps them in the .blend; one never
     baked, or moved or changed since its bake, needs a bake. Blender has no flag for a baked volume: the add-on's
     bake records each volume's fingerprint."""
@@ -208,7 +208,7 @@ def bake_states(scene, recipe):
         problem = f"not baked ({', '.join(unbaked)})" if len(unbaked) < len(found) else "not baked"
     elif changed:
         problem = f"is stale: {', '.join(changed)} moved or changed since the bake"
-    return [farm.BakeState(recipe.id, f"{len(found)} probe volume(s)", farm.IN_FILE, problem)]
+    return [farm.BakeState(PROBE_VOLUME.id, f"{len(found)} probe volume(s)", farm.IN_FILE, problem)]
 
 
 def light_probes(scene, objects, samples):
@@ -289,5 +289,5 @@ def _demo(scene, params):
 
 HOOKS = {
     PROBE_VOLUME.id: kinds.scene(PROBE_VOLUME, apply=_apply, clear=_clear, build_demo=_demo, bake=_bake,
-                                 views=_views),
+                                 views=_views, bake_states=_bake_states),
 }
