@@ -82,3 +82,23 @@ def test_bake_cli_bad_arguments_exit_2_and_a_file_without_bakes_is_done(tmp_path
     assert run.returncode == 2 and "has no bake" in run.stderr.strip().splitlines()[-1], run.stderr
     run = subprocess.run([sys.executable, BAKE, "--blend", str(blend)], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0 and "nothing to bake" in run.stdout, run.stdout + run.stderr
+
+
+def test_bad_arguments_exit_with_one_line_and_change_nothing(tmp_path):
+    """What a farm or a user may get wrong: each refused with one line (no traceback), the file left as it was."""
+    junk = tmp_path / "junk.blend"
+    junk.write_bytes(b"not a blend file")
+    cases = [
+        (["--blend", str(tmp_path / "missing.blend")], 2, "is not a file"),
+        (["--blend", str(junk), "--recipe", "nope"], 2, "unknown recipe 'nope'"),
+        (["--blend", str(junk), "--recipe", "toon_simple"], 2, "recipe toon_simple has no bake"),
+        (["--blend", str(junk)], 1, "cannot open"),
+        (["--frames", "1-3"], 2, "unrecognized arguments"),
+    ]
+    for args, code, message in cases:
+        run = subprocess.run([sys.executable, BAKE, *args], capture_output=True, text=True, timeout=300)
+        lines = [line for line in run.stderr.splitlines() if line.startswith("bake.py: error:")]
+        assert run.returncode == code, (args, run.stdout[-1000:], run.stderr[-1000:])
+        assert len(lines) == 1 and message in lines[0], (args, run.stderr[-1000:])
+        assert "Traceback" not in run.stderr, (args, run.stderr[-1000:])
+    assert junk.read_bytes() == b"not a blend file"

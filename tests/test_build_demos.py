@@ -75,3 +75,19 @@ def test_gallery_picture_is_the_engines_side_by_side(tmp_path):
     for i, colour in enumerate(colours):  # JPEG: compared inside each picture, away from its edges
         inner = pixels[8:2 * H - 8, i * 2 * W + 8:(i + 1) * 2 * W - 8]
         assert np.abs(inner - np.array(colour)).max() < 0.05, f"picture {i}"
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--gallery-size", "nanxinf"], "--gallery-size must be WxH"),
+    (["--gallery-size", "0x360"], "--gallery-size must be WxH"),
+    (["--gallery-size", "640"], "--gallery-size must be WxH"),
+    (["--resolution=-1x5"], "--resolution must be WxH"),
+    (["--columns", "0"], "--columns must be at least 1"),
+    (["--columns", "two"], "invalid int value"),
+    (["--recipes", "nope"], "unknown recipe 'nope'"),
+])
+def test_bad_options_are_refused_with_a_message_before_anything_is_built(registry, capsys, args, message):
+    with pytest.raises(SystemExit) as stopped:
+        build_demos.parse(args, registry)
+    assert stopped.value.code == 2
+    assert message in capsys.readouterr().err

@@ -362,3 +362,25 @@ def test_mutated_lut_files_give_a_table_or_a_lut_error_never_a_hang(recipe_modul
         outcomes["read"] += 1
     print(f".{ext} mutants: {outcomes}")
     assert outcomes["refused"] > 0
+
+
+@pytest.mark.parametrize("name, fault", [
+    ("night.txt", "write a .png or .exr strip, or a LUT file"),
+    ("no_such_folder/night.cube", "night.cube: cannot write it"),
+    ("no_such_folder/night.3dl", "night.3dl: cannot write it"),
+])
+def test_export_to_a_path_that_cannot_take_it_is_refused_and_writes_nothing(recipe_module, lutmod, tmp_path, name,
+                                                                              fault):
+    with pytest.raises(recipe_module.RecipeError, match=fault):
+        recipe_module.export_lut(str(tmp_path / name), lutmod.look_table("NIGHT", 5))
+    assert list(tmp_path.rglob("*")) == []
+
+
+def test_a_table_with_nan_or_the_wrong_shape_is_not_baked(ociomod, lutmod, tmp_path):
+    table = lutmod.neutral(5)
+    table[1, 2, 3] = np.nan
+    with pytest.raises(lutmod.LUTError, match="not finite"):
+        ociomod.write(str(tmp_path / "nan.cube"), table)
+    with pytest.raises(lutmod.LUTError, match=r"shape \(N, N, N, 3\)"):
+        ociomod.write(str(tmp_path / "flat.cube"), np.zeros((5, 5, 3)))
+    assert list(tmp_path.iterdir()) == []
