@@ -411,6 +411,12 @@ def test_bad_arguments_and_an_unreachable_manager_exit_2_with_one_line(farm, tmp
         (["submit", "--manager", f"http://127.0.0.1:{_free_port()}", "--blend", str(blend), "--frames", "1",
           "--bake", "never"], ["cannot reach the Flamenco Manager"]),
         (["install-job-type", str(tmp_path / "no_such_folder")], ["not a folder"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--chunk-size", "0"], ["--chunk-size"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--priority", "101"], ["--priority"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--poll", "nan"], ["--poll"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--output", "/tmp/frames"], ["--output needs #"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--recipe", "particles", "--set",
+          "point_radius=inf"], ["point_radius"]),
     ):
         run = subprocess.run([sys.executable, FARM, *args], capture_output=True, text=True, timeout=120)
         assert run.returncode == 2, (args, run.stdout, run.stderr)
