@@ -68,6 +68,16 @@ def material(recipe: Recipe, *, build_demo: Callable, outputs: dict[str, str] | 
     return Hooks(apply, build_demo, **hooks)
 
 
+def _linked_only(recipe: Recipe, inputs, what: str) -> None:
+    """The rule that keeps pass and image inputs out of the parameters: an input the apply links is one of the
+    group's ``linked_inputs`` (``hide_value``), so no parameter comes from it. A TypeError (a declaration's bug)."""
+    linked = {s.name for s in recipe.groups()[0].linked_inputs()}
+    wrong = [name for name in inputs if name not in linked]
+    if wrong:
+        raise TypeError(f"recipe {recipe.id}: {what} inputs {wrong} of {recipe.groups()[0].name} need hide_value "
+                        "(an input to link is no parameter)")
+
+
 def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes: dict[str, str] | None = None,
                      images: Callable[[Params], dict] | None = None, finish: Callable | None = None,
                      summary: Callable[[Params], str] | None = None, view_passes: tuple[str, ...] = (),
@@ -75,16 +85,19 @@ def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes
     """A post-processing recipe: the recipe's group as one node of the compositor chain at ``stage`` (one of
     ``compositor.STAGES``), its parameters on the node's inputs.
 
-    ``passes``: group input -> render pass linked to it; ``view_passes``: the view-layer settings that make
+    ``passes``: group input -> render pass linked to it (an input with ``hide_value``: no parameter comes from
+    it); ``view_passes``: the view-layer settings that make
     those passes (turned on with the apply). ``images(params) -> {group input: image}`` (checks first: it may
     raise RecipeError). ``finish(scene, node, params) -> str``: the recipe's own settings, a note for the
     report. ``clear(scene)``: more to remove than the node. Clear takes the node out and relinks the chain.
     ``needs``: group inputs without a parameter that ``finish`` sets.
     """
     passes = passes or {}
+    _linked_only(recipe, passes, "render pass")
 
     def apply(scene, objects, params):
         sources = images(params) if images else {}  # every check on the recipe's files comes first
+        _linked_only(recipe, sources, "image")
         (group,) = builder.build_all(recipe.groups())
         values = recipe.socket_values(params)
         applying.require_inputs(group, ["Image", *needs, *passes, *sources, *values])

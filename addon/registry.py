@@ -273,7 +273,8 @@ class Recipe:
     # a script's own recipe (a test, a studio's one-off) may give its Hooks here instead.
     impl: str | Hooks = field(compare=False)
     # The node groups the recipe builds, as bpy-free spec factories. The inputs of the first ``param_groups``
-    # are the recipe's parameters, except the kinds that are no parameter (geometry, shaders...) and ``skip``.
+    # are the recipe's parameters, except the kinds that are no parameter (geometry, shaders...), the inputs to
+    # link (``GroupSpec.linked_inputs``: render passes, images, a compositor group's chain input) and ``skip``.
     specs: tuple[Callable, ...] = field(compare=False, default=())
     param_groups: int = 1  # how many of the first specs give parameters (a surface group and its shader: 2)
     skip: tuple[str, ...] = ()
@@ -300,10 +301,11 @@ class Recipe:
 
     @cached_property
     def params(self) -> tuple[Param, ...]:
-        inputs = [s for spec in self._groups[:self.param_groups] for s in spec.inputs]
-        missing = [name for name in self.skip if name not in [s.name for s in inputs]]
+        groups = self._groups[:self.param_groups]
+        missing = [name for name in self.skip if name not in [s.name for spec in groups for s in spec.inputs]]
         if missing:
             raise TypeError(f"recipe {self.id}: skip names no input of its groups: {missing}")
+        inputs = [s for spec in groups for s in spec.value_inputs()]  # an input to link is never a parameter
         derived = tuple(param_from_socket(s) for s in inputs if s.kind in _SOCKET_PARAMS and s.name not in self.skip)
         out = derived + tuple(self.extra_params)
         ids = [p.id for p in out]

@@ -60,6 +60,8 @@ class Socket:
     max: float | None = None
     subtype: str = "NONE"
     description: str = ""
+    # Blender's Hide Value: an input to link (a render pass, an image, coordinates), with no value to set. Such
+    # an input is never a recipe parameter (``GroupSpec.value_inputs``).
     hide_value: bool = False
     # MENU sockets: the choices, in order (the first is the default unless ``default`` names another).
     choices: tuple[str, ...] = ()
@@ -142,6 +144,18 @@ class GroupSpec:
     def __post_init__(self):
         if self.tree_type not in TREE_TYPES:
             raise SpecError(f"{self.name}: unknown tree type {self.tree_type!r}; types: {', '.join(TREE_TYPES)}")
+
+    def linked_inputs(self) -> list[Socket]:
+        """The inputs fed by links, never set to a value: those with ``hide_value`` (render passes, images,
+        coordinates), and a compositor group's first input, which the compositor chain feeds (the image of the
+        stage before)."""
+        chain = self.inputs[:1] if self.tree_type == "CompositorNodeTree" else []
+        return [s for s in self.inputs if s.hide_value or any(s is c for c in chain)]
+
+    def value_inputs(self) -> list[Socket]:
+        """The inputs a value is set on: where a recipe's parameters come from (``linked_inputs`` never)."""
+        linked = self.linked_inputs()
+        return [s for s in self.inputs if not any(s is x for x in linked)]
 
     def input(self, name: str) -> Socket:
         for s in self.inputs:

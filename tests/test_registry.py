@@ -169,3 +169,51 @@ def test_every_parameter_refuses_out_of_range_and_wrong_types(source, recipe_id,
         for value in bad:
             with pytest.raises(ValueError, match=p.id):
                 p.coerce(value)
+
+
+def _compositor_recipes(source):
+    return [r for r in source.recipes() if r.specs and r.groups()[0].tree_type == "CompositorNodeTree"]
+
+
+def test_inputs_to_link_are_never_parameters(source):
+    """Render passes, images, coordinates (inputs with hide_value) and a compositor group's chain input are
+    linked, not set: no recipe has a parameter for one, whatever its skip says."""
+    assert _compositor_recipes(source)
+    for r in source.recipes():
+        linked = [s.name for spec in r.groups()[:r.param_groups] for s in spec.linked_inputs()]
+        sockets = [p.socket for p in r.params if p.socket]
+        assert not set(linked) & set(sockets), r.id
+    for r in _compositor_recipes(source):
+        spec = r.groups()[0]
+        assert spec.linked_inputs()[0] is spec.inputs[0]  # the chain's Image
+        assert not {source.snake(s.name) for s in spec.linked_inputs()} & {p.id for p in r.params}, r.id
+
+
+def test_a_pass_input_is_no_parameter_by_rule(source):
+    spec_module = sys.modules[source.__name__.rpartition(".addon")[0] + ".node_groups.spec"]
+    Socket, GroupSpec = spec_module.Socket, spec_module.GroupSpec
+
+    def group():
+        return GroupSpec("Test Pass", "CompositorNodeTree", 1, inputs=[
+            Socket("Image", "COLOR", default=(0, 0, 0, 1)),
+            Socket("Depth", "FLOAT", default=0.0, hide_value=True, description="The Depth pass"),
+            Socket("Tint", "COLOR", default=(1, 1, 1, 1), hide_value=True),
+            Socket("Strength", "FLOAT", default=0.5, min=0.0, max=1.0, description="How much")])
+
+    recipe = source.Recipe("test_pass", "Pass", "Test", "Reads a pass", ("cycles",), impl="none", specs=(group,),
+                           target="SCENE")
+    assert [p.id for p in recipe.params] == ["strength"]
+    assert [s.name for s in group().value_inputs()] == ["Strength"]
+    shader = GroupSpec("Test Shader", "ShaderNodeTree", 1, inputs=[Socket("Image", "COLOR", default=(0, 0, 0, 1))])
+    assert [s.name for s in shader.linked_inputs()] == []  # only a compositor group's first input is the chain's
+
+
+def test_the_cli_lists_no_pass_input():
+    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "render.py"), "--list", "--json"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    listed = {r["id"]: [p["id"] for p in r["parameters"]] for r in json.loads(run.stdout)}
+    passes = {"image", "occlusion", "depth", "normal", "diffuse_direct", "diffuse_color", "glossy_direct",
+              "glossy_color", "emission", "lookup_texture", "without_see_through", "mask"}
+    for rid in ("outline_sobel", "lut_grading", "ssao", "stencil_xray"):
+        assert listed[rid] and not passes & set(listed[rid]), (rid, listed[rid])

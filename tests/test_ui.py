@@ -140,3 +140,20 @@ def test_post_groups_go_into_a_compositor_tree_of_the_users(fresh):
             assert tree.nodes.active.bl_idname == "CompositorNodeGroup" and tree.nodes.active.node_tree.name == name
         with pytest.raises(RuntimeError, match="ShaderNodeTree"):
             bpy.ops.urp.add_node_group(group="URP Toon Ramp")
+
+
+def test_compositor_sections_and_redo_panels_hold_no_pass_or_image_input(fresh, registry):
+    """Only real parameters are parameters: a compositor recipe's sidebar settings and its operator (the redo
+    panel) hold its parameters and none of the inputs the apply links (render passes, images, the chain)."""
+    found = 0
+    for recipe in registry.recipes():
+        if not recipe.specs or recipe.groups()[0].tree_type != "CompositorNodeTree":
+            continue
+        found += 1
+        linked = {registry.snake(s.name) for s in recipe.groups()[0].linked_inputs()}
+        settings = {p.identifier for p in getattr(fresh.urp, recipe.id).bl_rna.properties} - {"rna_type", "name"}
+        redo = {p.identifier for p in getattr(bpy.ops.urp, "apply_" + recipe.id).get_rna_type().properties}
+        params = {p.id for p in recipe.params}
+        assert settings == params and redo - {"rna_type"} == params, recipe.id
+        assert linked and not linked & params, recipe.id
+    assert found >= 4
