@@ -2,15 +2,17 @@
 
 Importing this package loads nothing else, so ``addon.registry`` and the recipes' declarations can be read
 without bpy (the CLI, tests and tools). ``load()`` is the one way in: it imports the declarations and returns the
-registry; ``register()`` loads them and then the Blender side (properties, operators, UI, the recipes' tools).
-A recipe's implementation (``addon/impl``) is imported when the recipe is first used.
+registry; ``register()`` registers the Blender side (properties, operators, UI, the recipes' tools) from the
+recipe catalogue (``addon/catalogue.py``: plain data cached in the extension's user folder), importing no
+declaration. A recipe's declaration and its implementation (``addon/impl``) are imported when it is first used.
 """
 
 
 def load():
     """The registry, filled with every recipe's declaration (importing them needs no bpy)."""
-    from . import recipes, registry  # noqa: F401  (importing the declarations fills the registry)
+    from . import recipes, registry
 
+    recipes.load()  # importing the declarations fills the registry
     return registry
 
 
@@ -21,9 +23,11 @@ def _modules():
 
 
 def register():
-    load()
-    for module in _modules():
-        module.register()
+    from . import catalogue
+
+    with catalogue.hold():  # the recipes as plain data, read once: no declaration is imported to register
+        for module in _modules():
+            module.register()
 
 
 def unregister():

@@ -23,7 +23,6 @@ import subprocess
 import sys
 import tempfile
 import tomllib
-import uuid
 
 import bpy
 
@@ -40,8 +39,9 @@ CATALOGS = "blender_assets.cats.txt"  # Blender's own name: it reads the catalog
 STAMP = "library.json"
 FORMAT = 1  # bump when what the library holds changes beyond the groups (tags, previews, catalogs)
 CATALOG_ROOT = "URP Cookbook"
-# Catalog ids must not change between builds (a user's own assets may be filed in them): uuid5 of the path.
-CATALOG_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "urp-cookbook-for-blender/asset-catalogs")
+# Catalog ids must not change between builds (a user's own assets may be filed in them): uuid5 of the path, in
+# this namespace (uuid5 of the URL).
+CATALOG_NAMESPACE_URL = "urp-cookbook-for-blender/asset-catalogs"
 PREVIEW_SIZE = 128
 TREE_KINDS = {"ShaderNodeTree": "Shader", "GeometryNodeTree": "Geometry Nodes", "CompositorNodeTree": "Compositor"}
 BUILD_TIMEOUT = 300.0
@@ -65,7 +65,9 @@ def catalog_path(chapter_name: str) -> str:
 
 
 def catalog_id(path: str) -> str:
-    return str(uuid.uuid5(CATALOG_NAMESPACE, path))
+    import uuid  # when the library is written, not when the add-on is enabled (importing it costs a millisecond)
+
+    return str(uuid.uuid5(uuid.uuid5(uuid.NAMESPACE_URL, CATALOG_NAMESPACE_URL), path))
 
 
 def assets() -> dict:

@@ -5,7 +5,7 @@ import bpy
 import bpy.app.handlers
 
 from ..node_groups import builder
-from . import applying, properties, registry
+from . import applying, catalogue, properties, registry
 
 ERRORS = (registry.RecipeError, ValueError, KeyError)
 
@@ -14,9 +14,12 @@ def _selected_meshes(context):
     return [ob for ob in context.selected_objects if ob.type == "MESH"]
 
 
-def apply_operator_class(recipe: registry.Recipe):
-    """One operator per recipe, so its redo panel shows that recipe's parameters."""
-    on_scene = recipe.target == "SCENE"
+def apply_operator_class(entry):
+    """One operator per recipe, so its redo panel shows that recipe's parameters. Made from the recipe's
+    catalogue entry (``addon/catalogue.py``; a ``registry.Recipe`` does too): the recipe itself is loaded when
+    the operator first runs. Values are checked, not clamped (the properties' ranges are soft ones), with the
+    CLI's messages: a value out of range is refused and nothing changes."""
+    on_scene = entry.target == "SCENE"
 
     def poll(cls, context):
         if context.mode != "OBJECT":
@@ -29,10 +32,12 @@ def apply_operator_class(recipe: registry.Recipe):
 
     def invoke(self, context, event):
         # Start from the panel's values; the redo panel then tweaks this run only.
+        recipe = catalogue.recipe(entry)
         properties.set_values(self.properties, getattr(context.scene.urp, recipe.id), recipe, only_unset=True)
         return self.execute(context)
 
     def execute(self, context):
+        recipe = catalogue.recipe(entry)
         try:
             params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
             message = applying.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
@@ -44,14 +49,14 @@ def apply_operator_class(recipe: registry.Recipe):
 
     target = "the scene" if on_scene else "the selected meshes"
     return type(
-        ("SCENE" if on_scene else "OBJECT") + "_OT_urp_apply_" + recipe.id,
+        ("SCENE" if on_scene else "OBJECT") + "_OT_urp_apply_" + entry.id,
         (bpy.types.Operator,),
         {
-            "bl_idname": "urp.apply_" + recipe.id,
-            "bl_label": "Apply " + recipe.title,
-            "bl_description": f"{recipe.description}. Applies to {target}",
+            "bl_idname": "urp.apply_" + entry.id,
+            "bl_label": "Apply " + entry.title,
+            "bl_description": f"{entry.description}. Applies to {target}",
             "bl_options": {"REGISTER", "UNDO"},
-            "__annotations__": {p.id: properties.bpy_property(p, operator=True) for p in recipe.params},
+            "__annotations__": {p.id: properties.bpy_property(p, operator=True) for p in entry.params},
             "poll": classmethod(poll),
             "invoke": invoke,
             "execute": execute,
@@ -315,21 +320,22 @@ class NODE_OT_urp_update_node_groups(bpy.types.Operator):
 classes = []
 
 
-def recipe_operators() -> list:
-    """The operators recipes bring through their ``operators`` hook, in registry order."""
+def recipe_operators(entries=None) -> list:
+    """The operators recipes bring through their ``operators`` hook, in registry order (importing their tools
+    modules, not their implementations)."""
     out = []
-    for recipe in registry.recipes():
-        out.extend(cls for cls in recipe.operators if cls not in out)
+    for entry in catalogue.entries() if entries is None else entries:
+        out.extend(cls for cls in registry.tools_of(entry.tools).operators if cls not in out)
     return out
 
 
 _HANDLERS: list = []
 
 
-def _add_handlers():
+def _add_handlers(entries):
     handlers = bpy.app.handlers
-    for recipe in registry.recipes():
-        for name, fn in recipe.handlers.items():
+    for entry in entries:
+        for name, fn in registry.tools_of(entry.tools).handlers.items():
             getattr(handlers, name).append(fn)
             _HANDLERS.append((name, fn))
 
@@ -344,13 +350,14 @@ def _remove_handlers():
 
 def register():
     _ENUM_CACHE.clear()
-    classes[:] = [apply_operator_class(r) for r in registry.recipes()]
+    entries = catalogue.entries()  # plain data: registering loads no recipe declaration
+    classes[:] = [apply_operator_class(r) for r in entries]
     classes.extend((SCENE_OT_urp_create_demo_scene, SCENE_OT_urp_bake, SCENE_OT_urp_clear,
                     NODE_OT_urp_add_node_group, NODE_OT_urp_update_node_groups))
-    classes.extend(recipe_operators())
+    classes.extend(recipe_operators(entries))
     for cls in classes:
         bpy.utils.register_class(cls)
-    _add_handlers()
+    _add_handlers(entries)
 
 
 def unregister():

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import registry
+from . import catalogue, registry
 
 
 def _class_name(recipe_id: str, suffix: str) -> str:
@@ -28,30 +28,35 @@ def _collection_search(self, context, edit_text):
     return [c.name for c in bpy.data.collections if edit_text.lower() in c.name.lower()]
 
 
+def _soft(param, cast=float) -> dict:
+    """The parameter's range as a soft range (sliders and dragging stay in it): the property has no hard range,
+    so Blender never clamps a value silently, and ``Param.coerce`` refuses one outside the range with its
+    message (the CLI's), in the operators and wherever the sidebar's values are read (``scene_params``)."""
+    return {k: cast(v) for k, v in (("soft_min", param.min), ("soft_max", param.max)) if v is not None}
+
+
 def bpy_property(param: registry.Param, operator: bool = False):
-    """The bpy property for a registry parameter, for a settings group or (``operator``) a redo panel.
+    """The bpy property for a registry parameter (or a catalogue entry's, ``addon/catalogue.py``: the same
+    fields), for a settings group or (``operator``) a redo panel.
 
     Operators cannot hold ID pointers, so an OBJECT parameter is an object picker in the panel and a searchable
-    name in the redo panel.
+    name in the redo panel. Ranges are soft ranges (``_soft``): values are checked, not clamped.
     """
     common = dict(name=param.name, description=param.description)
     kind = param.type
     if kind == "INT":
-        limits = {k: int(v) for k, v in (("min", param.min), ("max", param.max)) if v is not None}
-        return bpy.props.IntProperty(default=param.default, **limits, **common)
+        return bpy.props.IntProperty(default=param.default, **_soft(param, int), **common)
     if kind == "FLOAT":
-        limits = {k: v for k, v in (("min", param.min), ("max", param.max)) if v is not None}
         return bpy.props.FloatProperty(default=param.default, subtype=param.subtype, precision=3, step=1,
-                                       **limits, **common)
+                                       **_soft(param), **common)
     if kind == "BOOL":
         return bpy.props.BoolProperty(default=param.default, **common)
     if kind == "COLOR":
-        return bpy.props.FloatVectorProperty(default=param.default, subtype="COLOR", size=3, min=0.0, max=1.0,
-                                             **common)
+        return bpy.props.FloatVectorProperty(default=param.default, subtype="COLOR", size=3, soft_min=0.0,
+                                             soft_max=1.0, **common)
     if kind == "VECTOR":
-        limits = {k: v for k, v in (("min", param.min), ("max", param.max)) if v is not None}
         return bpy.props.FloatVectorProperty(default=param.default, subtype=param.subtype, size=3, precision=3,
-                                             step=1, **limits, **common)
+                                             step=1, **_soft(param), **common)
     if kind == "ENUM":
         return bpy.props.EnumProperty(items=[tuple(c) for c in param.choices], default=param.default, **common)
     if kind == "PATH":
@@ -70,6 +75,7 @@ def bpy_property(param: registry.Param, operator: bool = False):
 
 
 def settings_class(recipe: registry.Recipe):
+    """The settings group of a recipe (or of its catalogue entry: only its id, title and params are read)."""
     annotations = {p.id: bpy_property(p) for p in recipe.params}
     return type(
         _class_name(recipe.id, "Settings"),
@@ -124,14 +130,14 @@ classes = []
 
 
 def register():
-    per_recipe = [settings_class(r) for r in registry.recipes()]
+    entries = catalogue.entries()  # plain data: registering loads no recipe declaration
+    per_recipe = [settings_class(r) for r in entries]
     scene_settings = type(
         "URPSceneSettings",
         (bpy.types.PropertyGroup,),
         {
             "__annotations__": {
-                r.id: bpy.props.PointerProperty(type=cls, name=r.title)
-                for r, cls in zip(registry.recipes(), per_recipe)
+                r.id: bpy.props.PointerProperty(type=cls, name=r.title) for r, cls in zip(entries, per_recipe)
             },
             "__doc__": "URP Cookbook settings of this scene",
         },

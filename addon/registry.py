@@ -76,6 +76,13 @@ class Tools:
     handlers: Mapping[str, Callable] = field(default_factory=dict)  # bpy.app.handlers name -> function
 
 
+def tools_of(tools: str | Tools | None) -> Tools:
+    """A recipe's ``tools`` as its Tools: the module under addon/impl is imported (its ``TOOLS``)."""
+    if tools is None or isinstance(tools, Tools):
+        return tools or Tools()
+    return import_module(f"{IMPL_PACKAGE}.{tools}").TOOLS
+
+
 STRING_MAX = 1024
 
 
@@ -331,9 +338,7 @@ class Recipe:
 
     @cached_property
     def _tools(self) -> Tools:
-        if self.tools is None or isinstance(self.tools, Tools):
-            return self.tools or Tools()
-        return import_module(f"{IMPL_PACKAGE}.{self.tools}").TOOLS
+        return tools_of(self.tools)
 
     @property
     def operators(self) -> tuple[type, ...]:
@@ -411,6 +416,10 @@ def ordered(low: str, high: str, *, strict: bool = False) -> Callable[[Params], 
 
 
 _RECIPES: dict[str, Recipe] = {}
+# The declarations' package (addon/recipes): its ``load()`` imports them all. ``recipes()`` and ``get()`` load it
+# the first time they are asked, so a module that imports one declaration (a recipe's tools) loads only that one.
+DECLARATIONS = __name__.rpartition(".")[0] + ".recipes"
+_LOADED: list[tuple[str, ...]] = []  # the declared recipe ids, once loaded
 
 
 def register_recipe(recipe: Recipe) -> Recipe:
@@ -423,11 +432,47 @@ def unregister_recipe(recipe_id: str) -> None:
     _RECIPES.pop(recipe_id, None)
 
 
+def declare(ids: list[str]) -> None:
+    """Called by the declarations' ``load()`` once every declaration is imported: their recipe ids, in order.
+    They go first, in that order (whichever was imported first), the others (a script's own recipes) after them
+    in the order they were registered."""
+    ordered = {rid: _RECIPES[rid] for rid in ids if rid in _RECIPES}
+    ordered.update((rid, r) for rid, r in _RECIPES.items() if rid not in ordered)
+    _RECIPES.clear()
+    _RECIPES.update(ordered)
+    _LOADED[:] = [tuple(ids)]
+
+
+def loaded() -> bool:
+    """Whether every declaration is loaded (``addon.load()``, or a first ``recipes()``/``get()``)."""
+    return bool(_LOADED)
+
+
+def declared() -> list[Recipe]:
+    """The declarations' recipes (addon/recipes), loaded the first time, in their order: no script's own."""
+    _load()
+    return [_RECIPES[rid] for rid in _LOADED[0] if rid in _RECIPES]
+
+
+def _load() -> None:
+    if not _LOADED:
+        import_module(DECLARATIONS).load()  # which calls declare()
+
+
+def registered() -> list[Recipe]:
+    """The recipes registered so far, loading no declaration."""
+    return list(_RECIPES.values())
+
+
 def recipes() -> list[Recipe]:
+    """Every recipe: the declarations' (loaded the first time), then a script's own."""
+    _load()
     return list(_RECIPES.values())
 
 
 def get(recipe_id: str) -> Recipe:
+    if recipe_id not in _RECIPES:
+        _load()
     if recipe_id not in _RECIPES:
         raise KeyError(f"unknown recipe {recipe_id!r}; choices: {', '.join(_RECIPES) or 'none'}")
     return _RECIPES[recipe_id]

@@ -2,7 +2,7 @@
 
 import bpy
 
-from . import farm, operators, properties, registry
+from . import catalogue, operators, properties, registry
 
 
 class VIEW3D_PT_urp(bpy.types.Panel):
@@ -20,8 +20,14 @@ class VIEW3D_PT_urp(bpy.types.Panel):
             layout.operator("urp.update_node_groups", text=f"Update {len(stale)} Node Group(s)", icon="FILE_REFRESH")
 
 
-def recipe_panel_class(recipe: registry.Recipe):
+def recipe_panel_class(entry):
+    """A recipe's sidebar section, made from its catalogue entry (``addon/catalogue.py``; a ``registry.Recipe``
+    does too): the recipe and its Blender side are loaded the first time the section is drawn."""
+
     def draw(self, context):
+        from . import farm  # the bake states' types: loaded with the first section drawn, not when enabling
+
+        recipe = catalogue.recipe(entry)
         layout = self.layout
         layout.use_property_split = True
         layout.use_property_decorate = False
@@ -51,16 +57,16 @@ def recipe_panel_class(recipe: registry.Recipe):
         layout.label(text=f"Engines: {', '.join(e.upper() if e == 'eevee' else e.title() for e in recipe.engines)}")
 
     return type(
-        "VIEW3D_PT_urp_" + recipe.id,
+        "VIEW3D_PT_urp_" + entry.id,
         (bpy.types.Panel,),
         {
             "bl_space_type": "VIEW_3D",
             "bl_region_type": "UI",
             "bl_category": "URP",
             "bl_parent_id": "VIEW3D_PT_urp",
-            "bl_label": recipe.title,
+            "bl_label": entry.title,
             "bl_options": {"DEFAULT_CLOSED"},
-            "bl_description": recipe.chapter,
+            "bl_description": entry.chapter,
             "draw": draw,
         },
     )
@@ -103,7 +109,7 @@ classes = []
 
 
 def register():
-    classes[:] = [VIEW3D_PT_urp, *(recipe_panel_class(r) for r in registry.recipes()), VIEW3D_MT_urp_add,
+    classes[:] = [VIEW3D_PT_urp, *(recipe_panel_class(r) for r in catalogue.entries()), VIEW3D_MT_urp_add,
                   NODE_MT_urp_add]
     for cls in classes:
         bpy.utils.register_class(cls)

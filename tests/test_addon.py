@@ -1,7 +1,9 @@
 """The installed add-on as a Blender user meets it: clean enable/disable, operators that refuse bad input."""
 
+import json
 import os
 import pathlib
+import re
 import subprocess
 import sys
 
@@ -185,3 +187,143 @@ def test_blenders_own_build_of_the_repository_holds_only_the_extension(extension
     assert top <= {"blender_manifest.toml", "__init__.py", "addon", "node_groups", "README.md", "LICENSE",
                    "compat.py"}, top
     assert (ROOT / "build" / "wheels").is_dir()  # the fetched wheels were there to leave out
+
+
+def _ball_with_sun(scene):
+    helpers.sun(scene, (0.5, 0, 0))
+    ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 0, 0))
+    ob.select_set(True)
+    return ob
+
+
+def _refusal(recipe, pid, value):
+    """Param.coerce's message for the value: what the CLI prints."""
+    with pytest.raises(ValueError) as refused:
+        recipe.param(pid).coerce(value)
+    return str(refused.value)
+
+
+@pytest.mark.parametrize("recipe_id, pid, value", [("toon_simple", "shades", 1000), ("toon_simple", "shades", 0),
+                                                   ("toon_ramp", "mid_threshold", 1.5), ("particles", "count", 0)])
+def test_operator_values_out_of_range_are_refused_not_clamped(fresh, registry, recipe_id, pid, value):
+    ob = _ball_with_sun(fresh)
+    recipe = registry.get(recipe_id)
+    message = _refusal(recipe, pid, value)
+    prop = getattr(bpy.ops.urp, "apply_" + recipe_id).get_rna_type().properties[pid]
+    param = recipe.param(pid)
+    assert (prop.soft_min, prop.soft_max) == pytest.approx((param.min, param.max))
+    assert prop.hard_min < param.min and prop.hard_max > param.max  # Blender clamps nothing the add-on checks
+    before = _data_counts()
+    with pytest.raises(RuntimeError, match=re.escape(message)):
+        getattr(bpy.ops.urp, "apply_" + recipe_id)(**{pid: value})
+    assert _data_counts() == before and ob.active_material.name == "Ball" and not bpy.data.node_groups
+
+
+def test_sidebar_values_out_of_range_are_kept_and_refused_where_they_are_read(fresh, registry, urp):
+    import importlib
+
+    properties = importlib.import_module(urp.__name__ + ".addon.properties")
+    settings = fresh.urp.toon_simple
+    settings.shades = 1000
+    assert settings.shades == 1000  # not clamped to 32 without a word
+    message = _refusal(registry.get("toon_simple"), "shades", 1000)
+    with pytest.raises(ValueError, match=message):  # what the panel's Apply, Bake and the farm read
+        properties.scene_params(bpy.context, registry.get("toon_simple"))
+    scenes = len(bpy.data.scenes)
+    with pytest.raises(RuntimeError, match=message):
+        bpy.ops.urp.create_demo_scene(recipe="toon_simple")  # the demo takes the sidebar's values
+    assert len(bpy.data.scenes) == scenes and not bpy.data.node_groups
+    settings.shades = 4
+    assert properties.scene_params(bpy.context, registry.get("toon_simple"))["shades"] == 4
+
+
+def test_a_pass_input_without_hide_value_is_a_declaration_error(urp, registry, spec):
+    import importlib
+
+    kinds = importlib.import_module(urp.__name__ + ".addon.kinds")
+
+    def group(hidden):
+        return lambda: spec.GroupSpec("Test Pass Group", "CompositorNodeTree", 1, inputs=[
+            spec.Socket("Image", "COLOR", default=(0, 0, 0, 1)),
+            spec.Socket("Depth", "FLOAT", default=0.0, hide_value=hidden)])
+
+    for hidden in (True, False):
+        recipe = registry.Recipe("test_pass", "Pass", "Test", "Reads a pass", ("cycles",), impl="none",
+                                 specs=(group(hidden),), target="SCENE")
+        make = lambda: kinds.compositor_stage(recipe, "ambient_occlusion", passes={"Depth": "Depth"},  # noqa: E731
+                                              build_demo=lambda scene, params: None)
+        if hidden:
+            assert make().clear is not None and [p.id for p in recipe.params] == []
+        else:
+            with pytest.raises(TypeError, match="hide_value"):
+                make()
+    for recipe in registry.recipes():  # every compositor recipe's passes and images are inputs to link
+        assert recipe.hooks is not None
+
+
+CATALOGUE_SCRIPT = """
+import json, os, sys, time
+os.environ["BLENDER_USER_RESOURCES"] = {user!r}
+import bpy, addon_utils
+bpy.ops.extensions.package_install_files(filepath={zip!r}, repo="user_default", enable_on_install=False)
+M = {module!r}
+def fresh_start():  # as in a new Blender: none of our modules imported
+    for name in [m for m in sys.modules if m == M or m.startswith(M + ".")]:
+        del sys.modules[name]
+    addon_utils.enable(M, default_set=True)
+    return sorted(m[len(M):] for m in sys.modules if m.startswith(M + "."))
+out = {{}}
+addon_utils.enable(M, default_set=True)  # the first start writes the catalogue
+catalogue = sys.modules[M + ".addon.catalogue"]
+registry = sys.modules[M + ".addon.registry"]
+path = os.path.join(catalogue.folder(), catalogue.FILE)
+out["declared"] = [catalogue.entry_data(r) for r in registry.declared()]
+out["written"] = catalogue.read(path, catalogue.key())
+addon_utils.disable(M, default_set=True)
+out["modules"] = fresh_start()
+out["ops"] = sorted(n for n in dir(bpy.ops.urp) if n.startswith("apply_"))
+out["shades"] = [bpy.ops.urp.apply_toon_simple.get_rna_type().properties["shades"].soft_max,
+                 bpy.types.Scene.bl_rna.properties["urp"].fixed_type.properties["toon_simple"].fixed_type
+                 .properties["shades"].soft_max]
+bpy.ops.object.light_add(type="SUN")
+bpy.ops.mesh.primitive_cube_add()
+out["apply"] = list(bpy.ops.urp.apply_toon_simple(shades=4))  # the declaration loads now, on first use
+out["loaded_after_apply"] = M + ".addon.recipes.toon" in sys.modules
+addon_utils.disable(M, default_set=True)
+with open(path, "w") as f:
+    f.write("{{not json")
+fresh_start()
+catalogue = sys.modules[M + ".addon.catalogue"]
+out["junk_rewritten"] = catalogue.read(path, catalogue.key()) is not None
+out["junk_ops"] = len([n for n in dir(bpy.ops.urp) if n.startswith("apply_")])
+addon_utils.disable(M, default_set=True)
+toon = os.path.join(os.path.dirname(sys.modules[M].__file__), "addon", "recipes", "toon.py")
+before = json.load(open(path))["key"]
+stat = os.stat(toon)
+os.utime(toon, ns=(stat.st_atime_ns, stat.st_mtime_ns + 10**9))  # an updated declaration
+fresh_start()
+out["stale_rebuilt"] = json.load(open(path))["key"] != before
+addon_utils.disable(M, default_set=True)
+print("OUT" + json.dumps(out))
+"""
+
+
+def test_enabling_registers_from_the_catalogue_without_importing_declarations(urp, extension_zip, tmp_path):
+    """A start after the first registers every recipe's settings, operators and panels from the cached
+    catalogue: no declaration is imported (but those of the recipes' tools), a recipe loads when first used,
+    and a junk or stale catalogue is rebuilt."""
+    script = CATALOGUE_SCRIPT.format(user=str(tmp_path), zip=str(extension_zip), module=MODULE)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = json.loads(next(line for line in run.stdout.splitlines() if line.startswith("OUT"))[3:])
+    assert out["written"] == out["declared"] and len(out["declared"]) >= 20
+    ids = [e["id"] for e in out["declared"]]
+    assert out["ops"] == sorted("apply_" + rid for rid in ids)
+    tools = {f".addon.recipes.{name}" for name in ("decal", "lut", "probe_volume", "terrain")}  # their tools' own
+    declarations = {m for m in out["modules"] if m.startswith(".addon.recipes.")}
+    assert declarations <= tools, declarations
+    assert ".node_groups.toon" not in out["modules"] and ".addon.farm" not in out["modules"]
+    assert out["shades"] == [32, 32]
+    assert out["apply"] == ["FINISHED"] and out["loaded_after_apply"]
+    assert out["junk_rewritten"] and out["junk_ops"] == len(ids)
+    assert out["stale_rebuilt"]

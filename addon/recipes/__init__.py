@@ -1,22 +1,23 @@
-"""The recipes' declarations: importing this package imports each module, and each registers its recipes.
+"""The recipes' declarations: one module per chapter, each registering its recipes when imported.
 
 A declaration module imports no bpy: the CLI, the tests and the add-on's panel read it without Blender doing any
-work. What a recipe does in Blender lives in ``addon/impl/<its impl>.py``. To add a chapter, add a module here
-(and its implementation there) and one import line below.
+work. What a recipe does in Blender lives in ``addon/impl/<its impl>.py``. Importing this package imports no
+declaration: ``load()`` (through ``addon.load()``, or the registry's first ``recipes()``) imports them all, and a
+module that needs one recipe (its tools) imports that one alone. To add a chapter, add a module here (and its
+implementation there) and its name to ``MODULES``.
 """
 
-from . import toon  # noqa: F401
-from . import sobel  # noqa: F401
-from . import lut  # noqa: F401
-from . import ssao  # noqa: F401
-from . import stencil  # noqa: F401
-from . import grass  # noqa: F401
-from . import decal  # noqa: F401
-from . import terrain  # noqa: F401
-from . import wood  # noqa: F401
-from . import noise_gallery  # noqa: F401
-from . import refraction  # noqa: F401
-from . import water  # noqa: F401
-from . import cloud  # noqa: F401
-from . import probe_volume  # noqa: F401
-from . import compute  # noqa: F401
+from importlib import import_module
+
+from .. import registry
+
+# The chapters, in the order the panel, the Add menu, ``--list`` and the gallery show their recipes.
+MODULES = ("toon", "sobel", "lut", "ssao", "stencil", "grass", "decal", "terrain", "wood", "noise_gallery",
+           "refraction", "water", "cloud", "probe_volume", "compute")
+
+
+def load():
+    """Import every declaration (those imported already are kept) and put the recipes in ``MODULES`` order."""
+    modules = [import_module(f"{__name__}.{name}") for name in MODULES]
+    registry.declare([value.id for module in modules for value in vars(module).values()
+                      if isinstance(value, registry.Recipe)])

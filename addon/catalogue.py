@@ -1,0 +1,153 @@
+"""The recipe catalogue: what registering the add-on needs of each recipe (ids, titles, parameters) as plain data,
+cached in the extension's user folder, so enabling the add-on imports no recipe declaration.
+
+``entries()`` is what ``properties``, ``operators`` and ``ui`` register from. Where the declarations are loaded
+already (a script, the CLI, a second enable in one session) they are read directly; otherwise the cached file is
+read when it is current: it is keyed by the Blender version and the stamps (size, modification time) of every
+Python file of the package, and rebuilt from the declarations when either changed (or the file is missing or
+unreadable). An entry has the attribute names of a ``registry.Recipe`` (and its params those of a
+``registry.Param``) for the fields registering reads; the real recipe is loaded on first use (``recipe(id)``:
+applying, baking, drawing its section, its tools).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from types import SimpleNamespace
+
+import bpy
+
+from . import registry
+
+FORMAT = 1  # bump when an entry's fields change
+FILE = "recipe_catalogue.json"
+PACKAGE = __package__.rpartition(".")[0]  # the extension's module (bl_ext.<repository>.urp_cookbook)
+PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RECIPE_FIELDS = ("id", "title", "chapter", "description", "engines", "target", "tools")
+PARAM_FIELDS = ("id", "name", "type", "default", "min", "max", "description", "subtype", "choices", "object_types")
+
+_HELD: list = []  # the entries of the registering in progress (``hold``), read once for every module
+
+
+def entry_data(recipe: registry.Recipe) -> dict:
+    """A recipe's catalogue entry as plain data (JSON's types, but a script's own Tools)."""
+    out = {name: getattr(recipe, name) for name in RECIPE_FIELDS}
+    out["engines"] = list(recipe.engines)
+    out["params"] = [{name: getattr(p, name) for name in PARAM_FIELDS} for p in recipe.params]
+    for p in out["params"]:
+        p["choices"] = [list(c) for c in p["choices"]]
+        p["object_types"] = list(p["object_types"])
+        if isinstance(p["default"], tuple):
+            p["default"] = list(p["default"])
+    return out
+
+
+def _entry(data: dict) -> SimpleNamespace:
+    return SimpleNamespace(**{**data, "params": tuple(SimpleNamespace(**p) for p in data["params"])})
+
+
+def folder() -> str | None:
+    """The catalogue's folder in the extension's user folder; None for a package that is no extension (a
+    checkout loaded by a script), which reads its declarations instead."""
+    if not PACKAGE.startswith("bl_ext."):
+        return None
+    return bpy.utils.extension_path_user(PACKAGE, path="cache") or None
+
+
+def stamps(root: str = PACKAGE_DIR) -> str:
+    """"path size mtime_ns" of every Python file of the package, one a line, sorted: what the catalogue is made
+    from (declarations, specs, the registry) and more, so that any change of the add-on rebuilds it."""
+    found = []
+    pending = [root]
+    skip = len(root) + 1
+    while pending:
+        with os.scandir(pending.pop()) as it:
+            for item in it:
+                name = item.name
+                if name.endswith(".py"):
+                    info = item.stat()
+                    found.append(f"{item.path[skip:]} {info.st_size} {info.st_mtime_ns}")
+                elif "." not in name and name != "__pycache__" and item.is_dir(follow_symlinks=False):
+                    pending.append(item.path)
+    found.sort()
+    return "\n".join(found)
+
+
+def key() -> str:
+    """What a current catalogue was made from: its format, this Blender, the package's files (a digest)."""
+    digest = hashlib.sha1(stamps().encode()).hexdigest()
+    return f"{FORMAT} {bpy.app.version_string} {digest}"
+
+
+def read(path: str, wanted: str) -> list[dict] | None:
+    """The cached entries at ``path`` when their key is ``wanted``; None when missing, stale or unreadable."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("key") != wanted or not isinstance(data.get("recipes"), list):
+        return None
+    return data["recipes"]
+
+
+def write(path: str, wanted: str, recipes: list[dict]) -> bool:
+    """Write the catalogue (through a temporary file, so a reader never sees half of one); False if it could
+    not be written (the add-on then reads its declarations at each start)."""
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        staging = f"{path}.{os.getpid()}.tmp"
+        with open(staging, "w", encoding="utf-8") as f:
+            json.dump({"key": wanted, "recipes": recipes}, f)
+        os.replace(staging, path)
+    except (OSError, TypeError, ValueError):
+        return False
+    return True
+
+
+def _declared() -> list[dict]:
+    return [entry_data(r) for r in registry.declared()]
+
+
+def build() -> list[dict]:
+    """The entries, from the cached file when current, else from the declarations (and the file rewritten)."""
+    where = folder()
+    if registry.loaded() or where is None:
+        return [entry_data(r) for r in registry.recipes()]
+    path = os.path.join(where, FILE)
+    wanted = key()
+    cached = read(path, wanted)
+    if cached is None:
+        cached = _declared()
+        write(path, wanted, cached)
+    return cached
+
+
+def entries() -> list[SimpleNamespace]:
+    """Every recipe as registering needs it: the catalogue's entries, then the recipes a script registered
+    itself (not in the catalogue), in registry order."""
+    if _HELD:
+        return _HELD[0]
+    data = build()
+    ids = {d["id"] for d in data}
+    data = data + [entry_data(r) for r in registry.registered() if r.id not in ids]
+    return [_entry(d) for d in data]
+
+
+class hold:
+    """``with catalogue.hold():`` the registering of properties, operators and panels reads one list."""
+
+    def __enter__(self):
+        _HELD[:] = [entries()]
+        return _HELD[0]
+
+    def __exit__(self, *exc):
+        _HELD.clear()
+
+
+def recipe(entry) -> registry.Recipe:
+    """The real recipe of an entry (an entry that is a Recipe already is itself), its declaration imported on
+    first use."""
+    return entry if isinstance(entry, registry.Recipe) else registry.get(entry.id)
