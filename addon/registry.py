@@ -18,6 +18,7 @@ if TYPE_CHECKING:  # the types only: this module runs without Blender
     from bpy.types import Object, Scene
 
 from ..node_groups.spec import srgb_to_linear
+from . import paths
 
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
 ENGINES = ("eevee", "cycles")  # what recipes list; Blender's ids differ between versions: compat.ENGINES
@@ -90,6 +91,11 @@ class RecipeError(Exception):
     """Bad input for a recipe (wrong selection, missing light, bad value): shown to the user, nothing changed."""
 
 
+class ParamError(RecipeError):
+    """A parameter's value the file cannot take (no such object, an unreadable image, a missing vertex group, a
+    required pick left empty): the user's argument is wrong, so the CLI exits 2, not 1."""
+
+
 def _finite(number, pid):
     if not math.isfinite(number):
         raise ValueError(f"{pid} must be a finite number, not {number}")
@@ -110,6 +116,9 @@ class Param:
     socket: str | None = None  # the group input this parameter sets, when it comes from one
     choices: tuple[tuple[str, str, str], ...] = ()  # ENUM: (id, label, description)
     extensions: tuple[str, ...] = ()  # PATH: accepted file endings, lower case with the dot
+    # PATH: a file the recipe writes (checked for writing: its folder, permission, not a folder; paths.output_file)
+    # instead of one it reads
+    output: bool = False
     object_types: tuple[str, ...] = ()  # OBJECT: accepted Blender object types ('MESH', ...); empty: any
 
     def __post_init__(self):
@@ -117,6 +126,8 @@ class Param:
             raise TypeError(f"parameter {self.id}: type {self.type!r}; types: {', '.join(PARAM_TYPES)}")
         if self.type == "ENUM" and self.default not in [c[0] for c in self.choices]:
             raise TypeError(f"parameter {self.id}: default {self.default!r} is not one of its choices")
+        if self.output and self.type != "PATH":
+            raise TypeError(f"parameter {self.id}: only a PATH is an output file")
 
     def coerce(self, value, base_dir: str | None = None):
         """Turn ``value`` (a Python value or CLI text) into this parameter's type, or raise ValueError.
@@ -205,6 +216,8 @@ class Param:
             if self.default == "":
                 return ""  # an optional file left empty
             raise ValueError(f"{self.id} needs a file")
+        if self.output:  # a file to write: one rule for every output (the CLI's --out and the operators too)
+            return paths.output_file(text, self.id, extensions=self.extensions, base_dir=base_dir)
         if text.startswith("//"):  # Blender's relative-to-the-.blend convention
             if not base_dir:
                 raise ValueError(f"{self.id} {text!r} is relative to the .blend file: save the file first")
@@ -232,6 +245,8 @@ class Param:
             out["choices"] = [c[0] for c in self.choices]
         if self.extensions:
             out["extensions"] = list(self.extensions)
+        if self.output:
+            out["output"] = True
         if self.object_types:
             out["object_types"] = list(self.object_types)
         return out

@@ -10,7 +10,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 from bpy_extras import view3d_utils
-from mathutils import Vector
+from mathutils import Matrix, Vector
 
 import helpers
 
@@ -211,3 +211,38 @@ def test_deleting_a_projector_by_hand_takes_its_decal_away(floor, decal_module, 
     bpy.context.view_layer.update()  # the add-on's depsgraph handler prunes what it left
     assert builder.fingerprint(mat.node_tree) == before_tree
     assert np.abs(_shot(floor, "decal_deleted") - before).max() < 1e-6
+
+
+def _fingerprint():
+    """Every datablock of the file that a decal would add to or change, by name, and the floor's material nodes."""
+    kinds = ("objects", "meshes", "materials", "images", "node_groups")
+    names = {kind: sorted(d.name for d in getattr(bpy.data, kind)) for kind in kinds}
+    nodes = {m.name: sorted(n.name for n in m.node_tree.nodes) for m in bpy.data.materials if m.node_tree}
+    return names, nodes
+
+
+@pytest.mark.parametrize("call, fault", [
+    (lambda m, s: m.place_decal(s, (math.nan, 0, 0), (0, 0, 1)), r"point must be three finite numbers"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, math.inf)), r"normal must be three finite numbers"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, 0)), r"normal must point somewhere"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (1e-12, 0, 0)), r"normal must point somewhere"),
+    (lambda m, s: m.place_decal(s, (0, 0), (0, 0, 1)), r"point must be three finite numbers"),
+    (lambda m, s: m.place_decal(s, "here", (0, 0, 1)), r"point must be three numbers"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, 1), roll=math.nan), r"roll must be a finite number"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, 1), roll="left"), r"roll must be a number"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, 1), params=[1]), r"params must be a dict"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, 1), params={"width": math.nan}), r"width must be a finite"),
+    (lambda m, s: m.place_decal(s, (0, 0, 0), (0, 0, 1), params={"size": 1}), r"unknown parameter 'size'"),
+    (lambda m, s: m.place_decal(None, (0, 0, 0), (0, 0, 1)), r"scene must be a bpy.types.Scene"),
+    (lambda m, s: m.add_decal(s, Matrix.Diagonal((1, 1, 0, 1)), m.DECAL.resolve()), r"zero scale"),
+    (lambda m, s: m.add_decal(s, Matrix.Translation((math.nan, 0, 0)), m.DECAL.resolve()), r"finite numbers"),
+])
+def test_bad_arguments_to_the_script_functions_are_refused_and_nothing_changes(floor, decal_module, call, fault):
+    """place_decal and add_decal as a script calls them: a NaN point, a zero normal, a flat matrix and bad values
+    are refused with one line naming the argument before the scene changes."""
+    before = _fingerprint()
+    with pytest.raises((ValueError, KeyError), match=fault) as refused:
+        call(decal_module, bpy.context.scene)
+    assert "\n" not in str(refused.value)
+    assert _fingerprint() == before
+    assert decal_module.projectors() == []

@@ -365,9 +365,9 @@ def test_mutated_lut_files_give_a_table_or_a_lut_error_never_a_hang(recipe_modul
 
 
 @pytest.mark.parametrize("name, fault", [
-    ("night.txt", "write a .png or .exr strip, or a LUT file"),
-    ("no_such_folder/night.cube", "night.cube: cannot write it"),
-    ("no_such_folder/night.3dl", "night.3dl: cannot write it"),
+    ("night.txt", r"Export LUT: 'night.txt' must be a .png or .exr or .cube or .3dl"),
+    ("no_such_folder/night.cube", "Export LUT: cannot write .*night.cube: no folder .*no_such_folder$"),
+    ("no_such_folder/night.3dl", "Export LUT: cannot write .*night.3dl: no folder"),
 ])
 def test_export_to_a_path_that_cannot_take_it_is_refused_and_writes_nothing(recipe_module, lutmod, tmp_path, name,
                                                                               fault):

@@ -157,7 +157,7 @@ def test_every_parameter_refuses_out_of_range_and_wrong_types(source, recipe_id,
         bad = {"INT": ["abc", 2.5, [1]], "FLOAT": ["abc", None, [1.0]], "BOOL": ["maybe", "2"],
                "COLOR": ["red", (1, 0), (2, 0, 0)], "VECTOR": ["up", (1, 0), "1,2", ("a", 0, 0)],
                "ENUM": ["NO_SUCH_CHOICE", 3],
-               "PATH": [str(tmp_path / "missing.png"), 7], "OBJECT": [7], "COLLECTION": [7],
+               "PATH": [str(tmp_path / "no_folder" / "missing.png"), 7], "OBJECT": [7], "COLLECTION": [7],
                "STRING": [7, "a\nb"]}[p.type]
         if p.type in ("INT", "FLOAT"):
             bad += [v for v in (p.min - 1 if p.min is not None else None, p.max + 1 if p.max is not None else None)

@@ -67,8 +67,8 @@ def test_exported_png_and_raw_read_back_as_the_mesh_heights(terrain, tmp_path):
 
 def test_bad_export_paths_are_refused_before_any_change(terrain, registry):
     ob, apply, module = terrain
-    with pytest.raises(registry.RecipeError, match="not a .png or .raw"):
+    with pytest.raises(ValueError, match="must be a .png or .raw"):  # the parameter is an output path
         apply(export="/tmp/heights.tif")
-    with pytest.raises(registry.RecipeError, match="no folder"):
+    with pytest.raises(ValueError, match="no folder"):
         apply(export="/no/such/folder/h.raw")
     assert not ob.modifiers

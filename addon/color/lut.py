@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 
 import numpy as np
 
@@ -84,6 +85,17 @@ def strip_to_table(strip: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(strip[..., :3].reshape(n, n, n, 3).transpose(2, 0, 1, 3))
 
 
+def check_strip(strip: np.ndarray, name: str) -> None:
+    """LUTError naming the first texel of a strip (rows bottom first, as Blender stores them) that is not a finite
+    number: float images (EXR) can hold NaN and inf, which would grade every colour near them to NaN."""
+    bad = ~np.isfinite(np.asarray(strip, dtype=np.float64)).all(axis=-1)
+    if bad.any():
+        row, column = (int(v) for v in np.argwhere(bad)[0])
+        value = strip[row, column]
+        raise LUTError(f"{name}: pixel x {column}, y {strip.shape[0] - 1 - row} (from the top left) is "
+                       f"({', '.join(f'{v:g}' for v in value)}), not finite numbers")
+
+
 def neutral_strip(size: int = DEFAULT_SIZE) -> np.ndarray:
     return table_to_strip(neutral(size))
 
@@ -129,6 +141,7 @@ def check_cube(path: str) -> int:
     except (OSError, UnicodeDecodeError) as exc:
         raise LUTError(f"{name}: cannot read it ({exc})") from None
     size3, size1, rows = 0, 0, 0
+    domain = {}  # DOMAIN_MIN / DOMAIN_MAX -> (values, line number, line)
     for number, raw in enumerate(lines, 1):
         line = raw.strip()
         if not line or line.startswith("#"):
@@ -146,14 +159,18 @@ def check_cube(path: str) -> int:
                 values = [float(w) for w in words[1:]]
             except ValueError:
                 raise LUTError(f"{where}: {keyword} takes numbers: {line!r}") from None
-            if not all(math.isfinite(v) for v in values):
-                raise LUTError(f"{where}: {keyword} takes finite numbers: {line!r}")
+            if not all(math.isfinite(v) and abs(v) <= FLOAT32_MAX for v in values):
+                raise LUTError(f"{where}: {keyword} takes finite 32-bit numbers: {line!r}")
             if keyword in ("LUT_3D_SIZE", "LUT_1D_SIZE") and rows:
                 raise LUTError(f"{where}: {keyword} comes after table rows")
             if keyword == "LUT_3D_SIZE":
                 size3 = _size(where, keyword, values[0], line, CUBE_SIZE_RANGE)
             elif keyword == "LUT_1D_SIZE":
                 size1 = _size(where, keyword, values[0], line, CUBE_1D_SIZE_RANGE)
+            elif keyword.endswith("INPUT_RANGE") and not values[0] < values[1]:
+                raise LUTError(f"{where}: {keyword} needs its low end below its high end: {line!r}")
+            elif keyword.startswith("DOMAIN"):
+                domain[keyword] = (values, number, line)
             continue
         if len(words) != 3:
             raise LUTError(f"{where}: a table row has three numbers: {line!r}")
@@ -170,6 +187,44 @@ def check_cube(path: str) -> int:
             raise LUTError(f"{where}: more rows than the sizes declared allow ({size1 + size3 ** 3})")
     if not size3 and not size1:
         raise LUTError(f"{name}: no LUT_3D_SIZE or LUT_1D_SIZE line: not a .cube LUT")
+    low = domain.get("DOMAIN_MIN", ((0.0, 0.0, 0.0), 0, ""))[0]
+    high, number, line = domain.get("DOMAIN_MAX", ((1.0, 1.0, 1.0), 0, ""))
+    if not all(a < b for a, b in zip(low, high)):  # OpenColorIO divides by the difference
+        number, line = max((number, line), domain.get("DOMAIN_MIN", (0, 0, ""))[1:])
+        raise LUTError(f"{name}, line {number}: DOMAIN_MAX must be above DOMAIN_MIN in each channel: {line!r}")
     if rows != size1 + size3**3:
         raise LUTError(f"{name}, line {len(lines)}: {rows} table rows, the sizes declared need {size1 + size3 ** 3}")
     return size3
+
+
+_NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NON_FINITE = {"nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "+infinity", "-infinity", "1.#inf",
+               "-1.#inf", "1.#qnan", "-1.#qnan", "1.#ind", "-1.#ind"}
+_SEPARATORS = re.compile(r"[\s,;<>=\"'{}()\[\]]+")
+SCAN_LIMIT = 64 << 20  # bytes of a LUT file scanned for numbers (a 65³ .cube is under 10 MB)
+
+
+def check_numbers(path: str) -> None:
+    """Check the numbers of a text LUT file of any format, line by line: LUTError naming the first line holding
+    NaN or inf in a line of numbers (the tables and headers of .3dl, .csp, .spi3d, .clf... are such lines:
+    OpenColorIO reads NaN as a table value and turns it into 0 or NaN silently), or a number beyond 32-bit floats
+    anywhere (OpenColorIO reads values as 32-bit floats: it becomes inf). Words in titles and comments are left
+    alone. A file that is not text is left to OpenColorIO's parser."""
+    name = os.path.basename(path)
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read(SCAN_LIMIT)
+    except OSError as exc:
+        raise LUTError(f"{name}: cannot read it ({exc.strerror or exc})") from None
+    if b"\x00" in data:
+        return
+    for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), 1):
+        words = [w for w in _SEPARATORS.split(line) if w]
+        if not words:
+            continue
+        lowered = [w.lower() for w in words]
+        numbers = [w for w in words if _NUMBER.fullmatch(w)]
+        if any(abs(float(w)) > FLOAT32_MAX for w in numbers):
+            raise LUTError(f"{name}, line {number}: not a finite 32-bit number in {line.strip()[:80]!r}")
+        if any(w in _NON_FINITE for w in lowered) and all(_NUMBER.fullmatch(w) or w in _NON_FINITE for w in lowered):
+            raise LUTError(f"{name}, line {number}: not a finite number in {line.strip()[:80]!r}")

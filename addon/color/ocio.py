@@ -26,7 +26,7 @@ import sys
 import numpy as np
 
 from . import CUBE_SIZE_RANGE, DEFAULT_SIZE, LUT_FILE_FORMATS, LUT_WRITE_FORMATS
-from .lut import LUTError, check_cube
+from .lut import LUTError, check_cube, check_numbers
 
 _MODULE = []  # the imported PyOpenColorIO, once
 
@@ -136,6 +136,8 @@ def read(path: str) -> np.ndarray:
         raise LUTError(f"{name}: no file at {path}")
     if ext == "cube":
         check_cube(path)  # names the line of a non-finite or out-of-range value, which OCIO lets through
+    else:
+        check_numbers(path)  # the same for NaN, inf and beyond-32-bit numbers in the other text formats
     table = _read_in_child(path)
     if not np.isfinite(table).all():
         size = table.shape[0]

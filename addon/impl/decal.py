@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import random
+from collections.abc import Mapping
 
 import bpy
 import numpy as np
@@ -247,6 +248,8 @@ def _splat_image():
 
 def add_decal(scene, matrix, params):
     """A projector with ``matrix`` (its -Z is the projection direction) and its receivers. Returns the projector."""
+    _check_scene(scene)
+    matrix = _check_matrix(matrix)
     image = decal_image(params)  # checks first
     normal_image = _normal_image(params)
     (group,) = builder.build_all(DECAL.groups())
@@ -264,26 +267,74 @@ def add_decal(scene, matrix, params):
     return projector
 
 
+def _vector(value, what: str) -> Vector:
+    """Three finite numbers as a Vector, or ValueError naming the argument (before anything changes)."""
+    try:
+        numbers = [float(v) for v in value]
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be three numbers (x, y, z), not {value!r}") from None
+    if len(numbers) != 3 or not all(math.isfinite(v) for v in numbers):
+        raise ValueError(f"{what} must be three finite numbers (x, y, z), not {tuple(numbers)}")
+    return Vector(numbers)
+
+
+def _check_matrix(matrix) -> Matrix:
+    """A 4 x 4 placement of finite numbers whose axes span space (a projector needs a box), or ValueError."""
+    try:
+        matrix = Matrix(matrix)
+    except (TypeError, ValueError):
+        raise ValueError(f"matrix must be a 4 x 4 matrix, not {matrix!r}") from None
+    if len(matrix.row) != 4 or len(matrix.col) != 4 or not all(math.isfinite(v) for row in matrix for v in row):
+        raise ValueError("matrix must be a 4 x 4 matrix of finite numbers")
+    if abs(matrix.to_3x3().determinant()) < 1e-12:
+        raise ValueError("matrix has a zero scale (its axes are flat): the decal's box would have no volume")
+    return matrix
+
+
 def placement(point, normal, roll: float):
     """The e-book's AddDecal: at ``point`` moved SURFACE_OFFSET along ``normal``, projecting along -normal
-    (local -Z), turned by ``roll`` radians about the normal. A 4 x 4 Matrix."""
-    z = Vector(normal).normalized()
+    (local -Z), turned by ``roll`` radians about the normal. A 4 x 4 Matrix; ValueError for a point or normal that
+    is not three finite numbers, a zero normal, or a roll that is not a finite number."""
+    point = _vector(point, "point")
+    normal = _vector(normal, "normal")
+    if normal.length < 1e-9:
+        raise ValueError(f"normal must point somewhere: {tuple(normal)} has no direction")
+    try:
+        roll = float(roll)
+    except (TypeError, ValueError):
+        raise ValueError(f"roll must be a number of radians, not {roll!r}") from None
+    if not math.isfinite(roll):
+        raise ValueError(f"roll must be a finite number of radians, not {roll}")
+    z = normal.normalized()
     helper = Vector((0.0, 0.0, 1.0)) if abs(z.z) < 0.9 else Vector((1.0, 0.0, 0.0))
     x = helper.cross(z).normalized()
     y = z.cross(x)
     basis = Matrix((x, y, z)).transposed() @ Matrix.Rotation(roll, 3, "Z")
     matrix = basis.to_4x4()
-    matrix.translation = Vector(point) + SURFACE_OFFSET * z
+    matrix.translation = point + SURFACE_OFFSET * z
     return matrix
 
 
 def place_decal(scene, point, normal, params=None, roll=None):
     """Add a decal on a surface at ``point`` with ``normal`` (the e-book's AddDecal): a random roll about the
-    normal unless ``roll`` (radians) is given. For scripts; the click tool calls it too."""
+    normal unless ``roll`` (radians) is given. For scripts; the click tool calls it too.
+
+    Bad arguments (a NaN point, a zero normal, unknown or out-of-range parameters) raise ValueError or KeyError
+    naming them before anything changes."""
+    _check_scene(scene)
+    if params is not None and not isinstance(params, Mapping):
+        raise ValueError(f"params must be a dict of parameter values, not {params!r}")
     params = DECAL.resolve(params or {})
     if roll is None:
         roll = random.uniform(0.0, 2.0 * math.pi)
     return add_decal(scene, placement(point, normal, roll), params)
+
+
+def _check_scene(scene):
+    if not isinstance(scene, bpy.types.Scene):
+        raise ValueError(f"scene must be a bpy.types.Scene, not {scene!r}")
+    if scene.library is not None:
+        raise ValueError(f"scene {scene.name!r} is linked from another file and can't be changed here")
 
 
 def _apply(scene, objects, params):

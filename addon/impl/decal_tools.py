@@ -52,7 +52,10 @@ def handle_event(operator, context, event):
             params = DECAL.resolve(operator.values)
             DECAL.implementation.place_decal(context.scene, found[0], found[1], params)
         except (RecipeError, ValueError, KeyError) as exc:
-            operator.report({"ERROR"}, str(exc))
+            operator.report({"ERROR"}, str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))
+            return {"CANCELLED"}
+        except OSError as exc:  # an image file that went away or cannot be read: a line, not a traceback
+            operator.report({"ERROR"}, f"{operator.bl_label}: {exc.strerror or exc}")
             return {"CANCELLED"}
         operator.placed += 1
         return {"RUNNING_MODAL"}

@@ -8,9 +8,9 @@ import bpy
 import numpy as np
 
 from ..color import LUT_FILE_FORMATS, LUT_WRITE_FORMATS, lut, ocio
-from .. import applying, kinds, shading, stage
+from .. import applying, kinds, paths, shading, stage
 from ..recipes.lut import IMAGE_KEY, LUT_GRADING, STAGE, VIEW_TRANSFORM
-from ..registry import RecipeError
+from ..registry import ParamError, RecipeError
 
 
 def _stamp(path: str) -> str:
@@ -30,7 +30,7 @@ def read_table(path: str):
         try:
             return ocio.read(path)
         except lut.LUTError as exc:
-            raise RecipeError(str(exc)) from None
+            raise ParamError(str(exc)) from None
     image = _load_strip_image(path)
     try:
         return lut.strip_to_table(_pixels(image))
@@ -43,7 +43,8 @@ def _pixels(image):
     width, height = image.size
     buf = np.empty(width * height * 4, dtype=np.float32)
     image.pixels.foreach_get(buf)
-    return buf.reshape(height, width, 4)[..., :3].astype(np.float64)
+    with np.errstate(invalid="ignore"):  # a signalling NaN in a damaged float file: check_strip refuses it
+        return buf.reshape(height, width, 4)[..., :3].astype(np.float64)
 
 
 def _load_strip_image(path: str):
@@ -54,8 +55,13 @@ def _load_strip_image(path: str):
         lut.strip_size(*image.size)
     except lut.LUTError as exc:
         bpy.data.images.remove(image)
-        raise RecipeError(f"{name}: {exc}") from None
+        raise ParamError(f"{name}: {exc}") from None
     image.colorspace_settings.name = "Non-Color"
+    try:
+        lut.check_strip(_pixels(image), name)  # NaN or inf texels (a float EXR can hold them)
+    except lut.LUTError as exc:
+        bpy.data.images.remove(image)
+        raise ParamError(str(exc)) from None
     return image
 
 
@@ -96,22 +102,24 @@ def strip_image(params):
     return image, image.size[1]
 
 
-def export_lut(path: str, table) -> None:
-    """Write ``table`` as a strip image (.png: 8-bit like Unity's NeutralLUT.png; .exr: float) or a LUT file that
-    OpenColorIO bakes (.cube, .3dl, .csp, ...: ``LUT_WRITE_FORMATS``)."""
-    lower = path.lower()
-    if ocio.extension(path) in LUT_WRITE_FORMATS:
-        try:
-            ocio.write(path, table)
-        except lut.LUTError as exc:
-            raise RecipeError(str(exc)) from None
-        return
-    if not lower.endswith((".png", ".exr")):
-        raise RecipeError(f"{os.path.basename(path)}: write a .png or .exr strip, or a LUT file ("
-                          f"{', '.join('.' + e for e in LUT_WRITE_FORMATS)})")
+STRIP_EXTENSIONS = (".png", ".exr")  # strips Export LUT writes (8-bit like Unity's NeutralLUT.png, or float)
+
+
+def export_target(path: str, what: str = "Export LUT") -> str:
+    """``path`` (``//`` relative to the saved .blend) checked for writing a LUT (paths.output_file): a strip or a
+    LUT file OpenColorIO writes, in a folder that exists and can be written, never the open .blend file."""
+    try:
+        return paths.output_file(path, what, extensions=(*STRIP_EXTENSIONS, *("." + e for e in LUT_WRITE_FORMATS)),
+                                 base_dir=os.path.dirname(bpy.data.filepath) or None,
+                                 protect=[(bpy.data.filepath, paths.OPEN_BLEND)])
+    except paths.PathError as exc:
+        raise RecipeError(str(exc)) from None
+
+
+def _save_strip(path: str, table) -> None:
     strip = lut.table_to_strip(table)
     height, width = strip.shape[:2]
-    is_float = lower.endswith(".exr")
+    is_float = path.lower().endswith(".exr")
     image = bpy.data.images.new("URP LUT export", width, height, alpha=False, float_buffer=is_float)
     try:
         image.colorspace_settings.name = "Non-Color"
@@ -120,12 +128,41 @@ def export_lut(path: str, table) -> None:
         image.pixels.foreach_set(rgba.ravel())
         image.filepath_raw = path
         image.file_format = "OPEN_EXR" if is_float else "PNG"
-        try:
-            image.save()
-        except RuntimeError as exc:
-            raise RecipeError(f"{os.path.basename(path)}: cannot write it ({exc})") from None
+        image.save()
     finally:
         bpy.data.images.remove(image)
+
+
+def export_lut(path: str, table, what: str = "Export LUT") -> str:
+    """Write ``table`` as a strip image (.png: 8-bit like Unity's NeutralLUT.png; .exr: float) or a LUT file that
+    OpenColorIO bakes (.cube, .3dl, .csp, ...: ``LUT_WRITE_FORMATS``); returns the path written.
+
+    Everything is checked before anything is written (the path: ``export_target``; the table's shape and values);
+    the file is written beside the target and moved in when complete, so a failed write keeps the old file."""
+    path = export_target(path, what)
+    table = np.asarray(table, dtype=np.float64)
+    if table.ndim != 4 or table.shape[-1] != 3 or not table.shape[0] == table.shape[1] == table.shape[2]:
+        raise RecipeError(f"{what}: a 3D LUT table has shape (N, N, N, 3), not {table.shape}")
+    if not np.isfinite(table).all():
+        raise RecipeError(f"{what}: the LUT holds values that are not finite numbers")
+    name = os.path.basename(path)
+    try:
+        text = ocio.bake(table, ocio.extension(path)) if ocio.extension(path) in LUT_WRITE_FORMATS else None
+    except lut.LUTError as exc:
+        raise RecipeError(f"{name}: {exc}") from None
+    try:
+        with paths.replacing(path) as temp:
+            if text is not None:
+                with open(temp, "w", encoding="utf-8", newline="\n") as fh:
+                    fh.write(text)
+            else:
+                try:
+                    _save_strip(temp, table)
+                except RuntimeError as exc:  # Blender's image writer
+                    raise RecipeError(f"{name}: Blender cannot write it ({str(exc).replace(temp, path)})") from None
+    except OSError as exc:
+        raise RecipeError(f"{what}: {paths.os_error(exc, path)}") from None
+    return path
 
 
 def _finish(scene, node, params):

@@ -7,7 +7,7 @@ import os
 import bpy
 from bpy_extras.io_utils import ExportHelper
 
-from .. import color
+from .. import color, paths
 from ..registry import RecipeError, Tools
 from ..recipes.lut import LUT_GRADING
 
@@ -40,24 +40,29 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
         return False
 
     def execute(self, context):
-        path = bpy.path.abspath(self.filepath)
+        implementation = LUT_GRADING.implementation
         try:
+            # The path as typed: // is the saved .blend's folder (refused while unsaved), checked before reading.
+            path = implementation.export_target(self.filepath, self.bl_label)
             if self.source:
                 source = bpy.path.abspath(self.source)
                 if not os.path.isfile(source):
                     raise RecipeError(f"Source: no file at {source}")
-                table = LUT_GRADING.implementation.read_table(source)
-                if not LUT_GRADING.implementation.is_lut_file(path):
+                table = implementation.read_table(source)
+                if not implementation.is_lut_file(path):
                     n = table.shape[0]
                     if n not in color.STRIP_SIZES:
                         raise RecipeError(f"{os.path.basename(source)} is a {n}³ LUT: strips hold "
                                           f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a LUT file "
                                           "(.cube) instead")
             else:
-                table = LUT_GRADING.implementation.lut.look_table(self.look, int(self.size))
-            LUT_GRADING.implementation.export_lut(path, table)
+                table = implementation.lut.look_table(self.look, int(self.size))
+            implementation.export_lut(path, table, self.bl_label)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        except OSError as exc:  # anything the writer did not turn into a RecipeError: a line, not a traceback
+            self.report({"ERROR"}, f"{self.bl_label}: {paths.os_error(exc, self.filepath)}")
             return {"CANCELLED"}
         self.report({"INFO"}, f"Wrote {path} ({table.shape[0]}³ LUT)")
         return {"FINISHED"}

@@ -11,7 +11,7 @@ import numpy as np
 
 from ... import compat
 from ...node_groups import builder
-from .. import applying, kinds, stage
+from .. import applying, kinds, paths, stage
 from ..recipes.terrain import EXPORT_EXTENSIONS, MODIFIER, TERRAIN
 from ..registry import RecipeError
 
@@ -62,38 +62,57 @@ def unity_resample(grid):
     return np.array([np.interp(t, np.arange(n), c) for c in rows.T]).T
 
 
-def export_heightmap(ob, path: str) -> str:
+def export_target(path: str, what: str = "Export Heightmap") -> str:
+    """``path`` (``//`` relative to the saved .blend) checked for writing a heightmap (paths.output_file): a
+    .png or .raw in a folder that exists and can be written, never the open .blend file; RecipeError saying why."""
+    try:
+        return paths.output_file(path, what, extensions=EXPORT_EXTENSIONS,
+                                 base_dir=os.path.dirname(bpy.data.filepath) or None,
+                                 protect=[(bpy.data.filepath, paths.OPEN_BLEND)])
+    except paths.PathError as exc:
+        raise RecipeError(str(exc)) from None
+
+
+def _write_png(temp, pixels, res, path):
+    out = oiio.ImageOutput.create(temp)
+    written = out is not None and out.open(temp, oiio.ImageSpec(res, res, 1, oiio.UINT16)) and out.write_image(pixels)
+    if out is not None:
+        written = out.close() and written  # the file is complete only once closed (a full disk fails here)
+    if not written:
+        reason = (oiio.geterror() or "no reason given").replace(temp, path)
+        raise RecipeError(f"{os.path.basename(path)}: OpenImageIO cannot write it ({reason})")
+
+
+def export_heightmap(ob, path: str, what: str = "Export Heightmap") -> str:
     """Write the terrain's heightmap, normalised by Depth to 0..65535: .png (16-bit grey, Resolution², top row
-    = +Y) or .raw (16-bit little-endian, (Resolution + 1)², row 0 = -Y, as Unity's Import Raw reads it)."""
+    = +Y) or .raw (16-bit little-endian, (Resolution + 1)², row 0 = -Y, as Unity's Import Raw reads it).
+
+    ``path`` is checked first (``export_target``); the file is written beside it and moved in when complete, so
+    a failed write (a full disk) keeps the file that was there. RecipeError for anything that goes wrong."""
+    path = export_target(path, what)
+    if path.lower().endswith(".png") and oiio is None:
+        raise RecipeError("16-bit PNG export needs OpenImageIO in Blender's Python; export a .raw instead")
     grid, depth, _size, res = heights(ob)
     unit = np.clip(grid / depth if depth > 0 else np.zeros_like(grid), 0.0, 1.0)
-    lower = path.lower()
-    if lower.endswith(".raw"):
-        data = np.rint(unity_resample(unit) * 65535).astype("<u2")
-        try:
-            data.tofile(path)
-        except OSError as exc:
-            raise RecipeError(f"{os.path.basename(path)}: cannot write it ({exc})") from None
+    try:
+        with paths.replacing(path) as temp:
+            if path.lower().endswith(".raw"):
+                data = np.rint(unity_resample(unit) * 65535).astype("<u2").tobytes()
+                with open(temp, "wb") as fh:  # not ndarray.tofile: it does not report a failed flush (a full disk)
+                    fh.write(data)
+            else:
+                pixels = np.ascontiguousarray(np.rint(unit[::-1, :, None] * 65535).astype(np.uint16))  # top row first
+                _write_png(temp, pixels, res, path)
+    except OSError as exc:
+        raise RecipeError(f"{what}: {paths.os_error(exc, path)}") from None
+    if path.lower().endswith(".raw"):
         return f"{path}: {res + 1} x {res + 1} 16-bit little-endian RAW (Unity: Import Raw, Depth 16 Bit, Windows)"
-    if not lower.endswith(".png"):
-        raise RecipeError(f"{os.path.basename(path)}: export a .png or a .raw heightmap")
-    if oiio is None:
-        raise RecipeError("16-bit PNG export needs OpenImageIO in Blender's Python; export a .raw instead")
-    pixels = np.ascontiguousarray(np.rint(unit[::-1, :, None] * 65535).astype(np.uint16))  # rows: top (+Y) first
-    out = oiio.ImageOutput.create(path)
-    if out is None or not out.open(path, oiio.ImageSpec(res, res, 1, oiio.UINT16)):
-        raise RecipeError(f"{os.path.basename(path)}: cannot write it ({oiio.geterror()})")
-    out.write_image(pixels)
-    out.close()
     return f"{path}: {res} x {res} 16-bit PNG"
 
 
 def _check(scene, objects, params):
-    export = params["export"]
-    if export and not export.lower().endswith(EXPORT_EXTENSIONS):
-        raise RecipeError(f"Export: {os.path.basename(export)!r} is not a .png or .raw file")
-    if export and not os.path.isdir(os.path.dirname(os.path.abspath(export))):
-        raise RecipeError(f"Export: no folder {os.path.dirname(os.path.abspath(export))}")
+    if params["export"]:
+        export_target(params["export"], "export")  # the parameter was checked; this adds the open .blend file
 
 
 def _material_input(scene, ob, params):
@@ -110,7 +129,7 @@ def _export(scene, objects, params):
     if not params["export"]:
         return ""
     bpy.context.view_layer.update()
-    return "; wrote " + export_heightmap(objects[0], params["export"])
+    return "; wrote " + export_heightmap(objects[0], params["export"], "export")
 
 
 def _material():

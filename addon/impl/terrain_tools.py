@@ -5,6 +5,7 @@ from __future__ import annotations
 import bpy
 from bpy_extras.io_utils import ExportHelper
 
+from .. import paths
 from ..registry import RecipeError, Tools
 from ..recipes.terrain import TERRAIN
 
@@ -33,10 +34,13 @@ class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
         return False  # keep the extension typed (.png or .raw)
 
     def execute(self, context):
-        try:
-            message = TERRAIN.implementation.export_heightmap(context.active_object, bpy.path.abspath(self.filepath))
+        try:  # the path as typed: export_heightmap resolves // against the saved .blend (refused when unsaved)
+            message = TERRAIN.implementation.export_heightmap(context.active_object, self.filepath)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        except OSError as exc:  # anything the writer did not turn into a RecipeError: a line, not a traceback
+            self.report({"ERROR"}, f"{self.bl_label}: {paths.os_error(exc, self.filepath)}")
             return {"CANCELLED"}
         self.report({"INFO"}, f"Wrote {message}")
         return {"FINISHED"}

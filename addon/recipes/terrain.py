@@ -29,8 +29,9 @@ TERRAIN = register_recipe(
         tools="terrain_tools",
         specs=(specs.perlin_terrain,),
         extra_params=(
-            Param("export", "Export", "STRING", "",
-                  description="Also write the heightmap here after applying: a .png (16-bit) or .raw (Unity)"),
+            Param("export", "Export", "PATH", "", output=True, extensions=EXPORT_EXTENSIONS,
+                  description="Also write the heightmap here after applying: a .png (16-bit) or .raw (Unity); "
+                  "// is the .blend file's folder"),
         ),
     )
 )
