@@ -123,7 +123,7 @@ def _path_params():
     from conftest import _source_registry
 
     return [(r.id, p.id, p.extensions[0]) for r in _source_registry().recipes() for p in r.params
-            if p.type == "PATH" and p.extensions]
+            if p.type == "PATH" and p.extensions and not p.output]  # files read (an output is written: test_paths)
 
 
 def _counts():

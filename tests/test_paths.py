@@ -75,6 +75,10 @@ def test_output_parameter_rule(registry, tmp_path):
     one line saying why, a good one resolved."""
     p = registry.get("terrain_heightmap").param("export")
     assert (p.type, p.output, p.extensions) == ("PATH", True, (".png", ".raw"))
+    assert p.describe()["output"] is True  # --list --json says it is a file written
+    # The panel's and the redo panel's field is a file path (a file browser button).
+    assert bpy.context.scene.urp.terrain_heightmap.bl_rna.properties["export"].subtype == "FILE_PATH"
+    assert bpy.ops.urp.apply_terrain_heightmap.get_rna_type().properties["export"].subtype == "FILE_PATH"
     (tmp_path / "x.png").mkdir()
     (tmp_path / "file").write_text("x")
     os.mkfifo(tmp_path / "pipe.raw")
