@@ -112,8 +112,16 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def bake_params(context, recipe: registry.Recipe) -> dict:
+    """What Bake bakes: the values the recipe was last applied with in the scene (a script's, the redo panel's,
+    the CLI's), where the recipe keeps them; else the sidebar's. Sidebar edits take effect when applied."""
+    applied = recipe.hooks.applied(context.scene) if recipe.hooks.applied else None
+    return applied if applied is not None else properties.scene_params(context, recipe)
+
+
 class SCENE_OT_urp_bake(bpy.types.Operator):
-    """Bake the recipe's long work (simulations, probes) with progress; Esc cancels and keeps the previous bake"""
+    """Bake the recipe's long work (simulations, probes) with the values it was applied with, with progress; Esc
+    cancels and keeps the previous bake"""
 
     bl_idname = "urp.bake"
     bl_label = "Bake"
@@ -130,13 +138,13 @@ class SCENE_OT_urp_bake(bpy.types.Operator):
 
     def _start(self, context):
         self._recipe, bake = _hooked(self.recipe, "bake")
-        self._steps = bake(context.scene, properties.scene_params(context, self._recipe))
+        self._steps = bake(context.scene, bake_params(context, self._recipe))
 
     def execute(self, context):
         """Without a window (background mode, scripts): the whole bake, one line per step on stdout."""
         try:
             recipe, _bake = _hooked(self.recipe, "bake")
-            applying.run_bake(recipe, context.scene, properties.scene_params(context, recipe))
+            applying.run_bake(recipe, context.scene, bake_params(context, recipe))
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

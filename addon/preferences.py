@@ -1,11 +1,14 @@
-"""The add-on's preferences (Edit > Preferences > Add-ons > URP Cookbook): the opt-in node group asset library."""
+"""The add-on's preferences (Edit > Preferences > Add-ons > URP Cookbook): the opt-in node group asset library,
+and the Bake Limit (the largest bake the add-on starts)."""
 
 import bpy
 
 from . import assets
+from .sim import budget
 
-# Why the last switch-on failed, shown under the switch until the next try.
-_STATE = {"error": ""}
+# Why the last switch-on failed, shown under the switch until the next try; the CLI's --bake-limit for its run.
+_STATE = {"error": "", "bake_limit": None}
+WHERE_LIMIT = "Preferences > Add-ons > URP Cookbook > Bake Limit"
 
 
 def _toggled(self, context):
@@ -33,9 +36,18 @@ class URPCookbookPreferences(bpy.types.AddonPreferences):
         default=False,
         update=_toggled,
     )
+    bake_limit: bpy.props.FloatProperty(
+        name="Bake Limit (GB)",
+        description="The largest bake the add-on starts, in gigabytes: a simulation bake that would write more is "
+                    "refused before it starts, its size and time estimated in the message (raise this for a bigger "
+                    "one; the command line's --bake-limit sets it for one run)",
+        default=budget.DEFAULT_LIMIT_GB, min=budget.LIMIT_RANGE_GB[0], max=budget.LIMIT_RANGE_GB[1],
+        soft_min=0.1, soft_max=1000.0, precision=1,
+    )
 
     def draw(self, context):
         layout = self.layout
+        layout.prop(self, "bake_limit")
         layout.prop(self, "use_asset_library")
         if _STATE["error"]:
             layout.label(text=_STATE["error"], icon="ERROR")
@@ -54,6 +66,23 @@ def preferences():
     """This add-on's preferences, or None when it is not enabled (the package is imported by a script)."""
     addon = bpy.context.preferences.addons.get(assets.PACKAGE)
     return addon.preferences if addon is not None else None
+
+
+def bake_limit() -> tuple:
+    """(the bake limit in GB, where the user raises it) for bakes in this process: the CLI's --bake-limit for its
+    run, else the preference, else its default (the package imported by a script, not enabled)."""
+    if _STATE["bake_limit"] is not None:
+        return _STATE["bake_limit"], "--bake-limit GB"
+    prefs = preferences()
+    if prefs is not None:
+        return prefs.bake_limit, WHERE_LIMIT
+    return budget.DEFAULT_LIMIT_GB, "--bake-limit GB on the command line, or the add-on's Bake Limit preference"
+
+
+def set_bake_limit(gb) -> None:
+    """The bake limit of this run (scripts' --bake-limit), None for the preference's: a ValueError for a value
+    the preference could not hold."""
+    _STATE["bake_limit"] = None if gb is None else budget.check_limit(gb)
 
 
 def register():

@@ -67,6 +67,9 @@ class Hooks:
     # What a render farm needs of the recipe's bakes: an addon/farm.py BakeState per baked thing (where it is
     # stored, whether it is missing or stale); the sidebar, scripts/bake.py and scripts/farm.py read it.
     bake_states: Callable[[Scene], list] | None = None
+    # The parameters the recipe was last applied with in the scene (kept on what the apply made), or None: what the
+    # Bake button and scripts/bake.py bake, so a bake is of what was applied, not of the sidebar's later edits.
+    applied: Callable[[Scene], Params | None] | None = None
 
 
 @dataclass(frozen=True)

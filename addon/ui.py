@@ -46,8 +46,9 @@ def recipe_panel_class(entry):
                 row.operator("urp.bake", icon="RENDER_ANIMATION").recipe = recipe.id
             if hooks.clear:
                 row.operator("urp.clear", icon="TRASH").recipe = recipe.id
-        if hooks.status:
-            layout.label(text=hooks.status(context.scene), icon="INFO")
+        if hooks.status:  # a line each (a simulation's: what was applied, what is baked)
+            for line in hooks.status(context.scene).splitlines():
+                layout.label(text=line, icon="INFO")
         if hooks.bake:  # what a render farm needs: where the bake is stored, and a warning when it is not usable
             for text, warning in farm.panel_lines(context.scene, recipe):
                 layout.label(text=text, icon="ERROR" if warning else "FILE_BLEND")

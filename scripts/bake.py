@@ -6,13 +6,18 @@ farm runs before rendering, on a Blender that has the extension.
     python scripts/bake.py --blend shot.blend          # from a checkout, with the bpy module
 
 It bakes every recipe the file holds something to bake for (a simulation system, probe volumes), or only the
-``--recipe`` ones, each with the parameters of the file's sidebar settings (what the panel's Bake uses), one
-progress line per step, and saves the file (the bake goes into it, or into urp_bake/ next to it, as the recipe's
-Storage says). Inside Blender it uses the enabled URP Cookbook extension; run from a checkout without one, the
+``--recipe`` ones, each with the parameters it was applied with (the sidebar's settings where the file keeps no
+record: what the panel's Bake uses), one progress line per step, and saves the file (the bake goes into it, or
+into urp_bake/ next to it, as the recipe's Storage says). Inside Blender it uses the enabled URP Cookbook extension; run from a checkout without one, the
 checkout's package.
 
+Every bake is checked before the first starts: one over ``--bake-limit`` GB (default: the add-on's Bake Limit
+preference) or past the frames a bake can hold is refused with its estimated size and time. SIGTERM (a
+farm cancelling the task, a timeout) stops the bake: its staging is removed, the previous bake is kept, the file
+is not saved.
+
 Exit status: 0 done (or nothing to bake), 1 the bake failed (the recipe's error on stderr, one line), 2 bad
-arguments.
+arguments or a bake over the limit, 143 stopped by SIGTERM.
 """
 
 from __future__ import annotations
@@ -45,6 +50,8 @@ def parse(argv):
     parser.add_argument("--blend", help="the file to bake (default: the file Blender opened)")
     parser.add_argument("--recipe", action="append", default=[], help="bake only this recipe (repeatable)")
     parser.add_argument("--no-save", action="store_true", help="bake without saving the file (a check)")
+    parser.add_argument("--bake-limit", type=float, metavar="GB",
+                        help="refuse a bake that would write more than this (default: the Bake Limit preference)")
     args = parser.parse_args(argv)
     if args.blend and not pathlib.Path(args.blend).is_file():
         raise ArgumentError(f"--blend {args.blend!r} is not a file")
@@ -69,6 +76,17 @@ def find_package():
     return None
 
 
+def _on_sigterm():
+    """SIGTERM raises the package's ``Terminated`` wherever the bake is, so it cleans up (addon/sim/stop.py). Set
+    before the package loads: the handler is the package's own once it is found."""
+    import signal
+
+    def early(signum, frame):  # before the package is loaded: nothing of ours to clean up yet
+        raise SystemExit(128 + 15)
+
+    signal.signal(signal.SIGTERM, early)
+
+
 _REGISTERED = []  # the checkout's package when this registered it: unregistered at the end (4.5's bpy module
 # hangs at exit with classes of ours still registered)
 
@@ -88,10 +106,18 @@ def main(argv=None) -> int:
               "install it on the workers that bake", file=sys.stderr, flush=True)
         return 1
     registry = import_module(f"{package.__name__}.addon.registry")
+    preferences = import_module(f"{package.__name__}.addon.preferences")
+    operators = import_module(f"{package.__name__}.addon.operators")
+    budget = import_module(f"{package.__name__}.addon.sim.budget")
+    stop = import_module(f"{package.__name__}.addon.sim.stop")
     farm = import_module(f"{package.__name__}.addon.farm")
-    properties = import_module(f"{package.__name__}.addon.properties")
-    applying = import_module(f"{package.__name__}.addon.applying")
+    stop.on_sigterm()
     try:
+        if args.bake_limit is not None:
+            try:
+                preferences.set_bake_limit(args.bake_limit)
+            except ValueError as exc:
+                raise ArgumentError(str(exc)) from None
         recipes = []
         for rid in args.recipe:
             try:
@@ -120,17 +146,37 @@ def main(argv=None) -> int:
     if not recipes:
         print(f"nothing to bake in {bpy.data.filepath}", flush=True)
         return 0
-    for n, recipe in enumerate(recipes, 1):
-        print(f"[{n}/{len(recipes)}] baking {recipe.id} in the scene {scene.name!r}", flush=True)
-        try:
-            params = properties.scene_params(bpy.context, recipe)
-            applying.run_bake(recipe, scene, params, report=lambda line: print("       " + line, flush=True))
-        except (registry.RecipeError, ValueError, KeyError) as exc:
-            print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
-            return 1
-        except Exception as exc:  # a farm needs a status and the reason, not a traceback
-            print(f"{PROG}: error: {recipe.id}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-            return 1
+    # Every bake's checks first (the bake hooks check when called, and start work on their first step), so a bake
+    # over the limit is refused before any other runs.
+    baking = []
+    try:
+        for recipe in recipes:
+            try:
+                baking.append((recipe, recipe.hooks.bake(scene, operators.bake_params(bpy.context, recipe))))
+            except budget.BakeTooLarge as exc:
+                print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
+                return 2
+            except (registry.RecipeError, ValueError, KeyError) as exc:
+                print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
+                return 1
+        for n, (recipe, steps) in enumerate(baking, 1):
+            print(f"[{n}/{len(recipes)}] baking {recipe.id} in the scene {scene.name!r}", flush=True)
+            try:
+                for done, total, text in steps:
+                    print(f"       [{done}/{total}] {text}", flush=True)
+            except (registry.RecipeError, ValueError, KeyError) as exc:
+                print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
+                return 1
+            except Exception as exc:  # a farm needs a status and the reason, not a traceback
+                print(f"{PROG}: error: {recipe.id}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
+                return 1
+    except stop.Terminated:
+        print(f"{PROG}: error: stopped by SIGTERM: the bake's staging is removed, the previous bake kept, "
+              f"{bpy.data.filepath} not saved", file=sys.stderr, flush=True)
+        return stop.EXIT_CODE
+    finally:
+        for _recipe, steps in baking:
+            steps.close()
     for state in farm.states(scene):
         where = f" ({state.folder})" if state.folder else ""
         print(f"       {state.recipe}: {state.name} baked {state.where}{where}"
@@ -147,6 +193,7 @@ def main(argv=None) -> int:
 
 
 def run(argv=None) -> int:
+    _on_sigterm()
     try:
         return main(argv)
     finally:

@@ -59,6 +59,21 @@ def _recipe_help(registry):
     return "\n".join(lines)
 
 
+def _bake_arguments(args):
+    """--bake-limit (this run's Bake Limit) and a bake's frame count, checked before any work (the size is checked
+    by the bake itself, before it starts: addon/sim/budget.py)."""
+    from importlib import import_module
+
+    pkg = _package.load().__name__
+    budget = import_module(f"{pkg}.addon.sim.budget")
+    try:
+        import_module(f"{pkg}.addon.preferences").set_bake_limit(args.bake_limit)
+        if args.recipe.hooks.bake and {"frame_start", "frame_end"} <= set(args.params):
+            budget.check_frames(args.params["frame_start"], args.params["frame_end"])
+    except ValueError as exc:
+        raise ArgumentError(str(exc)) from None
+
+
 def parse(argv, registry, opened=""):
     parser = _Parser(
         prog="render.py",
@@ -73,6 +88,8 @@ def parse(argv, registry, opened=""):
     parser.add_argument("--samples", type=int, help="render samples")
     parser.add_argument("--resolution", help="WxH in pixels")
     parser.add_argument("--frame", type=int, help="frame to render")
+    parser.add_argument("--bake-limit", type=float, metavar="GB",
+                        help="refuse a bake that would write more than this (default: the Bake Limit preference)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="set a recipe parameter")
     parser.add_argument("--blend", help="apply the recipe to this file's selected meshes (all if none selected)")
     parser.add_argument("--out", help="output image path (.png, .exr, .jpg, .tif)")
@@ -132,6 +149,7 @@ def parse(argv, registry, opened=""):
                                 f"(frame_start {args.params['frame_start']})")
         end = max(args.frame, args.params["frame_end"]) if "frame_end" in values else args.frame
         args.params = args.recipe.resolve({**values, "frame_end": end}, base_dir)
+    _bake_arguments(args)
     if not args.out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
     args.out = pathlib.Path(args.out).resolve()
@@ -251,6 +269,8 @@ def main(argv=None) -> int:
     from importlib import import_module
 
     registry = import_module(f"{pkg.__name__}.addon").load()  # the declarations only: no bpy yet
+    budget, stop = (import_module(f"{pkg.__name__}.addon.sim.{name}") for name in ("budget", "stop"))
+    stop.on_sigterm()  # a farm's or timeout's SIGTERM stops a bake cleanly (its staging removed): exit 143
     argv = sys.argv if argv is None else argv
     script_args = _script_args(argv)
     try:
@@ -273,6 +293,13 @@ def main(argv=None) -> int:
         return 0
     try:
         run(args, registry)
+    except stop.Terminated:
+        print("render.py: error: stopped by SIGTERM (a bake's staging is removed, the previous bake kept)",
+              file=sys.stderr, flush=True)
+        return stop.EXIT_CODE
+    except budget.BakeTooLarge as exc:  # refused by the bake's estimate before it started
+        print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
+        return 2
     except ArgumentError as exc:
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 2

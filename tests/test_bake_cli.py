@@ -102,3 +102,124 @@ def test_bad_arguments_exit_with_one_line_and_change_nothing(tmp_path):
         assert len(lines) == 1 and message in lines[0], (args, run.stderr[-1000:])
         assert "Traceback" not in run.stderr, (args, run.stderr[-1000:])
     assert junk.read_bytes() == b"not a blend file"
+
+
+RENDER = str(ROOT / "scripts" / "render.py")
+
+
+def _applied_file(blend, values, sidebar=None, homefile="use_empty=True"):
+    """A saved file with particles applied with ``values`` (a script's apply), its sidebar set to ``sidebar``."""
+    _python(f"""
+bpy.ops.wm.read_homefile({homefile})
+applying = import_module(pkg.__name__ + ".addon.applying")
+recipe = registry.get("particles")
+applying.apply_recipe(recipe, bpy.context.scene, [], recipe.resolve({values!r}))
+for key, value in {(sidebar or {})!r}.items():
+    setattr(bpy.context.scene.urp.particles, key, value)
+bpy.ops.wm.save_as_mainfile(filepath={str(blend)!r})
+print("[]")
+""")
+
+
+def _frames(folder):
+    """{frame file: point count} of a bake folder, read from its meta files."""
+    out = {}
+    for name in sorted((folder / "meta").iterdir()):
+        item = next(iter(json.loads(name.read_text())["items"].values()))
+        out[name.stem] = item["data"]["pointcloud"]["num_points"]
+    return out
+
+
+def test_bake_cli_bakes_the_values_applied_not_the_sidebars(tmp_path):
+    blend = tmp_path / "shot.blend"
+    _applied_file(blend, {"count": 200, "frame_end": 4, "storage": "DISK"},
+                  sidebar={"count": 300, "frame_end": 6, "storage": "DISK"})
+    run = subprocess.run([sys.executable, BAKE, "--blend", str(blend)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert "[4/4] frame 4: 200 particles" in run.stdout, run.stdout
+    assert _frames(tmp_path / "urp_bake" / "URP_Particles") == {f"{f:05d}_00000": 200 for f in range(1, 5)}
+
+
+def test_render_cli_bakes_the_values_it_set(tmp_path):
+    blend = tmp_path / "shot.blend"
+    _applied_file(blend, {"count": 10, "frame_end": 2}, homefile="")  # the startup file's camera and light
+    run = subprocess.run([sys.executable, RENDER, "--blend", str(blend), "--recipe", "particles", "--set", "count=200",
+                          "--set", "frame_end=4", "--set", "storage=DISK", "--engine", "cycles", "--samples", "1",
+                          "--resolution", "32x32", "--out", str(tmp_path / "p.png")],
+                         capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert _frames(tmp_path / "urp_bake" / "URP_Particles") == {f"{f:05d}_00000": 200 for f in range(1, 5)}
+
+
+def test_bakes_over_the_limit_or_past_a_bakes_frames_are_refused_with_one_line(tmp_path):
+    blend = tmp_path / "shot.blend"
+    _applied_file(blend, {"count": 200_000, "frame_end": 10, "storage": "DISK"})
+    saved = blend.read_bytes()
+    cases = [
+        ([BAKE, "--blend", str(blend), "--bake-limit", "0.01"],
+         "The bake would write 32 MB (200,000 particles x 10 frames x 3.2 MB a frame = 32 MB, about"),
+        ([BAKE, "--blend", str(blend), "--bake-limit", "nan"], "--bake-limit must be between 0.001 and 100000 GB"),
+        ([RENDER, "--recipe", "particles", "--frame", "1048574", "--out", str(tmp_path / "x.png")],
+         "(1,048,574 frames) is past the 100,000 frames a bake can hold"),
+        ([RENDER, "--recipe", "flocking", "--bake-limit", "-1", "--out", str(tmp_path / "x.png")],
+         "--bake-limit must be between"),
+        ([RENDER, "--blend", str(blend), "--recipe", "particles", "--set", "count=200000", "--set", "frame_end=10",
+          "--bake-limit", "0.01", "--out", str(tmp_path / "x.png")], "over the bake limit of 10 MB"),
+    ]
+    for args, message in cases:
+        run = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=300)
+        errors = [line for line in run.stderr.splitlines() if ": error:" in line]
+        assert run.returncode == 2, (args, run.stdout[-1000:], run.stderr[-1000:])
+        assert len(errors) == 1 and message in errors[0], (args, run.stderr[-1000:])
+        assert "Traceback" not in run.stderr, run.stderr[-1000:]
+    assert blend.read_bytes() == saved and not (tmp_path / "urp_bake").exists() and not (tmp_path / "x.png").exists()
+
+
+def _tree(folder):
+    """{relative path: bytes} of every file under ``folder``."""
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def test_a_bake_killed_by_sigterm_leaves_no_staging_and_keeps_the_previous_bake(tmp_path):
+    import os
+    import signal
+    import time
+
+    blend = tmp_path / "shot.blend"
+    _applied_file(blend, {"count": 2000, "frame_end": 3, "storage": "DISK"})
+    run = subprocess.run([sys.executable, BAKE, "--blend", str(blend)], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    previous = _tree(tmp_path / "urp_bake")
+    assert len(previous) == 6
+    # Applied again for a long bake (100,000 particles, 2,000 frames: 3.2 GB), killed as a farm does: SIGTERM to
+    # the task's process group (bake.py and its simulation process), a few frames in.
+    _python(f"""
+bpy.ops.wm.open_mainfile(filepath={str(blend)!r})
+applying = import_module(pkg.__name__ + ".addon.applying")
+recipe = registry.get("particles")
+applying.apply_recipe(recipe, bpy.context.scene, [], recipe.resolve({{"count": 100000, "frame_end": 2000,
+                                                                     "storage": "DISK", "seed": 4}}))
+bpy.ops.wm.save_mainfile()
+print("[]")
+""")
+    saved = blend.read_bytes()
+    for target in ("group", "bake.py"):
+        bake = subprocess.Popen([sys.executable, BAKE, "--blend", str(blend)], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
+        for line in bake.stdout:
+            if "[3/2000] frame 3:" in line:
+                break
+        staged = [p.name for p in (tmp_path / "urp_bake").iterdir() if p.name.startswith(".staging-")]
+        assert staged, "the bake stages next to where it goes"
+        if target == "group":
+            os.killpg(bake.pid, signal.SIGTERM)
+        else:  # bake.py alone: it stops its simulation process itself
+            bake.send_signal(signal.SIGTERM)
+        _out, err = bake.communicate(timeout=60)
+        assert bake.returncode == 143, (target, bake.returncode, err[-2000:])
+        errors = [line for line in err.splitlines() if ": error:" in line]
+        assert len(errors) == 1 and "stopped by SIGTERM" in errors[0] and "Traceback" not in err, err[-2000:]
+        time.sleep(1.0)  # no process of the bake is left writing
+        assert _tree(tmp_path / "urp_bake") == previous, target
+        assert sorted(p.name for p in (tmp_path / "urp_bake").iterdir()) == ["URP_Particles"]
+        assert blend.read_bytes() == saved

@@ -131,7 +131,7 @@ def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, apply
     applying.run_bake(recipe, bpy.context.scene, params, report=lambda line: None)
     assert sorted(os.listdir(tmp_path / "urp_bake")) == ["Sparks"]
     applying.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "storage": "PACKED"}), report=lambda line: None)
-    assert os.listdir(tmp_path / "urp_bake") == []
+    assert not (tmp_path / "urp_bake").exists()  # staged beside the file, packed, and nothing left beside it
     assert np.array_equal(_cloud(_system(bpy.context.scene, "particles"), 5, "position")["position"],
                           baked["position"])
 
@@ -311,9 +311,10 @@ def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, applying,
     assert status(fresh) == "No system yet: Apply to Scene creates Flocking"
     params = recipe.resolve({"count": 50, "frame_end": 5})
     applying.apply_recipe(recipe, fresh, [], params)
-    assert status(fresh) == "URP Flock: not baked"
+    applied = "Applied: 50 boids, frames 1-5 (bake: 8.03 kB)"  # 5 frames of 50 positions and headings, and meta
+    assert status(fresh).splitlines() == [applied, "URP Flock: not baked"]
     applying.run_bake(recipe, fresh, params, report=lambda line: None)
-    assert status(fresh) == "URP Flock: frames 1-5 baked, in .blend"
+    assert status(fresh).splitlines() == [applied, "URP Flock: frames 1-5 baked, in .blend"]
     # Applying again changes the drawing and keeps the bake.
     before = _instances(_system(fresh, "flocking"), 3)
     applying.apply_recipe(recipe, fresh, [], recipe.resolve({**params, "bird_scale": 2.0}))
@@ -321,7 +322,7 @@ def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, applying,
     assert len(after) == 50 and np.allclose(after[:, :3, :3], 2.0 * before[:, :3, :3], atol=1e-6)
     assert np.array_equal(after[:, :3, 3], before[:, :3, 3])
     bpy.ops.urp.clear(recipe="flocking")
-    assert status(fresh) == "URP Flock: not baked"
+    assert status(fresh).splitlines()[1] == "URP Flock: not baked"
     assert len(_instances(_system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too
 
 

@@ -3,6 +3,7 @@ no velocity, nothing turns NaN even on the target, the count holds, the colours 
 compiled (numba) path gives the numpy path's result."""
 
 import importlib
+import pathlib
 
 import numpy as np
 import pytest
@@ -216,3 +217,56 @@ for name in ("particle_step", "hashed_sums", "dense_sums"):
                      for run in runs)
     assert all(misses != "0" for _hits, misses in first.values()), first
     assert all(hits != "0" and misses == "0" for hits, misses in second.values()), second
+
+
+def _worker(job):
+    """The simulation process as the add-on starts it (addon/sim/worker.py by path), ``job`` on its stdin."""
+    import json
+    import os
+    import subprocess
+    import sys
+    import tempfile
+
+    pkg = source_package()
+    worker = importlib.import_module(f"{pkg.__name__}.addon.sim.worker")
+    env = {**os.environ, "NUMBA_CACHE_DIR": os.path.join(tempfile.gettempdir(), "urp_test_numba_cache")}
+    process = subprocess.Popen([sys.executable, "-c", worker.BOOT, str(pathlib.Path(worker.__file__).parent)],
+                               stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               env=env)
+    process.stdin.write(json.dumps(job))
+    process.stdin.close()
+    return process
+
+
+def _long_job(staging):
+    frames = list(range(1, 5001))
+    return {"kind": "particles", "frames": frames, "dt": DT, "count": 20_000, "seed": 0, "staging": str(staging),
+            "names": {"life": "life", "heading": "heading", "frame": "frame"}, "targets": [[0.0, 0.0]] * len(frames)}
+
+
+def test_the_simulation_process_stopped_by_sigterm_removes_its_staging(tmp_path):
+    import signal
+
+    staging = tmp_path / ".staging-host-1-abc"
+    process = _worker(_long_job(staging))
+    for line in process.stdout:
+        if line.startswith("FRAME 3 "):
+            break
+    assert (staging / "meta").is_dir()
+    process.send_signal(signal.SIGTERM)
+    process.stdout.read()
+    assert process.wait(timeout=30) == 143, process.stderr.read()[-2000:]
+    assert not staging.exists()
+
+
+def test_the_simulation_process_whose_blender_is_gone_removes_its_staging(tmp_path):
+    """Blender killed outright (SIGKILL: no cleanup of its own): its end of the progress pipe closes, and the
+    simulation process stops at its next frame instead of writing on."""
+    staging = tmp_path / ".staging-host-2-def"
+    process = _worker(_long_job(staging))
+    for line in process.stdout:
+        if line.startswith("FRAME 3 "):
+            break
+    process.stdout.close()
+    assert process.wait(timeout=30) == 1, process.stderr.read()[-2000:]
+    assert not staging.exists()

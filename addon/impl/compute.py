@@ -12,9 +12,11 @@ import json
 import math
 import os
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
+import time
 
 import bpy
 import numpy as np
@@ -22,14 +24,15 @@ import numpy as np
 from ... import compat
 from ...node_groups import builder
 from ...node_groups import compute as specs
-from .. import applying, farm, ownership, shading, stage
+from .. import applying, farm, ownership, preferences, properties, shading, stage
 from ..recipes.compute import BIRD_COLOR, FLOCKING, PARTICLES, SKINNED, STORAGE
 from ..registry import Hooks, RecipeError
 from ..sim import bird as bird_sim
-from ..sim import flocking, worker
+from ..sim import budget, flocking, stop, worker
 
 TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
 BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set when a bake goes in
+APPLIED_KEY = "urp_applied"  # on a system: JSON of the parameters it was last applied with (what Bake bakes)
 ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", or "poses <count>"
 BAKE_FOLDER = "urp_bake"  # next to the .blend: one folder per system
 DEMO_PARTICLES = 250_000  # the gallery's ParticleFun: a quarter of the default, to keep the baked demo file small
@@ -65,6 +68,41 @@ def _make_system(scene, recipe, name, group, values):
         scene.collection.objects.link(ob)
     shading.group_modifier(ob, group, name, values)
     return ob
+
+
+def _record(ob, params) -> None:
+    """Keep on the system what it was applied with: Bake bakes these (not the sidebar's values, which take
+    effect when applied), and the sidebar shows them."""
+    ob[APPLIED_KEY] = json.dumps({k: list(v) if isinstance(v, tuple) else v for k, v in params.items()})
+
+
+def _applied(recipe):
+    """The ``applied`` hook: the parameters the scene's system was last applied with, checked again (None: no
+    system, or one applied by an add-on that kept no record)."""
+
+    def applied(scene):
+        ob = system(scene, recipe.id)
+        try:
+            stored = json.loads(ob[APPLIED_KEY]) if ob is not None and APPLIED_KEY in ob else None
+        except (TypeError, ValueError):
+            return None
+        if not isinstance(stored, dict):
+            return None
+        known = {p.id for p in recipe.params}
+        params = recipe.resolve({k: v for k, v in stored.items() if k in known}, properties.base_dir())
+        if recipe is PARTICLES:
+            params["target"] = ""  # the target it was applied with (TARGET_KEY) even if renamed since
+        return params
+
+    return applied
+
+
+def applied_line(recipe, params, layout=None) -> str:
+    """The sidebar's line for what was applied: "Applied: 200 particles, frames 1-4 (bake: 14.5 kB)"."""
+    what = "particles" if recipe is PARTICLES else "boids"
+    est = _estimate(recipe, params, layout)
+    return (f"Applied: {params['count']:,} {what}, frames {params['frame_start']}-{params['frame_end']} "
+            f"(bake: {budget.size(est.bytes)})")
 
 
 def _hidden_object(name, data, recipe_id, role):
@@ -118,6 +156,7 @@ def _apply_particles(scene, objects, params):
     ob = _make_system(scene, PARTICLES, "URP Particles", draw,
                       {**PARTICLES.socket_values(params), "Material": material})
     ob[TARGET_KEY] = target
+    _record(ob, params)
     return (f"URP Particles: {params['count']:,} particles pulled towards {target.name}; Bake simulates frames "
             f"{params['frame_start']}-{params['frame_end']}")
 
@@ -139,7 +178,8 @@ def _apply_flock(recipe):
             count = _pose_count(scene, params)
             values["Poses"] = _hidden_object(f"URP Bird Poses ({count})", lambda: _pose_mesh(count), recipe.id,
                                              f"poses {count}")
-        _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
+        _record(_make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values),
+                params)
         flap = f", the flap baked into {count} poses" if skinned else ""
         return (f"{recipe.title}: {params['count']:,} boids{flap}; Bake simulates frames "
                 f"{params['frame_start']}-{params['frame_end']}")
@@ -219,19 +259,90 @@ def _drop_folder(directory: str, keep: str) -> None:
     shutil.rmtree(bpy.path.abspath(directory), ignore_errors=True)
 
 
-def _staging(ob, params) -> str:
-    """A new folder for the frames being baked: beside the final folder for DISK (so it moves in at once)."""
+# A staging folder's name says whose it is: "<prefix><host>-<pid>-<random>". Staging left by a bake that was
+# killed (its process gone) is removed by the next bake; another machine's (a farm's shared folder) once it has
+# not changed for STALE_AFTER seconds.
+STAGING_PREFIX = {"DISK": ".staging-", "TEMP": "urp_bake_staging-"}
+STALE_AFTER = 24 * 3600
+
+
+def _staging_parent(params):
+    """Where the bake's frames are staged, and the prefix of staging folders there: beside the bake's folder
+    (urp_bake/ next to the .blend), also for a bake that is then packed into a saved file; an unsaved file's
+    packed bake has only the temporary folder."""
+    if bpy.data.filepath:
+        return bpy.path.abspath(f"//{BAKE_FOLDER}"), STAGING_PREFIX["DISK"]
     if params["storage"] == "DISK":
-        if not bpy.data.filepath:
-            raise RecipeError("Save the .blend file first: a bake next to it needs its folder (or choose "
-                              "Storage: In .blend)")
-        parent = os.path.dirname(bpy.path.abspath(_folder(ob)))
+        raise RecipeError("Save the .blend file first: a bake next to it needs its folder (or choose "
+                          "Storage: In .blend)")
+    return tempfile.gettempdir(), STAGING_PREFIX["TEMP"]
+
+
+def _alive(host: str, pid: int, path: str) -> bool:
+    """Whether the bake that made a staging folder may still run: its process on this machine, else the folder
+    changed in the last STALE_AFTER seconds."""
+    if host == socket.gethostname() and os.name != "nt":  # Windows' os.kill(pid, 0) would end the process
         try:
-            os.makedirs(parent, exist_ok=True)
-            return tempfile.mkdtemp(prefix=".staging_", dir=parent)
-        except OSError as exc:
-            raise RecipeError(f"Cannot write the bake next to the .blend file: {exc}") from None
-    return tempfile.mkdtemp(prefix="urp_bake_")
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        except OSError:  # another user's process: alive
+            return True
+        return True
+    try:
+        changed = max(os.stat(os.path.join(path, d)).st_mtime for d in ("", "meta") if os.path.isdir(os.path.join(path, d)))
+    except (OSError, ValueError):
+        return False
+    return time.time() - changed < STALE_AFTER
+
+
+def _remove_stale(parent: str, prefix: str) -> list:
+    """Remove what killed bakes left in ``parent``: their staging folders, and a bake folder's ".previous" copy
+    (the bake it replaces, kept during the swap: put back where the swap did not finish). Returns what went."""
+    removed = []
+    try:
+        names = os.listdir(parent)
+    except OSError:
+        return removed
+    for name in names:
+        path = os.path.join(parent, name)
+        if name.startswith(prefix) and os.path.isdir(path):
+            host, _, rest = name[len(prefix):].rpartition("-")[0].rpartition("-")
+            try:
+                pid = int(rest)
+            except ValueError:
+                continue
+            if not _alive(host, pid, path):
+                shutil.rmtree(path, ignore_errors=True)
+                removed.append(name)
+        elif prefix == STAGING_PREFIX["DISK"] and name.endswith(".previous") and os.path.isdir(path):
+            final = path[: -len(".previous")]
+            if os.path.isdir(final):
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                os.replace(path, final)
+            removed.append(name)
+    return removed
+
+
+def _staging(params) -> str:
+    """A new folder for the frames being baked, next to where the bake goes (so a DISK bake moves in at once, and
+    a killed bake's staging is found and removed by the next one)."""
+    parent, prefix = _staging_parent(params)
+    try:
+        os.makedirs(parent, exist_ok=True)
+        _remove_stale(parent, prefix)
+        return tempfile.mkdtemp(prefix=f"{prefix}{socket.gethostname()}-{os.getpid()}-", dir=parent)
+    except OSError as exc:
+        raise RecipeError(f"Cannot write the bake next to the .blend file: {exc}") from None
+
+
+def _drop_empty(parent: str) -> None:
+    """Remove urp_bake/ next to the .blend when a packed bake leaves it empty."""
+    try:
+        os.rmdir(parent)
+    except OSError:
+        pass
 
 
 def _targets(scene, ob, target, frames) -> list:
@@ -271,6 +382,13 @@ def _job(recipe, scene, ob, params, frames) -> dict:
     return job
 
 
+def _estimate(recipe, params, layout=None) -> budget.Estimate:
+    """What baking ``params`` writes (``budget``: exactly the bytes addon/sim/bakefile.py writes) and takes."""
+    names = {"life": specs.LIFE, "heading": specs.HEADING, "frame": specs.FRAME}
+    return budget.estimate("particles" if recipe is PARTICLES else "flock", params["count"], params["frame_start"],
+                           params["frame_end"], names, skinned=recipe is SKINNED, layout=layout)
+
+
 def _worker(job):
     """Start the simulation process: Blender's Python running addon/sim/worker.py on ``job``. Returns the
     process and the file its error output goes to."""
@@ -290,45 +408,55 @@ def _worker(job):
 
 
 def _baker(recipe):
-    """The bake hook: the worker simulates and writes each frame into the staging folder, one progress step per
-    frame; after the last, the frames go in as the bake. Closing it early stops the worker and keeps the
-    previous bake."""
+    """The bake hook: every check when called (no system, no saved file for a bake next to it, a bake over the
+    limit: ``budget``), then the steps: the worker simulates and writes each frame into the staging folder, one
+    progress step per frame; after the last, the frames go in as the bake. Closing it early (Esc, SIGTERM) stops
+    the worker, removes the staging and keeps the previous bake."""
 
     def bake(scene, params):
         ob, mod = _require_system(scene, recipe)
+        layout = compat.bake_layout(_bake_node(mod))
+        budget.check(_estimate(recipe, params, layout), *preferences.bake_limit(), first=params["frame_start"])
+        _staging_parent(params)
         frames = range(params["frame_start"], params["frame_end"] + 1)
-        job = _job(recipe, scene, ob, params, frames)
-        job["layout"] = compat.bake_layout(_bake_node(mod))
-        staging = _staging(ob, params)
-        job["staging"] = staging
-        committed, process, errors = False, None, None
-        try:
-            process, errors = _worker(job)
-            for line in process.stdout:
-                kind, _, rest = line.rstrip("\n").partition(" ")
-                if kind == "FRAME":
-                    done, total, text = rest.split(" ", 2)
-                    yield int(done), int(total), f"frame {frames[int(done) - 1]}: {text}"
-                elif kind == "ERROR":
-                    raise RecipeError(f"The simulation failed: {rest}")
-            if process.wait() != 0:
-                errors.seek(0)
-                last = (errors.read().strip().splitlines() or ["no message"])[-1]
-                raise RecipeError(f"The simulation stopped (exit {process.returncode}): {last}")
-            _commit(ob, mod, staging, params)
-            committed = True
-        finally:
-            if process is not None and process.poll() is None:
-                process.kill()
-                process.wait()
-            if process is not None:
-                process.stdout.close()
-            if errors is not None:
-                errors.close()
-            if not committed:
-                shutil.rmtree(staging, ignore_errors=True)
+        job = {**_job(recipe, scene, ob, params, frames), "layout": layout}
+        return _steps(ob, mod, params, frames, job)
 
     return bake
+
+
+def _steps(ob, mod, params, frames, job):
+    """The bake's steps (``_baker``), its job checked."""
+    staging = job["staging"] = _staging(params)
+    committed, process, errors = False, None, None
+    try:
+        process, errors = _worker(job)
+        for line in process.stdout:
+            kind, _, rest = line.rstrip("\n").partition(" ")
+            if kind == "FRAME":
+                done, total, text = rest.split(" ", 2)
+                yield int(done), int(total), f"frame {frames[int(done) - 1]}: {text}"
+            elif kind == "ERROR":
+                raise RecipeError(f"The simulation failed: {rest}")
+        if process.wait() != 0:
+            errors.seek(0)
+            last = (errors.read().strip().splitlines() or ["no message"])[-1]
+            raise RecipeError(f"The simulation stopped (exit {process.returncode}): {last}")
+        with stop.critical():  # a SIGTERM now stops the run once the bake is in place, not half way
+            _commit(ob, mod, staging, params)
+            committed = True
+    finally:
+        if process is not None and process.poll() is None:
+            process.kill()
+            process.wait()
+        if process is not None:
+            process.stdout.close()
+        if errors is not None:
+            errors.close()
+        if not committed:
+            shutil.rmtree(staging, ignore_errors=True)
+        if bpy.data.filepath and params["storage"] == "PACKED":
+            _drop_empty(os.path.dirname(staging))
 
 
 def _clear(recipe):
@@ -352,9 +480,16 @@ def _status(recipe):
             return f"No system yet: Apply to Scene creates {recipe.title}"
         baked = ob.get(BAKED_KEY, "").split()
         if len(baked) != 3:
-            return f"{ob.name}: not baked"
-        where = dict((k, v) for k, v, _d in STORAGE)[baked[2]].lower()
-        return f"{ob.name}: frames {baked[0]}-{baked[1]} baked, {where}"
+            line = f"{ob.name}: not baked"
+        else:
+            where = dict((k, v) for k, v, _d in STORAGE)[baked[2]].lower()
+            line = f"{ob.name}: frames {baked[0]}-{baked[1]} baked, {where}"
+        try:
+            params = _applied(recipe)(scene)
+            layout = compat.bake_layout(_bake_node(_require_system(scene, recipe)[1]))
+        except (ValueError, KeyError, RecipeError, StopIteration):
+            return line
+        return line if params is None else f"{applied_line(recipe, params, layout)}\n{line}"
 
     return status
 
@@ -368,7 +503,8 @@ def _bake_states(recipe):
 
 def _system_bake_states(scene, recipe):
     """What a farm needs of the system's bake (addon/farm.py): where it is stored and whether it is missing (never
-    baked, its folder next to the .blend gone) or stale (the sidebar's frame range or storage changed since)."""
+    baked, its folder next to the .blend gone) or stale (applied since with another frame range or storage: the
+    sidebar's values where the system keeps no record of what it was applied with)."""
     ob = system(scene, recipe.id)
     mod = shading.find_group_modifier(ob, builder.find(recipe.groups()[0])) if ob is not None else None
     if mod is None or not mod.bakes:
@@ -385,10 +521,17 @@ def _system_bake_states(scene, recipe):
         if not path or not os.path.isdir(path) or not os.listdir(path):
             problem = f"has lost its bake folder {folder} (keep it next to the .blend)"
     settings = getattr(getattr(scene, "urp", None), recipe.id, None)
-    if not problem and settings is not None:
-        wanted = (settings.frame_start, settings.frame_end, settings.storage)
+    try:
+        applied = _applied(recipe)(scene)
+    except (ValueError, KeyError):
+        applied = None
+    if applied is not None:
+        wanted, said = (applied["frame_start"], applied["frame_end"], applied["storage"]), "it was applied with"
+    elif settings is not None:
+        wanted, said = (settings.frame_start, settings.frame_end, settings.storage), "the settings say"
+    if not problem and (applied is not None or settings is not None):
         if wanted != (*frames, storage):
-            problem = (f"is stale: baked frames {frames[0]}-{frames[1]} {storage.lower()}, the settings say "
+            problem = (f"is stale: baked frames {frames[0]}-{frames[1]} {storage.lower()}, {said} "
                        f"{wanted[0]}-{wanted[1]} {wanted[2].lower()}")
     return [farm.BakeState(recipe.id, ob.name, where, problem, folder, frames)]
 
@@ -439,7 +582,7 @@ def _hooks(recipe, apply, build_demo) -> Hooks:
     """What every simulation has besides its apply and demo: bake, clear, the sidebar's status line and what a
     farm needs of the bake (the frame range's rule is the declaration's ``validate``)."""
     return Hooks(apply, build_demo, bake=_baker(recipe), clear=_clear(recipe), status=_status(recipe),
-                 bake_states=_bake_states(recipe))
+                 bake_states=_bake_states(recipe), applied=_applied(recipe))
 
 
 HOOKS = {

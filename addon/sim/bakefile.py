@@ -24,33 +24,44 @@ def frame_name(frame: int) -> str:
     return f"{frame:05d}_00000"
 
 
+def describe(frame: int, count: int, attributes, item: str = "Geometry", layout: dict | None = None):
+    """What ``write_frame`` writes for one frame of ``count`` points with ``attributes`` [(name, type)]: the
+    meta JSON's text and the blob's size in bytes (so a bake's size is known before it starts: ``budget``)."""
+    layout = layout or DEFAULT_LAYOUT
+    blob = frame_name(frame) + ".blob"
+    described, offset = [], 0
+    for attr, kind in attributes:
+        dtype, components = TYPES[kind]
+        size = int(count) * components * 4  # every type here is 4 bytes a component (<f4, <i4)
+        described.append({"name": attr, "domain": "POINT", "type": kind,
+                          "data": {"name": blob, "start": offset, "size": size}})
+        offset += size
+    pointcloud = {**layout["pointcloud"], "num_points": int(count), "materials": [], "attributes": described}
+    meta = {"version": layout["version"], "items": {layout["item"]: {layout["name_key"]: item, "type": "GEOMETRY",
+                                                                     "data": {"pointcloud": pointcloud}}}}
+    return json.dumps(meta), offset
+
+
 def write_frame(directory: str, frame: int, count: int, attributes, item: str = "Geometry",
                 layout: dict | None = None) -> int:
     """One frame of a point cloud of ``count`` points: ``attributes`` is [(name, type, array)], each array
     (count,) or (count, components) of the type's dtype; ``layout`` the version's keys (``DEFAULT_LAYOUT``'s).
-    Returns the bytes written."""
-    layout = layout or DEFAULT_LAYOUT
+    Returns the bytes written (the blob and the meta file)."""
     import numpy as np
 
+    meta, size = describe(frame, count, [(attr, kind) for attr, kind, _array in attributes], item, layout)
     os.makedirs(os.path.join(directory, "meta"), exist_ok=True)
     os.makedirs(os.path.join(directory, "blobs"), exist_ok=True)
     name = frame_name(frame)
-    blob = name + ".blob"
-    described, offset = [], 0
-    with open(os.path.join(directory, "blobs", blob), "wb") as out:
+    written = 0
+    with open(os.path.join(directory, "blobs", name + ".blob"), "wb") as out:
         for attr, kind, array in attributes:
             dtype, components = TYPES[kind]
             data = np.ascontiguousarray(array, dtype=dtype)
             if data.size != count * components:
                 raise ValueError(f"attribute {attr!r}: {data.size} values for {count} points of {kind}")
             out.write(memoryview(data).cast("B"))
-            described.append({"name": attr, "domain": "POINT", "type": kind,
-                              "data": {"name": blob, "start": offset, "size": data.nbytes}})
-            offset += data.nbytes
-    pointcloud = {**layout["pointcloud"], "num_points": int(count), "materials": [], "attributes": described}
-    meta = {"version": layout["version"], "items": {layout["item"]: {layout["name_key"]: item, "type": "GEOMETRY",
-                                                                     "data": {"pointcloud": pointcloud}}}}
-    with open(os.path.join(directory, "meta", name + ".json"), "w", encoding="utf-8") as out:
-        json.dump(meta, out)
-    return offset
-
+            written += data.nbytes
+    with open(os.path.join(directory, "meta", name + ".json"), "w", encoding="utf-8", newline="") as out:
+        out.write(meta)
+    return size + len(meta.encode("utf-8"))

@@ -13,14 +13,19 @@ The job is JSON on stdin:
             skinned flocks also "poses" (the pose count) and "frame_speed"}
 
 stdout gets one ``FRAME done total text`` line per frame written, and ``ERROR text`` if the job fails.
+
+Stopped from outside (SIGTERM: a farm's or a timeout's kill of the process group) or left behind by the add-on
+(its end of the progress pipe closes: Blender was killed), the process removes its staging folder and exits, so
+nothing half written is left next to the bake and no orphan keeps writing.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
 import sys
 
-from . import bakefile, compiled, flocking, particles
+from . import bakefile, budget, compiled, flocking, particles, stop
 
 
 def simulate(job, emit) -> None:
@@ -29,6 +34,7 @@ def simulate(job, emit) -> None:
 
     frames, dt, staging, names = job["frames"], float(job["dt"]), job["staging"], job["names"]
     fast = compiled.available()
+    written = budget.attributes(job["kind"], names, skinned=bool(job.get("poses")))
     if job["kind"] == "particles":
         s = particles.initial(job["count"], job["seed"])
         xyz = np.empty((s.count, 3), np.float32)
@@ -37,8 +43,8 @@ def simulate(job, emit) -> None:
             if i:
                 step(s, job["targets"][i], dt)
             xyz[:, 0], xyz[:, 1], xyz[:, 2] = s.x, s.y, s.z
-            size = bakefile.write_frame(staging, frame, s.count, [("position", "FLOAT_VECTOR", xyz),
-                                                                  (names["life"], "FLOAT", s.life)],
+            arrays = (xyz, s.life)
+            size = bakefile.write_frame(staging, frame, s.count, [(*a, v) for a, v in zip(written, arrays)],
                                         layout=job.get("layout"))
             emit(i + 1, len(frames), f"{s.count:,} particles, {size / 1e6:.1f} MB")
         return
@@ -67,10 +73,8 @@ def simulate(job, emit) -> None:
             if animation is not None:
                 flocking.advance_frames(animation, speed, dt, job["frame_speed"], poses)
         xyz[:, 0], xyz[:, 1], xyz[:, 2] = f.px, f.py, f.pz
-        attributes = [("position", "FLOAT_VECTOR", xyz), (names["heading"], "FLOAT_VECTOR", heading)]
-        if animation is not None:
-            attributes.append((names["frame"], "FLOAT", animation))
-        bakefile.write_frame(staging, frame, n, attributes, layout=job.get("layout"))
+        arrays = (xyz, heading) if animation is None else (xyz, heading, animation)
+        bakefile.write_frame(staging, frame, n, [(*a, v) for a, v in zip(written, arrays)], layout=job.get("layout"))
         emit(i + 1, len(frames), f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}")
 
 
@@ -89,8 +93,15 @@ def main() -> int:
         peak = peak_mb()
         print(f"FRAME {done} {total} {text}" + (f", {peak:.0f} MB peak" if peak else ""), flush=True)
 
+    stop.on_sigterm()
+    job = {}
     try:
-        simulate(json.load(sys.stdin), emit)
+        job = json.load(sys.stdin)
+        simulate(job, emit)
+    except (stop.Terminated, BrokenPipeError) as exc:  # killed, or the add-on's end is gone: leave nothing behind
+        if job.get("staging"):
+            shutil.rmtree(job["staging"], ignore_errors=True)
+        return stop.EXIT_CODE if isinstance(exc, stop.Terminated) else 1
     except Exception as exc:  # the add-on shows this line to the user
         print(f"ERROR {type(exc).__name__}: {exc}", flush=True)
         return 1
