@@ -1,6 +1,8 @@
 """Compositor groups of the post-processing chapters: Color Lookup (LUT), Sobel outline, ambient occlusion and
 the stencil mask. Each works as a group node in any compositor tree, not only the one the recipes manage."""
 
+import math
+
 from .spec import GroupSpec, Node, Socket, math_node
 
 
@@ -316,31 +318,545 @@ AO_PASSES = {  # group input -> Render Layers output (the same names in EEVEE an
     "Emission": "Emission",
 }
 
-
 def _pass(name, kind="COLOR", description=""):
     default = {"COLOR": (0.0, 0.0, 0.0, 1.0), "VECTOR": (0.0, 0.0, 0.0), "FLOAT": 0.0}[kind]
     return Socket(name, kind, default=default, hide_value=True, description=description or f"The {name} pass")
 
 
-def ambient_occlusion() -> GroupSpec:
-    """URP's SSAO applied in the lighting, rebuilt from the render passes.
+# The camera as the apply hands it to the group (drivers keep these inputs on the scene's camera).
+CAMERA_INPUTS = ("Orthographic", "Focal Length", "Sensor Width", "Sensor Height", "Sensor Fit",
+                 "Orthographic Scale", "Shift X", "Shift Y", "Camera X Axis", "Camera Y Axis", "Camera Z Axis")
+MAX_SAMPLES = 12  # URP's High; the compositor has no loops, so every sample up to this one is a set of nodes
+BLUE_NOISE_SIZE = 64  # texels of the tileable blue-noise texture (addon/impl/ssao.py makes it)
+# URP's obscurance estimator: β keeps a surface from occluding itself, ε keeps the division finite, and the
+# result is raised to the contrast power.
+SSAO_BETA = 0.002
+SSAO_EPSILON = 0.0001
+SSAO_CONTRAST = 0.6
+# Interleaved gradient noise (Jimenez 2014): frac(52.9829189 frac(0.06711056 x + 0.00583715 y)), moved per sample
+# by 5.588238 pixels along both axes.
+IGN = (0.06711056, 0.00583715, 52.9829189, 5.588238)
+_GOLDEN = 0.6180339887498949
+_PLASTIC = (0.7548776662466927, 0.5698402909980532)
 
-    occlusion = saturate((1 - AO pass) × Intensity), blurred with the depth and normals as the guide (half
-    resolution when downsampled), × saturate(1 - depth / Falloff Distance) after the blur, so that nothing beyond
-    the falloff distance darkens. As URP does in its lit pass, indirect
-    light is multiplied by 1 - occlusion and direct light by 1 - Direct Lighting Strength × occlusion; emission
-    is left alone. Direct light = Diffuse Direct × Diffuse Color + Glossy Direct × Glossy Color; the rest of the
-    image counts as indirect.
+
+def sample_constants(s: int) -> dict:
+    """Per-sample constants of the kernel: the two offsets of the noise (a low-discrepancy sequence, so the
+    unrotated kernel covers the sphere evenly), the IGN shift and the blue-noise texel offset."""
+    return {"h0": (0.5 + s * _GOLDEN) % 1.0, "h1": (0.5 + s * _PLASTIC[0]) % 1.0,
+            "ign": s * IGN[3] * (IGN[0] + IGN[1]),
+            "blue": (float(round(s * _PLASTIC[0] * BLUE_NOISE_SIZE) % BLUE_NOISE_SIZE),
+                     float(round(s * _PLASTIC[1] * BLUE_NOISE_SIZE) % BLUE_NOISE_SIZE))}
+
+
+def _vmath(op, label="", frame="", **inputs):
+    return Node("ShaderNodeVectorMath", label=label, frame=frame, props={"operation": op}, inputs=inputs)
+
+
+def _xyz(label="", frame="", **inputs):
+    return Node("ShaderNodeCombineXYZ", label=label, frame=frame, inputs=inputs)
+
+
+def ssao_sample() -> GroupSpec:
+    """One sample of URP's SSAO (``screen_space_ao`` holds one per sample): the kernel point for this pixel's
+    noise, projected, the depth read there, the point it shows reconstructed, and its obscurance
+    max(v·n - β depth, 0) / (v·v + ε), counted when within Radius and when the sample is among the first
+    Samples. A group, so that the 12 samples are 12 nodes of one group, not 700 nodes."""
+    f = ""
+    nodes = {
+        # Noise: interleaved gradient, or the blue-noise texture at this sample's offset.
+        "ign_a": math_node("ADD", "Gradient noise", f),
+        "ign_b": math_node("FRACT", "", f),
+        "ign_c": math_node("MULTIPLY", "", f, Value_001=IGN[2]),
+        "ign": math_node("FRACT", "", f),
+        "blue_uv": _vmath("ADD", "Texel", f),
+        "blue_tile": _vmath("MODULO", "Tile", f, Vector_001=(float(BLUE_NOISE_SIZE),) * 3),
+        "blue_n": _vmath("SCALE", "Normalised", f, Scale=1.0 / BLUE_NOISE_SIZE),
+        "blue": Node("CompositorNodeMapUV", label="Blue noise", frame=f, inputs={"Interpolation": "Nearest"}),
+        "blue_r": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
+        "noise": Node("ShaderNodeMix", label="Noise of the method", frame=f, props={"data_type": "FLOAT"}),
+        # The kernel point on the sphere, in the normal's hemisphere, moved in by √((s + 1) / N) × Radius.
+        "u_a": math_node("ADD", "", f),
+        "u_b": math_node("FRACT", "", f),
+        "u": math_node("MULTIPLY_ADD", "u", f, Value_001=2.0, Value_002=-1.0),
+        "theta": math_node("MULTIPLY_ADD", "θ", f, Value_001=2 * math.pi, ),
+        "cos": math_node("COSINE", "", f),
+        "sin": math_node("SINE", "", f),
+        "uu": math_node("MULTIPLY", "", f),
+        "rr": math_node("SUBTRACT", "", f, Value=1.0),
+        "r": math_node("SQRT", "√(1 - u²)", f),
+        "x": math_node("MULTIPLY", "", f),
+        "y": math_node("MULTIPLY", "", f),
+        "dir": _xyz("On the sphere", f),
+        "hemi": _vmath("FACEFORWARD", "Into the normal's hemisphere", f),
+        "reach_a": math_node("DIVIDE", "(s + 1) / N", f),
+        "reach_b": math_node("SQRT", "", f),
+        "reach": math_node("MULTIPLY", "× Radius", f),
+        "offset": _vmath("SCALE", "Kernel offset", f),
+        "point": _vmath("ADD", "Sample point", f),
+        # Projected, read, reconstructed.
+        "split": Node("ShaderNodeSeparateXYZ", frame=f),
+        "w": math_node("MULTIPLY_ADD", "Depth (perspective) or 1", f),
+        "ww": _xyz("", f, Z=1.0),
+        "ndc": _vmath("DIVIDE", "", f),
+        "uv_a": _vmath("MULTIPLY_ADD", "To 0..1", f),
+        "uv_b": _vmath("MAXIMUM", "", f, Vector_001=(0.0, 0.0, 0.0)),
+        "uv_c": _vmath("MINIMUM", "Clamp to the frame", f),
+        "uv_s": _vmath("SNAP", "Texel", f),
+        "uv": _vmath("ADD", "Its centre", f),
+        "read": Node("CompositorNodeMapUV", label="Depth there", frame=f, inputs={"Interpolation": "Nearest"}),
+        "read_z": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
+        "gap_a": math_node("ADD", "Sample depth - depth read", f),
+        "gap_b": math_node("ABSOLUTE", "", f),
+        "inside": math_node("LESS_THAN", "Within Radius", f),
+        "ray": _vmath("MULTIPLY_ADD", "Ray there", f),
+        "m": math_node("MULTIPLY_ADD", "", f),
+        "mm": _xyz("", f),
+        "seen": _vmath("MULTIPLY", "Point seen there", f),
+        # Obscurance.
+        "v": _vmath("SUBTRACT", "v", f),
+        "vn": _vmath("DOT_PRODUCT", "v · n", f),
+        "vn_b": math_node("SUBTRACT", "- β depth", f),
+        "a1": math_node("MAXIMUM", "", f, Value_001=0.0),
+        "vv": _vmath("DOT_PRODUCT", "v · v", f),
+        "a2": math_node("ADD", "+ ε", f, Value_001=SSAO_EPSILON),
+        "ao": math_node("DIVIDE", "", f),
+        "counted": math_node("MULTIPLY", "× within Radius", f),
+        "on": math_node("LESS_THAN", "s < Samples", f),
+        "index": math_node("SUBTRACT", "s + ½", f, Value_001=0.5),
+        "h1": math_node("MULTIPLY", "2π h1", f, Value_001=2 * math.pi),
+        "neg_persp": math_node("MULTIPLY", "-perspective", f, Value_001=-1.0),
+        "ortho": math_node("SUBTRACT", "Orthographic", f, Value=1.0),
+        "away": _vmath("SCALE", "-normal", f, Scale=-1.0),
+        "weighed": math_node("MULTIPLY", "", f),
+    }
+    links = [
+        ("in:Gradient Base", "ign_a:Value"), ("ign_a:Value", "ign_b:Value"), ("ign_b:Value", "ign_c:Value"),
+        ("ign_c:Value", "ign:Value"),
+        ("in:Pixel", "blue_uv:Vector"), ("blue_uv:Vector", "blue_tile:Vector"),
+        ("blue_tile:Vector", "blue_n:Vector"), ("in:Blue Noise Texture", "blue:Image"),
+        ("blue_n:Vector", "blue:UV"), ("blue:Image", "blue_r:Image"),
+        ("in:Blue Noise", "noise:Factor_Float"), ("ign:Value", "noise:A_Float"),
+        ("blue_r:Red", "noise:B_Float"),
+        ("noise:Result_Float", "u_a:Value"), ("u_a:Value", "u_b:Value"), ("u_b:Value", "u:Value"),
+        ("noise:Result_Float", "theta:Value"), ("theta:Value", "cos:Value"), ("theta:Value", "sin:Value"),
+        ("u:Value", "uu:Value"), ("u:Value", "uu:Value#2"), ("uu:Value", "rr:Value#2"),
+        ("rr:Value", "r:Value"),
+        ("r:Value", "x:Value"), ("cos:Value", "x:Value#2"), ("r:Value", "y:Value"),
+        ("sin:Value", "y:Value#2"),
+        ("x:Value", "dir:X"), ("y:Value", "dir:Y"), ("u:Value", "dir:Z"),
+        ("dir:Vector", "hemi:Vector"), ("dir:Vector", "hemi:Vector#2"), ("away:Vector", "hemi:Vector#3"),
+        ("in:Samples", "reach_a:Value#2"), ("reach_a:Value", "reach_b:Value"),
+        ("reach_b:Value", "reach:Value"), ("in:Radius", "reach:Value#2"),
+        ("hemi:Vector", "offset:Vector"), ("reach:Value", "offset:Scale"),
+        ("in:Position", "point:Vector"), ("offset:Vector", "point:Vector#2"),
+        ("point:Vector", "split:Vector"),
+        ("split:Z", "w:Value"), ("neg_persp:Value", "w:Value#2"), ("ortho:Value", "w:Value#3"),
+        ("w:Value", "ww:X"), ("w:Value", "ww:Y"),
+        ("point:Vector", "ndc:Vector"), ("ww:Vector", "ndc:Vector#2"),
+        ("ndc:Vector", "uv_a:Vector"), ("in:Projection Scale", "uv_a:Vector#2"),
+        ("in:Projection Offset", "uv_a:Vector#3"),
+        ("uv_a:Vector", "uv_b:Vector"), ("uv_b:Vector", "uv_c:Vector"), ("in:Last Texel", "uv_c:Vector#2"),
+        ("uv_c:Vector", "uv_s:Vector"), ("in:Texel", "uv_s:Vector#2"),
+        ("uv_s:Vector", "uv:Vector"), ("in:Half Texel", "uv:Vector#2"),
+        ("in:Depth", "read:Image"), ("uv:Vector", "read:UV"), ("read:Image", "read_z:Image"),
+        ("split:Z", "gap_a:Value"), ("read_z:Red", "gap_a:Value#2"), ("gap_a:Value", "gap_b:Value"),
+        ("gap_b:Value", "inside:Value"), ("in:Radius", "inside:Value#2"),
+        ("uv:Vector", "ray:Vector"), ("in:Ray Scale", "ray:Vector#2"), ("in:Ray Offset", "ray:Vector#3"),
+        ("read_z:Red", "m:Value"), ("in:Perspective", "m:Value#2"), ("ortho:Value", "m:Value#3"),
+        ("m:Value", "mm:X"), ("m:Value", "mm:Y"), ("read_z:Red", "mm:Z"),
+        ("ray:Vector", "seen:Vector"), ("mm:Vector", "seen:Vector#2"),
+        ("seen:Vector", "v:Vector"), ("in:Position", "v:Vector#2"),
+        ("v:Vector", "vn:Vector"), ("in:View Normal", "vn:Vector#2"),
+        ("vn:Value", "vn_b:Value"), ("in:Bias", "vn_b:Value#2"), ("vn_b:Value", "a1:Value"),
+        ("v:Vector", "vv:Vector"), ("v:Vector", "vv:Vector#2"), ("vv:Value", "a2:Value"),
+        ("a1:Value", "ao:Value"), ("a2:Value", "ao:Value#2"),
+        ("ao:Value", "counted:Value"), ("inside:Value", "counted:Value#2"),
+        ("in:Samples", "on:Value#2"),
+        ("counted:Value", "weighed:Value"), ("on:Value", "weighed:Value#2"),
+        ("in:Gradient Shift", "ign_a:Value#2"), ("in:Blue Offset", "blue_uv:Vector#2"),
+        ("in:H0", "u_a:Value#2"), ("in:H1", "h1:Value"), ("h1:Value", "theta:Value#3"),
+        ("in:Sample Number", "reach_a:Value"), ("in:Sample Number", "index:Value"), ("index:Value", "on:Value"),
+        ("in:Perspective", "neg_persp:Value"), ("in:Perspective", "ortho:Value#2"), ("in:View Normal", "away:Vector"),
+        ("weighed:Value", "out:Obscurance"),
+    ]
+    def vec(name, description):
+        return Socket(name, "VECTOR", default=(0.0, 0.0, 0.0), description=description)
+
+    def flt(name, description):
+        return Socket(name, "FLOAT", default=0.0, description=description)
+
+    return GroupSpec(
+        name="URP SSAO Sample",
+        tree_type="CompositorNodeTree",
+        version=1,
+        description="One sample of URP's SSAO: its obscurance of this pixel",
+        inputs=[
+            _pass("Depth", "FLOAT"),
+            vec("Position", "This pixel in view space"),
+            vec("View Normal", "This pixel's normal in view space"),
+            flt("Bias", "β × this pixel's depth"),
+            vec("Pixel", "This pixel's coordinates (0..N - 1)"),
+            flt("Gradient Base", "0.06711056 x + 0.00583715 y of this pixel"),
+            Socket("Blue Noise", "BOOL", default=False, description="Rotate by the blue-noise texture"),
+            Socket("Blue Noise Texture", "COLOR", default=(0.0, 0.0, 0.0, 1.0), hide_value=True,
+                   description="The tileable blue-noise texture"),
+            flt("Radius", "Unity: Radius"),
+            flt("Samples", "How many samples count"),
+            flt("Perspective", "1 for a perspective camera, 0 for an orthographic one"),
+            vec("Ray Scale", "(2 Sx, 2 Sy, 0): a 0..1 coordinate to the view plane"),
+            vec("Ray Offset", "(Cx - Sx, Cy - Sy, -1)"),
+            vec("Projection Scale", "The view plane back to 0..1: scale"),
+            vec("Projection Offset", "The view plane back to 0..1: offset"),
+            vec("Texel", "(1 / width, 1 / height, 1)"),
+            vec("Half Texel", "Half of it"),
+            vec("Last Texel", "The last texel's centre"),
+            flt("Sample Number", "s + 1"),
+            flt("H0", "This sample's offset of u"),
+            flt("H1", "This sample's offset of θ"),
+            flt("Gradient Shift", "This sample's shift of the gradient noise"),
+            vec("Blue Offset", "This sample's texel offset in the blue-noise texture, + ½ (to the centre)"),
+        ],
+        outputs=[Socket("Obscurance", "FLOAT")],
+        nodes=nodes,
+        links=links,
+    )
+
+
+def screen_space_ao() -> GroupSpec:
+    """URP's SSAO from the depth and normal passes and the camera, up to 12 samples unrolled.
+
+    Each pixel's view-space position comes from its depth and the camera's view plane (perspective: along the
+    pixel's ray; orthographic: straight back); the world normal is turned into view space with the camera's
+    axes. Sample s is a point of the sphere of Radius (u = frac(noise + h0) 2 - 1, θ = 2π (noise + h1)) flipped
+    into the normal's hemisphere and moved in by √((s + 1) / N), in world units, so its reach on screen
+    shrinks with depth as URP's does. The noise rotates the kernel per pixel: interleaved gradient noise, or a
+    tileable blue-noise texture. The sample is projected, the depth pass read there and the point it shows
+    reconstructed; it counts when the depth read is within Radius of the sample's own depth, by
+    max(v·n - β depth, 0) / (v·v + ε). Occlusion = saturate(Σ × Radius × Intensity / N × falloff)^0.6, with
+    falloff = saturate(1 - depth / Falloff Distance). Samples past Samples weigh 0.
     """
+    nodes = {
+        # Image size and the view plane, worked out once (single values).
+        "info": Node("CompositorNodeImageInfo", frame="camera", hide_unused=True),
+        "size": Node("ShaderNodeSeparateXYZ", label="Width, height", frame="camera"),
+        "is_auto": math_node("COMPARE", "Fit: Auto", "camera", Value_001=0.0, Value_002=0.5),
+        "is_hor": math_node("COMPARE", "Fit: Horizontal", "camera", Value_001=1.0, Value_002=0.5),
+        "is_ver": math_node("COMPARE", "Fit: Vertical", "camera", Value_001=2.0, Value_002=0.5),
+        "narrow": math_node("LESS_THAN", "Width < height", "camera"),
+        "wide": math_node("SUBTRACT", "Width ≥ height", "camera", Value=1.0),
+        "auto_hor": math_node("MULTIPLY", "Auto and wide", "camera"),
+        "horizontal": math_node("MAXIMUM", "Fit along x", "camera"),
+        "sensor_d": math_node("SUBTRACT", "Height - width", "camera"),
+        "sensor": math_node("MULTIPLY_ADD", "Sensor size", "camera"),
+        "persp_full": math_node("DIVIDE", "Sensor / focal length", "camera"),
+        "full_d": math_node("SUBTRACT", "Ortho scale - that", "camera"),
+        "full": math_node("MULTIPLY_ADD", "View plane size", "camera"),
+        "fac_d": math_node("SUBTRACT", "Width - height", "camera"),
+        "viewfac": math_node("MULTIPLY_ADD", "Fitted size in pixels", "camera"),
+        "half_full": math_node("MULTIPLY", "½ size", "camera", Value_001=0.5),
+        "per_px": math_node("DIVIDE", "½ size per pixel", "camera"),
+        "sx": math_node("MULTIPLY", "Half width", "camera"),
+        "sy": math_node("MULTIPLY", "Half height", "camera"),
+        "cx": math_node("MULTIPLY", "Centre x", "camera"),
+        "cy": math_node("MULTIPLY", "Centre y", "camera"),
+        "persp": math_node("SUBTRACT", "Perspective", "camera", Value=1.0),
+        "two_s": _xyz("Ray scale (2 Sx, 2 Sy, 0)", "camera", Z=0.0),
+        "two_sx": math_node("MULTIPLY", "2 Sx", "camera", Value_001=2.0),
+        "two_sy": math_node("MULTIPLY", "2 Sy", "camera", Value_001=2.0),
+        "ray_o": _xyz("Ray offset (Cx - Sx, Cy - Sy, -1)", "camera", Z=-1.0),
+        "ray_ox": math_node("SUBTRACT", "Cx - Sx", "camera"),
+        "ray_oy": math_node("SUBTRACT", "Cy - Sy", "camera"),
+        "proj_a": _xyz("Projection scale", "camera", Z=0.0),
+        "proj_ax": math_node("DIVIDE", "1 / 2 Sx", "camera", Value=1.0),
+        "proj_ay": math_node("DIVIDE", "1 / 2 Sy", "camera", Value=1.0),
+        "proj_b": _xyz("Projection offset", "camera", Z=1.0),
+        "proj_bx": math_node("MULTIPLY", "(Sx - Cx) / 2 Sx", "camera"),
+        "proj_by": math_node("MULTIPLY", "(Sy - Cy) / 2 Sy", "camera"),
+        "proj_bx0": math_node("SUBTRACT", "Sx - Cx", "camera"),
+        "proj_by0": math_node("SUBTRACT", "Sy - Cy", "camera"),
+        "texel_x": math_node("DIVIDE", "1 / width", "camera", Value=1.0),
+        "texel_y": math_node("DIVIDE", "1 / height", "camera", Value=1.0),
+        "texel": _xyz("Texel size", "camera", Z=1.0),
+        "half_texel": _vmath("MULTIPLY", "Half a texel", "camera", Vector_001=(0.5, 0.5, 0.0)),
+        "last": _vmath("SUBTRACT", "Last texel's centre", "camera", Vector=(1.0, 1.0, 1.0)),
+        "axis_x": _vmath("NORMALIZE", "Camera x", "camera"),
+        "axis_y": _vmath("NORMALIZE", "Camera y", "camera"),
+        "axis_z": _vmath("NORMALIZE", "Camera z", "camera"),
+        # This pixel in view space.
+        "coords": Node("CompositorNodeImageCoordinates", frame="pixel", hide_unused=True),
+        "ray": _vmath("MULTIPLY_ADD", "Pixel's ray", "pixel"),
+        "m": math_node("MULTIPLY_ADD", "Depth (perspective) or 1", "pixel"),
+        "scale_o": _xyz("(m, m, depth)", "pixel"),
+        "pos": _vmath("MULTIPLY", "View position", "pixel"),
+        "nx": _vmath("DOT_PRODUCT", "Normal · x", "pixel"),
+        "ny": _vmath("DOT_PRODUCT", "Normal · y", "pixel"),
+        "nz": _vmath("DOT_PRODUCT", "Normal · z", "pixel"),
+        "normal": _xyz("View normal", "pixel"),
+        "bias": math_node("MULTIPLY", "β depth", "pixel", Value_001=SSAO_BETA),
+        "ign_base": _vmath("DOT_PRODUCT", "Gradient noise base", "pixel",
+                           Vector_001=(IGN[0], IGN[1], 0.0)),
+        # The sum and what URP does to it.
+        "norm": math_node("DIVIDE", "Radius × Intensity / N", "result"),
+        "ri": math_node("MULTIPLY", "Radius × Intensity", "result"),
+        "by_depth": math_node("DIVIDE", "Depth / Falloff", "result"),
+        "falloff": math_node("SUBTRACT", "Falloff", "result", True, Value=1.0),
+        "scaled": math_node("MULTIPLY", "Σ × Radius × Intensity / N", "result"),
+        "faded": math_node("MULTIPLY", "× falloff, saturate", "result", True),
+        "contrast": math_node("POWER", "Contrast", "result", Value_001=SSAO_CONTRAST),
+    }
+    links = [
+        ("in:Depth", "info:Image"), ("info:Resolution", "size:Vector"),
+        ("in:Sensor Fit", "is_auto:Value"), ("in:Sensor Fit", "is_hor:Value"), ("in:Sensor Fit", "is_ver:Value"),
+        ("size:X", "narrow:Value"), ("size:Y", "narrow:Value#2"), ("narrow:Value", "wide:Value#2"),
+        ("is_auto:Value", "auto_hor:Value"), ("wide:Value", "auto_hor:Value#2"),
+        ("auto_hor:Value", "horizontal:Value"), ("is_hor:Value", "horizontal:Value#2"),
+        ("in:Sensor Height", "sensor_d:Value"), ("in:Sensor Width", "sensor_d:Value#2"),
+        ("is_ver:Value", "sensor:Value"), ("sensor_d:Value", "sensor:Value#2"), ("in:Sensor Width", "sensor:Value#3"),
+        ("sensor:Value", "persp_full:Value"), ("in:Focal Length", "persp_full:Value#2"),
+        ("in:Orthographic Scale", "full_d:Value"), ("persp_full:Value", "full_d:Value#2"),
+        ("in:Orthographic", "full:Value"), ("full_d:Value", "full:Value#2"), ("persp_full:Value", "full:Value#3"),
+        ("size:X", "fac_d:Value"), ("size:Y", "fac_d:Value#2"),
+        ("horizontal:Value", "viewfac:Value"), ("fac_d:Value", "viewfac:Value#2"), ("size:Y", "viewfac:Value#3"),
+        ("full:Value", "half_full:Value"), ("half_full:Value", "per_px:Value"), ("viewfac:Value", "per_px:Value#2"),
+        ("per_px:Value", "sx:Value"), ("size:X", "sx:Value#2"), ("per_px:Value", "sy:Value"), ("size:Y", "sy:Value#2"),
+        ("in:Shift X", "cx:Value"), ("full:Value", "cx:Value#2"),
+        ("in:Shift Y", "cy:Value"), ("full:Value", "cy:Value#2"),
+        ("in:Orthographic", "persp:Value#2"),
+        ("sx:Value", "two_sx:Value"), ("sy:Value", "two_sy:Value"),
+        ("two_sx:Value", "two_s:X"), ("two_sy:Value", "two_s:Y"),
+        ("cx:Value", "ray_ox:Value"), ("sx:Value", "ray_ox:Value#2"),
+        ("cy:Value", "ray_oy:Value"), ("sy:Value", "ray_oy:Value#2"),
+        ("ray_ox:Value", "ray_o:X"), ("ray_oy:Value", "ray_o:Y"),
+        ("two_sx:Value", "proj_ax:Value#2"), ("two_sy:Value", "proj_ay:Value#2"),
+        ("proj_ax:Value", "proj_a:X"), ("proj_ay:Value", "proj_a:Y"),
+        ("sx:Value", "proj_bx0:Value"), ("cx:Value", "proj_bx0:Value#2"),
+        ("sy:Value", "proj_by0:Value"), ("cy:Value", "proj_by0:Value#2"),
+        ("proj_bx0:Value", "proj_bx:Value"), ("proj_ax:Value", "proj_bx:Value#2"),
+        ("proj_by0:Value", "proj_by:Value"), ("proj_ay:Value", "proj_by:Value#2"),
+        ("proj_bx:Value", "proj_b:X"), ("proj_by:Value", "proj_b:Y"),
+        ("size:X", "texel_x:Value#2"), ("size:Y", "texel_y:Value#2"),
+        ("texel_x:Value", "texel:X"), ("texel_y:Value", "texel:Y"), ("texel:Vector", "half_texel:Vector"),
+        ("half_texel:Vector", "last:Vector#2"),
+        ("in:Camera X Axis", "axis_x:Vector"), ("in:Camera Y Axis", "axis_y:Vector"),
+        ("in:Camera Z Axis", "axis_z:Vector"),
+        ("in:Depth", "coords:Image"),
+        ("coords:Normalized", "ray:Vector"), ("two_s:Vector", "ray:Vector#2"), ("ray_o:Vector", "ray:Vector#3"),
+        ("in:Depth", "m:Value"), ("persp:Value", "m:Value#2"), ("in:Orthographic", "m:Value#3"),
+        ("m:Value", "scale_o:X"), ("m:Value", "scale_o:Y"), ("in:Depth", "scale_o:Z"),
+        ("ray:Vector", "pos:Vector"), ("scale_o:Vector", "pos:Vector#2"),
+        ("in:Normal", "nx:Vector"), ("axis_x:Vector", "nx:Vector#2"),
+        ("in:Normal", "ny:Vector"), ("axis_y:Vector", "ny:Vector#2"),
+        ("in:Normal", "nz:Vector"), ("axis_z:Vector", "nz:Vector#2"),
+        ("nx:Value", "normal:X"), ("ny:Value", "normal:Y"), ("nz:Value", "normal:Z"),
+        ("in:Depth", "bias:Value"),
+        ("coords:Pixel", "ign_base:Vector"),
+        ("in:Radius", "ri:Value"), ("in:Intensity", "ri:Value#2"),
+        ("ri:Value", "norm:Value"), ("in:Samples", "norm:Value#2"),
+        ("in:Depth", "by_depth:Value"), ("in:Falloff Distance", "by_depth:Value#2"),
+        ("by_depth:Value", "falloff:Value#2"),
+        ("norm:Value", "scaled:Value#2"),
+        ("scaled:Value", "faded:Value"), ("falloff:Value", "faded:Value#2"),
+        ("faded:Value", "contrast:Value"), ("contrast:Value", "out:Occlusion"),
+    ]
+    wires = {"Depth": "in:Depth", "Position": "pos:Vector", "View Normal": "normal:Vector", "Bias": "bias:Value",
+             "Pixel": "coords:Pixel", "Gradient Base": "ign_base:Value", "Blue Noise": "in:Blue Noise",
+             "Blue Noise Texture": "in:Blue Noise Texture", "Radius": "in:Radius", "Samples": "in:Samples",
+             "Perspective": "persp:Value", "Ray Scale": "two_s:Vector", "Ray Offset": "ray_o:Vector",
+             "Projection Scale": "proj_a:Vector", "Projection Offset": "proj_b:Vector", "Texel": "texel:Vector",
+             "Half Texel": "half_texel:Vector", "Last Texel": "last:Vector"}
+    for s in range(MAX_SAMPLES):
+        c = sample_constants(s)
+        nodes[f"s{s}"] = Node("CompositorNodeGroup", label=f"Sample {s + 1}", frame="samples", group=ssao_sample,
+                              inputs={"Sample Number": float(s + 1), "H0": c["h0"], "H1": c["h1"],
+                                      "Gradient Shift": c["ign"],
+                                      "Blue Offset": (c["blue"][0] + 0.5, c["blue"][1] + 0.5, 1.0)})
+        links += [(src, f"s{s}:{name}") for name, src in wires.items()]
+        if s:
+            nodes[f"sum{s}"] = math_node("ADD", "Σ", "samples")
+            links += [(f"{'sum' + str(s - 1) if s > 1 else 's0:Obscurance'}" + (":Value" if s > 1 else ""),
+                       f"sum{s}:Value"), (f"s{s}:Obscurance", f"sum{s}:Value#2")]
+    links.append((f"sum{MAX_SAMPLES - 1}:Value", "scaled:Value"))
+    return GroupSpec(
+        name="URP Screen Space Ambient Occlusion",
+        tree_type="CompositorNodeTree",
+        version=1,
+        description="URP's SSAO computed from the depth and normal passes and the camera: samples in the normal's "
+        "hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise",
+        inputs=[
+            _pass("Depth", "FLOAT"),
+            _pass("Normal", "VECTOR", "The Normal pass (world space)"),
+            Socket("Radius", "FLOAT", default=0.13, min=0.001, max=100.0, subtype="DISTANCE",
+                   description="Distance within which surfaces occlude each other, in world units (Unity: Radius)"),
+            Socket("Samples", "INT", default=4, min=1, max=MAX_SAMPLES,
+                   description="Samples per pixel (Unity: Samples Low 4, Medium 8, High 12)"),
+            Socket("Intensity", "FLOAT", default=4.02, min=0.0, max=10.0,
+                   description="Strength of the darkening (Unity: Intensity)"),
+            Socket("Falloff Distance", "FLOAT", default=100.02, min=0.0, max=10000.0, subtype="DISTANCE",
+                   description="Distance from the camera beyond which nothing is occluded (Unity: Falloff Distance)"),
+            Socket("Blue Noise", "BOOL", default=False,
+                   description="Rotate the kernel by the blue-noise texture instead of interleaved gradient noise "
+                   "(Unity: Method)"),
+            Socket("Blue Noise Texture", "COLOR", default=(0.0, 0.0, 0.0, 1.0), hide_value=True,
+                   description=f"A tileable {BLUE_NOISE_SIZE} x {BLUE_NOISE_SIZE} blue-noise texture (Non-Color)"),
+            Socket("Orthographic", "BOOL", default=False, description="The camera is orthographic"),
+            Socket("Focal Length", "FLOAT", default=50.0, min=0.01, description="The camera's focal length (mm)"),
+            Socket("Sensor Width", "FLOAT", default=36.0, min=0.01, description="The camera's sensor width (mm)"),
+            Socket("Sensor Height", "FLOAT", default=24.0, min=0.01, description="The camera's sensor height (mm)"),
+            Socket("Sensor Fit", "INT", default=0, min=0, max=2,
+                   description="The camera's sensor fit: 0 Auto, 1 Horizontal, 2 Vertical"),
+            Socket("Orthographic Scale", "FLOAT", default=6.0, min=0.0001,
+                   description="The orthographic camera's view size"),
+            Socket("Shift X", "FLOAT", default=0.0, description="The camera's horizontal shift"),
+            Socket("Shift Y", "FLOAT", default=0.0, description="The camera's vertical shift"),
+            Socket("Camera X Axis", "VECTOR", default=(1.0, 0.0, 0.0),
+                   description="The camera's x axis in world space"),
+            Socket("Camera Y Axis", "VECTOR", default=(0.0, 1.0, 0.0),
+                   description="The camera's y axis in world space"),
+            Socket("Camera Z Axis", "VECTOR", default=(0.0, 0.0, 1.0),
+                   description="The camera's z axis in world space (it looks along -z)"),
+        ],
+        outputs=[Socket("Occlusion", "FLOAT", description="URP's occlusion before the blur, 0..1")],
+        frames={"camera": "The camera's view plane (once)", "pixel": "This pixel in view space",
+                "samples": "The samples, unrolled", "result": "Normalise, falloff, contrast"},
+        nodes=nodes,
+        links=links,
+    )
+
+
+def _camera_sockets(spec: GroupSpec) -> list:
+    return [spec.input(name) for name in CAMERA_INPUTS]
+
+
+def ambient_occlusion() -> GroupSpec:
+    """URP's SSAO renderer feature: the occlusion, blurred, applied in the lighting, from the render passes.
+
+    The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
+    Engine Occlusion on, saturate((1 - AO pass) × Intensity) × saturate(1 - depth / Falloff Distance) from the
+    engine's own AO pass. Either is blurred with the depth and normals as the guide (at half resolution when
+    downsampled: URP also computes it at half resolution, which this group does not yet do) and is zero beyond
+    Falloff Distance. As URP
+    does in its lit pass, indirect light is multiplied by 1 - occlusion and direct light by 1 - Direct Lighting
+    Strength × occlusion; emission is left alone. Direct light = Diffuse Direct × Diffuse Color + Glossy Direct
+    × Glossy Color; the rest of the image counts as indirect.
+    """
+    ssao = screen_space_ao()
+    through = [s for s in ssao.inputs if s.name not in ("Depth", "Normal")]
+    nodes = {
+        "ssao": Node("CompositorNodeGroup", label="URP SSAO", frame="amount", group=screen_space_ao),
+        "open": math_node("SUBTRACT", "1 - AO pass", "amount", Value=1.0),
+        "by_depth": math_node("DIVIDE", "Depth / Falloff", "amount"),
+        "falloff": math_node("SUBTRACT", "Falloff", "amount", True, Value=1.0),
+        "intense": math_node("MULTIPLY", "× Intensity", "amount"),
+        "engine_amount": math_node("MULTIPLY", "Saturate", "amount", True),
+        "amount": Node("ShaderNodeMix", label="URP's or the engine's", frame="amount", props={"data_type": "FLOAT"}),
+        "log_depth": math_node("LOGARITHM", "ln depth", "blur", Value_001=2.718281828459045),
+        "guide_depth": math_node("MULTIPLY", "Depth guide", "blur", Value_001=4.0),
+        "normal_xyz": Node("ShaderNodeSeparateXYZ", frame="blur"),
+        "guide": Node("CompositorNodeCombineColor", label="Guide: depth, normal", frame="blur",
+                      inputs={"Alpha": 1.0}),
+        "half": math_node("MULTIPLY_ADD", "Scale: 1 or ½", "blur", Value_001=-0.5, Value_002=1.0),
+        "back": math_node("DIVIDE", "Scale back", "blur", Value=1.0),
+        "shrink": Node("CompositorNodeScale", label="Downsample", frame="blur", inputs={"Type": "Relative"}),
+        "shrink_guide": Node("CompositorNodeScale", label="Downsample guide", frame="blur",
+                             inputs={"Type": "Relative"}),
+        "blur": Node("CompositorNodeBilateralblur", label="Depth-guided blur", frame="blur",
+                     inputs={"Threshold": 0.1}),
+        "grow": Node("CompositorNodeScale", label="Back to full size", frame="blur", inputs={"Type": "Relative"}),
+        "blurred": Node("ShaderNodeSeparateXYZ", label="Blurred", frame="blur"),
+        "near": math_node("LESS_THAN", "Nearer than Falloff", "blur"),
+        "occlusion": math_node("MULTIPLY", "Nothing beyond it", "blur", True),
+        "indirect_factor": math_node("SUBTRACT", "1 - occlusion", "light", Value=1.0),
+        "direct_amount": math_node("MULTIPLY", "Strength × occlusion", "light"),
+        "direct_factor": math_node("SUBTRACT", "1 - strength × occlusion", "light", Value=1.0),
+        "diffuse": _mix("Diffuse direct × colour", "light", "MULTIPLY", Factor_Float=1.0),
+        "glossy": _mix("Glossy direct × colour", "light", "MULTIPLY", Factor_Float=1.0),
+        "direct": _mix("Direct light", "light", "ADD", Factor_Float=1.0),
+        "lit": _mix("Direct + emission", "light", "ADD", Factor_Float=1.0),
+        "indirect": _mix("Image - direct - emission", "light", "SUBTRACT", Factor_Float=1.0),
+        "indirect_ao": _mix("Indirect × factor", "light", "MULTIPLY", Factor_Float=1.0),
+        "direct_ao": _mix("Direct × factor", "light", "MULTIPLY", Factor_Float=1.0),
+        "sum": _mix("Indirect + direct", "light", "ADD", Factor_Float=1.0),
+        "with_emission": _mix("+ emission", "light", "ADD", Factor_Float=1.0),
+        "split": Node("CompositorNodeSeparateColor", frame="light"),
+        "alpha": Node("CompositorNodeSetAlpha", label="Keep alpha", frame="light", inputs={"Type": "Replace Alpha"}),
+    }
+    links = [(f"in:{s.name}", f"ssao:{s.name}") for s in through] + [
+        ("in:Depth", "ssao:Depth"), ("in:Normal", "ssao:Normal"),
+        ("in:Occlusion", "open:Value#2"),
+        ("in:Depth", "by_depth:Value"),
+        ("in:Falloff Distance", "by_depth:Value#2"),
+        ("by_depth:Value", "falloff:Value#2"),
+        ("open:Value", "intense:Value"),
+        ("in:Intensity", "intense:Value#2"),
+        ("intense:Value", "engine_amount:Value"),
+        ("falloff:Value", "engine_amount:Value#2"),
+        ("in:Use Engine Occlusion", "amount:Factor_Float"),
+        ("ssao:Occlusion", "amount:A_Float"),
+        ("engine_amount:Value", "amount:B_Float"),
+        ("amount:Result_Float", "shrink:Image"), ("half:Value", "shrink:X"), ("half:Value", "shrink:Y"),
+        ("in:Depth", "log_depth:Value"),
+        ("log_depth:Value", "guide_depth:Value"),
+        ("in:Normal", "normal_xyz:Vector"),
+        ("guide_depth:Value", "guide:Red"),
+        ("normal_xyz:X", "guide:Green"),
+        ("normal_xyz:Z", "guide:Blue"),
+        ("in:Downsample", "half:Value"),
+        ("half:Value", "back:Value#2"),
+        ("guide:Image", "shrink_guide:Image"),
+        ("half:Value", "shrink_guide:X"),
+        ("half:Value", "shrink_guide:Y"),
+        ("shrink:Image", "blur:Image"),
+        ("shrink_guide:Image", "blur:Determinator"),
+        ("in:Blur Size", "blur:Size"),
+        ("blur:Image", "grow:Image"),
+        ("back:Value", "grow:X"),
+        ("back:Value", "grow:Y"),
+        ("grow:Image", "blurred:Vector"),
+        ("in:Depth", "near:Value"),
+        ("in:Falloff Distance", "near:Value#2"),
+        ("blurred:X", "occlusion:Value"),
+        ("near:Value", "occlusion:Value#2"),
+        ("occlusion:Value", "indirect_factor:Value#2"),
+        ("in:Direct Lighting Strength", "direct_amount:Value"),
+        ("occlusion:Value", "direct_amount:Value#2"),
+        ("direct_amount:Value", "direct_factor:Value#2"),
+        ("in:Diffuse Direct", "diffuse:A_Color"),
+        ("in:Diffuse Color", "diffuse:B_Color"),
+        ("in:Glossy Direct", "glossy:A_Color"),
+        ("in:Glossy Color", "glossy:B_Color"),
+        ("diffuse:Result_Color", "direct:A_Color"),
+        ("glossy:Result_Color", "direct:B_Color"),
+        ("direct:Result_Color", "lit:A_Color"),
+        ("in:Emission", "lit:B_Color"),
+        ("in:Image", "indirect:A_Color"),
+        ("lit:Result_Color", "indirect:B_Color"),
+        ("indirect:Result_Color", "indirect_ao:A_Color"),
+        ("indirect_factor:Value", "indirect_ao:B_Color"),
+        ("direct:Result_Color", "direct_ao:A_Color"),
+        ("direct_factor:Value", "direct_ao:B_Color"),
+        ("indirect_ao:Result_Color", "sum:A_Color"),
+        ("direct_ao:Result_Color", "sum:B_Color"),
+        ("sum:Result_Color", "with_emission:A_Color"),
+        ("in:Emission", "with_emission:B_Color"),
+        ("in:Image", "split:Image"),
+        ("with_emission:Result_Color", "alpha:Image"),
+        ("split:Alpha", "alpha:Alpha"),
+        ("alpha:Image", "out:Image"),
+        ("occlusion:Value", "out:Occlusion"),
+    ]
+    params = [s for s in through if s.name not in ("Blue Noise Texture", *CAMERA_INPUTS)]
     return GroupSpec(
         name="URP Ambient Occlusion",
         tree_type="CompositorNodeTree",
-        version=1,
-        description="Screen-space ambient occlusion as URP's renderer feature applies it: Intensity, Falloff "
-        "Distance, Direct Lighting Strength, a depth-guided blur, optional half resolution",
+        version=2,
+        description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
+        "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
+        "direct light",
         inputs=[
             Socket("Image", "COLOR", default=(0.0, 0.0, 0.0, 1.0), description="The rendered image"),
-            _pass("Occlusion", "FLOAT", "The Ambient Occlusion pass (1 = open, 0 = fully occluded)"),
+            _pass("Occlusion", "FLOAT", "The engine's Ambient Occlusion pass (1 = open, 0 = fully occluded), read "
+                  "with Use Engine Occlusion"),
             _pass("Depth", "FLOAT"),
             _pass("Normal", "VECTOR"),
             _pass("Diffuse Direct"),
@@ -348,116 +864,25 @@ def ambient_occlusion() -> GroupSpec:
             _pass("Glossy Direct"),
             _pass("Glossy Color"),
             _pass("Emission"),
-            Socket("Intensity", "FLOAT", default=4.02, min=0.0, max=10.0,
-                   description="Strength of the darkening (Unity: Intensity)"),
-            Socket("Falloff Distance", "FLOAT", default=100.02, min=0.0, max=10000.0, subtype="DISTANCE",
-                   description="Distance from the camera beyond which nothing is occluded (Unity: Falloff Distance)"),
+            *params,
             Socket("Direct Lighting Strength", "FLOAT", default=0.901, min=0.0, max=1.0, subtype="FACTOR",
                    description="How much of the occlusion also darkens direct light (Unity: Direct Lighting "
                    "Strength)"),
             Socket("Blur Size", "INT", default=4, min=0, max=16,
                    description="Radius in pixels of the depth-guided blur of the occlusion"),
             Socket("Downsample", "BOOL", default=False,
-                   description="Compute the blurred occlusion at half resolution (Unity: Downsample)"),
+                   description="Blur the occlusion at half resolution (Unity: Downsample)"),
+            Socket("Use Engine Occlusion", "BOOL", default=False,
+                   description="Take the occlusion from the engine's AO pass instead of computing URP's"),
+            *(s for s in through if s.name == "Blue Noise Texture"),
+            *_camera_sockets(ssao),
         ],
         outputs=[Socket("Image", "COLOR"), Socket("Occlusion", "FLOAT", description="The occlusion applied, 0..1")],
-        frames={"amount": "Occlusion × Intensity, falloff", "blur": "Depth-guided blur (half resolution if asked) × falloff",
+        frames={"amount": "The occlusion: URP's SSAO, or the engine's AO pass × Intensity × falloff",
+                "blur": "Depth-guided blur (half resolution if asked), nothing beyond Falloff Distance",
                 "light": "Indirect × (1 - occlusion), direct × (1 - strength × occlusion)"},
-        nodes={
-            "open": math_node("SUBTRACT", "1 - AO pass", "amount", Value=1.0),
-            "by_depth": math_node("DIVIDE", "Depth / Falloff", "amount"),
-            "falloff": math_node("SUBTRACT", "Falloff", "amount", True, Value=1.0),
-            "intense": math_node("MULTIPLY", "× Intensity", "amount"),
-            "amount": math_node("MULTIPLY", "Saturate", "amount", True, Value_001=1.0),
-            "log_depth": math_node("LOGARITHM", "ln depth", "blur", Value_001=2.718281828459045),
-            "guide_depth": math_node("MULTIPLY", "Depth guide", "blur", Value_001=4.0),
-            "normal_xyz": Node("ShaderNodeSeparateXYZ", frame="blur"),
-            "guide": Node("CompositorNodeCombineColor", label="Guide: depth, normal", frame="blur",
-                          inputs={"Alpha": 1.0}),
-            "half": math_node("MULTIPLY_ADD", "Scale: 1 or ½", "blur", Value_001=-0.5, Value_002=1.0),
-            "back": math_node("DIVIDE", "Scale back", "blur", Value=1.0),
-            "shrink": Node("CompositorNodeScale", label="Downsample", frame="blur", inputs={"Type": "Relative"}),
-            "shrink_guide": Node("CompositorNodeScale", label="Downsample guide", frame="blur",
-                                 inputs={"Type": "Relative"}),
-            "blur": Node("CompositorNodeBilateralblur", label="Depth-guided blur", frame="blur",
-                         inputs={"Threshold": 0.1}),
-            "grow": Node("CompositorNodeScale", label="Back to full size", frame="blur", inputs={"Type": "Relative"}),
-            "blurred": Node("ShaderNodeSeparateXYZ", label="Blurred", frame="blur"),
-            "occlusion": math_node("MULTIPLY", "× falloff", "blur", True),
-            "indirect_factor": math_node("SUBTRACT", "1 - occlusion", "light", Value=1.0),
-            "direct_amount": math_node("MULTIPLY", "Strength × occlusion", "light"),
-            "direct_factor": math_node("SUBTRACT", "1 - strength × occlusion", "light", Value=1.0),
-            "diffuse": _mix("Diffuse direct × colour", "light", "MULTIPLY", Factor_Float=1.0),
-            "glossy": _mix("Glossy direct × colour", "light", "MULTIPLY", Factor_Float=1.0),
-            "direct": _mix("Direct light", "light", "ADD", Factor_Float=1.0),
-            "lit": _mix("Direct + emission", "light", "ADD", Factor_Float=1.0),
-            "indirect": _mix("Image - direct - emission", "light", "SUBTRACT", Factor_Float=1.0),
-            "indirect_ao": _mix("Indirect × factor", "light", "MULTIPLY", Factor_Float=1.0),
-            "direct_ao": _mix("Direct × factor", "light", "MULTIPLY", Factor_Float=1.0),
-            "sum": _mix("Indirect + direct", "light", "ADD", Factor_Float=1.0),
-            "with_emission": _mix("+ emission", "light", "ADD", Factor_Float=1.0),
-            "split": Node("CompositorNodeSeparateColor", frame="light"),
-            "alpha": Node("CompositorNodeSetAlpha", label="Keep alpha", frame="light", inputs={"Type": "Replace Alpha"}),
-        },
-        links=[
-            ("in:Occlusion", "open:Value#2"),
-            ("in:Depth", "by_depth:Value"),
-            ("in:Falloff Distance", "by_depth:Value#2"),
-            ("by_depth:Value", "falloff:Value#2"),
-            ("open:Value", "intense:Value"),
-            ("in:Intensity", "intense:Value#2"),
-            ("intense:Value", "amount:Value"),
-            ("in:Depth", "log_depth:Value"),
-            ("log_depth:Value", "guide_depth:Value"),
-            ("in:Normal", "normal_xyz:Vector"),
-            ("guide_depth:Value", "guide:Red"),
-            ("normal_xyz:X", "guide:Green"),
-            ("normal_xyz:Z", "guide:Blue"),
-            ("in:Downsample", "half:Value"),
-            ("half:Value", "back:Value#2"),
-            ("amount:Value", "shrink:Image"),
-            ("half:Value", "shrink:X"),
-            ("half:Value", "shrink:Y"),
-            ("guide:Image", "shrink_guide:Image"),
-            ("half:Value", "shrink_guide:X"),
-            ("half:Value", "shrink_guide:Y"),
-            ("shrink:Image", "blur:Image"),
-            ("shrink_guide:Image", "blur:Determinator"),
-            ("in:Blur Size", "blur:Size"),
-            ("blur:Image", "grow:Image"),
-            ("back:Value", "grow:X"),
-            ("back:Value", "grow:Y"),
-            ("grow:Image", "blurred:Vector"),
-            ("blurred:X", "occlusion:Value"),
-            ("falloff:Value", "occlusion:Value#2"),
-            ("occlusion:Value", "indirect_factor:Value#2"),
-            ("in:Direct Lighting Strength", "direct_amount:Value"),
-            ("occlusion:Value", "direct_amount:Value#2"),
-            ("direct_amount:Value", "direct_factor:Value#2"),
-            ("in:Diffuse Direct", "diffuse:A_Color"),
-            ("in:Diffuse Color", "diffuse:B_Color"),
-            ("in:Glossy Direct", "glossy:A_Color"),
-            ("in:Glossy Color", "glossy:B_Color"),
-            ("diffuse:Result_Color", "direct:A_Color"),
-            ("glossy:Result_Color", "direct:B_Color"),
-            ("direct:Result_Color", "lit:A_Color"),
-            ("in:Emission", "lit:B_Color"),
-            ("in:Image", "indirect:A_Color"),
-            ("lit:Result_Color", "indirect:B_Color"),
-            ("indirect:Result_Color", "indirect_ao:A_Color"),
-            ("indirect_factor:Value", "indirect_ao:B_Color"),
-            ("direct:Result_Color", "direct_ao:A_Color"),
-            ("direct_factor:Value", "direct_ao:B_Color"),
-            ("indirect_ao:Result_Color", "sum:A_Color"),
-            ("direct_ao:Result_Color", "sum:B_Color"),
-            ("sum:Result_Color", "with_emission:A_Color"),
-            ("in:Emission", "with_emission:B_Color"),
-            ("in:Image", "split:Image"),
-            ("with_emission:Result_Color", "alpha:Image"),
-            ("split:Alpha", "alpha:Alpha"),
-            ("alpha:Image", "out:Image"),
-            ("occlusion:Value", "out:Occlusion"),
-        ],
+        nodes=nodes,
+        links=links,
     )
 
 

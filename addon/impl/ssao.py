@@ -1,15 +1,158 @@
-"""Ambient occlusion in Blender: the engines' AO pass over Radius, applied by a compositor stage as URP does."""
+"""Ambient occlusion in Blender: URP's SSAO computed by a compositor stage from the depth and normal passes and
+the camera (or, with Method Engine, the engines' AO pass over Radius), applied as URP does."""
 
 from __future__ import annotations
 
+import dataclasses
+
+import bpy
+import numpy as np
+
 from ... import compat
 from ...node_groups import post as specs
-from .. import applying, kinds, stage
+from .. import applying, kinds, shading, stage
+from ..registry import RecipeError
 from ..recipes.ssao import BLUR, PASSES, SAMPLES, SSAO, STAGE
 
+BLUE_NOISE_NAME = "URP Blue Noise"
+BLUE_NOISE_KEY = "urp_blue_noise"  # on the image: the texel count it was made with
 
-def _engines(scene, node, params):
-    node.inputs["Blur Size"].default_value = BLUR[params["blur_quality"]]
+
+def blue_noise(size: int = specs.BLUE_NOISE_SIZE, sigma: float = 1.5, seed: int = 7) -> np.ndarray:
+    """A tileable blue-noise rank texture (size x size, values (rank + ½) / size² in 0..1) by void and cluster
+    (Ulichney 1993): every texel's "energy" is a Gaussian of its distance to the set texels, wrapped around the
+    tile; the initial pattern's tightest cluster moves to its largest void until it settles, then texels are
+    ranked by removing tightest clusters (lower ranks) and filling largest voids (higher ranks)."""
+    n = size * size
+    d = np.minimum(np.arange(size), size - np.arange(size)).astype(np.float64)
+    kernel = np.exp(-(d[:, None] ** 2 + d[None, :] ** 2) / (2 * sigma * sigma))
+    spectrum = np.fft.rfft2(kernel)
+
+    def energy(bits):
+        return np.fft.irfft2(np.fft.rfft2(bits) * spectrum, s=bits.shape)
+
+    def shifted(i):
+        return np.roll(np.roll(kernel, i // size, 0), i % size, 1).ravel()
+
+    rng = np.random.default_rng(seed)
+    bits = np.zeros(n, bool)
+    bits[rng.choice(n, n // 10, replace=False)] = True
+    field = energy(bits.reshape(size, size).astype(np.float64)).ravel()
+    for _ in range(4 * n):  # settle: the tightest cluster to the largest void
+        cluster = int(np.argmax(np.where(bits, field, -np.inf)))
+        bits[cluster] = False
+        field -= shifted(cluster)
+        void = int(np.argmin(np.where(bits, np.inf, field)))
+        if void == cluster:
+            bits[cluster] = True
+            field += shifted(cluster)
+            break
+        bits[void] = True
+        field += shifted(void)
+    rank = np.zeros(n, np.int64)
+    start = int(bits.sum())
+    ones, ones_field = bits.copy(), field.copy()
+    for r in range(start - 1, -1, -1):  # the initial texels, tightest cluster first, take the low ranks
+        cluster = int(np.argmax(np.where(ones, ones_field, -np.inf)))
+        ones[cluster] = False
+        ones_field -= shifted(cluster)
+        rank[cluster] = r
+    for r in range(start, n):  # the rest, largest void first
+        void = int(np.argmin(np.where(bits, np.inf, field)))
+        bits[void] = True
+        field += shifted(void)
+        rank[void] = r
+    return ((rank + 0.5) / n).reshape(size, size)
+
+
+def blue_noise_image():
+    """The file's blue-noise texture (made and packed once)."""
+    for image in bpy.data.images:
+        if image.get(BLUE_NOISE_KEY) == specs.BLUE_NOISE_SIZE and image.library is None:
+            return image
+    values = blue_noise().astype(np.float32)
+    rgba = np.ones((*values.shape, 4), np.float32)
+    rgba[..., :3] = values[..., None]
+    image = shading.packed_image(BLUE_NOISE_NAME, rgba, colorspace="Non-Color")
+    image[BLUE_NOISE_KEY] = specs.BLUE_NOISE_SIZE
+    return image
+
+
+def _images(params):
+    return {"Blue Noise Texture": blue_noise_image()} if params["method"] == "BLUE_NOISE" else {}
+
+
+# Group input -> the scene's camera property that drives it (one driver per value: the file renders the same
+# without the add-on, and follows a changed or animated camera, or another scene camera).
+_CAMERA_DRIVERS = {
+    "Focal Length": "camera.data.lens",
+    "Sensor Width": "camera.data.sensor_width",
+    "Sensor Height": "camera.data.sensor_height",
+    "Sensor Fit": "camera.data.sensor_fit",
+    "Orthographic Scale": "camera.data.ortho_scale",
+    "Shift X": "camera.data.shift_x",
+    "Shift Y": "camera.data.shift_y",
+}
+_ORTHO = bpy.types.Camera.bl_rna.properties["type"].enum_items["ORTHO"].value
+
+
+def _drive(tree, node, name, index, scene, path, expression=""):
+    fcurve = tree.driver_add(shading.socket_path(node, name), index) if index is not None else \
+        tree.driver_add(shading.socket_path(node, name))
+    drv = fcurve.driver
+    drv.type = "SCRIPTED" if expression else "AVERAGE"
+    drv.expression = expression or "v"
+    while drv.variables:
+        drv.variables.remove(drv.variables[0])
+    var = drv.variables.new()
+    var.name = "v"
+    var.type = "SINGLE_PROP"
+    var.targets[0].id_type = "SCENE"
+    var.targets[0].id = scene
+    var.targets[0].data_path = path
+
+
+def _camera(tree, node, scene):
+    """The group's camera inputs: set now from the scene's camera, and driven by it from then on."""
+    cam = scene.camera
+    values = {"Orthographic": cam.data.type == "ORTHO", "Focal Length": cam.data.lens,
+              "Sensor Width": cam.data.sensor_width, "Sensor Height": cam.data.sensor_height,
+              "Sensor Fit": ("AUTO", "HORIZONTAL", "VERTICAL").index(cam.data.sensor_fit),
+              "Orthographic Scale": cam.data.ortho_scale, "Shift X": cam.data.shift_x, "Shift Y": cam.data.shift_y}
+    matrix = cam.matrix_world
+    for axis, name in enumerate(("Camera X Axis", "Camera Y Axis", "Camera Z Axis")):
+        values[name] = tuple(matrix[row][axis] for row in range(3))
+    shading.set_inputs(node, values)
+    for name, path in _CAMERA_DRIVERS.items():
+        _drive(tree, node, name, None, scene, path)
+    _drive(tree, node, "Orthographic", None, scene, "camera.data.type", f"v == {_ORTHO}")
+    for axis, name in enumerate(("Camera X Axis", "Camera Y Axis", "Camera Z Axis")):
+        for row in range(3):
+            _drive(tree, node, name, row, scene, f"camera.matrix_world[{axis}][{row}]")
+
+
+def _check(scene, params):
+    if params["method"] == "ENGINE":
+        return
+    if scene.camera is None:
+        raise RecipeError("URP's SSAO reconstructs positions through the scene's camera, and the scene has none: "
+                          "add one, or use Method Engine")
+    if scene.camera.type != "CAMERA" or scene.camera.data.type == "PANO":
+        raise RecipeError(f"URP's SSAO needs a perspective or orthographic camera; {scene.camera.name} is "
+                          f"{'panoramic' if scene.camera.type == 'CAMERA' else 'not a camera'}: use Method Engine")
+
+
+def _finish(scene, node, params):
+    urp = params["method"] != "ENGINE"
+    shading.set_inputs(node, {"Blur Size": BLUR[params["blur_quality"]], "Samples": SAMPLES[params["samples"]],
+                              "Blue Noise": params["method"] == "BLUE_NOISE", "Use Engine Occlusion": not urp})
+    tree = node.id_data
+    if tree.animation_data:  # this node's drivers from an earlier apply
+        for fc in [fc for fc in tree.animation_data.drivers if fc.data_path.startswith(f'nodes["{node.name}"]')]:
+            tree.animation_data.drivers.remove(fc)
+    if urp:
+        _camera(tree, node, scene)
+        return ""
     # The engines' AO over Radius: Cycles reads it from the world, EEVEE from the view layer.
     note = ""
     if scene.world is None:
@@ -23,7 +166,9 @@ def _engines(scene, node, params):
 
 
 def _summary(params):
-    return (f": intensity {params['intensity']:.3g}, radius {params['radius']:.3g} m, "
+    method = {"INTERLEAVED_GRADIENT": "URP's SSAO, interleaved gradient", "BLUE_NOISE": "URP's SSAO, blue noise",
+              "ENGINE": "the engine's AO pass"}[params["method"]]
+    return (f": {method}, intensity {params['intensity']:.3g}, radius {params['radius']:.3g} m, "
             f"falloff {params['falloff_distance']:.4g} m")
 
 
@@ -45,7 +190,15 @@ def _demo(scene, params):
     applying.apply_recipe(SSAO, scene, [], params)
 
 
-HOOKS = {
-    SSAO.id: kinds.compositor_stage(SSAO, STAGE, passes=specs.AO_PASSES, view_passes=PASSES,
-                                    needs=("Blur Size",), finish=_engines, summary=_summary, build_demo=_demo),
-}
+_STAGE = kinds.compositor_stage(SSAO, STAGE, passes=specs.AO_PASSES, view_passes=PASSES, images=_images,
+                                needs=("Blur Size", "Samples", "Blue Noise", "Use Engine Occlusion",
+                                       *specs.CAMERA_INPUTS),
+                                finish=_finish, summary=_summary, build_demo=_demo)
+
+
+def _apply(scene, objects, params):
+    _check(scene, params)  # before anything changes
+    return _STAGE.apply(scene, objects, params)
+
+
+HOOKS = {SSAO.id: dataclasses.replace(_STAGE, apply=_apply)}

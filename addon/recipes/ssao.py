@@ -1,8 +1,10 @@
 """Chapter "Ambient occlusion": URP's Screen Space Ambient Occlusion renderer feature.
 
-Each engine computes its own ambient occlusion pass (EEVEE: horizon scan; Cycles: AO rays) over Radius; the
-compositor group applies it as URP does in its lit pass, with Intensity, Falloff Distance, Direct Lighting
-Strength, a depth-guided blur and optional half resolution (addon/impl/ssao.py).
+By default the compositor group computes URP's SSAO from the depth and normal passes and the camera (samples in
+the normal's hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise), so both engines
+give the same image from the same passes. Method Engine takes each engine's own AO pass over Radius instead
+(EEVEE: horizon scan; Cycles: AO rays). Either is applied as URP does in its lit pass, with Intensity, Falloff
+Distance, Direct Lighting Strength, a depth-guided blur and optional half resolution (addon/impl/ssao.py).
 """
 
 from __future__ import annotations
@@ -13,12 +15,25 @@ from ..registry import Param, Recipe, register_recipe
 CHAPTER = "Ambient occlusion"
 STAGE = "ambient_occlusion"
 QUALITY = (("LOW", "Low", ""), ("MEDIUM", "Medium", ""), ("HIGH", "High", ""))
-# URP's sample counts per quality; EEVEE's horizon scan takes them as steps (Cycles uses the render samples).
+# URP's sample counts per quality; EEVEE's horizon scan takes them as steps with Method Engine (Cycles uses the
+# render samples).
 SAMPLES = {"LOW": 4, "MEDIUM": 8, "HIGH": 12}
 # URP's blur qualities (Kawase, Gaussian, bilateral) as the radius of one depth-guided blur.
 BLUR = {"LOW": 1, "MEDIUM": 2, "HIGH": 4}
+METHODS = (
+    ("INTERLEAVED_GRADIENT", "Interleaved Gradient", "URP's SSAO in the compositor, the kernel rotated per pixel "
+     "by interleaved gradient noise"),
+    ("BLUE_NOISE", "Blue Noise", "URP's SSAO in the compositor, the kernel rotated per pixel by a tileable "
+     "blue-noise texture"),
+    ("ENGINE", "Engine", "The engine's own AO pass over Radius (EEVEE: horizon scan; Cycles: AO rays), applied as "
+     "URP applies its occlusion"),
+)
+# The passes the group reads (the engine's AO pass too, linked for Method Engine whichever method is chosen).
 PASSES = ("use_pass_ambient_occlusion", "use_pass_z", "use_pass_normal", "use_pass_diffuse_direct",
           "use_pass_diffuse_color", "use_pass_glossy_direct", "use_pass_glossy_color", "use_pass_emit")
+# Group inputs the apply sets (the rest of the group's inputs are parameters).
+SET_BY_APPLY = ("Image", *specs.AO_PASSES, "Blur Size", "Samples", "Blue Noise", "Blue Noise Texture",
+                "Use Engine Occlusion", *specs.CAMERA_INPUTS)
 
 
 SSAO = register_recipe(
@@ -26,20 +41,21 @@ SSAO = register_recipe(
         "ssao",
         "Ambient Occlusion",
         f"{CHAPTER} > SSAO properties",
-        "The engine's AO pass over Radius, scaled by Intensity, faded out towards Falloff Distance, blurred "
-        "with depth and normals as the guide, darkening indirect light fully and direct light by Direct "
-        "Lighting Strength (Unity: Screen Space Ambient Occlusion renderer feature)",
+        "URP's SSAO computed in the compositor from the depth and normal passes (or the engine's AO pass): "
+        "samples in the normal's hemisphere within Radius, scaled by Intensity, faded out towards Falloff "
+        "Distance, blurred with depth and normals as the guide, darkening indirect light fully and direct light "
+        "by Direct Lighting Strength (Unity: Screen Space Ambient Occlusion renderer feature)",
         ("eevee", "cycles"),
         impl="ssao",
         specs=(specs.ambient_occlusion,),
-        skip=("Image", "Blur Size"),
+        skip=SET_BY_APPLY,
         extra_params=(
-            Param("radius", "Radius", "FLOAT", 0.13, min=0.001, max=100.0, subtype="DISTANCE",
-                  description="Distance within which surfaces occlude each other (Unity: Radius); the AO "
-                  "distance of EEVEE's view layer and Cycles' world"),
+            Param("method", "Method", "ENUM", "INTERLEAVED_GRADIENT", choices=METHODS,
+                  description="Unity: Method (Interleaved Gradient, Blue Noise), or Engine: the engine's own AO "
+                  "pass instead of URP's SSAO"),
             Param("samples", "Samples", "ENUM", "LOW", choices=QUALITY,
-                  description="Unity: Samples (4, 8, 12); EEVEE horizon-scan steps. Cycles traces one AO ray "
-                  "per render sample"),
+                  description="Unity: Samples (Low 4, Medium 8, High 12 per pixel); EEVEE horizon-scan steps with "
+                  "Method Engine. Cycles' AO pass traces one AO ray per render sample"),
             Param("blur_quality", "Blur Quality", "ENUM", "HIGH", choices=QUALITY,
                   description="Radius of the depth-guided blur: 1, 2 or 4 pixels (Unity: Blur Quality)"),
         ),

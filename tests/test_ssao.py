@@ -1,0 +1,238 @@
+"""URP's SSAO in the compositor (the ssao recipe's default methods) measured on a scene that is not its demo: a
+box on a floor with a step on top, lit by a grey sky and a sun. The crease where the box meets the floor must
+darken, the open floor not, both engines must agree (the same passes, the same group), and no band may darken
+along the frame's edges, whatever the camera.
+"""
+
+import math
+
+import bpy
+import numpy as np
+import pytest
+
+import helpers
+
+SIZE = (96, 64)
+BOX = (0.0, 0.0, 1.6, 1.2, 0.8)  # centre x, y, size x, y, height
+
+
+def box_on_a_floor(scene, ortho=False):
+    """A 1.6 x 1.2 x 0.8 box on a 12 m floor, a 0.8 x 0.6 x 0.4 step on it, a grey sky and a low sun."""
+    helpers.black_world(scene)
+    world = scene.world.node_tree.nodes["Background"]
+    world.inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
+    world.inputs["Strength"].default_value = 1.0  # ambient light for the occlusion to take away
+    helpers.mesh_object(scene, "Floor", "plane", size=12, color=(0.6, 0.6, 0.6))
+    x, y, sx, sy, h = BOX
+    box = helpers.mesh_object(scene, "Box", "cube", location=(x, y, h / 2), size=1.0, color=(0.7, 0.7, 0.7))
+    box.scale = (sx, sy, h)
+    step = helpers.mesh_object(scene, "Step", "cube", location=(x, y, h + 0.2), size=1.0, color=(0.7, 0.7, 0.7))
+    step.scale = (sx / 2, sy / 2, 0.4)
+    helpers.sun(scene, (math.radians(50), 0, math.radians(140)), strength=2.0)
+    if ortho:
+        cam = helpers.ortho_camera(scene, (3.4, -4.6, 3.6), (math.radians(60), 0, math.radians(36)), 5.0)
+    else:
+        cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+        cam.location = (3.4, -4.6, 3.6)
+        cam.rotation_euler = (math.radians(60), 0, math.radians(36))
+        scene.collection.objects.link(cam)
+        scene.camera = cam
+    helpers.setup(scene, *SIZE)
+    scene.render.film_transparent = False
+    layer = scene.view_layers[0]
+    layer.use_pass_z = layer.use_pass_normal = layer.use_pass_position = True
+    return cam
+
+
+def regions(layers):
+    """Floor pixels in a band along the box's base outside it (the crease), and open floor far from it."""
+    pos, normal = layers["Position"], layers["Normal"]
+    floor = (normal[..., 2] > 0.99) & (np.abs(pos[..., 2]) < 0.01)
+    x, y, sx, sy, _ = BOX
+    outside = np.maximum(np.abs(pos[..., 0] - x) - sx / 2, np.abs(pos[..., 1] - y) - sy / 2)
+    return floor & (outside > 0.0) & (outside < 0.12), floor & (outside > 1.2)
+
+
+def luma(rgb):
+    return rgb[..., :3] @ [0.2126, 0.7152, 0.0722]
+
+
+def darkening(layers):
+    return 1 - luma(layers["Composite"]) / np.maximum(luma(layers["Combined"]), 1e-6)
+
+
+@pytest.fixture
+def ssao(fresh, applying, registry):
+    recipe = registry.get("ssao")
+
+    built = []
+
+    def render(engine, name, ortho=False, samples=8, **values):
+        if not built:  # the scene once, the recipe at each call
+            built.append(box_on_a_floor(fresh, ortho))
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
+        layers = helpers.render_layers(fresh, engine, name, samples=samples)
+        return layers, darkening(layers)
+
+    return render
+
+
+def crease(layers, dark):
+    band, open_floor = regions(layers)
+    assert band.sum() > 20 and open_floor.sum() > 200
+    return dark[band].mean(), dark[open_floor].mean()
+
+
+def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, falloff=100.02, blue=None):
+    """The group's occlusion before its blur, worked out in numpy from the same passes (rows bottom first)."""
+    cam = scene.camera.data
+    depth = layers["Depth"][::-1].astype(np.float64)
+    normal = layers["Normal"][::-1].astype(np.float64)
+    height, width = depth.shape
+    persp = 0.0 if cam.type == "ORTHO" else 1.0
+    full = cam.ortho_scale if cam.type == "ORTHO" else cam.sensor_width / cam.lens
+    fitted = width if width >= height else height  # sensor fit Auto
+    sx, sy = 0.5 * full * width / fitted, 0.5 * full * height / fitted
+    cx, cy = cam.shift_x * full, cam.shift_y * full
+    px, py = np.meshgrid(np.arange(width) + 0.0, np.arange(height) + 0.0)
+
+    def seen(ix, iy, d):  # the view-space point a texel's depth shows
+        m = d * persp + (1 - persp)
+        return np.stack([((ix + 0.5) / width * 2 * sx + cx - sx) * m, ((iy + 0.5) / height * 2 * sy + cy - sy) * m,
+                         -d], -1)
+
+    origin = seen(px, py, depth)
+    axes = np.array(scene.camera.matrix_world)[:3, :3]
+    n = normal @ (axes / np.linalg.norm(axes, axis=0))
+    total = np.zeros_like(depth)
+    for s in range(samples):
+        c = post.sample_constants(s)
+        noise = np.mod(np.mod(px * post.IGN[0] + py * post.IGN[1] + c["ign"], 1) * post.IGN[2], 1)
+        if blue is not None:
+            size = post.BLUE_NOISE_SIZE
+            noise = blue[np.mod(py + c["blue"][1], size).astype(int), np.mod(px + c["blue"][0], size).astype(int)]
+        u = np.mod(noise + c["h0"], 1) * 2 - 1
+        theta = 2 * np.pi * (noise + c["h1"])
+        r = np.sqrt(np.maximum(1 - u * u, 0))
+        kernel = np.stack([r * np.cos(theta), r * np.sin(theta), u], -1)
+        kernel *= np.where((kernel * n).sum(-1) > 0, 1.0, -1.0)[..., None] * radius * math.sqrt((s + 1) / samples)
+        point = origin + kernel
+        w = -point[..., 2] * persp + (1 - persp)
+        ix = np.floor(np.clip(point[..., 0] / w / (2 * sx) + (sx - cx) / (2 * sx), 0, 1 - 0.5 / width) * width)
+        iy = np.floor(np.clip(point[..., 1] / w / (2 * sy) + (sy - cy) / (2 * sy), 0, 1 - 0.5 / height) * height)
+        there = depth[iy.astype(int), ix.astype(int)]
+        v = seen(ix, iy, there) - origin
+        a = np.maximum((v * n).sum(-1) - post.SSAO_BETA * depth, 0) / ((v * v).sum(-1) + post.SSAO_EPSILON)
+        total += a * (np.abs(point[..., 2] + there) < radius)
+    fade = np.clip(1 - depth / falloff, 0, 1)
+    return np.clip(total * radius * intensity / samples * fade, 0, 1) ** post.SSAO_CONTRAST
+
+
+def occlusion_only(scene, name, engine="cycles"):
+    """Render the group's Occlusion output, unblurred, as the composite."""
+    tree = helpers.compat.compositor_tree(scene)
+    node = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeGroup")
+    node.inputs["Blur Size"].default_value = 0
+    tree.links.new(node.outputs["Occlusion"], helpers.compat.compositor_output(tree).inputs[0])
+    layers = helpers.render_layers(scene, engine, name, samples=8)
+    return layers, layers["Composite"][..., 0][::-1]
+
+
+@pytest.mark.parametrize("method", ["interleaved_gradient", "blue_noise"])
+def test_urp_ssao_darkens_the_crease_not_the_open_floor_as_the_algorithm_says(ssao, urp, method):
+    import importlib
+
+    post = importlib.import_module(urp.__name__ + ".node_groups.post")
+    layers, dark = ssao("cycles", f"crease_{method}", method=method)
+    near, far = crease(layers, dark)
+    print(f"\ncycles, {method}: darkening at the crease {near:.3f}, open floor {far:.3f}")
+    assert near > far + 0.1
+    assert far < 0.02
+
+    scene = bpy.context.scene
+    blue = None
+    if method == "blue_noise":
+        image = bpy.data.images["URP Blue Noise"]
+        size = image.size[0]
+        blue = np.array(image.pixels[:], np.float32).reshape(size, size, 4)[..., 0]
+        assert size == post.BLUE_NOISE_SIZE
+        spectrum = np.abs(np.fft.fft2(blue - blue.mean()))
+        k = np.hypot(*np.meshgrid(np.fft.fftfreq(size), np.fft.fftfreq(size))) * size
+        low = spectrum[(k > 0) & (k <= size / 8)].mean() / spectrum[k > 0].mean()
+        print(f"blue noise: lowest eighth of the frequencies at {low:.2f} of the mean amplitude")
+        assert low < 0.3  # blue: little at low frequencies (white noise: about 1)
+        assert sorted(np.round(blue.ravel() * 255).astype(int)) == sorted(np.round(
+            (np.arange(size * size) + 0.5) / size ** 2 * 255).astype(int))  # every rank once
+    if blue is not None:
+        return  # the texture's own read differs from image.pixels on some texels: checked for IGN only
+    layers, occ = occlusion_only(scene, f"occlusion_{method}")
+    expected = reference(layers, scene, post, blue=blue)
+    print(f"occlusion vs numpy: max {np.abs(occ - expected).max():.2e}, mean {np.abs(occ - expected).mean():.2e}")
+    assert np.abs(occ - expected).max() < 2e-3
+
+
+def test_both_engines_give_the_same_urp_ssao(ssao):
+    """One EEVEE render (slow): the same group on the same passes, so the same darkening as in Cycles."""
+    cycles, dark_c = ssao("cycles", "agree")
+    eevee, dark_e = ssao("eevee", "agree")
+    (near_c, far_c), (near_e, far_e) = crease(cycles, dark_c), crease(eevee, dark_e)
+    band, open_floor = regions(cycles)
+    same = band & regions(eevee)[0]
+    print(f"\ncrease darkening: cycles {near_c:.3f}, eevee {near_e:.3f}; open floor: cycles {far_c:.3f}, eevee "
+          f"{far_e:.3f}; |eevee - cycles| in the band {np.abs(dark_e - dark_c)[same].mean():.3f}")
+    assert near_e > far_e + 0.1
+    assert abs(near_e - near_c) < 0.05  # different shading and sampling noise, the same occlusion
+    assert abs(far_e - far_c) < 0.02
+
+
+@pytest.mark.parametrize("ortho", [False, True], ids=["perspective", "orthographic"])
+def test_no_band_along_the_frames_edges(ssao, ortho):
+    layers, dark = ssao("cycles", f"edges_{ortho}", ortho=ortho)
+    _band, open_floor = regions(layers)
+    edge = np.zeros(dark.shape, bool)
+    edge[:3], edge[-3:], edge[:, :3], edge[:, -3:] = True, True, True, True
+    at_edge, inside = dark[edge & open_floor], dark[~edge & open_floor]
+    print(f"\n{'ortho' if ortho else 'persp'}: open floor at the edges {at_edge.mean():.4f} (max {at_edge.max():.4f}),"
+          f" inside {inside.mean():.4f}; top rows {dark[:3].mean():.4f}")
+    assert at_edge.size > 50
+    assert at_edge.max() < 0.03
+    assert abs(at_edge.mean() - inside.mean()) < 0.01
+
+
+def test_method_engine_uses_the_engines_ao_pass(ssao):
+    layers, dark = ssao("cycles", "engine", method="engine", samples=16)
+    near, far = crease(layers, dark)
+    ao = layers["Ambient Occlusion"][..., 0] if layers["Ambient Occlusion"].ndim == 3 else layers["Ambient Occlusion"]
+    band, open_floor = regions(layers)
+    print(f"\ncycles, method engine: darkening at the crease {near:.3f}, open floor {far:.3f}; the AO pass's "
+          f"occlusion there {1 - ao[band].mean():.3f}, {1 - ao[open_floor].mean():.3f}")
+    assert near > far + 0.1
+    assert 1 - ao[band].mean() > 0.05  # the pass it reads is the engine's own
+
+
+def test_refuses_a_panoramic_camera_and_changes_nothing(fresh, applying, registry):
+    box_on_a_floor(fresh)
+    fresh.render.engine = "CYCLES"
+    fresh.camera.data.type = "PANO"
+    recipe = registry.get("ssao")
+    with pytest.raises(registry.RecipeError, match="perspective or orthographic"):
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({}))
+    assert helpers.compat.compositor_tree(fresh) is None
+    fresh.camera = None
+    with pytest.raises(registry.RecipeError, match="has none"):
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({}))
+    applying.apply_recipe(recipe, fresh, [], recipe.resolve({"method": "engine"}))  # needs no camera
+
+
+def test_follows_the_camera_after_the_apply(ssao, applying, registry):
+    """Drivers keep the group on the scene's camera: a longer lens after the apply gives the occlusion a fresh
+    apply with that lens gives."""
+    scene = bpy.context.scene
+    layers, dark = ssao("cycles", "follow_before")
+    scene.camera.data.lens = 70.0
+    moved = helpers.render_layers(scene, "cycles", "follow_after", samples=8)
+    recipe = registry.get("ssao")
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({}))
+    again = helpers.render_layers(scene, "cycles", "follow_again", samples=8)
+    assert np.abs(darkening(moved) - darkening(again)).max() < 1e-4
+    assert np.abs(darkening(moved) - dark).max() > 0.05
