@@ -172,11 +172,11 @@ def test_the_open_blend_file_is_never_written_whatever_its_name(terrain, registr
     assert blend.read_bytes() == saved
 
 
-def test_a_full_disk_is_one_line_and_the_old_file_is_kept(terrain, paths, tmp_path, monkeypatch):
-    """The writer fails half-way (here: /dev/full, 'No space left on device'): the operators report it in one line
-    and the file that was there is untouched, as the temporary file beside it is what failed."""
+def test_a_full_disk_is_one_line_and_the_old_file_is_kept(terrain, registry, paths, tmp_path, monkeypatch):
+    """The writer fails half-way (here: /dev/full, 'No space left on device'): the apply is undone and the
+    operators report it in one line, and the file that was there is untouched, as the temporary file beside it
+    is what failed."""
     ob, apply = terrain
-    apply()
     old = {name: f"previous {name}" for name in ("h.raw", "grade.cube", "strip.png")}
     for name, text in old.items():
         (tmp_path / name).write_text(text)
@@ -186,6 +186,10 @@ def test_a_full_disk_is_one_line_and_the_old_file_is_kept(terrain, paths, tmp_pa
         yield "/dev/full"
 
     monkeypatch.setattr(paths, "replacing", full_disk)
+    with pytest.raises(registry.RecipeError, match=f"export: cannot write {tmp_path / 'h.raw'}: No space left"):
+        apply(export=str(tmp_path / "h.raw"))  # the write comes after the modifier: the apply is rolled back
+    assert not ob.modifiers and "URP Perlin Terrain" not in bpy.data.node_groups
+    apply()
     assert "No space left on device" in _export("export_heightmap", tmp_path / "h.raw")
     assert "No space left on device" in _export("export_lut", tmp_path / "grade.cube")
     monkeypatch.undo()
