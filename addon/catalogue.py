@@ -90,6 +90,10 @@ def read(path: str, wanted: str) -> list[dict] | None:
         return None
     if not isinstance(data, dict) or data.get("key") != wanted or not isinstance(data.get("recipes"), list):
         return None
+    fields = {*RECIPE_FIELDS, "params"}
+    if not all(isinstance(r, dict) and r.keys() == fields and all(isinstance(p, dict) and p.keys() == set(PARAM_FIELDS)
+                                                                  for p in r["params"]) for r in data["recipes"]):
+        return None  # made by hand, or by another version of this module
     return data["recipes"]
 
 

@@ -454,7 +454,8 @@ def declare(ids: list[str]) -> None:
     """Called by the declarations' ``load()`` once every declaration is imported: their recipe ids, in order.
     They go first, in that order (whichever was imported first), the others (a script's own recipes) after them
     in the order they were registered."""
-    ordered = {rid: _RECIPES[rid] for rid in ids if rid in _RECIPES}
+    ids = [rid for rid in dict.fromkeys(ids) if rid in _RECIPES]  # each once (a module may import another's)
+    ordered = {rid: _RECIPES[rid] for rid in ids}
     ordered.update((rid, r) for rid, r in _RECIPES.items() if rid not in ordered)
     _RECIPES.clear()
     _RECIPES.update(ordered)

@@ -217,3 +217,26 @@ def test_the_cli_lists_no_pass_input():
               "glossy_color", "emission", "lookup_texture", "without_see_through", "mask"}
     for rid in ("outline_sobel", "lut_grading", "ssao", "stencil_xray"):
         assert listed[rid] and not passes & set(listed[rid]), (rid, listed[rid])
+
+
+def test_recipes_keep_their_order_whichever_declaration_loads_first():
+    """A recipe's tools import its declaration alone when the add-on is enabled; the registry then loads the
+    rest when first asked, in the declarations' order, with a script's own recipe after them."""
+    script = f"""
+import json, sys
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import _package
+from importlib import import_module
+pkg = _package.load()
+import_module(pkg.__name__ + ".addon.recipes.terrain")
+import_module(pkg.__name__ + ".addon.recipes.decal")
+registry = import_module(pkg.__name__ + ".addon.registry")
+early = [r.id for r in registry.registered()]
+mine = registry.register_recipe(registry.Recipe("mine", "Mine", "Test", "A script's own", ("cycles",), impl="x"))
+print(json.dumps([early, registry.loaded(), [r.id for r in registry.recipes()], [r.id for r in registry.declared()]]))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr[-2000:]
+    early, loaded, listed, declared = json.loads(run.stdout.splitlines()[-1])
+    assert early == ["terrain_heightmap", "decal"] and not loaded  # nothing more was imported
+    assert listed == RECIPE_IDS + ["mine"] and declared == RECIPE_IDS

@@ -7,6 +7,7 @@ module that needs one recipe (its tools) imports that one alone. To add a chapte
 implementation there) and its name to ``MODULES``.
 """
 
+import sys
 from importlib import import_module
 
 from .. import registry
@@ -17,7 +18,9 @@ MODULES = ("toon", "sobel", "lut", "ssao", "stencil", "grass", "decal", "terrain
 
 
 def load():
-    """Import every declaration (those imported already are kept) and put the recipes in ``MODULES`` order."""
+    """Import every declaration (those imported already are kept) and put the recipes in ``MODULES`` order, then
+    those of any other module of this package already imported (one a line below imports)."""
     modules = [import_module(f"{__name__}.{name}") for name in MODULES]
+    modules += [m for name, m in sys.modules.items() if name.startswith(__name__ + ".") and m not in modules]
     registry.declare([value.id for module in modules for value in vars(module).values()
                       if isinstance(value, registry.Recipe)])
