@@ -147,6 +147,22 @@ def test_each_hostile_cube_header_is_refused_naming_its_line(lutmod, recipe_modu
     assert len(bpy.data.images) == images
 
 
+@pytest.mark.parametrize("name, body, fault", [
+    ("empty.spi1d", "Version 1\nFrom 1.0 1.0\nLength 2\nComponents 1\n{\n 0\n 1\n}\n", "line 2: From needs its low end"),
+    ("nan.spi1d", "Version 1\nFrom 0.0 1.0\nLength 2\nComponents 1\n{\n nan\n 1\n}\n", "line 6: not a finite number"),
+    ("nan.spi3d", "SPILUT 1.0\n3 3\n2 2 2\n" + "0 0 0 nan 0 0\n" * 8, "line 4: not a finite number"),
+    ("big.spi3d", "SPILUT 1.0\n3 3\n2 2 2\n" + "0 0 0 1e39 0 0\n" * 8, "line 4: not a finite 32-bit number"),
+    ("inf.csp", "CSPLUTV100\n3D\n\n2\n0 1\n0 1\n2\n0 1\n0 1\n2\n0 1\n0 inf\n\n2 2 2\n" + "0 0 0\n" * 8,
+     "line 12: not a finite number"),
+])
+def test_non_finite_numbers_in_other_formats_are_refused_naming_the_line(recipe_module, tmp_path, name, body, fault):
+    """What OpenColorIO reads without a word (NaN read as 0, an empty From range grading all to 0)."""
+    path = tmp_path / name
+    path.write_text(body)
+    with pytest.raises(recipe_module.RecipeError, match=f"^{re.escape(name)}, {fault}"):
+        recipe_module.read_table(str(path))
+
+
 def _seeds(ociomod, lutmod):
     """A valid file of every text format OpenColorIO writes here, and a 1D .spi1d."""
     table = lutmod.look_table("NIGHT", 3)

@@ -218,6 +218,7 @@ def check_numbers(path: str) -> None:
         raise LUTError(f"{name}: cannot read it ({exc.strerror or exc})") from None
     if b"\x00" in data:
         return
+    spi1d = path.lower().endswith(".spi1d")
     for number, line in enumerate(data.decode("utf-8", "replace").splitlines(), 1):
         words = [w for w in _SEPARATORS.split(line) if w]
         if not words:
@@ -228,3 +229,6 @@ def check_numbers(path: str) -> None:
             raise LUTError(f"{name}, line {number}: not a finite 32-bit number in {line.strip()[:80]!r}")
         if any(w in _NON_FINITE for w in lowered) and all(_NUMBER.fullmatch(w) or w in _NON_FINITE for w in lowered):
             raise LUTError(f"{name}, line {number}: not a finite number in {line.strip()[:80]!r}")
+        if spi1d and lowered[0] == "from" and len(numbers) == 2 and not float(numbers[0]) < float(numbers[1]):
+            # an empty input range: OpenColorIO divides by it and grades every colour to 0 without a word
+            raise LUTError(f"{name}, line {number}: From needs its low end below its high end: {line.strip()[:80]!r}")
