@@ -296,3 +296,19 @@ def test_strip_files_with_damaged_bytes_are_read_or_refused(fresh, lutmod, recip
     elapsed = time.perf_counter() - start
     print(f"\n.{ext} strip bytes: {counts} in {elapsed:.2f} s")
     assert counts["refused"] > 0 and elapsed < 60
+
+
+def test_script_functions_refuse_bad_arguments_in_one_line(fresh, recipe_module, lutmod, tmp_path):
+    """read_table and export_lut as a script calls them: no path, a folder, a table of words or the wrong shape."""
+    images = len(bpy.data.images)
+    for call, fault in [(lambda: recipe_module.read_table(None), "a LUT file's path, not None"),
+                        (lambda: recipe_module.read_table(str(tmp_path)), "no LUT file at"),
+                        (lambda: recipe_module.export_lut(str(tmp_path / "a.cube"), "abc"), "table of numbers"),
+                        (lambda: recipe_module.export_lut(str(tmp_path / "a.png"), np.zeros((4, 4, 3))),
+                         r"shape \(N, N, N, 3\)"),
+                        (lambda: recipe_module.export_lut(str(tmp_path / "a.exr"), lutmod.neutral(4) * np.inf),
+                         "not finite numbers")]:
+        with pytest.raises(recipe_module.RecipeError, match=fault) as refused:
+            call()
+        assert "\n" not in str(refused.value)
+    assert list(tmp_path.iterdir()) == [] and len(bpy.data.images) == images

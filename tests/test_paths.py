@@ -220,3 +220,14 @@ def test_same_file_compares_resolved_paths(paths, tmp_path):
     assert paths.same_file(str(a), str(tmp_path / "b.png")) and paths.same_file(str(a), str(tmp_path / "c.raw"))
     assert paths.same_file(str(tmp_path / "new" / ".." / "a.blend"), str(a))
     assert not paths.same_file(str(a), str(tmp_path / "d.blend")) and not paths.same_file(str(a), "")
+
+
+def test_export_heightmap_refuses_what_is_not_a_terrain(fresh, urp, tmp_path):
+    module = importlib.import_module(urp.__name__ + ".addon.impl.terrain")
+    registry = importlib.import_module(urp.__name__ + ".addon.registry")
+    for ob in (None, "Terrain", bpy.data.objects.new("Empty", None)):
+        with pytest.raises(registry.RecipeError) as refused:
+            module.export_heightmap(ob, str(tmp_path / "h.raw"))
+        assert "\n" not in str(refused.value) and ("give the terrain object" in str(refused.value)
+                                                   or "no URP Terrain modifier" in str(refused.value))
+    assert list(tmp_path.iterdir()) == []

@@ -26,6 +26,8 @@ def is_lut_file(path: str) -> bool:
 def read_table(path: str):
     """The (N, N, N, 3) table in a strip image or a LUT file (any format OpenColorIO reads), as an operator or
     script reads it."""
+    if not isinstance(path, str) or not os.path.isfile(path):
+        raise ParamError(f"no LUT file at {path!r}" if isinstance(path, str) else f"a LUT file's path, not {path!r}")
     if is_lut_file(path):
         try:
             return ocio.read(path)
@@ -140,7 +142,10 @@ def export_lut(path: str, table, what: str = "Export LUT") -> str:
     Everything is checked before anything is written (the path: ``export_target``; the table's shape and values);
     the file is written beside the target and moved in when complete, so a failed write keeps the old file."""
     path = export_target(path, what)
-    table = np.asarray(table, dtype=np.float64)
+    try:
+        table = np.asarray(table, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise RecipeError(f"{what}: the LUT must be an (N, N, N, 3) table of numbers, not {type(table).__name__}") from None
     if table.ndim != 4 or table.shape[-1] != 3 or not table.shape[0] == table.shape[1] == table.shape[2]:
         raise RecipeError(f"{what}: a 3D LUT table has shape (N, N, N, 3), not {table.shape}")
     if not np.isfinite(table).all():

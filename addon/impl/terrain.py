@@ -89,6 +89,8 @@ def export_heightmap(ob, path: str, what: str = "Export Heightmap") -> str:
 
     ``path`` is checked first (``export_target``); the file is written beside it and moved in when complete, so
     a failed write (a full disk) keeps the file that was there. RecipeError for anything that goes wrong."""
+    if not isinstance(ob, bpy.types.Object):
+        raise RecipeError(f"{what}: give the terrain object, not {ob!r}")
     path = export_target(path, what)
     if path.lower().endswith(".png") and oiio is None:
         raise RecipeError("16-bit PNG export needs OpenImageIO in Blender's Python; export a .raw instead")
