@@ -5,9 +5,20 @@ import bpy
 import bpy.app.handlers
 
 from ..node_groups import builder
-from . import applying, catalogue, properties, registry
+from . import applying, catalogue, paths, properties, registry
 
-ERRORS = (registry.RecipeError, ValueError, KeyError)
+# What an operator reports in one line and cancels on: bad input (nothing changed) and the file system's refusals
+# (disk full, not a folder, permission).
+ERRORS = (registry.RecipeError, ValueError, KeyError, OSError)
+
+
+def error_line(exc: Exception) -> str:
+    """One line for a caught ERRORS exception."""
+    if isinstance(exc, KeyError):
+        return str(exc.args[0])
+    if isinstance(exc, OSError):
+        return paths.os_error(exc)
+    return str(exc)
 
 
 def _selected_meshes(context):
@@ -42,7 +53,7 @@ def apply_operator_class(entry):
             params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
             message = applying.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
         except ERRORS as exc:
-            self.report({"ERROR"}, str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))
+            self.report({"ERROR"}, error_line(exc))
             return {"CANCELLED"}
         self.report({"INFO"}, message)
         return {"FINISHED"}

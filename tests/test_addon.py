@@ -327,3 +327,23 @@ def test_enabling_registers_from_the_catalogue_without_importing_declarations(ur
     assert out["apply"] == ["FINISHED"] and out["loaded_after_apply"]
     assert out["junk_rewritten"] and out["junk_ops"] == len(ids)
     assert out["stale_rebuilt"]
+
+
+def test_a_file_system_refusal_during_apply_is_one_line(fresh, registry, urp):
+    import importlib
+
+    operators = importlib.import_module(urp.__name__ + ".addon.operators")
+
+    def apply(scene, objects, params):
+        raise OSError(28, "No space left on device", "/full/disk/out.png")
+
+    recipe = registry.Recipe("test_full_disk", "Full Disk", "Test", "Writes a file", ("cycles",), target="SCENE",
+                             impl=registry.Hooks(apply, lambda scene, params: None))
+    cls = operators.apply_operator_class(recipe)
+    bpy.utils.register_class(cls)
+    try:
+        with pytest.raises(RuntimeError, match="cannot write /full/disk/out.png: No space left on device") as refused:
+            bpy.ops.urp.apply_test_full_disk()
+        assert "Traceback" not in str(refused.value)
+    finally:
+        bpy.utils.unregister_class(cls)
