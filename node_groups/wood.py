@@ -128,11 +128,14 @@ def wood_realistic() -> GroupSpec:
     0.4 fbm(3 q; 3 octaves)) / 2 + 1/2, q.y, q.z) (a Wave Texture, phase-matched);
     grain = 1 - 0.2 × smoothstep(0.2, 1, musgraveFbm(p × (500, 6, 1); 2, 2, 2.5));
     pattern = n2 × dirt × grain; colour = lerp(lerp(Grain, Wood, remap(pattern, 0.19, 0.56)), (0.52, 0.32,
-    0.19), remap(pattern, 0.56, 1)) ^ 0.4545. Blender's Perlin noise stands in for the chapter's value noise."""
+    0.19), remap(pattern, 0.56, 1)) ^ 0.4545. Blender's Perlin noise stands in for the chapter's value noise.
+    The 0.4545 gamma encodes the colour for the display, as the Shadertoy original shows it: Color is that
+    display value; the BSDF's Base Color, a linear value in Blender, takes the colour before it (lit and then
+    encoded once by the view transform, where the encoded colour would be encoded twice, pale and flat)."""
     return GroupSpec(
         name="URP Wood Realistic",
         tree_type="ShaderNodeTree",
-        version=1,
+        version=2,
         description="Realistic wood from distorted fBm, musgrave fBm, wave dirt and fine grain (the e-book's "
                     "realistic wood custom function)",
         inputs=[
@@ -145,7 +148,8 @@ def wood_realistic() -> GroupSpec:
         ],
         outputs=[
             Socket("BSDF", "SHADER"),
-            Socket("Color", "COLOR", description="The wood colour, after the 0.4545 gamma"),
+            Socket("Color", "COLOR", description="The wood colour, after the 0.4545 gamma: a display value (the "
+                   "BSDF takes the linear colour before it)"),
             Socket("Pattern", "FLOAT", description="n2 × dirt × grain, the value the colours are picked by"),
         ],
         frames={"p": "Object position", "n1": "n1: distorted fBm", "n2": "n2: musgrave fBm of n1",
@@ -228,7 +232,7 @@ def wood_realistic() -> GroupSpec:
             ("t2:Result", "light:Factor_Float"),
             ("wood:Result_Color", "light:A_Color"),
             ("light:Result_Color", "gamma:Color"),
-            ("gamma:Color", "bsdf:Base Color"),
+            ("light:Result_Color", "bsdf:Base Color"),
             ("bsdf:BSDF", "out:BSDF"),
             ("gamma:Color", "out:Color"),
             ("pattern:Value", "out:Pattern"),

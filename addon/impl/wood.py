@@ -19,7 +19,7 @@ def _demo(scene, params):
     _plank(scene, "Floor", (0, 0, -0.05), (12, 12, 0.1), (0.3, 0.3, 0.32))
     stage.demo_setting(scene, sun_energy=3.5, sun_rotation=(40, 0, 25), camera_location=(0, -8.5, 5.2),
                        camera_rotation=(58, 0, 0), world_name="URP Wood World", world_color=(0.3, 0.32, 0.36),
-                       samples=(32, 16), view_transform="Standard")
+                       samples=(16, 8), view_transform="Standard")
     for plank, preset in zip(planks, ("CUSTOM", "LIGHT", "DARK")):
         applying.apply_recipe(WOOD, scene, [plank], {**params, "preset": preset})
 
@@ -34,7 +34,7 @@ def _demo_realistic(scene, params):
     _plank(scene, "Floor", (0, 0, -0.05), (12, 12, 0.1), (0.3, 0.3, 0.32))
     stage.demo_setting(scene, sun_energy=3.5, sun_rotation=(45, 0, 30), camera_location=(0, -6.2, 2.6),
                        camera_rotation=(75, 0, 0), lens=40, world_name="URP Wood World",
-                       world_color=(0.3, 0.32, 0.36), samples=(32, 16), view_transform="Standard")
+                       world_color=(0.3, 0.32, 0.36), samples=(16, 8), view_transform="Standard")
     applying.apply_recipe(WOOD_REALISTIC, scene, [board, plank, block], params)
 
 
@@ -42,7 +42,8 @@ _PRESET_NAMES = {c[0]: c[1] for c in PRESET_CHOICES}
 
 HOOKS = {
     WOOD.id: kinds.material(WOOD, outputs={"ALL": "BSDF"}, prepare=with_preset, build_demo=_demo,
-                            summary=lambda p: f", {_PRESET_NAMES[p['preset']]}"),
+                            summary=lambda p: f", {_PRESET_NAMES[p['preset']]}",
+                            demo_fixed=("preset",)),  # the demo shows every preset
     WOOD_REALISTIC.id: kinds.material(WOOD_REALISTIC, outputs={"ALL": "BSDF"}, build_demo=_demo_realistic,
                                       summary=lambda p: f", scale {p['scale']:.3g}"),
 }
