@@ -56,8 +56,28 @@ def _apply(scene, objects, params):
     return f"URP {specs.KINDS[kind][0]} Noise: {len(objects)} object(s), {len(made)} material(s)"
 
 
+# The demo tiles' values from their 1st to their 99th percentile (Cycles, 640 x 360, the demo's octaves): each
+# tile's material stretches them to 0..1 for the picture, as Shader Graph's previews fill their swatch, and the
+# scene shows them as they are (view transform Raw: a value of 0.5 is a display value of 0.5, not sRGB's 0.74).
+DEMO_RANGE = {"GRADIENT": (0.25, 0.77), "SIMPLE": (0.18, 0.78), "VORONOI": (0.085, 0.51), "FBM": (0.35, 0.66)}
+
+
+def _stretch(mat, kind):
+    """Map the noise's value from DEMO_RANGE[kind] to 0..1 between the group and the emission (the demo only)."""
+    tree = mat.node_tree
+    node = tree.nodes[shading.GROUP_NODE]
+    emit = next(n for n in tree.nodes if n.bl_idname == "ShaderNodeEmission")
+    remap = tree.nodes.new("ShaderNodeMapRange")
+    remap.label = "Display: the tile's 1st..99th percentile to 0..1"
+    remap.location = (node.location.x + 120, node.location.y - 220)
+    remap.inputs["From Min"].default_value, remap.inputs["From Max"].default_value = DEMO_RANGE[kind]
+    tree.links.new(node.outputs["Value"], remap.inputs["Value"])
+    tree.links.new(remap.outputs["Result"], emit.inputs["Color"])
+
+
 def _demo(scene, params):
-    """Four tiles side by side, left to right Gradient, Simple, Voronoi and fBm, each labelled."""
+    """Four tiles side by side, left to right Gradient, Simple, Voronoi and fBm, each labelled, each stretched
+    over the display's 0..1."""
     label_mat = compat.new_material("URP Label")
     label_mat.node_tree.nodes.clear()
     emit = label_mat.node_tree.nodes.new("ShaderNodeEmission")
@@ -68,6 +88,7 @@ def _demo(scene, params):
         tile = stage.mesh_object(scene, f"{specs.KINDS[kind][0]} Tile", stage.plane(f"Tile {kind}", 2.0),
                                  (x, 0, 0), f"Tile {kind}", (0.5, 0.5, 0.5))
         applying.apply_recipe(NOISE, scene, [tile], {**params, "noise": kind, "octaves": DEMO_OCTAVES[kind]})
+        _stretch(tile.active_material, kind)
         text = bpy.data.curves.new(f"Label {kind}", "FONT")
         text.body = specs.KINDS[kind][0]
         text.align_x = "CENTER"
@@ -88,7 +109,7 @@ def _demo(scene, params):
     scene.render.resolution_x, scene.render.resolution_y = stage.DEMO_RESOLUTION
     scene.cycles.samples = 8
     scene.eevee.taa_render_samples = 8
-    scene.view_settings.view_transform = "Standard"
+    scene.view_settings.view_transform = "Raw"
 
 
-HOOKS = {NOISE.id: Hooks(_apply, _demo)}
+HOOKS = {NOISE.id: Hooks(_apply, _demo, demo_fixed=("noise", "octaves"))}  # the demo shows every kind
