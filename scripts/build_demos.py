@@ -8,6 +8,10 @@ engines side by side).
         [--gallery docs/gallery] [--gallery-size 640x360] [--columns N]
 
 renders/ and demo_blend/ stay out of git; docs/gallery/ is committed (JPEG quality 85, about 100 KB a picture).
+Each demo's .blend is saved before its demo is built, so a simulation's bake goes into demo_blend/urp_bake/ next
+to it instead of into the file. The log gives each demo's build and render times, the process's peak memory,
+what the picture checks found (flat, clipped, cut by the frame) and the EEVEE/Cycles difference, and ends with a
+table of them.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 import argparse
 import math
 import pathlib
+import resource
 import sys
 import time
 
@@ -27,6 +32,80 @@ TEXT = (0.95, 0.95, 0.95)
 GALLERY_LABEL_HEIGHT = 24  # the gallery's: the engine under each picture
 GALLERY_QUALITY = 85  # JPEG quality of the committed gallery pictures
 ENGINE_NAMES = {"eevee": "EEVEE", "cycles": "Cycles"}
+
+# The picture checks: the gallery's log reports them, tests/test_recipes.py asserts them on its small renders.
+# Display values 0..1 throughout.
+FLAT_STD = 0.02  # a demo picture whose pixels spread less than this is flat
+CLIPPED = (0.995, 0.05)  # ... clipped when more than this share of its pixels is white (all channels over 0.995)
+# Demos whose subject lies whole inside the frame on a dark ground: no pixel of the frame's outermost rows and
+# columns brighter than this (grey); elsewhere the ground runs out of the frame on purpose.
+WHOLE = {"particles": 0.05, "noise_gallery": 0.1}
+BLOCKS = (9, 16)  # the engines are compared block by block: the picture's mean colours in a 16 x 9 grid
+AGREE = (0.04, 0.25)  # EEVEE and Cycles agree: mean |difference| of the blocks within 0.04, every block's in 0.25
+DIFFER = {  # demos where the engines cannot agree: why, and the (mean, largest) block difference they stay within
+    "refraction": ("EEVEE refracts through a thickness estimate and cannot trace the crystal's internal "
+                   "reflections (IOR 3.46 traps most rays in Cycles: dark teal; EEVEE shows the backdrop, pale)",
+                   (0.08, 0.5)),
+    "probe_volume": ("EEVEE's irradiance volumes are the recipe's subject; Cycles traces the indirect light itself",
+                     (0.15, 0.6)),
+    "water": ("EEVEE's blended (alpha) surfaces reflect the world probe, not raytraced: one smooth streak of sun "
+              "and a paler sky on the deep water, where Cycles traces the wavelets' glitter", (0.08, 0.3)),
+}
+
+
+def pixels(path):
+    """The picture's RGB pixels, (height, width, 3) float, its top row first."""
+    import OpenImageIO as oiio
+
+    return _rgb(oiio.ImageBuf(str(path))).get_pixels(oiio.FLOAT)
+
+
+def problems(rgb, recipe_id) -> list[str]:
+    """What is wrong with a demo's picture (``rgb`` from ``pixels``): flat, clipped, its subject cut by the frame."""
+    found = []
+    if rgb.std() < FLAT_STD:
+        found.append(f"flat (spread {rgb.std():.3f} < {FLAT_STD})")
+    white = float((rgb > CLIPPED[0]).all(axis=-1).mean())
+    if white > CLIPPED[1]:
+        found.append(f"clipped ({white:.0%} of the pixels white)")
+    if recipe_id in WHOLE:
+        grey = rgb.mean(axis=-1)
+        edges = {"top": grey[0], "bottom": grey[-1], "left": grey[:, 0], "right": grey[:, -1]}
+        cut = {k: int((v > WHOLE[recipe_id]).sum()) for k, v in edges.items()}
+        if any(cut.values()):
+            found.append("cut by the frame (lit edge pixels: " + ", ".join(f"{k} {v}" for k, v in cut.items() if v)
+                         + ")")
+    return found
+
+
+def blocks(rgb, grid=BLOCKS):
+    """The picture's mean colour in each cell of a ``grid`` (rows, columns): (rows, columns, 3)."""
+    rows, columns = grid
+    h, w = rgb.shape[0] // rows, rgb.shape[1] // columns
+    return rgb[:h * rows, :w * columns].reshape(rows, h, columns, w, 3).mean(axis=(1, 3))
+
+
+def engine_difference(eevee, cycles):
+    """(mean, largest) |EEVEE - Cycles| of the blocks' mean colours, display values."""
+    import numpy as np
+
+    d = np.abs(blocks(eevee) - blocks(cycles))
+    return float(d.mean()), float(d.max())
+
+
+def engines_agree(difference, recipe_id=None) -> bool:
+    """Whether a (mean, largest) block difference is within AGREE, or within the looser bound of a demo where an
+    engine cannot agree (DIFFER)."""
+    bound = DIFFER[recipe_id][1] if recipe_id in DIFFER else AGREE
+    return difference[0] <= bound[0] and difference[1] <= bound[1]
+
+
+def peak_memory_mb() -> float:
+    """(this process's, its largest finished child's: a bake's simulation) peak resident memory in MB."""
+    scale = 1 / 1024 if sys.platform != "darwin" else 1 / 2**20  # Linux: kilobytes, macOS: bytes
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale
+    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * scale
+    return own, child
 
 
 def _size(text, option, parser):
@@ -141,6 +220,19 @@ def gallery_picture(tiles, path, size=(640, 360), quality=GALLERY_QUALITY):
     return path.stat().st_size
 
 
+def summary(table) -> str:
+    """The log's closing table: per demo its build and render seconds, the EEVEE/Cycles difference, problems."""
+    lines = [f"{'demo':18} {'build':>6} {'EEVEE':>6} {'Cycles':>6} {'views':>6} {'total':>6}  EEVEE/Cycles"]
+    for recipe_id, built, times, difference, found in table:
+        views = sum(v for k, v in times.items() if k not in ENGINE_NAMES)
+        total = built + sum(times.values())
+        cells = [f"{times[e]:6.1f}" if e in times else f"{'-':>6}" for e in ENGINE_NAMES]
+        diff = f"{difference[0]:.3f} (largest {difference[1]:.3f})" if difference else "-"
+        lines.append(f"{recipe_id:18} {built:6.1f} {' '.join(cells)} {views:6.1f} {total:6.1f}  {diff}"
+                     + (f"  [{'; '.join(found)}]" if found else ""))
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     pkg = _package.load()
     from importlib import import_module
@@ -160,14 +252,20 @@ def main(argv=None) -> int:
     began = time.perf_counter()
     jobs = [(r, e) for r in args.recipes for e in r.engines]
     done = 0
+    table = []  # recipe id, build s, {engine or view: s}, EEVEE/Cycles difference, problems
     for recipe in args.recipes:
         bpy.ops.wm.read_factory_settings(use_empty=True)
         scene = bpy.context.scene
-        applying.build_demo(recipe, scene, recipe.resolve())
-        scene.render.resolution_x, scene.render.resolution_y = args.resolution
         blend = blends / f"{recipe.id}.blend"
+        bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # a bake built into the demo goes next to it
+        start = time.perf_counter()
+        applying.build_demo(recipe, scene, recipe.resolve())
+        built = time.perf_counter() - start
+        scene.render.resolution_x, scene.render.resolution_y = args.resolution
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-        print(f"saved {blend}", flush=True)
+        blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's, kept as a backup by Blender
+        print(f"saved {blend} ({blend.stat().st_size / 1e6:.1f} MB), built in {built:.1f} s", flush=True)
+        times, images, found = {}, {}, []
         for engine in recipe.engines:
             done += 1
             scene.render.engine = compat.ENGINES[engine]
@@ -184,7 +282,10 @@ def main(argv=None) -> int:
             if not out.is_file():
                 print(f"build_demos.py: error: {recipe.id} ({engine}) wrote no image", file=sys.stderr)
                 return 1
-            print(f"        wrote {out} in {time.perf_counter() - start:.1f} s", flush=True)
+            times[engine] = time.perf_counter() - start
+            images[engine] = pixels(out)
+            found += [f"{ENGINE_NAMES.get(engine, engine)}: {p}" for p in problems(images[engine], recipe.id)]
+            print(f"        wrote {out} in {times[engine]:.1f} s", flush=True)
             tiles.append((recipe, ENGINE_NAMES.get(engine, engine), out))
         views = recipe.hooks.views
         for label, engine, prepare in views(scene) if views else ():
@@ -195,13 +296,29 @@ def main(argv=None) -> int:
             start = time.perf_counter()
             bpy.ops.render.render(write_still=True)
             restore()
-            print(f"        wrote {out} ({label}) in {time.perf_counter() - start:.1f} s", flush=True)
+            times[label] = time.perf_counter() - start
+            print(f"        wrote {out} ({label}) in {times[label]:.1f} s", flush=True)
             tiles.append((recipe, f"{ENGINE_NAMES.get(engine, engine)}, {label}", out))
+        difference = engine_difference(images["eevee"], images["cycles"]) if len(images) == 2 else None
+        if difference:
+            verdict = "agree" if engines_agree(difference) else "DIFFER (more than the gallery allows)"
+            if recipe.id in DIFFER:
+                verdict = (f"differ, as they can only ({DIFFER[recipe.id][0]})" if engines_agree(difference, recipe.id)
+                           else f"DIFFER, more than {DIFFER[recipe.id][1]}: {DIFFER[recipe.id][0]}")
+            print(f"        EEVEE/Cycles: mean |difference| {difference[0]:.3f}, largest {difference[1]:.3f} "
+                  f"(16 x 9 blocks; agree within {AGREE[0]}, {AGREE[1]}): {verdict}", flush=True)
+        for problem in found:
+            print(f"        check: {problem}", flush=True)
+        own, child = peak_memory_mb()
+        print(f"        peak memory so far: {own:.0f} MB (this process), {child:.0f} MB (its largest child: a "
+              "simulation)", flush=True)
+        table.append((recipe.id, built, times, difference, found))
         if args.gallery:
             picture = pathlib.Path(args.gallery) / f"{recipe.id}.jpg"
             size = gallery_picture([t for t in tiles if t[0] is recipe], picture, args.gallery_size)
             gallery_bytes += size
             print(f"        wrote {picture} ({size / 1024:.0f} KB)", flush=True)
+    print(summary(table))
     sheet = renders / "contact_sheet.png"
     width, height = contact_sheet(tiles, sheet, args.columns)
     print(f"wrote {sheet} ({width} x {height}, {len(tiles)} tiles)")

@@ -91,3 +91,56 @@ def test_bad_options_are_refused_with_a_message_before_anything_is_built(registr
         build_demos.parse(args, registry)
     assert stopped.value.code == 2
     assert message in capsys.readouterr().err
+
+
+def _picture(value=0.3, h=72, w=128):
+    """A picture with a soft gradient (not flat) around ``value``."""
+    ramp = np.linspace(-0.1, 0.1, w)[None, :, None]
+    return np.clip(np.full((h, w, 3), value) + ramp, 0, 1)
+
+
+def test_a_good_picture_has_no_problems():
+    assert build_demos.problems(_picture(), "toon_simple") == []
+    dark = np.zeros((72, 128, 3))
+    dark[20:50, 30:100] = 0.8  # a subject inside the frame, on black
+    assert build_demos.problems(dark, "particles") == []
+
+
+def test_a_flat_picture_is_flat():
+    assert build_demos.problems(np.full((72, 128, 3), 0.4), "toon_simple")[0].startswith("flat")
+
+
+def test_a_clipped_picture_is_clipped():
+    rgb = _picture()
+    rgb[:10] = 1.0  # 14 % white
+    assert [p for p in build_demos.problems(rgb, "toon_simple") if p.startswith("clipped (14%")]
+    rgb[:3] = 1.0
+    rgb[3:10] = 0.9
+    assert build_demos.problems(rgb, "toon_simple") == []  # 4 %: highlights, not clipping
+
+
+def test_a_subject_cut_by_the_frame_is_found_where_it_should_be_whole():
+    rgb = np.zeros((72, 128, 3))
+    rgb[0:40, 30:60] = 0.8  # runs off the top: 30 lit pixels in row 0
+    assert build_demos.problems(rgb, "particles") == ["cut by the frame (lit edge pixels: top 30)"]
+    assert build_demos.problems(rgb, "toon_simple") == []  # a ground may run out of the frame
+
+
+def test_engine_difference_is_per_block():
+    a = _picture()
+    assert build_demos.engine_difference(a, a) == (0.0, 0.0)
+    b = a.copy()
+    b[:8, :8] += 0.3  # one block of 16 x 9 brighter by 0.3: mean 0.3 / 144
+    mean, largest = build_demos.engine_difference(a, b)
+    assert largest == pytest.approx(0.3) and mean == pytest.approx(0.3 / 144)
+    assert not build_demos.engines_agree((mean, largest))  # one block far off is a difference
+    assert build_demos.engines_agree(build_demos.engine_difference(a, a + 0.03))
+    assert not build_demos.engines_agree(build_demos.engine_difference(a, a + 0.05))
+
+
+def test_a_demo_where_an_engine_cannot_agree_has_its_own_bound():
+    a = _picture()
+    difference = build_demos.engine_difference(a, a + 0.06)
+    assert not build_demos.engines_agree(difference, "toon_simple")
+    assert build_demos.engines_agree(difference, "water")  # EEVEE's blended surfaces: probes only
+    assert not build_demos.engines_agree(build_demos.engine_difference(a, a + 0.2), "water")
