@@ -371,7 +371,8 @@ def ssao_sample() -> GroupSpec:
         "ign": math_node("FRACT", "", f),
         "blue_uv": _vmath("ADD", "Texel", f),
         "blue_tile": _vmath("MODULO", "Tile", f, Vector_001=(float(BLUE_NOISE_SIZE),) * 3),
-        "blue_n": _vmath("SCALE", "Normalised", f, Scale=1.0 / BLUE_NOISE_SIZE),
+        "blue_n": _vmath("MULTIPLY", "Normalised (z stays 1: Map UV multiplies alpha by it)", f,
+                        Vector_001=(1.0 / BLUE_NOISE_SIZE, 1.0 / BLUE_NOISE_SIZE, 1.0)),
         "blue": Node("CompositorNodeMapUV", label="Blue noise", frame=f, inputs={"Interpolation": "Nearest"}),
         "blue_r": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
         "noise": Node("ShaderNodeMix", label="Noise of the method", frame=f, props={"data_type": "FLOAT"}),
@@ -489,7 +490,7 @@ def ssao_sample() -> GroupSpec:
     return GroupSpec(
         name="URP SSAO Sample",
         tree_type="CompositorNodeTree",
-        version=1,
+        version=2,
         description="One sample of URP's SSAO: its obscurance of this pixel",
         inputs=[
             _pass("Depth", "FLOAT"),

@@ -163,8 +163,6 @@ def test_urp_ssao_darkens_the_crease_not_the_open_floor_as_the_algorithm_says(ss
         assert low < 0.3  # blue: little at low frequencies (white noise: about 1)
         assert sorted(np.round(blue.ravel() * 255).astype(int)) == sorted(np.round(
             (np.arange(size * size) + 0.5) / size ** 2 * 255).astype(int))  # every rank once
-    if blue is not None:
-        return  # the texture's own read differs from image.pixels on some texels: checked for IGN only
     layers, occ = occlusion_only(scene, f"occlusion_{method}")
     expected = reference(layers, scene, post, blue=blue)
     print(f"occlusion vs numpy: max {np.abs(occ - expected).max():.2e}, mean {np.abs(occ - expected).mean():.2e}")
@@ -181,8 +179,20 @@ def test_both_engines_give_the_same_urp_ssao(ssao):
     print(f"\ncrease darkening: cycles {near_c:.3f}, eevee {near_e:.3f}; open floor: cycles {far_c:.3f}, eevee "
           f"{far_e:.3f}; |eevee - cycles| in the band {np.abs(dark_e - dark_c)[same].mean():.3f}")
     assert near_e > far_e + 0.1
-    assert abs(near_e - near_c) < 0.05  # different shading and sampling noise, the same occlusion
+    assert abs(near_e - near_c) < 0.06  # the engines split direct and indirect light differently
     assert abs(far_e - far_c) < 0.02
+    scene = bpy.context.scene
+    cycles, occ_c = occlusion_only(scene, "agree_occlusion", "cycles")
+    eevee, occ_e = occlusion_only(scene, "agree_occlusion", "eevee")
+    band = regions(cycles)[0][::-1] & regions(eevee)[0][::-1]
+    diff = np.abs(occ_e - occ_c)
+    print(f"occlusion at the crease: cycles {occ_c[band].mean():.3f}, eevee {occ_e[band].mean():.3f}; "
+          f"|eevee - cycles| mean {diff.mean():.4f}, in the band {diff[band].mean():.4f}, "
+          f"pixels over 0.05 apart {(diff > 0.05).mean():.2%}")
+    # The same group on each engine's own passes: they differ only where a pixel covers an edge (Cycles filters
+    # its depth and normal over the pixel, EEVEE does not in the same way).
+    assert abs(occ_e[band].mean() - occ_c[band].mean()) < 0.04
+    assert diff.mean() < 0.01
 
 
 @pytest.mark.parametrize("ortho", [False, True], ids=["perspective", "orthographic"])
