@@ -11,6 +11,11 @@ Either form can be ``NA`` where the class has no such form (a list cannot be typ
     {dirext} a folder named like a file of the right type (x.png)         {blend}    the open .blend file
 
 The scene's datablock names come from ``SCENE``: the test builds a scene holding exactly those.
+
+Not generated, because the registry cannot say whether the value is wrong: an empty OBJECT or COLLECTION pick
+(optional for some parameters: the grass's blade, and required for others: the stencil's lens), and a name that
+names nothing for a STRING parameter unless its description says it names a vertex group or an attribute (a
+free-text parameter takes any one line).
 """
 
 from __future__ import annotations

@@ -296,8 +296,7 @@ def test_cli_refuses(hostile, case):
 
 def _samples():
     """A few CLI cases as real subprocesses: the first case of each of these (type, class) pairs."""
-    wanted = [("FLOAT", "nan"), ("INT", "above max"), ("ENUM", "unknown enum"), ("OBJECT", "wrong object type"),
-              ("PATH", "path: folder")]
+    wanted = [("FLOAT", "nan"), ("ENUM", "unknown enum"), ("OBJECT", "wrong object type"), ("PATH", "path: folder")]
     picked = []
     for kind, cls in wanted:
         found = next((c for c in CASES if c.type == kind and c.cls == cls and c.cli is not H.NA), None)
