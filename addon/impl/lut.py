@@ -114,8 +114,8 @@ def export_target(path: str, what: str = "Export LUT") -> str:
         return paths.output_file(path, what, extensions=(*STRIP_EXTENSIONS, *("." + e for e in LUT_WRITE_FORMATS)),
                                  base_dir=os.path.dirname(bpy.data.filepath) or None,
                                  protect=[(bpy.data.filepath, paths.OPEN_BLEND)])
-    except paths.PathError as exc:
-        raise RecipeError(str(exc)) from None
+    except paths.PathError as exc:  # the user's path is wrong: an argument error (the CLI exits 2)
+        raise ParamError(str(exc)) from None
 
 
 def _save_strip(path: str, table) -> None:

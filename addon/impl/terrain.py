@@ -13,7 +13,7 @@ from ... import compat
 from ...node_groups import builder
 from .. import applying, kinds, paths, stage
 from ..recipes.terrain import EXPORT_EXTENSIONS, MODIFIER, TERRAIN
-from ..registry import RecipeError
+from ..registry import ParamError, RecipeError
 
 try:
     import OpenImageIO as oiio
@@ -69,8 +69,8 @@ def export_target(path: str, what: str = "Export Heightmap") -> str:
         return paths.output_file(path, what, extensions=EXPORT_EXTENSIONS,
                                  base_dir=os.path.dirname(bpy.data.filepath) or None,
                                  protect=[(bpy.data.filepath, paths.OPEN_BLEND)])
-    except paths.PathError as exc:
-        raise RecipeError(str(exc)) from None
+    except paths.PathError as exc:  # the user's path is wrong: an argument error (the CLI exits 2)
+        raise ParamError(str(exc)) from None
 
 
 def _write_png(temp, pixels, res, path):
