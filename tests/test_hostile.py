@@ -211,6 +211,42 @@ def test_control_each_recipe_applies_to_the_scene_and_the_fingerprint_sees_it(ho
     assert changed, f"applying {recipe_id} changed nothing the fingerprint sees"
 
 
+def _compat():
+    import helpers
+
+    return helpers.compat
+
+
+def _change_material(material):
+    material.node_tree.nodes.new("ShaderNodeEmission").inputs["Strength"].default_value = 3.0
+
+
+@pytest.mark.parametrize("change, named", [
+    (lambda s: setattr(s.view_layers[0], "use_pass_normal", not s.view_layers[0].use_pass_normal), "use_pass_normal"),
+    (lambda s: setattr(s.objects["Ball"], "location", (0.0, 0.0, 0.75)), "location"),
+    (lambda s: s.objects["Ball"].modifiers.new("Smooth", "SUBSURF"), "modifiers"),
+    (lambda s: s.objects["Ball"].data.vertices[0].co.__setitem__(0, 0.25), "geometry"),
+    (lambda s: s.objects["Ball"].__setitem__("urp_recipe", "toon_simple"), "['urp_recipe']"),
+    (lambda s: s.objects["Ball"].select_set(False), "select"),
+    (lambda s: setattr(s.urp.toon_simple, "shades", 5), "urp.toon_simple"),
+    (lambda s: _compat().new_compositor_tree(s, "Comp"), ("node_groups.names", "scenes['Scene'].node_tree")),
+    (lambda s: _change_material(bpy.data.materials["Mat"]), "nodes"),
+    (lambda s: bpy.data.materials["Mat"].node_tree.links.clear(), "links"),
+], ids=["view layer pass", "object", "modifier", "mesh", "custom property", "selection", "sidebar settings",
+        "compositor", "material nodes", "material links"])
+def test_the_fingerprint_sees_what_the_add_on_changes(hostile, change, named):
+    """Each kind of change a recipe makes shows in the fingerprint, naming where (so an equal one means none)."""
+    scene = bpy.context.scene
+    _compat().new_material("Mat")  # a material of the scene's (linked to nothing) for the node changes
+    before = fingerprint.take()
+    try:
+        change(scene)
+        changed = fingerprint.diff(before, fingerprint.take(), limit=100)
+    finally:
+        hostile.restore()
+    assert any(name in changed for name in ((named,) if isinstance(named, str) else named)), changed
+
+
 def test_control_cli_takes_the_base_values(hostile, urp):
     """The CLI accepts every recipe's base values (what the CLI cases change one of) on the open scene."""
     import render
