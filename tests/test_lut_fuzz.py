@@ -306,7 +306,7 @@ def test_script_functions_refuse_bad_arguments_in_one_line(fresh, recipe_module,
                         (lambda: recipe_module.export_lut(str(tmp_path / "a.cube"), "abc"), "table of numbers"),
                         (lambda: recipe_module.export_lut(str(tmp_path / "a.png"), np.zeros((4, 4, 3))),
                          r"shape \(N, N, N, 3\)"),
-                        (lambda: recipe_module.export_lut(str(tmp_path / "a.exr"), lutmod.neutral(4) * np.inf),
+                        (lambda: recipe_module.export_lut(str(tmp_path / "a.exr"), np.full((4, 4, 4, 3), np.inf)),
                          "not finite numbers")]:
         with pytest.raises(recipe_module.RecipeError, match=fault) as refused:
             call()
