@@ -128,6 +128,8 @@ def test_relative_paths_need_a_saved_file_and_then_are_next_to_it(terrain, tmp_p
     apply()
     for op, name in zip(OPERATORS, root):
         assert "which is not saved" in _export(op, "//" + name)
+    with pytest.raises(RuntimeError, match="Source '//night.cube' is relative to the .blend file, which is not saved"):
+        bpy.ops.urp.export_lut(filepath=str(tmp_path / "out.cube"), source="//night.cube")
     assert {name: os.path.exists("/" + name) for name in root} == root
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "scene.blend"))
     assert "wrote" in apply(export="//h.raw") and (tmp_path / "h.raw").stat().st_size == 17 * 17 * 2

@@ -45,6 +45,9 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
             # The path as typed: // is the saved .blend's folder (refused while unsaved), checked before reading.
             path = implementation.export_target(self.filepath, self.bl_label)
             if self.source:
+                if self.source.startswith("//") and not bpy.data.filepath:
+                    raise RecipeError(f"Source {self.source!r} is relative to the .blend file, which is not saved: "
+                                      "save the file first or give a full path")
                 source = bpy.path.abspath(self.source)
                 if not os.path.isfile(source):
                     raise RecipeError(f"Source: no file at {source}")
