@@ -6,6 +6,7 @@ bake is removed by the next one."""
 import importlib
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -56,7 +57,8 @@ def test_bake_bakes_the_values_a_script_applied_not_the_sidebars(fresh, registry
     assert bpy.ops.urp.apply_particles(count=200, frame_end=4) == {"FINISHED"}
     ob = _system(fresh, "particles")
     status = registry.get("particles").hooks.status
-    assert status(fresh).splitlines()[0] == "Applied: 200 particles, frames 1-4 (bake: 14.5 kB)"
+    # 200 x 16 bytes a frame and its meta file (its keys differ a little between Blender versions)
+    assert re.fullmatch(r"Applied: 200 particles, frames 1-4 \(bake: 14\.\d kB\)", status(fresh).splitlines()[0])
     assert bpy.ops.urp.bake(recipe="particles") == {"FINISHED"}
     assert ob["urp_baked"] == "1 4 PACKED"
     assert [_points(ob, f) for f in (1, 4)] == [200, 200]
@@ -129,7 +131,7 @@ def test_a_bake_past_the_frames_a_bake_holds_is_refused(fresh, applying, registr
     recipe = registry.get("flocking")
     params = recipe.resolve({"count": 1, "frame_end": budget.MAX_FRAMES + 1})  # 43 MB: under the limit
     applying.apply_recipe(recipe, fresh, [], params)
-    with pytest.raises(budget.BakeTooLarge, match=r"frames 1-100001 \(100,001 frames, 1 boids x 100,001 frames x "
+    with pytest.raises(budget.BakeTooLarge, match=r"frames 1-100001 \(100,001 frames, 1 boid x 100,001 frames x "
                                                   r"4\d\d bytes a frame = 4\d.\d MB, about .*\) is past the 100,000 "
                                                   r"frames a bake can hold"):
         applying.run_bake(recipe, fresh, params, report=lambda line: None)

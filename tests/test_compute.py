@@ -7,6 +7,7 @@ import importlib
 import importlib.util
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -311,7 +312,8 @@ def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, applying,
     assert status(fresh) == "No system yet: Apply to Scene creates Flocking"
     params = recipe.resolve({"count": 50, "frame_end": 5})
     applying.apply_recipe(recipe, fresh, [], params)
-    applied = "Applied: 50 boids, frames 1-5 (bake: 8.03 kB)"  # 5 frames of 50 positions and headings, and meta
+    applied = status(fresh).splitlines()[0]  # 5 frames of 50 positions and headings, and their meta files
+    assert re.fullmatch(r"Applied: 50 boids, frames 1-5 \(bake: 8\.\d\d kB\)", applied), applied
     assert status(fresh).splitlines() == [applied, "URP Flock: not baked"]
     applying.run_bake(recipe, fresh, params, report=lambda line: None)
     assert status(fresh).splitlines() == [applied, "URP Flock: frames 1-5 baked, in .blend"]

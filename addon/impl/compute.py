@@ -99,7 +99,7 @@ def _applied(recipe):
 
 def applied_line(recipe, params, layout=None) -> str:
     """The sidebar's line for what was applied: "Applied: 200 particles, frames 1-4 (bake: 14.5 kB)"."""
-    what = "particles" if recipe is PARTICLES else "boids"
+    what = ("particle" if recipe is PARTICLES else "boid") + ("s" if params["count"] != 1 else "")
     est = _estimate(recipe, params, layout)
     return (f"Applied: {params['count']:,} {what}, frames {params['frame_start']}-{params['frame_end']} "
             f"(bake: {budget.size(est.bytes)})")

@@ -20,12 +20,13 @@ LIMIT_RANGE_GB = (0.001, 100_000.0)  # what the preference and --bake-limit acce
 # The most frames one bake holds: 100,000 frames is over an hour at 24 fps and 200,000 files in its folder; a
 # longer simulation is a mistake (a frame number for a frame range), not a shot.
 MAX_FRAMES = 100_000
-# Rough cost of the simulation process (compiled kernels, frames written to a local disk), measured with the
-# worker on a busy 2-core Linux machine: seconds a point a frame, seconds a frame, and the start (Python, numba's
-# cached kernels). The estimate says "about": a guide, not a promise.
-SECONDS_PER_POINT = {"particles": 8e-8, "flock": 1.2e-5}
-SECONDS_PER_FRAME = {"particles": 0.002, "flock": 0.06}
-SECONDS_TO_START = 2.5
+# Rough cost of a bake: seconds a point a frame and a frame (the simulation process: compiled kernels, frames
+# written to a local disk) and to start and finish (the process, numba's cached kernels, Blender taking the bake
+# in), measured through applying.run_bake on a busy 2-core Linux machine (1,000,000 particles x 3 frames took
+# 10 s, 1000 boids x 250 frames 45 s, 2000 skinned boids x 20 frames 14 s). The estimate says "about": a guide.
+SECONDS_PER_POINT = {"particles": 8e-8, "flock": 2.4e-5}
+SECONDS_PER_FRAME = {"particles": 0.002, "flock": 0.12}
+SECONDS_TO_START = 8.0
 
 
 class BakeTooLarge(ValueError):
@@ -42,7 +43,7 @@ class Estimate:
     seconds: float
 
     def describe(self) -> str:
-        what = "particles" if self.kind == "particles" else "boids"
+        what = ("particle" if self.kind == "particles" else "boid") + ("s" if self.count != 1 else "")
         return (f"{self.count:,} {what} x {self.frames:,} frames x {size(self.frame_bytes)} a frame = "
                 f"{size(self.bytes)}, about {duration(self.seconds)}")
 
