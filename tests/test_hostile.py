@@ -272,8 +272,10 @@ def test_operator_refuses(hostile, registry, case):
         result = operator(**_operator_kwargs(recipe, case, value))
     except (TypeError, ValueError, OverflowError):  # Blender would not take it into the property: nothing ran
         how = "blender"
-    except RuntimeError as exc:  # the operator reported an error
-        how = "refused" if _names(str(exc), param, value) else f"refused for another reason: {exc}"
+    except RuntimeError as exc:  # the operator reported an error: one line naming what is wrong
+        message = str(exc).strip()
+        how = ("refused" if _names(message, param, value) and "\n" not in message
+               else f"refused for another reason, or not in one line: {message}")
     else:
         how = f"accepted ({result})"
     changed = fingerprint.diff(hostile.baseline, fingerprint.take())
