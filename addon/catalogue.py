@@ -3,11 +3,11 @@ cached in the extension's user folder, so enabling the add-on imports no recipe 
 
 ``entries()`` is what ``properties``, ``operators`` and ``ui`` register from. Where the declarations are loaded
 already (a script, the CLI, a second enable in one session) they are read directly; otherwise the cached file is
-read when it is current: it is keyed by the Blender version and the stamps (size, modification time) of every
-Python file of the package, and rebuilt from the declarations when either changed (or the file is missing or
-unreadable). An entry has the attribute names of a ``registry.Recipe`` (and its params those of a
-``registry.Param``) for the fields registering reads; the real recipe is loaded on first use (``recipe(id)``:
-applying, baking, drawing its section, its tools).
+read when it is current: it is keyed by the Blender version and the stamps (size, modification time) of the
+package's files it was made from (``sources()``: the declarations and what they import), and rebuilt from the
+declarations when either changed (or the file is missing, unreadable or of another shape). An entry has the
+attribute names of a ``registry.Recipe`` (and its params those of a ``registry.Param``) for the fields
+registering reads; the real recipe is loaded on first use (``recipe(entry)``: applying, drawing its section).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import sys
 from types import SimpleNamespace
 
 import bpy
@@ -56,39 +57,41 @@ def folder() -> str | None:
     return bpy.utils.extension_path_user(PACKAGE, path="cache") or None
 
 
-def stamps(root: str = PACKAGE_DIR) -> str:
-    """"path size mtime_ns" of every Python file of the package, one a line, sorted: what the catalogue is made
-    from (declarations, specs, the registry) and more, so that any change of the add-on rebuilds it."""
-    found = []
-    pending = [root]
-    skip = len(root) + 1
-    while pending:
-        with os.scandir(pending.pop()) as it:
-            for item in it:
-                name = item.name
-                if name.endswith(".py"):
-                    info = item.stat()
-                    found.append(f"{item.path[skip:]} {info.st_size} {info.st_mtime_ns}")
-                elif "." not in name and name != "__pycache__" and item.is_dir(follow_symlinks=False):
-                    pending.append(item.path)
-    found.sort()
-    return "\n".join(found)
+def sources() -> list[str]:
+    """The package's files loaded so far, relative to it: after the declarations are imported and their
+    parameters derived, every file the catalogue is made from (declarations, specs, the registry...)."""
+    skip = len(PACKAGE_DIR) + 1
+    found = {getattr(m, "__file__", None) for name, m in list(sys.modules.items())
+             if name == PACKAGE or name.startswith(PACKAGE + ".")}
+    return sorted(f[skip:] for f in found if f and f.startswith(PACKAGE_DIR + os.sep))
 
 
-def key() -> str:
-    """What a current catalogue was made from: its format, this Blender, the package's files (a digest)."""
-    digest = hashlib.sha1(stamps().encode()).hexdigest()
+def key(files: list[str]) -> str | None:
+    """What a current catalogue was made from: its format, this Blender and the files' sizes and modification
+    times (a digest); None when one of them is gone."""
+    lines = []
+    for name in files:
+        try:
+            info = os.stat(os.path.join(PACKAGE_DIR, name))
+        except OSError:
+            return None
+        lines.append(f"{name} {info.st_size} {info.st_mtime_ns}")
+    digest = hashlib.sha1("\n".join(lines).encode()).hexdigest()
     return f"{FORMAT} {bpy.app.version_string} {digest}"
 
 
-def read(path: str, wanted: str) -> list[dict] | None:
-    """The cached entries at ``path`` when their key is ``wanted``; None when missing, stale or unreadable."""
+def read(path: str) -> list[dict] | None:
+    """The cached entries at ``path`` when current (its key is its files' key now); None when missing, stale,
+    unreadable or of another shape."""
     try:
         with open(path, encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, ValueError):
         return None
-    if not isinstance(data, dict) or data.get("key") != wanted or not isinstance(data.get("recipes"), list):
+    if not isinstance(data, dict) or not isinstance(data.get("recipes"), list) or not isinstance(
+            data.get("files"), list) or not all(isinstance(f, str) for f in data["files"]):
+        return None
+    if data.get("key") != key(data["files"]):
         return None
     fields = {*RECIPE_FIELDS, "params"}
     if not all(isinstance(r, dict) and r.keys() == fields and all(isinstance(p, dict) and p.keys() == set(PARAM_FIELDS)
@@ -97,14 +100,14 @@ def read(path: str, wanted: str) -> list[dict] | None:
     return data["recipes"]
 
 
-def write(path: str, wanted: str, recipes: list[dict]) -> bool:
-    """Write the catalogue (through a temporary file, so a reader never sees half of one); False if it could
-    not be written (the add-on then reads its declarations at each start)."""
+def write(path: str, recipes: list[dict], files: list[str]) -> bool:
+    """Write the catalogue (through a temporary file, so a reader never sees half of one), keyed by ``files``;
+    False if it could not be written (the add-on then reads its declarations at each start)."""
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         staging = f"{path}.{os.getpid()}.tmp"
         with open(staging, "w", encoding="utf-8") as f:
-            json.dump({"key": wanted, "recipes": recipes}, f)
+            json.dump({"key": key(files), "files": files, "recipes": recipes}, f)
         os.replace(staging, path)
     except (OSError, TypeError, ValueError):
         return False
@@ -121,11 +124,10 @@ def build() -> list[dict]:
     if registry.loaded() or where is None:
         return [entry_data(r) for r in registry.recipes()]
     path = os.path.join(where, FILE)
-    wanted = key()
-    cached = read(path, wanted)
+    cached = read(path)
     if cached is None:
         cached = _declared()
-        write(path, wanted, cached)
+        write(path, cached, sources())
     return cached
 
 

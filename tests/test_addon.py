@@ -278,7 +278,7 @@ catalogue = sys.modules[M + ".addon.catalogue"]
 registry = sys.modules[M + ".addon.registry"]
 path = os.path.join(catalogue.folder(), catalogue.FILE)
 out["declared"] = [catalogue.entry_data(r) for r in registry.declared()]
-out["written"] = catalogue.read(path, catalogue.key())
+out["written"] = catalogue.read(path)
 addon_utils.disable(M, default_set=True)
 out["modules"] = fresh_start()
 out["ops"] = sorted(n for n in dir(bpy.ops.urp) if n.startswith("apply_"))
@@ -294,7 +294,7 @@ with open(path, "w") as f:
     f.write("{{not json")
 fresh_start()
 catalogue = sys.modules[M + ".addon.catalogue"]
-out["junk_rewritten"] = catalogue.read(path, catalogue.key()) is not None
+out["junk_rewritten"] = catalogue.read(path) is not None
 out["junk_ops"] = len([n for n in dir(bpy.ops.urp) if n.startswith("apply_")])
 addon_utils.disable(M, default_set=True)
 toon = os.path.join(os.path.dirname(sys.modules[M].__file__), "addon", "recipes", "toon.py")
