@@ -11,7 +11,7 @@ from contextlib import contextmanager
 import bpy
 
 from ..node_groups import builder
-from .registry import RecipeError
+from .registry import ParamError, RecipeError
 
 
 def require_meshes(objects) -> list:
@@ -24,10 +24,44 @@ def require_meshes(objects) -> list:
     return meshes
 
 
+def rendered_collections(scene) -> set:
+    """Pointers of the collections whose objects render in ``scene`` (Blender's rule): reached from the scene's
+    collection through collections none of which is Disabled in Renders, in a view layer that renders (Use for
+    Rendering) where none of the path is Excluded. An object in any of them renders unless its own flag hides it."""
+    shown = set()
+    for layer in render_layers(scene):
+        stack = [layer.layer_collection]
+        while stack:
+            lc = stack.pop()
+            if lc.exclude or lc.collection.hide_render:
+                continue  # hides everything below it, whatever the children say
+            shown.add(lc.collection.as_pointer())
+            stack.extend(lc.children)
+    return shown
+
+
+def renders(ob, scene, shown: set | None = None) -> bool:
+    """Whether ``ob`` shows in ``scene``'s render: its own Disable in Renders, every collection above it (nested),
+    and the view layers' exclusions and render use, as Blender decides. The one rule for "does it render?" (main
+    lights, decal receivers, probe bounds); ``shown`` (``rendered_collections(scene)``) saves recomputing it in a
+    loop."""
+    if ob is None or ob.hide_render:
+        return False
+    shown = rendered_collections(scene) if shown is None else shown
+    return any(c.as_pointer() in shown for c in ob.users_collection)
+
+
+def rendered(objects, scene) -> list:
+    """The objects among ``objects`` that render in ``scene`` (``renders``), in order."""
+    shown = rendered_collections(scene)
+    return [ob for ob in objects if renders(ob, scene, shown)]
+
+
 def file_targets(recipe, view_layer) -> list:
-    """What a recipe applied to a whole file acts on (the CLI, the farm's copy): nothing for a scene recipe, else
-    the view layer's selected meshes, or every mesh when none is selected."""
-    if recipe.target == "SCENE":
+    """What a recipe applied to a whole file acts on (the CLI, the farm's copy) when no objects are named: nothing
+    for a scene recipe that uses none, else the view layer's selected meshes, or every mesh when none is
+    selected."""
+    if recipe.target == "SCENE" and not recipe.hooks.uses_objects:
         return []
     meshes = [ob for ob in view_layer.objects if ob.type == "MESH"]
     return [ob for ob in meshes if ob.select_get()] or meshes
@@ -82,15 +116,15 @@ def require_objects(recipe, params) -> None:
     any change)."""
     for p in recipe.params:
         if p.type == "COLLECTION" and params.get(p.id) and bpy.data.collections.get(params[p.id]) is None:
-            raise RecipeError(f"{p.name}: no collection named {params[p.id]!r}")
+            raise ParamError(f"{p.name}: no collection named {params[p.id]!r}")
         if p.type != "OBJECT" or not params.get(p.id):
             continue
         ob = bpy.data.objects.get(params[p.id])
         if ob is None:
-            raise RecipeError(f"{p.name}: no object named {params[p.id]!r}")
+            raise ParamError(f"{p.name}: no object named {params[p.id]!r}")
         if p.object_types and ob.type not in p.object_types:
-            raise RecipeError(f"{p.name}: {ob.name!r} is a {ob.type.lower()}, not a "
-                              f"{' or '.join(t.lower() for t in p.object_types)}")
+            raise ParamError(f"{p.name}: {ob.name!r} is a {ob.type.lower()}, not a "
+                             f"{' or '.join(t.lower() for t in p.object_types)}")
 
 
 def render_layers(scene) -> list:
@@ -99,10 +133,14 @@ def render_layers(scene) -> list:
 
 def apply_recipe(recipe, scene, objects, params) -> str:
     """Apply ``recipe`` with checked ``params`` (from ``recipe.resolve``): every check, then the change, all or
-    nothing. Object recipes take the meshes among ``objects``; scene recipes ignore them."""
+    nothing. Object recipes take the meshes among ``objects``; scene recipes ignore them, except one that goes on
+    them (``Hooks.uses_objects``: the decal), which gets the meshes among them, if any."""
     require_objects(recipe, params)
-    targets = require_meshes(objects) if recipe.target == "OBJECTS" else []
     hooks = recipe.hooks
+    if recipe.target == "OBJECTS":
+        targets = require_meshes(objects)
+    else:
+        targets = require_meshes(objects) if hooks.uses_objects and any(ob.type == "MESH" for ob in objects) else []
     layers = render_layers(scene) if hooks.passes else []
     # Our groups edited by hand are rebuilt by the apply: say so, since the edit is gone.
     edited = [spec.name for spec in recipe.groups()

@@ -32,7 +32,7 @@ PARAM_TYPES = ("INT", "FLOAT", "BOOL", "COLOR", "VECTOR", "ENUM", "PATH", "OBJEC
 ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 
 # The names ``Recipe.hook`` answers: the declaration's rule, the implementation's steps, the tools' operators.
-HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status", "bake_states")
+HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status", "bake_states", "unseen")
 # Where a recipe's Blender side lives: ``addon/impl/<Recipe.impl>.py`` (its ``HOOKS``, one per recipe id) and the
 # module its sidebar operators come from, ``addon/impl/<Recipe.tools>.py`` (its ``TOOLS``).
 IMPL_PACKAGE = __name__.rpartition(".")[0] + ".impl"
@@ -70,6 +70,15 @@ class Hooks:
     # The parameters the recipe was last applied with in the scene (kept on what the apply made), or None: what the
     # Bake button and scripts/bake.py bake, so a bake is of what was applied, not of the sidebar's later edits.
     applied: Callable[[Scene], Params | None] | None = None
+    # Why the result of an apply cannot be seen in the render (a decal on no visible surface, grass with every
+    # blade off the mesh), or None: the CLI says it in its last line. Gets the objects and values applied.
+    unseen: Callable[[Scene, list[Object], Params], str | None] | None = None
+    # Parameters the demo scene sets itself (the cloud's three stages side by side): a value given for one of
+    # them cannot be honoured on the demo, so the CLI refuses it there.
+    demo_fixed: tuple[str, ...] = ()
+    # A scene recipe that goes on the objects it is given (the decal: on their visible surface, facing the
+    # camera); other scene recipes ignore them, so the CLI refuses --objects for them.
+    uses_objects: bool = False
 
 
 @dataclass(frozen=True)

@@ -10,8 +10,8 @@ import bpy
 
 from .. import compat
 from ..node_groups import builder
-from . import ownership
-from .registry import RecipeError
+from . import applying, ownership
+from .registry import ParamError, RecipeError
 
 GROUP_NODE = "URP"  # the group node of a URP material
 
@@ -23,11 +23,7 @@ LIGHT_INPUTS = ("Light Direction", "Light Color")
 
 def main_light(scene):
     """The sun with the greatest strength that renders (Unity: the directional light of greatest intensity)."""
-    suns = [
-        ob
-        for ob in scene.objects
-        if ob.type == "LIGHT" and ob.data.type == "SUN" and not ob.hide_render
-    ]
+    suns = applying.rendered([ob for ob in scene.objects if ob.type == "LIGHT" and ob.data.type == "SUN"], scene)
     if not suns:
         return None
     return max(suns, key=lambda ob: (ob.data.energy, ob.name))
@@ -222,18 +218,18 @@ def replace_materials(objects, make):
 
 
 def load_image(path: str, colorspace: str | None = None, check_existing: bool = True):
-    """An image file as a datablock, or RecipeError naming the file. Blender "loads" any file and fails only
+    """An image file as a datablock, or ParamError naming the file. Blender "loads" any file and fails only
     when the pixels are read: a file it cannot decode comes back 0 x 0, and is removed again here."""
     name = os.path.basename(path)
     known = {im.as_pointer() for im in bpy.data.images}
     try:
         image = bpy.data.images.load(path, check_existing=check_existing)
     except RuntimeError as exc:
-        raise RecipeError(f"{name}: Blender cannot read it ({exc})") from None
+        raise ParamError(f"{name}: Blender cannot read it ({exc})") from None
     if tuple(image.size) == (0, 0):
         if image.as_pointer() not in known:
             bpy.data.images.remove(image)
-        raise RecipeError(f"{name}: not an image Blender can read (damaged, or not the format its name says)")
+        raise ParamError(f"{name}: not an image Blender can read (damaged, or not the format its name says)")
     if colorspace:
         image.colorspace_settings.name = colorspace
     return image

@@ -135,10 +135,10 @@ def main(argv=None) -> int:
     except ArgumentError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr, flush=True)
         return 2
-    except RuntimeError as exc:  # open_mainfile on a file Blender cannot read
-        print(f"{PROG}: error: cannot open {args.blend}: {str(exc).strip().splitlines()[-1]}", file=sys.stderr,
-              flush=True)
-        return 1
+    except RuntimeError as exc:  # open_mainfile on a file Blender cannot read: the argument's fault, exit 2
+        print(f"{PROG}: error: --blend: cannot open {args.blend}: {str(exc).strip().splitlines()[-1]}",
+              file=sys.stderr, flush=True)
+        return 2
     scene = bpy.context.scene
     held = farm.states(scene)
     if not recipes:

@@ -19,7 +19,6 @@ Python as well as with the bpy module.
 
 from __future__ import annotations
 
-import argparse
 import datetime
 import getpass
 import json
@@ -39,6 +38,8 @@ from importlib import import_module
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _package  # noqa: E402
+from _cli import (ArgumentError, Parser, check_blend, check_objects, last_line, pick_objects,  # noqa: E402
+                  script_args, set_values)
 
 PROG = "farm.py"
 JOB_TYPE_FILE = HERE.parent / "farm" / "urp_cookbook.js"
@@ -50,10 +51,6 @@ JOBS_FOLDER = "urp-cookbook-jobs"  # on the shared storage: one folder per job
 FINAL = {"completed", "failed", "canceled"}
 
 
-class ArgumentError(Exception):
-    """Bad arguments or an unusable Manager: exit 2."""
-
-
 class JobError(Exception):
     """The work failed after it started: exit 1."""
 
@@ -62,20 +59,9 @@ class Interrupted(Exception):
     pass
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):
-        raise ArgumentError(message)
-
-
-def _script_args(argv):
-    if "--" in argv:
-        return argv[argv.index("--") + 1 :]
-    return argv[1:] if argv and argv[0].endswith(".py") else []
-
-
 def parse(argv):
-    parser = _Parser(prog=PROG, description="Render a .blend on a Flamenco farm with the URP Cookbook job type.")
-    commands = parser.add_subparsers(dest="command", parser_class=_Parser)
+    parser = Parser(prog=PROG, description="Render a .blend on a Flamenco farm with the URP Cookbook job type.")
+    commands = parser.add_subparsers(dest="command", parser_class=Parser)
     install = commands.add_parser("install-job-type", help="copy the job type into a Manager's scripts folder")
     install.add_argument("folder", help="the scripts folder beside the flamenco-manager executable")
     submit = commands.add_parser("submit", help="submit a job and follow it")
@@ -91,6 +77,8 @@ def parse(argv):
                         help="bake first: auto (when the file's URP bakes are missing or stale), always, never")
     submit.add_argument("--recipe", help="apply this recipe to the job's copy first, as render.py --blend does")
     submit.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a --recipe parameter")
+    submit.add_argument("--objects", metavar="NAME[,NAME...]",
+                        help="the meshes --recipe acts on in the job's copy (default: the file's selection, or all)")
     submit.add_argument("--shared", help="the shared storage as this machine sees it (default: the Manager's)")
     submit.add_argument("--name", help="job name (default: the file's name and the time)")
     submit.add_argument("--priority", type=int, default=50, help="job priority, 0-100 (default 50)")
@@ -101,8 +89,7 @@ def parse(argv):
         raise ArgumentError("give a command: submit or install-job-type")
     if args.command == "install-job-type":
         return args
-    if not pathlib.Path(args.blend).is_file():
-        raise ArgumentError(f"--blend {args.blend!r} is not a file")
+    check_blend(args.blend)
     if args.frames is not None and not FRAMES.match(args.frames):
         raise ArgumentError(f"--frames must be like 1-120 or 1,5,10-20, not {args.frames!r}")
     if args.chunk_size < 1:
@@ -116,8 +103,8 @@ def parse(argv):
         raise ArgumentError(f"--poll must be above 0, not {args.poll}")
     if args.output is not None and "#" not in args.output:
         raise ArgumentError(f"--output needs #s for the frame number, e.g. {args.output.rstrip('/')}/######")
-    if args.set and not args.recipe:
-        raise ArgumentError("--set needs --recipe")
+    if (args.set or args.objects is not None) and not args.recipe:
+        raise ArgumentError(f"{'--set' if args.set else '--objects'} needs --recipe")
     args.values = {}
     if args.recipe:
         registry = import_module(f"{_package.load().__name__}.addon").load()
@@ -125,12 +112,8 @@ def parse(argv):
             args.recipe = registry.get(args.recipe)
         except KeyError as exc:
             raise ArgumentError(exc.args[0]) from None
-        for item in args.set:
-            key, sep, value = item.partition("=")
-            if not sep:
-                raise ArgumentError(f"--set needs KEY=VALUE, not {item!r}; keys: "
-                                    + ", ".join(p.id for p in args.recipe.params))
-            args.values[key.strip()] = value
+        args.values = set_values(args.set, args.recipe)
+        args.objects = check_objects(args.objects, args.recipe, args.blend)
         try:
             args.params = args.recipe.resolve(args.values, str(pathlib.Path(args.blend).resolve().parent))
         except KeyError as exc:
@@ -241,8 +224,8 @@ def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder
     shutil.copy2(source, target)
     try:
         bpy.ops.wm.open_mainfile(filepath=str(target))
-    except RuntimeError as exc:
-        raise JobError(f"cannot open {source}: {str(exc).strip().splitlines()[-1]}") from None
+    except RuntimeError as exc:  # a damaged file that starts as a .blend: still the argument's fault
+        raise ArgumentError(f"--blend {str(source)!r}: Blender cannot open it ({last_line(exc)})") from None
     scene = bpy.context.scene
     notes = []
     if args.recipe:
@@ -252,9 +235,13 @@ def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder
             applying.require_objects(recipe, args.params)
         except registry.RecipeError as exc:
             raise ArgumentError(str(exc)) from None
-        targets = applying.file_targets(recipe, bpy.context.view_layer)
+        view_layer = bpy.context.view_layer
+        targets = (pick_objects(args.objects, recipe, view_layer, applying, registry) if args.objects is not None
+                   else applying.file_targets(recipe, view_layer))
         try:
             notes.append(applying.apply_recipe(recipe, scene, targets, args.params))
+        except registry.ParamError as exc:  # a value the file cannot take (refused before any change)
+            raise ArgumentError(f"{recipe.id}: {exc}") from None
         except registry.RecipeError as exc:
             raise JobError(f"{recipe.id}: {exc}") from None
         properties = import_module(f"{pkg.__name__}.addon.properties")
@@ -339,7 +326,11 @@ def submit(args) -> int:
         raise ArgumentError(f"the shared storage {str(shared)!r} is not a folder this machine can write (give "
                             "--shared as this machine mounts it)")
     folder = _job_folder(shared, pathlib.Path(args.blend))
-    job = prepare(args, folder)
+    try:
+        job = prepare(args, folder)
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)  # nothing of a refused job stays on the shared storage
+        raise
     for note in job["notes"]:
         print(f"note: {note}", flush=True)
     output = args.output or str(folder / "frames" / "######")
@@ -380,7 +371,7 @@ def main(argv=None) -> int:
     argv = sys.argv if argv is None else argv
     previous = {s: signal.signal(s, _raise_interrupted) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
-        args = parse(_script_args(argv))
+        args = parse(script_args(argv))
         if args.command == "install-job-type":
             install_job_type(args.folder)
             return 0

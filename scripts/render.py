@@ -5,43 +5,31 @@
     python scripts/render.py --recipe toon_ramp --engine cycles --out renders/toon.png
     blender -b scene.blend --python-exit-code 1 --python scripts/render.py -- --recipe toon_simple --out x.png
 
-Object recipes change the file's selected meshes (all meshes if none is selected); scene recipes change the
-file's scene. A recipe with a bake runs it after applying, one progress line per step; for a baked simulation,
---frame N bakes at least up to frame N first.
+Object recipes change the meshes --objects names, else the file's selected meshes (all meshes if none is
+selected); scene recipes change the file's scene (the decal goes on those meshes, where the camera sees them). A
+recipe with a bake runs it after applying, one progress line per step; for a baked simulation, --frame N bakes at
+least up to frame N first. A result the render cannot show (a decal on no visible surface) is said in the last line.
 
-Exit status: 0 done, 1 the run failed (bad scene, render error), 2 bad arguments. Every argument is checked
-before any work, including values Blender would silently clamp.
+Exit status: 0 done; 1 the run failed after it started (the file lacks what the recipe needs, such as a sun; a
+render error); 2 anything wrong with what was given (arguments, --blend, --out, --objects, a parameter's value the
+file cannot take, a value the run would not use), one line naming it. Every argument is checked before any work,
+including values Blender would silently clamp; --out is never --blend or the open file.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import os
 import pathlib
 import sys
 import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
+from _cli import (ArgumentError, Parser, check_blend, check_objects, last_line, pick_objects,  # noqa: E402
+                  script_args, set_values)
 
 FORMATS = {".png": "PNG", ".exr": "OPEN_EXR", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF"}
-
-
-class ArgumentError(Exception):
-    pass
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit 2 (argparse would print the whole usage first)
-        raise ArgumentError(message)
-
-
-def _script_args(argv):
-    if "--" in argv:
-        return argv[argv.index("--") + 1 :]
-    # Plain Python with the bpy module: every argument is ours. Inside Blender without "--": none are.
-    return argv[1:] if argv and argv[0].endswith(".py") else []
 
 
 def _recipe_help(registry):
@@ -75,7 +63,7 @@ def _bake_arguments(args):
 
 
 def parse(argv, registry, opened=""):
-    parser = _Parser(
+    parser = Parser(
         prog="render.py",
         description="Render a URP Cookbook recipe headless.",
         epilog=_recipe_help(registry),
@@ -92,6 +80,9 @@ def parse(argv, registry, opened=""):
                         help="refuse a bake that would write more than this (default: the Bake Limit preference)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="set a recipe parameter")
     parser.add_argument("--blend", help="apply the recipe to this file's selected meshes (all if none selected)")
+    parser.add_argument("--objects", metavar="NAME[,NAME...]",
+                        help="the meshes of the file an object recipe acts on (the decal: goes on), instead of the "
+                        "selection")
     parser.add_argument("--out", help="output image path (.png, .exr, .jpg, .tif)")
     args = parser.parse_args(argv)
     if args.list:
@@ -107,17 +98,17 @@ def parse(argv, registry, opened=""):
     elif args.engine not in args.recipe.engines:
         raise ArgumentError(f"recipe {args.recipe.id} does not support --engine {args.engine}; "
                             f"choices: {', '.join(args.recipe.engines)}")
-    values = {}
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ArgumentError(f"--set needs KEY=VALUE, not {item!r}; keys: "
-                                + ", ".join(p.id for p in args.recipe.params))
-        values[key.strip()] = value
-    if args.blend and not pathlib.Path(args.blend).is_file():
-        raise ArgumentError(f"--blend {args.blend!r} is not a file")
-    # PATH parameters written Blender's way (//lut.cube) are relative to the .blend the recipe acts on.
+    values = set_values(args.set, args.recipe)
+    if args.blend:
+        check_blend(args.blend)
     blend = args.blend or opened
+    args.objects = check_objects(args.objects, args.recipe, blend)
+    if not blend:  # the demo scene sets some parameters itself: a value given for them would not be used
+        fixed = [key for key in values if key in args.recipe.hooks.demo_fixed]
+        if fixed:
+            raise ArgumentError(f"the {args.recipe.id} demo sets {', '.join(fixed)} itself, so --set "
+                                f"{fixed[0]}=... would not be used: give --blend FILE to apply it to your scene")
+    # PATH parameters written Blender's way (//lut.cube) are relative to the .blend the recipe acts on.
     base_dir = str(pathlib.Path(blend).resolve().parent) if blend else None
     try:
         args.params = args.recipe.resolve(values, base_dir)
@@ -152,10 +143,13 @@ def parse(argv, registry, opened=""):
     _bake_arguments(args)
     if not args.out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
-    args.out = pathlib.Path(args.out).resolve()
-    _check_writable(args.out)
-    if args.out.suffix.lower() not in FORMATS:
-        raise ArgumentError(f"--out must end in one of {', '.join(FORMATS)}, not {args.out.name!r}")
+    paths = _paths()
+    try:  # the one rule for files written: the folder, the format, and never the file read (--blend, the open one)
+        args.out = pathlib.Path(paths.output_file(args.out, "--out", extensions=tuple(FORMATS),
+                                                  protect=[(args.blend, "the --blend file"),
+                                                           (opened, paths.OPEN_BLEND)]))
+    except paths.PathError as exc:
+        raise ArgumentError(str(exc)) from None
     return args
 
 
@@ -177,18 +171,6 @@ def _limits(engine):
     }
 
 
-def _check_writable(out: pathlib.Path):
-    if out.is_dir():
-        raise ArgumentError(f"--out {str(out)!r} is a folder; give a file name such as {str(out / 'render.png')!r}")
-    folder = out.parent
-    while not folder.exists():
-        folder = folder.parent
-    if not folder.is_dir():
-        raise ArgumentError(f"--out {str(out)!r} cannot be written: {str(folder)!r} is a file, not a folder")
-    if not os.access(folder, os.W_OK | os.X_OK) or (out.exists() and not os.access(out, os.W_OK)):
-        raise ArgumentError(f"--out {str(out)!r} cannot be written: no permission in {str(folder)!r}")
-
-
 def step(n, total, text):
     print(f"[{n}/{total}] {text}", flush=True)
 
@@ -202,21 +184,32 @@ def run(args, registry):
     # A demo bakes itself; a recipe applied to a file is baked after applying.
     bake = recipe.hooks.bake if (args.blend or opened) else None
     total = 5 if bake else 4
+    unseen = None
     if args.blend:
         step(1, total, f"opening {args.blend}")
-        bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(args.blend).resolve()))
+        try:
+            bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(args.blend).resolve()))
+        except RuntimeError as exc:  # a damaged file that starts as a .blend: still the argument's fault
+            raise ArgumentError(f"--blend {args.blend!r}: Blender cannot open it ({last_line(exc)})") from None
     if args.blend or opened:
         scene = bpy.context.scene
+        view_layer = bpy.context.view_layer
         try:  # an OBJECT parameter can only be checked once the file is open: still an argument error
             applying.require_objects(recipe, args.params)
         except registry.RecipeError as exc:
             raise ArgumentError(str(exc)) from None
+        if args.objects is not None:
+            targets = pick_objects(args.objects, recipe, view_layer, applying, registry)
+        else:
+            targets = applying.file_targets(recipe, view_layer)
         if not args.blend:
             step(1, total, f"using the open file {opened}")
-        targets = applying.file_targets(recipe, bpy.context.view_layer)
+        names = ", ".join(ob.name for ob in targets[:6]) + (", ..." if len(targets) > 6 else "")
         step(2, total, f"applying {recipe.id} to the scene {scene.name!r}" if recipe.target == "SCENE"
-             else f"applying {recipe.id} to {len(targets)} mesh(es)")
+             and not targets else f"applying {recipe.id} to {len(targets)} mesh(es): {names}")
         print("       " + applying.apply_recipe(recipe, scene, targets, args.params), flush=True)
+        if recipe.hooks.unseen is not None:
+            unseen = recipe.hooks.unseen(scene, targets, args.params)
     else:
         step(1, total, f"building the {recipe.id} demo scene")
         bpy.ops.wm.read_factory_settings(use_empty=True)
@@ -249,6 +242,8 @@ def run(args, registry):
     if not args.out.is_file():
         raise RuntimeError(f"the render wrote no file at {args.out}")
     step(total, total, f"wrote {args.out} in {time.perf_counter() - start:.1f} s")
+    if unseen:
+        print(f"warning: {unseen}", flush=True)  # the last line: what the image does not show
 
 
 def _compat():
@@ -264,6 +259,13 @@ def _applying(registry):
     return import_module(registry.__name__.rsplit(".", 1)[0] + ".applying")
 
 
+def _paths():
+    """The package's paths module (the one rule for files written; no bpy)."""
+    from importlib import import_module
+
+    return import_module(f"{_package.load().__name__}.addon.paths")
+
+
 def main(argv=None) -> int:
     pkg = _package.load()
     from importlib import import_module
@@ -272,15 +274,15 @@ def main(argv=None) -> int:
     budget, stop = (import_module(f"{pkg.__name__}.addon.sim.{name}") for name in ("budget", "stop"))
     stop.on_sigterm()  # a farm's or timeout's SIGTERM stops a bake cleanly (its staging removed): exit 143
     argv = sys.argv if argv is None else argv
-    script_args = _script_args(argv)
+    given = script_args(argv)
     try:
-        if "--list" in script_args:  # no Blender needed: nothing but the listing reaches stdout (5.3 may log there)
+        if "--list" in given:  # no Blender needed: nothing but the listing reaches stdout (5.3 may log there)
             opened = ""
         else:
             import bpy
 
             opened = bpy.data.filepath
-        args = parse(script_args, registry, opened=opened)
+        args = parse(given, registry, opened=opened)
     except ArgumentError as exc:
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 2
@@ -300,7 +302,7 @@ def main(argv=None) -> int:
     except budget.BakeTooLarge as exc:  # refused by the bake's estimate before it started
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 2
-    except ArgumentError as exc:
+    except (ArgumentError, registry.ParamError) as exc:  # ParamError: a value the file cannot take (before changes)
         print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
         return 2
     except registry.RecipeError as exc:

@@ -92,7 +92,7 @@ def test_bad_arguments_exit_with_one_line_and_change_nothing(tmp_path):
         (["--blend", str(tmp_path / "missing.blend")], 2, "is not a file"),
         (["--blend", str(junk), "--recipe", "nope"], 2, "unknown recipe 'nope'"),
         (["--blend", str(junk), "--recipe", "toon_simple"], 2, "recipe toon_simple has no bake"),
-        (["--blend", str(junk)], 1, "cannot open"),
+        (["--blend", str(junk)], 2, "cannot open"),
         (["--frames", "1-3"], 2, "unrecognized arguments"),
     ]
     for args, code, message in cases:

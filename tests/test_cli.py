@@ -3,6 +3,7 @@
 import importlib
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -65,12 +66,30 @@ def test_list_plain_names_recipes_and_parameters():
          ["--frame 5", "frame_start 10"]),
         (["--recipe", "flocking", "--set", "frame_start=10", "--set", "frame_end=5", "--out", "x.png"],
          ["frame_end (5)", "frame_start (10)"]),
-        (["--recipe", "toon_simple", "--out", "{tmp}"], ["is a folder"]),
+        (["--recipe", "toon_simple", "--out", "{tmp}/folder.png"], ["is a folder"]),
         (["--recipe", "toon_simple", "--out", "{tmp}/file/x.png"], ["is a file, not a folder"]),
+        (["--recipe", "toon_simple", "--set", "shades=3", "--set", "shades=4", "--out", "x.png"],
+         ["--set shades is given twice", "'3' and '4'"]),
+        (["--recipe", "toon_simple", "--blend", "{tmp}/file", "--out", "x.png"], ["not a .blend file"]),
+        (["--recipe", "toon_simple", "--objects", "Left", "--out", "x.png"], ["--objects", "--blend"]),
+        (["--recipe", "toon_simple", "--objects", "Left,,Right", "--blend", "{tmp}/file", "--out", "x.png"],
+         ["not a .blend file"]),
+        # On a demo scene, a parameter the demo sets itself would be ignored: refused, naming it.
+        (["--recipe", "cloud", "--set", "stage=2", "--out", "x.png"], ["cloud demo sets stage", "--blend"]),
+        (["--recipe", "refraction", "--set", "ior=1.2", "--out", "x.png"], ["demo sets ior"]),
+        (["--recipe", "terrain_heightmap", "--set", "export={tmp}/h.png", "--out", "{tmp}/t.png"],
+         ["demo sets export"]),
+        (["--recipe", "water", "--set", "bed=Rock", "--out", "x.png"], ["demo sets bed"]),
+        (["--recipe", "stencil_xray", "--set", "lens=Glass", "--out", "x.png"], ["demo sets lens"]),
+        (["--recipe", "grass_instancing", "--set", "cull_outside_camera=false", "--out", "x.png"],
+         ["demo sets cull_outside_camera"]),
+        (["--recipe", "noise_gallery", "--set", "noise=VALUE", "--set", "octaves=3", "--out", "x.png"],
+         ["demo sets noise, octaves"]),
     ],
 )
 def test_bad_arguments_exit_2_with_one_line_naming_the_choices(args, names, tmp_path):
     (tmp_path / "file").write_text("not a folder")
+    (tmp_path / "folder.png").mkdir()
     run = cli(*[a.replace("{tmp}", str(tmp_path)) for a in args])
     assert run.returncode == 2, run.stdout + run.stderr
     assert "[1/" not in run.stdout, "work started before the arguments were checked"
@@ -78,7 +97,8 @@ def test_bad_arguments_exit_2_with_one_line_naming_the_choices(args, names, tmp_
     assert len(lines) == 1, run.stderr
     for name in names:
         assert name in lines[0]
-    assert [p.name for p in tmp_path.iterdir()] == ["file"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "folder.png"]
+    assert not any((tmp_path / "folder.png").iterdir())
 
 
 def test_frame_bakes_the_simulation_up_to_it_with_progress_lines(tmp_path):
@@ -101,7 +121,7 @@ def test_render_demo_writes_the_image(tmp_path):
     assert (spec.width, spec.height) == (64, 36)
 
 
-def _user_file(path, with_sun=True):
+def _user_file(path, with_sun=True, selected="Left"):
     bpy.ops.wm.read_homefile(use_empty=True)
     scene = bpy.context.scene
     helpers.black_world(scene)
@@ -112,7 +132,7 @@ def _user_file(path, with_sun=True):
     helpers.ortho_camera(scene, (0, -10, 0), (math.radians(90), 0, 0), 5.0)
     helpers.setup(scene, 200, 80)
     for ob in scene.objects:
-        ob.select_set(ob is left)
+        ob.select_set(ob.name == selected)
     bpy.ops.wm.save_as_mainfile(filepath=str(path))
 
 
@@ -286,3 +306,176 @@ def test_a_stock_blender_grades_a_users_file_through_a_lut_file(urp, fresh, tmp_
     assert np.abs(graded - (1 - np.array(display))).max() < 1 / 255
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     assert helpers.compat.compositor_tree(bpy.context.scene) is None  # the file on disk is unchanged
+
+
+# ------------------------------------------------------------------------------------- what the user gave: exit 2
+
+def _one_error_line(run):
+    lines = [line for line in run.stderr.splitlines() if line.startswith("render.py: error:")]
+    assert len(lines) == 1 and "Traceback" not in run.stderr, run.stderr[-2000:]
+    return lines[0]
+
+
+def test_out_is_never_the_input_file_whatever_its_name(fresh, tmp_path):
+    """--out naming the --blend file (a .blend saved as .png, a link to it, a path through '..') is refused before
+    anything is written: the file keeps every byte."""
+    blend = tmp_path / "shot.png"  # a .blend whose name says PNG
+    _user_file(tmp_path / "user.blend")
+    (tmp_path / "user.blend").rename(blend)
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "link.png").symlink_to(blend)
+    os.link(blend, tmp_path / "hard.png")
+    before = blend.read_bytes()
+    for out in (blend, tmp_path / "link.png", tmp_path / "hard.png", tmp_path / "sub" / ".." / "shot.png"):
+        run = cli("--recipe", "toon_simple", "--blend", str(blend), "--out", str(out))
+        assert run.returncode == 2, run.stdout + run.stderr
+        assert "the --blend file" in _one_error_line(run) and "[1/" not in run.stdout
+        assert blend.read_bytes() == before
+
+
+def test_out_is_never_the_file_blender_opened(fresh, tmp_path):
+    blend = tmp_path / "opened.exr"
+    _user_file(tmp_path / "user.blend")
+    (tmp_path / "user.blend").rename(blend)
+    before = blend.read_bytes()
+    script = f"""
+import sys, bpy
+bpy.ops.wm.open_mainfile(filepath={str(blend)!r})
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import render
+sys.exit(render.main(["blender", "-b", {str(blend)!r}, "--python", "scripts/render.py", "--",
+                      "--recipe", "toon_simple", "--out", {str(blend)!r}]))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert "the open .blend file" in _one_error_line(run)
+    assert blend.read_bytes() == before
+
+
+def test_a_damaged_blend_exits_2_with_one_line(fresh, tmp_path):
+    """A file that starts as a .blend but is cut short: Blender cannot open it, and that is the argument's fault."""
+    whole = tmp_path / "whole.blend"
+    _user_file(whole)
+    cut = tmp_path / "cut.blend"
+    cut.write_bytes(whole.read_bytes()[:200])
+    run = cli("--recipe", "toon_simple", "--blend", str(cut), "--out", str(tmp_path / "x.png"))
+    assert run.returncode == 2, run.stdout + run.stderr
+    assert "Blender cannot open it" in _one_error_line(run)
+    assert not (tmp_path / "x.png").exists() and cut.stat().st_size == 200
+
+
+# Values the open file cannot take, and --objects: each exits 2 with one line before the file changes; run in one
+# process (render.main once per case) to keep Blender's start-up out of every case.
+FILE_CASES = [
+    (["--recipe", "water"], "Bed: pick the mesh"),  # a required OBJECT parameter left out
+    (["--recipe", "water", "--set", "bed=Sun"], "is a light, not a mesh"),
+    (["--recipe", "grass_instancing", "--set", "density_mask=Path"], "Density Mask: Left has no vertex group"),
+    (["--recipe", "decal", "--set", "image={tmp}/junk.png"], "junk.png: not an image Blender can read"),
+    (["--recipe", "toon_simple", "--objects", "Left,Nope"], "--objects: no object named 'Nope'"),
+    (["--recipe", "toon_simple", "--objects", "Camera"], "--objects: 'Camera' is a camera, not a mesh"),
+    (["--recipe", "lut_grading", "--objects", "Left"], "acts on the scene and uses no objects"),
+    (["--recipe", "toon_simple", "--objects", "Left,"], "--objects needs object names"),
+]
+
+
+def test_values_the_file_cannot_take_exit_2_and_change_nothing(fresh, tmp_path):
+    blend = tmp_path / "user.blend"
+    _user_file(blend)
+    before = blend.read_bytes()
+    (tmp_path / "junk.png").write_bytes(b"\x89PNG\r\n\x1a\n but not really")
+    cases = [[a.replace("{tmp}", str(tmp_path)) for a in args] for args, _ in FILE_CASES]
+    script = f"""
+import contextlib, io, json, sys
+sys.path.insert(0, {str(ROOT / "scripts")!r})
+import render
+results = []
+for args in {cases!r}:
+    err, out = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
+        code = render.main(["render.py", *args, "--blend", {str(blend)!r}, "--out", {str(tmp_path / "x.png")!r}])
+    results.append((code, err.getvalue(), out.getvalue()))
+print("RESULTS" + json.dumps(results))
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    line = next((x for x in run.stdout.splitlines() if x.startswith("RESULTS")), None)
+    assert line is not None, run.stdout[-2000:] + run.stderr[-2000:]
+    for (args, message), (code, err, out) in zip(FILE_CASES, json.loads(line[len("RESULTS"):])):
+        errors = [x for x in err.splitlines() if x.startswith("render.py: error:")]
+        assert code == 2 and len(errors) == 1 and message in errors[0], (args, code, err, out[-500:])
+        assert "Traceback" not in err and "rendering" not in out, (args, err, out)
+    assert not (tmp_path / "x.png").exists()
+    assert blend.read_bytes() == before
+
+
+# ------------------------------------------------------------------------------------- what it acts on and where
+
+def test_objects_names_the_meshes_an_object_recipe_acts_on(fresh, tmp_path):
+    """The file's selection is Right; --objects Left toon-shades Left only."""
+    blend = tmp_path / "user.blend"
+    _user_file(blend, selected="Right")
+    out = tmp_path / "user.exr"
+    run = cli("--recipe", "toon_simple", "--blend", str(blend), "--objects", "Left", "--samples", "4",
+              "--engine", "cycles", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert "1 mesh(es): Left" in run.stdout
+    px = helpers.read(out)
+
+    def share(side):
+        values = side[..., 0][side[..., 3] > 0.999]
+        return helpers.share_near(values, [0, 1 / 3, 2 / 3, 1])
+
+    assert share(px[:, :100]) > 0.9, "the named sphere is not toon shaded"
+    assert share(px[:, 100:]) < 0.6, "the selected sphere was changed"
+
+
+def _decal_file(path, principled=True):
+    """A floor and a box seen from above by the camera; the box's material Principled (a decal shows) or
+    Emission only (no decal can show on it)."""
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    helpers.black_world(scene)
+    box = helpers.mesh_object(scene, "Box", "cube", location=(3, 0, 0.5), size=1.0, color=(1, 1, 1))
+    if not principled:
+        tree = box.data.materials[0].node_tree
+        tree.nodes.clear()
+        emit = tree.nodes.new("ShaderNodeEmission")
+        tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
+    helpers.sun(scene, (0.0, 0.0, 0.0))
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 10.0)
+    helpers.setup(scene, 32, 32)
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+
+
+@pytest.mark.parametrize("principled", [True, False])
+def test_cli_decal_goes_on_the_named_object_facing_the_camera(fresh, tmp_path, principled):
+    """Not at the invisible 3D cursor: on the box's top where the camera sees it; on a surface no decal can show
+    on, the run says so in its last line."""
+    blend = tmp_path / "decal.blend"
+    _decal_file(blend, principled)
+    out = tmp_path / "decal.png"
+    run = cli("--recipe", "decal", "--blend", str(blend), "--objects", "Box", "--engine", "cycles", "--samples", "1",
+              "--out", str(out))
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    assert "on 'Box' at (3, 0, 1) facing the camera" in run.stdout
+    last = run.stdout.strip().splitlines()[-1]
+    if principled:
+        assert "1 material(s) receive it" in run.stdout and last.startswith("[4/4] wrote"), run.stdout
+    else:
+        assert last.startswith("warning: the decal") and "on no visible surface" in last, run.stdout
+    assert out.is_file()
+
+
+def test_grass_with_every_blade_off_the_mesh_says_so_last(fresh, tmp_path):
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    helpers.mesh_object(scene, "Patch", "plane", size=2.0)
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 4.0)
+    helpers.setup(scene, 16, 16)
+    blend = tmp_path / "patch.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    run = cli("--recipe", "grass_instancing", "--blend", str(blend), "--set", "field_size=40", "--set", "density=2",
+              "--set", "cull_outside_camera=false", "--engine", "cycles", "--samples", "1",
+              "--out", str(tmp_path / "g.png"))
+    assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
+    last = run.stdout.strip().splitlines()[-1]
+    assert last.startswith("warning: no grass blade lands on Patch"), run.stdout[-1000:]

@@ -400,8 +400,16 @@ def test_bake_then_chunked_renders_a_broken_bake_fails_and_a_cancel_stops(farm, 
 
 def test_bad_arguments_and_an_unreachable_manager_exit_2_with_one_line(farm, tmp_path):
     blend = tmp_path / "x.blend"
-    blend.write_bytes(b"")
+    blend.write_bytes(b"BLENDER-v405" + bytes(32))  # starts as a .blend does: the checks after that one are tried
+    junk = tmp_path / "junk.blend"
+    junk.write_bytes(b"")
     for args, words in (
+        (["submit", "--manager", farm.url, "--blend", str(junk)], ["not a .blend file"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--recipe", "particles", "--set", "count=5",
+          "--set", "count=6"], ["--set count is given twice"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--objects", "Cube"], ["--objects needs --recipe"]),
+        (["submit", "--manager", farm.url, "--blend", str(blend), "--recipe", "lut_grading", "--objects", "Cube"],
+         ["uses no objects"]),
         (["submit", "--manager", farm.url, "--blend", str(tmp_path / "none.blend")], ["not a file"]),
         (["submit", "--manager", farm.url, "--blend", str(blend), "--frames", "1-x"], ["--frames"]),
         (["submit", "--manager", farm.url, "--blend", str(blend), "--format", "GIF"], ["PNG"]),

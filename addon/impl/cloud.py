@@ -52,5 +52,5 @@ def _demo(scene, params):
 HOOKS = {
     CLOUD.id: kinds.material(CLOUD, outputs={"ALL": "Volume"}, finish=_volume_material, configure=_march,
                              summary=lambda p: f", stage {p['stage']} ({specs.STAGES[p['stage']]})",
-                             build_demo=_demo),
+                             build_demo=_demo, demo_fixed=("stage",)),  # the demo shows the three side by side
 }

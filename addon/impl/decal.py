@@ -13,6 +13,7 @@ from mathutils import Matrix, Vector
 
 from ...node_groups import builder
 from .. import applying, kinds, ownership, shading, stage
+from ..registry import RecipeError
 from ..recipes.decal import (DECAL, DEFAULT_IMAGE, ID_KEY, LINKED_INPUTS, PIVOT, RECEIVERS_KEY,
                              SURFACE_OFFSET)
 
@@ -62,8 +63,10 @@ def receivers(scene, projector, params):
     half = (params["width"] / 2, params["height"] / 2, params["projection_depth"] / 2)
     centre = (0.0, 0.0, -PIVOT[2])
     out = []
+    shown = applying.rendered_collections(scene)
     for ob in scene.objects:
-        if ob.type != "MESH" or ownership.is_ours(ob, DECAL.id) or ob.hide_render or ob.library is not None:
+        if (ob.type != "MESH" or ownership.is_ours(ob, DECAL.id) or not applying.renders(ob, scene, shown)
+                or ob.library is not None):
             continue
         corners = _box_corners_local(projector, ob)
         if all(min(c[a] for c in corners) <= centre[a] + half[a] and max(c[a] for c in corners) >= centre[a] - half[a]
@@ -337,11 +340,77 @@ def _check_scene(scene):
         raise ValueError(f"scene {scene.name!r} is linked from another file and can't be changed here")
 
 
+def _camera_ray(camera, target):
+    """(origin, direction) of the camera's ray through the world point ``target`` (orthographic cameras too)."""
+    view = (camera.matrix_world.to_3x3() @ Vector((0.0, 0.0, -1.0))).normalized()
+    eye = camera.matrix_world.translation
+    if camera.data.type == "ORTHO":
+        return target - view * ((target - eye).dot(view) + 1.0), view
+    return eye.copy(), (target - eye).normalized()
+
+
+def facing_hit(scene, objects):
+    """(object, point, normal) where the scene camera sees the first of ``objects`` (meshes that render), on the
+    ray through its bounds' centre; None when there is no camera or no ray meets one of them."""
+    camera = scene.camera
+    if camera is None:
+        return None
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    for ob in applying.rendered([o for o in objects if o.type == "MESH"], scene):
+        centre = ob.matrix_world @ (sum((Vector(c) for c in ob.bound_box), Vector()) / 8)
+        origin, direction = _camera_ray(camera, centre)
+        to_local = ob.matrix_world.inverted()
+        hit, point, normal, _index = ob.ray_cast(to_local @ origin, (to_local.to_3x3() @ direction).normalized(),
+                                                 depsgraph=depsgraph)
+        if hit:
+            world_normal = (to_local.to_3x3().transposed() @ normal).normalized()
+            if world_normal.dot(direction) > 0:  # the back of a one-sided surface: face the camera anyway
+                world_normal = -world_normal
+            return ob, ob.matrix_world @ point, world_normal
+    return None
+
+
 def _apply(scene, objects, params):
-    """Apply to Scene: a decal at the 3D cursor, projecting along the cursor's -Z (straight down by default)."""
-    projector = add_decal(scene, scene.cursor.matrix.copy(), params)
+    """Apply to Scene: with meshes given (the selection, the CLI's --objects), a decal on the first one's surface
+    where the camera sees it, facing the camera; with none, at the 3D cursor, projecting along its -Z."""
+    meshes = [ob for ob in objects if ob.type == "MESH"]
+    if meshes:
+        found = facing_hit(scene, meshes)
+        if found is None:
+            why = "the scene has no camera" if scene.camera is None else "the camera sees none of them"
+            raise RecipeError(f"Cannot place the decal on {', '.join(ob.name for ob in meshes[:4])}: {why}")
+        ob, point, normal = found
+        projector = add_decal(scene, placement(point, normal, 0.0), params)
+        where = f"on {ob.name!r} at ({', '.join(f'{v:.3g}' for v in point)}) facing the camera"
+    else:
+        projector = add_decal(scene, scene.cursor.matrix.copy(), params)
+        where = "at the 3D cursor"
     count = len(projector[RECEIVERS_KEY])
-    return f"URP Decal {projector.name!r}: {count} material(s) receive it"
+    return f"URP Decal {projector.name!r} {where}: {count} material(s) receive it"
+
+
+def unseen(scene, objects, params):
+    """Why the newest decal does not show in the render (no visible surface receives it, or it is out of the
+    camera's view), or None."""
+    made = projectors(scene)
+    if not made:
+        return None
+    # A new projector is linked last into the scene's own collection (scene.objects lists it first).
+    newest = [ob for ob in scene.collection.objects if ob in made]
+    projector = (newest or made)[-1]
+    if not projector.get(RECEIVERS_KEY):
+        return (f"the decal {projector.name!r} is on no visible surface: no rendering mesh with a Principled BSDF "
+                "material meets its box")
+    camera = scene.camera
+    if camera is None:
+        return f"the decal {projector.name!r} cannot be seen: the scene has no camera"
+    from bpy_extras.object_utils import world_to_camera_view
+
+    centre = projector.matrix_world @ Vector((0.0, 0.0, -PIVOT[2]))
+    x, y, depth = world_to_camera_view(scene, camera, centre)
+    if depth <= 0 or not (0 <= x <= 1 and 0 <= y <= 1):
+        return f"the decal {projector.name!r} is outside the camera's view"
+    return None
 
 
 def _clear(scene):
@@ -374,5 +443,5 @@ def _demo(scene, params):
 
 
 HOOKS = {
-    DECAL.id: kinds.scene(DECAL, apply=_apply, clear=_clear, build_demo=_demo),
+    DECAL.id: kinds.scene(DECAL, apply=_apply, clear=_clear, build_demo=_demo, unseen=unseen, uses_objects=True),
 }

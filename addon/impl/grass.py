@@ -10,7 +10,7 @@ from ... import compat
 from .. import applying, kinds, ownership, stage
 from ..recipes.grass import (BASE_COLOR, BLADE, BLADE_FACES, BLADE_HEIGHT, BLADE_VERTS, BLADE_WIDTH, GRASS,
                              MODIFIER, TIP_COLOR)
-from ..registry import RecipeError
+from ..registry import ParamError
 
 
 def blade_object():
@@ -55,13 +55,13 @@ def _camera(scene, params):
 
 def _check(scene, objects, params):
     if params["cull_outside_camera"] and _camera(scene, params) is None:
-        raise RecipeError("Cull Outside Camera needs a camera: set Camera or give the scene one")
+        raise ParamError("Cull Outside Camera needs a camera: set Camera or give the scene one")
     mask = params["density_mask"]
     if mask:
         missing = [ob.name for ob in objects
                    if mask not in ob.vertex_groups and mask not in ob.data.attributes]
         if missing:
-            raise RecipeError(f"Density Mask: {', '.join(missing)} has no vertex group or attribute {mask!r}")
+            raise ParamError(f"Density Mask: {', '.join(missing)} has no vertex group or attribute {mask!r}")
 
 
 def _inputs(scene, ob, params):
@@ -113,7 +113,20 @@ def _demo(scene, params):
     applying.apply_recipe(GRASS, scene, [ground], values)
 
 
+def _unseen(scene, objects, params):
+    """Why no blade shows: every ray missed the mesh (the field lies off it) or all were culled, or None."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    names = {ob.name for ob in objects}
+    for inst in depsgraph.object_instances:
+        if inst.is_instance and inst.parent is not None and inst.parent.original.name in names:
+            return None
+    culled = " or outside the camera's view (Cull Outside Camera)" if params["cull_outside_camera"] else ""
+    return (f"no grass blade lands on {', '.join(sorted(names))}: every blade of the {params['field_size']:.3g} m "
+            f"field is off the mesh{culled}")
+
+
 HOOKS = {
     GRASS.id: kinds.modifier(GRASS, MODIFIER, check=_check, inputs=_inputs, configure=_culling, summary=_summary,
-                             build_demo=_demo),
+                             build_demo=_demo, unseen=_unseen,
+                             demo_fixed=("cull_outside_camera",)),  # the demo culls to its camera
 }

@@ -16,11 +16,11 @@ from ..registry import RecipeError
 # ------------------------------------------------------------------------------------------------ placement
 
 
-def scene_bounds(objects):
-    """World-space (low, high) corners of the renderable meshes among ``objects``, or None."""
+def scene_bounds(scene, objects):
+    """World-space (low, high) corners of the meshes among ``objects`` that render in ``scene``, or None."""
     bpy.context.view_layer.update()  # objects made or moved since the last update hold stale matrices
-    corners = [ob.matrix_world @ Vector(c) for ob in objects
-               if ob.type == "MESH" and not ob.hide_render and KIND_KEY not in ob for c in ob.bound_box]
+    corners = [ob.matrix_world @ Vector(c) for ob in applying.rendered(objects, scene)
+               if ob.type == "MESH" and KIND_KEY not in ob for c in ob.bound_box]
     if not corners:
         return None
     return ([min(c[i] for c in corners) for i in range(3)], [max(c[i] for c in corners) for i in range(3)])
@@ -82,7 +82,7 @@ def set_scenario(scene, scenario):
 
 def _check(scene, params):
     pool = bpy.context.selected_objects if params["fit"] == "SELECTION" else scene.objects
-    bounds = scene_bounds(pool)
+    bounds = scene_bounds(scene, pool)
     if bounds is None:
         where = "selected" if params["fit"] == "SELECTION" else "in the scene"
         raise RecipeError(f"No mesh {where} to fit the probe volume to")
@@ -113,7 +113,7 @@ def add_local(scene, objects, params):
     EEVEE uses the smaller one, so it wins inside. Around a room, it keeps the coarse global probes outside
     the walls from leaking in (EEVEE captures only what lies inside a volume's bounds, so a volume must
     reach past the walls, not stop at their inner faces)."""
-    bounds = scene_bounds(objects)
+    bounds = scene_bounds(scene, objects)
     if bounds is None:
         raise RecipeError("Select the meshes the local probe volume should surround")
     spacing = float(params["local_spacing"][:-1])
@@ -214,7 +214,7 @@ def _bake_states(scene):
 def light_probes(scene, objects, samples):
     """The e-book's "light probes" to compare APV with: 8 probes at the corners of ``objects``' bounds (a
     baked 2 x 2 x 2 volume, in no scenario). Returns the probe object; remove it when done."""
-    low, high = scene_bounds(objects)
+    low, high = scene_bounds(scene, objects)
     ob = bpy.data.objects.new("URP Light Probes", bpy.data.lightprobes.new("URP Light Probes", "VOLUME"))
     scene.collection.objects.link(ob)
     ob.location = [(a + b) / 2 for a, b in zip(low, high)]
@@ -289,5 +289,6 @@ def _demo(scene, params):
 
 HOOKS = {
     PROBE_VOLUME.id: kinds.scene(PROBE_VOLUME, apply=_apply, clear=_clear, build_demo=_demo, bake=_bake,
-                                 views=_views, bake_states=_bake_states),
+                                 views=_views, bake_states=_bake_states,
+                                 demo_fixed=("fit", "local_spacing")),  # the demo fits the scene, its room at 1 m
 }

@@ -77,5 +77,6 @@ def _demo(scene, params):
 
 HOOKS = {
     REFRACTION.id: kinds.material(REFRACTION, finish=_finish, configure=_raytracing,
-                                  summary=lambda p: f", IOR {p['ior']:.3g}", build_demo=_demo),
+                                  summary=lambda p: f", IOR {p['ior']:.3g}", build_demo=_demo,
+                                  demo_fixed=("ior",)),  # the sphere's and the crystal's own (SPHERE, CRYSTAL)
 }

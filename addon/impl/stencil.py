@@ -12,7 +12,7 @@ from ...node_groups import builder
 from .. import applying, compositor, kinds, ownership, stage
 from ..recipes.stencil import (HIDDEN_LAYER, HOME_KEY, INPUTS, MASK_COLLECTION, MASK_LAYER, MASK_MATERIAL,
                                MASK_SAMPLES, STAGE, STENCIL_XRAY)
-from ..registry import RecipeError
+from ..registry import ParamError, RecipeError
 
 
 def _recipe_layer(layer) -> bool:
@@ -71,24 +71,29 @@ def _mask_material():
 def _check(scene, params):
     lens_name, see_name = params["lens"], params["see_through"]
     if not lens_name:
-        raise RecipeError("Lens: pick the object that reveals (Unity: the lens in the Mask layer)")
+        raise ParamError("Lens: pick the object that reveals (Unity: the lens in the Mask layer)")
     if not see_name:
-        raise RecipeError("See-Through: pick the collection the lens sees through (Unity: the SeeThrough layer)")
+        raise ParamError("See-Through: pick the collection the lens sees through (Unity: the SeeThrough layer)")
     lens, see = bpy.data.objects[lens_name], bpy.data.collections[see_name]
     if lens.library is not None:
-        raise RecipeError(f"Lens: {lens.name!r} is linked from a library: make it local first")
+        raise ParamError(f"Lens: {lens.name!r} is linked from a library: make it local first")
     if lens.name not in scene.objects:
-        raise RecipeError(f"Lens: {lens.name!r} is not in the scene {scene.name!r}")
+        raise ParamError(f"Lens: {lens.name!r} is not in the scene {scene.name!r}")
     if see.name == MASK_COLLECTION:
-        raise RecipeError(f"See-Through: {see.name!r} is the recipe's own mask collection")
+        raise ParamError(f"See-Through: {see.name!r} is the recipe's own mask collection")
     if lens.name in see.all_objects:
-        raise RecipeError(f"Lens: {lens.name!r} is in the see-through collection {see.name!r}: the lens must be "
-                          "outside what it sees through")
+        raise ParamError(f"Lens: {lens.name!r} is in the see-through collection {see.name!r}: the lens must be "
+                         "outside what it sees through")
     if not _main_layers(scene):
         raise RecipeError("The scene has no view layer to render")
     main = _main_layers(scene)[0]
     if _layer_collection(main, see) is None:
-        raise RecipeError(f"See-Through: the collection {see.name!r} is not in the scene {scene.name!r}")
+        raise ParamError(f"See-Through: the collection {see.name!r} is not in the scene {scene.name!r}")
+    if lens.hide_render:
+        raise ParamError(f"Lens: {lens.name!r} is Disabled in Renders: the mask needs it in the render (turn it on)")
+    if see.as_pointer() not in applying.rendered_collections(scene):
+        raise ParamError(f"See-Through: the collection {see.name!r} does not render (it, or a collection above it, "
+                         "is Disabled in Renders or Excluded from the view layer)")
     return lens, see, main
 
 
@@ -214,11 +219,12 @@ def _demo(scene, params):
                        camera_rotation=(30, 0, 0), lens=40, world_name="URP Stencil Room",
                        world_color=(0.2, 0.22, 0.25))
     scene.eevee.taa_render_samples = 6  # three view layers per frame
-    scene.cycles.samples = 32
+    scene.cycles.samples = 16
     scene.cycles.use_denoising = False  # flat lighting needs none, and it would run once per view layer
     applying.apply_recipe(STENCIL_XRAY, scene, [], {**params, "lens": lens.name, "see_through": desk.name})
 
 
 HOOKS = {
-    STENCIL_XRAY.id: kinds.scene(STENCIL_XRAY, apply=_apply, clear=_clear, build_demo=_demo),
+    STENCIL_XRAY.id: kinds.scene(STENCIL_XRAY, apply=_apply, clear=_clear, build_demo=_demo,
+                                 demo_fixed=("lens", "see_through")),  # the demo's magnifying glass and desk
 }

@@ -167,5 +167,5 @@ def _demo(scene, params):
 
 HOOKS = {
     TERRAIN.id: kinds.modifier(TERRAIN, MODIFIER, check=_check, inputs=_material_input, configure=_export,
-                               summary=_summary, build_demo=_demo),
+                               summary=_summary, build_demo=_demo, demo_fixed=("export",)),  # the demo writes no file
 }

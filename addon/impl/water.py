@@ -10,7 +10,7 @@ from ...node_groups import builder
 from ...node_groups import water as specs
 from .. import applying, shading, stage
 from ..recipes.water import IMAGE_KEY, MODIFIER, NORMAL_MAP_SEED, NORMAL_MAP_SIZE, WATER, bed_height
-from ..registry import Hooks, RecipeError
+from ..registry import Hooks, ParamError, RecipeError
 
 
 def normal_map(size: int = NORMAL_MAP_SIZE, seed: int = NORMAL_MAP_SEED):
@@ -71,7 +71,7 @@ def _wire(tree, node, image):
 
 def _check(scene, objects, params):
     if not params["bed"]:
-        raise RecipeError("Bed: pick the mesh under the water (the depth is measured straight down to it)")
+        raise ParamError("Bed: pick the mesh under the water (the depth is measured straight down to it)")
     bed = bpy.data.objects[params["bed"]]
     # The bed among the selection (or among all meshes, the CLI's default) is the bed, not water.
     meshes = [ob for ob in applying.require_meshes(objects) if ob != bed]
@@ -139,4 +139,4 @@ def _demo(scene, params):
     applying.apply_recipe(WATER, scene, [water], {**params, "bed": bed.name})
 
 
-HOOKS = {WATER.id: Hooks(_apply, _demo)}
+HOOKS = {WATER.id: Hooks(_apply, _demo, demo_fixed=("bed",))}  # the demo's own lake bed
