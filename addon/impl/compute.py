@@ -35,8 +35,11 @@ BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set whe
 APPLIED_KEY = "urp_applied"  # on a system: JSON of the parameters it was last applied with (what Bake bakes)
 ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", or "poses <count>"
 BAKE_FOLDER = "urp_bake"  # next to the .blend: one folder per system
-DEMO_PARTICLES = 250_000  # the gallery's ParticleFun: a quarter of the default, to keep the baked demo file small
-DEMO_FRAME = {"particles": 36, "flocking": 240}  # the frame the demos show (ParticleFun's bake ends there)
+# The gallery's ParticleFun: a tenth of the default count, baked to frame 96 (4 s at 24 fps: every particle of the
+# start sphere has fallen through the target, most have respawned by it and swirl after it), 1.6 MB a frame.
+DEMO_PARTICLES = 100_000
+DEMO_FRAME = {"particles": 96, "flocking": 240}  # the frame the demos show (ParticleFun's bake ends there)
+DEMO_ORBIT = (2.0, 48)  # the demo target's circle: radius (m) and frames per turn
 
 
 def _numba_cache() -> str:
@@ -539,21 +542,30 @@ def _system_bake_states(scene, recipe):
 # ------------------------------------------------------------------------------------------------ demos
 
 
+def _demo_storage(params):
+    """A demo built in a saved file keeps its bake next to it (Storage left at its default: Next to .blend), so
+    the .blend stays small; an unsaved one packs it."""
+    if params["storage"] == STORAGE[0][0] and bpy.data.filepath:
+        return {**params, "storage": "DISK"}
+    return params
+
+
 def _demo_particles(scene, params):
     """The e-book's view: particles swirling about a target moving in a circle over the XY plane (Unity's
-    mouse), seen from above on black."""
+    mouse), seen from above on black, the circle in the middle of the frame."""
+    for key, value in (("count", DEMO_PARTICLES), ("frame_end", DEMO_FRAME["particles"])):
+        if params[key] == PARTICLES.param(key).default:  # left at their defaults: the demo's own
+            params = {**params, key: value}
+    params = _demo_storage(params)
     target = _particle_target(scene)
-    for frame in range(1, 49, 4):
-        a = 2 * math.pi * frame / 48
-        target.location = (2.0 * math.cos(a), 2.0 * math.sin(a), 0.0)
+    radius, turn = DEMO_ORBIT
+    for frame in range(params["frame_start"], params["frame_end"] + 4, 2):
+        a = 2 * math.pi * frame / turn
+        target.location = (radius * math.cos(a), radius * math.sin(a), 0.0)
         target.keyframe_insert("location", frame=frame)
-    stage.demo_setting(scene, sun_energy=0.0, sun_rotation=(0, 0, 0), camera_location=(0.0, 0.0, 16.0),
+    stage.demo_setting(scene, sun_energy=0.0, sun_rotation=(0, 0, 0), camera_location=(0.0, 0.0, 20.0),
                        camera_rotation=(0, 0, 0), lens=22, world_name="URP Black", world_color=(0.0, 0.0, 0.0),
                        samples=(4, 4), view_transform="Standard")
-    # Left at their defaults, the count and the bake's end are the demo's own (a smaller file).
-    for key, value in (("count", DEMO_PARTICLES), ("frame_end", DEMO_FRAME["particles"])):
-        if params[key] == PARTICLES.param(key).default:
-            params = {**params, key: value}
     applying.apply_recipe(PARTICLES, scene, [], params)
     applying.run_bake(PARTICLES, scene, params, report=_progress)
     scene.frame_current = params["frame_end"]
@@ -564,6 +576,7 @@ def _demo_flock(recipe):
         stage.demo_setting(scene, sun_energy=4.0, sun_rotation=(40, 0, 30), camera_location=(0.0, -22.0, 13.0),
                            camera_rotation=(60, 0, 0), lens=30, world_name="URP Sky",
                            world_color=(0.6, 0.75, 1.0), samples=(8, 8), view_transform="AgX")
+        params = _demo_storage(params)
         applying.apply_recipe(recipe, scene, [], params)
         applying.run_bake(recipe, scene, params, report=_progress)
         scene.frame_current = min(DEMO_FRAME["flocking"], params["frame_end"])
