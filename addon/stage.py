@@ -158,7 +158,7 @@ def demo_stage(scene):
     # Toon bands are display values: keep them as they are instead of tone mapping them.
     scene.view_settings.view_transform = "Standard"
     scene.view_settings.look = "None"
-    scene.cycles.samples = 32
-    scene.eevee.taa_render_samples = 16
+    scene.cycles.samples = 16  # flat toon bands converge fast; the denoiser does the rest
+    scene.eevee.taa_render_samples = 8
     return [sphere, ring, suzanne], ground
 

@@ -432,7 +432,7 @@ def _demo(scene, params):
     stage.mesh_object(scene, "Ball", stage.uv_sphere("Ball", radius=0.8), (1.5, 0.2, 0.8), "Ball", (0.8, 0.8, 0.75))
     stage.demo_setting(scene, sun_energy=3.0, sun_rotation=(40, 0, 30), camera_location=(0.2, -7.6, 4.4),
                        camera_rotation=(62, 0, 2), world_name="URP Decal World", world_color=(0.3, 0.32, 0.36),
-                       samples=(32, 16))
+                       samples=(16, 8))
     # Over the step's front corner, tilted so it wraps the top and the front face.
     corner = placement((-1.4, -0.4, 0.8), (0.0, -0.6, 0.8), math.radians(15))
     add_decal(scene, corner, params)
