@@ -129,13 +129,16 @@ def water_plane(name, size, cuts):
 
 
 def _demo(scene, params):
-    """The chapter's Water scene: a dense water plane over a lake bed that rises to a shore, under a sun."""
+    """The chapter's Water scene: a dense water plane over a lake bed that rises to a shore, seen low from the
+    shore: pale shallow water in front, deep blue beyond, wavelets catching a low sun ahead."""
     bed = stage.mesh_object(scene, "Lake Bed", _bed_mesh(52.0, 80), (0, 0, 0), "Sand", (0.45, 0.34, 0.2))
     water = stage.mesh_object(scene, "Water", water_plane("Water", 40.0, 160), (0, 0, 0), "Water Original",
                              (0.2, 0.4, 0.6))
-    stage.demo_setting(scene, sun_energy=2.5, sun_rotation=(45, 0, -30), camera_location=(0, -36.0, 12.0),
-                     camera_rotation=(68, 0, 0), lens=32, world_name="URP Water Sky", world_color=(0.22, 0.36, 0.6),
-                     samples=(16, 4), view_transform="Standard")
+    # The sun low ahead (20 degrees up, beyond the lake) glints on the wavelets towards the camera; seen from
+    # 36 m up at 22 degrees, the 0.8 m wavelets averaged out into a haze.
+    stage.demo_setting(scene, sun_energy=2.2, sun_rotation=(-72, 0, 8), camera_location=(0, -30.0, 7.5),
+                       camera_rotation=(75, 0, 0), lens=30, world_name="URP Water Sky",
+                       world_color=(0.3, 0.45, 0.7), sun_angle=1.0, samples=(16, 8), view_transform="Standard")
     applying.apply_recipe(WATER, scene, [water], {**params, "bed": bed.name})
 
 
