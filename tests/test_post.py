@@ -127,9 +127,11 @@ def ssao(fresh, applying, registry):
     return apply
 
 
-@pytest.mark.parametrize("engine", ["eevee", "cycles"])
-def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssao, engine):
-    layers, dark = ssao(engine, "ao", radius=0.5)
+# URP's SSAO (the default method) in both engines is tests/test_ssao.py's; here each engine's own AO pass too.
+@pytest.mark.parametrize("engine, method", [("eevee", "engine"), ("cycles", "engine"),
+                                            ("cycles", "interleaved_gradient")])
+def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssao, engine, method):
+    layers, dark = ssao(engine, f"ao_{method}", radius=0.5, method=method)
     pos, normal = layers["Position"], layers["Normal"]
     floor = (normal[..., 2] > 0.99) & (np.abs(pos[..., 2]) < 0.01)
     from_ball = np.hypot(pos[..., 0] - 1.0, pos[..., 1] + 0.2)
@@ -137,15 +139,14 @@ def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssa
     contact = floor & (from_ball > 0.02) & (from_ball < 0.5)  # under the ball, less than Radius below it
     open_floor = floor & (from_ball > 2.5) & (from_box > 2.5)
     assert contact.sum() > 10 and open_floor.sum() > 200
-    print(f"{engine}: darkening at the ball's contact {dark[contact].mean():.3f}, open floor "
+    print(f"{engine}, {method}: darkening at the ball's contact {dark[contact].mean():.3f}, open floor "
           f"{dark[open_floor].mean():.3f}")
     assert dark[contact].mean() > dark[open_floor].mean() + 0.15
     # EEVEE's horizon scan reads an open floor as about 0.99 open, × Intensity 4.02: 0.032 darker on 4.5, 0.056 on
-    # 5.2 and 5.3 (measured here; the contact 0.54 and 0.74); Cycles' AO rays as open (0.000). The URP-faithful
-    # SSAO in the compositor is issue 19's.
-    assert dark[open_floor].mean() < 0.06
+    # 5.2 and 5.3 (measured here; the contact 0.54 and 0.74); Cycles' AO rays and URP's SSAO as open (0.000).
+    assert dark[open_floor].mean() < (0.06 if method == "engine" else 0.01)
 
-    layers, dark = ssao(engine, "ao_off", radius=0.5, intensity=0.0)
+    layers, dark = ssao(engine, f"ao_off_{method}", radius=0.5, intensity=0.0, method=method)
     assert np.abs(layers["Composite"][..., :3] - layers["Combined"][..., :3]).max() < 1e-4
 
 

@@ -246,3 +246,13 @@ def test_follows_the_camera_after_the_apply(ssao, applying, registry):
     again = helpers.render_layers(scene, "cycles", "follow_again", samples=8)
     assert np.abs(darkening(moved) - darkening(again)).max() < 1e-4
     assert np.abs(darkening(moved) - dark).max() > 0.05
+
+
+def test_clear_takes_the_drivers_too(ssao):
+    ssao("cycles", "clear_before")
+    scene = bpy.context.scene
+    tree = helpers.compat.compositor_tree(scene)
+    assert len(tree.animation_data.drivers) == 17  # 7 camera values, perspective or not, 3 axes x 3
+    bpy.ops.urp.clear(recipe="ssao")
+    assert not any(n.bl_idname == "CompositorNodeGroup" for n in tree.nodes)
+    assert len(tree.animation_data.drivers) == 0

@@ -165,6 +165,17 @@ def _finish(scene, node, params):
     return note
 
 
+def _clear(scene):
+    """Drivers left on the compositor tree by a node Clear took out (a driver on a missing node)."""
+    tree = compat.compositor_tree(scene)
+    if tree is None or tree.animation_data is None:
+        return
+    for fc in list(tree.animation_data.drivers):
+        name = fc.data_path.partition('nodes["')[2].partition('"]')[0]
+        if name and name not in tree.nodes:
+            tree.animation_data.drivers.remove(fc)
+
+
 def _summary(params):
     method = {"INTERLEAVED_GRADIENT": "URP's SSAO, interleaved gradient", "BLUE_NOISE": "URP's SSAO, blue noise",
               "ENGINE": "the engine's AO pass"}[params["method"]]
@@ -193,7 +204,7 @@ def _demo(scene, params):
 _STAGE = kinds.compositor_stage(SSAO, STAGE, passes=specs.AO_PASSES, view_passes=PASSES, images=_images,
                                 needs=("Blur Size", "Samples", "Blue Noise", "Use Engine Occlusion",
                                        *specs.CAMERA_INPUTS),
-                                finish=_finish, summary=_summary, build_demo=_demo)
+                                finish=_finish, summary=_summary, clear=_clear, build_demo=_demo)
 
 
 def _apply(scene, objects, params):
