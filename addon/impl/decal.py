@@ -9,6 +9,7 @@ from collections.abc import Mapping
 
 import bpy
 import numpy as np
+from bpy_extras.object_utils import world_to_camera_view
 from mathutils import Matrix, Vector
 
 from ...node_groups import builder
@@ -404,8 +405,6 @@ def unseen(scene, objects, params):
     camera = scene.camera
     if camera is None:
         return f"the decal {projector.name!r} cannot be seen: the scene has no camera"
-    from bpy_extras.object_utils import world_to_camera_view
-
     centre = projector.matrix_world @ Vector((0.0, 0.0, -PIVOT[2]))
     x, y, depth = world_to_camera_view(scene, camera, centre)
     if depth <= 0 or not (0 <= x <= 1 and 0 <= y <= 1):
