@@ -93,8 +93,8 @@ def read(path: str) -> list[dict] | None:
         return None
     if data.get("key") != key(data["files"]):
         return None
-    fields = {*RECIPE_FIELDS, "params"}
-    if not all(isinstance(r, dict) and r.keys() == fields and all(isinstance(p, dict) and p.keys() == set(PARAM_FIELDS)
+    fields, param_fields = {*RECIPE_FIELDS, "params"}, set(PARAM_FIELDS)
+    if not all(isinstance(r, dict) and r.keys() == fields and all(isinstance(p, dict) and p.keys() == param_fields
                                                                   for p in r["params"]) for r in data["recipes"]):
         return None  # made by hand, or by another version of this module
     return data["recipes"]
@@ -151,6 +151,13 @@ class hold:
 
     def __exit__(self, *exc):
         _HELD.clear()
+
+
+def choices(recipe_id: str, param_id: str) -> tuple:
+    """A recipe's ENUM parameter's choices, (id, name, description) each, from its entry: a tools module's own
+    enum lists them without importing the declaration."""
+    entry = next(e for e in entries() if e.id == recipe_id)
+    return tuple(tuple(c) for c in next(p for p in entry.params if p.id == param_id).choices)
 
 
 def recipe(entry) -> registry.Recipe:

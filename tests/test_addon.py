@@ -310,8 +310,8 @@ print("OUT" + json.dumps(out))
 
 def test_enabling_registers_from_the_catalogue_without_importing_declarations(urp, extension_zip, tmp_path):
     """A start after the first registers every recipe's settings, operators and panels from the cached
-    catalogue: no declaration is imported (but those of the recipes' tools), a recipe loads when first used,
-    and a junk or stale catalogue is rebuilt."""
+    catalogue: no declaration is imported (the recipes' tools look theirs up when they run), a recipe loads when
+    first used, and a junk or stale catalogue is rebuilt."""
     script = CATALOGUE_SCRIPT.format(user=str(tmp_path), zip=str(extension_zip), module=MODULE)
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stderr[-3000:]
@@ -319,9 +319,8 @@ def test_enabling_registers_from_the_catalogue_without_importing_declarations(ur
     assert out["written"] == out["declared"] and len(out["declared"]) >= 20
     ids = [e["id"] for e in out["declared"]]
     assert out["ops"] == sorted("apply_" + rid for rid in ids)
-    tools = {f".addon.recipes.{name}" for name in ("decal", "lut", "probe_volume", "terrain")}  # their tools' own
-    declarations = {m for m in out["modules"] if m.startswith(".addon.recipes.")}
-    assert declarations <= tools, declarations
+    declarations = {m for m in out["modules"] if m.startswith(".addon.recipes.")}  # the tools' neither
+    assert not declarations, declarations
     assert ".node_groups.toon" not in out["modules"] and ".addon.farm" not in out["modules"]
     assert out["shades"] == [32, 32]
     assert out["apply"] == ["FINISHED"] and out["loaded_after_apply"]

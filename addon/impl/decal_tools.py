@@ -9,8 +9,16 @@ from bpy.app.handlers import persistent
 from bpy_extras import view3d_utils
 
 from .. import ownership, properties
-from ..recipes.decal import DECAL
 from ..registry import RecipeError, Tools
+
+RECIPE = "decal"
+
+
+def _decal():
+    """The decal recipe, its declaration imported on first use (registering the add-on imports none)."""
+    from ..recipes.decal import DECAL
+
+    return DECAL
 
 
 def _view_region(context):
@@ -32,7 +40,7 @@ def hit_under_mouse(context, event):
     direction = view3d_utils.region_2d_to_vector_3d(region, rv3d, coord)
     depsgraph = context.evaluated_depsgraph_get()
     hit, point, normal, _index, ob, _matrix = context.scene.ray_cast(depsgraph, origin, direction)
-    if not hit or ownership.is_ours(ob, DECAL.id):
+    if not hit or ownership.is_ours(ob, RECIPE):
         return None
     return point, normal
 
@@ -49,8 +57,9 @@ def handle_event(operator, context, event):
         if found is None:
             return {"RUNNING_MODAL"}
         try:
-            params = DECAL.resolve(operator.values)
-            DECAL.implementation.place_decal(context.scene, found[0], found[1], params)
+            decal = _decal()
+            params = decal.resolve(operator.values)
+            decal.implementation.place_decal(context.scene, found[0], found[1], params)
         except (RecipeError, ValueError, KeyError) as exc:
             operator.report({"ERROR"}, str(exc.args[0]) if isinstance(exc, KeyError) else str(exc))
             return {"CANCELLED"}
@@ -82,8 +91,8 @@ class URP_OT_place_decal(bpy.types.Operator):
         return True
 
     def invoke(self, context, event):
-        settings = getattr(context.scene.urp, DECAL.id, None) if hasattr(context.scene, "urp") else None
-        self.values = properties.values_of(settings, DECAL) if settings else {}
+        settings = getattr(context.scene.urp, RECIPE, None) if hasattr(context.scene, "urp") else None
+        self.values = properties.values_of(settings, _decal()) if settings else {}
         self.placed = 0
         if context.workspace:
             context.workspace.status_text_set("Click a surface to add a decal · Esc / right click: done")
@@ -104,14 +113,15 @@ class URP_OT_remove_decal(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        if not [ob for ob in context.selected_objects if ob in DECAL.implementation.projectors()]:
+        if not [ob for ob in context.selected_objects if ob in _decal().implementation.projectors()]:
             cls.poll_message_set("Select decal projectors first")
             return False
         return True
 
     def execute(self, context):
-        chosen = [ob for ob in context.selected_objects if ob in DECAL.implementation.projectors()]
-        changed = sum(DECAL.implementation.remove_decal(ob) for ob in chosen)
+        implementation = _decal().implementation
+        chosen = [ob for ob in context.selected_objects if ob in implementation.projectors()]
+        changed = sum(implementation.remove_decal(ob) for ob in chosen)
         self.report({"INFO"}, f"Removed {len(chosen)} decal(s) from {changed} material(s)")
         return {"FINISHED"}
 
@@ -126,13 +136,13 @@ def on_depsgraph_update(scene, depsgraph=None):
     """After an object was deleted (the count of objects dropped), prune decals left without a projector."""
     count = len(bpy.data.objects)
     if count < _OBJECT_COUNT[0]:
-        DECAL.implementation.prune()
+        _decal().implementation.prune()
     _OBJECT_COUNT[0] = count
 
 
 @persistent
 def on_load(*_args):
-    DECAL.implementation.prune()  # decals whose projector was deleted while the add-on was off
+    _decal().implementation.prune()  # decals whose projector was deleted while the add-on was off
     _OBJECT_COUNT[0] = 0
 
 

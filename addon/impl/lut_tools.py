@@ -9,7 +9,6 @@ from bpy_extras.io_utils import ExportHelper
 
 from .. import color, paths
 from ..registry import RecipeError, Tools
-from ..recipes.lut import LUT_GRADING
 
 
 class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
@@ -40,6 +39,8 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
         return False
 
     def execute(self, context):
+        from ..recipes.lut import LUT_GRADING  # the declaration on first use: registering imports none
+
         implementation = LUT_GRADING.implementation
         try:
             # The path as typed: // is the saved .blend's folder (refused while unsaved), checked before reading.

@@ -4,9 +4,20 @@ from __future__ import annotations
 
 import bpy
 
-from .. import properties
-from ..recipes.probe_volume import ACTIVE_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS
+from .. import catalogue, properties
 from ..registry import RecipeError, Tools
+
+RECIPE = "probe_volume"
+# The scenarios, as the recipe's Scenario parameter lists them: read from the recipe catalogue, so registering
+# the add-on imports no declaration.
+SCENARIOS = catalogue.choices(RECIPE, "scenario")
+
+
+def _declaration():
+    """The probe volume recipe's declaration module, imported on first use."""
+    from ..recipes import probe_volume
+
+    return probe_volume
 
 
 class URP_OT_add_local_probe_volume(bpy.types.Operator):
@@ -27,8 +38,9 @@ class URP_OT_add_local_probe_volume(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            params = properties.scene_params(context, PROBE_VOLUME)
-            message = PROBE_VOLUME.implementation.add_local(context.scene, context.selected_objects, params)
+            recipe = _declaration().PROBE_VOLUME
+            params = properties.scene_params(context, recipe)
+            message = recipe.implementation.add_local(context.scene, context.selected_objects, params)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -48,7 +60,7 @@ class URP_OT_set_lighting_scenario(bpy.types.Operator):
     scenario: bpy.props.EnumProperty(name="Scenario", items=SCENARIOS, description="The scenario to show")
 
     def execute(self, context):
-        PROBE_VOLUME.implementation.set_scenario(context.scene, self.scenario)
+        _declaration().PROBE_VOLUME.implementation.set_scenario(context.scene, self.scenario)
         self.report({"INFO"}, f"Lighting scenario: {self.scenario.title()}")
         return {"FINISHED"}
 
@@ -74,14 +86,16 @@ class URP_OT_assign_lighting_scenario(bpy.types.Operator):
         return True
 
     def execute(self, context):
+        declaration = _declaration()
         lights = [ob for ob in context.selected_objects if ob.type == "LIGHT"]
         for ob in lights:
             if self.scenario == "ALL":
-                ob.pop(SCENARIO_KEY, None)
+                ob.pop(declaration.SCENARIO_KEY, None)
                 ob.hide_render = ob.hide_viewport = False
             else:
-                ob[SCENARIO_KEY] = self.scenario
-        PROBE_VOLUME.implementation.set_scenario(context.scene, context.scene.get(ACTIVE_KEY, "DAY"))
+                ob[declaration.SCENARIO_KEY] = self.scenario
+        active = context.scene.get(declaration.ACTIVE_KEY, "DAY")
+        declaration.PROBE_VOLUME.implementation.set_scenario(context.scene, active)
         where = "every scenario" if self.scenario == "ALL" else f"the {self.scenario.title()} scenario"
         self.report({"INFO"}, f"{len(lights)} light(s) now light {where}")
         return {"FINISHED"}

@@ -7,7 +7,13 @@ from bpy_extras.io_utils import ExportHelper
 
 from .. import paths
 from ..registry import RecipeError, Tools
-from ..recipes.terrain import TERRAIN
+
+
+def _terrain():
+    """The terrain recipe, its declaration imported on first use (registering the add-on imports none)."""
+    from ..recipes.terrain import TERRAIN
+
+    return TERRAIN
 
 
 class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
@@ -25,7 +31,7 @@ class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
     @classmethod
     def poll(cls, context):
         ob = context.active_object
-        if ob is None or TERRAIN.implementation.terrain_modifier(ob) is None:
+        if ob is None or _terrain().implementation.terrain_modifier(ob) is None:
             cls.poll_message_set("Select a terrain made by the Perlin Terrain recipe")
             return False
         return True
@@ -35,7 +41,7 @@ class URP_OT_export_heightmap(bpy.types.Operator, ExportHelper):
 
     def execute(self, context):
         try:  # the path as typed: export_heightmap resolves // against the saved .blend (refused when unsaved)
-            message = TERRAIN.implementation.export_heightmap(context.active_object, self.filepath)
+            message = _terrain().implementation.export_heightmap(context.active_object, self.filepath)
         except (RecipeError, ValueError) as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}

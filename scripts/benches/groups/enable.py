@@ -1,4 +1,5 @@
-"""sizes: recipes, modules (the add-on's Python modules the enable loaded)
+"""sizes: recipes, modules (the add-on's Python modules the enable loaded), declarations (of those, the recipes'
+declaration modules: a startup imports none)
 
 enable add-on, first    enabling the installed extension (zip built and installed into a temporary user
                         folder) the first time, which also imports its modules and writes the recipe
@@ -66,12 +67,12 @@ def run(ctx: Context) -> list[Figure]:
         start = time.perf_counter()
         addon_utils.enable(module, default_set=True)
         took = time.perf_counter() - start
-        loaded[:] = [len(_ours(module))]
+        loaded[:] = [len(_ours(module)), len([m for m in sys.modules if m.startswith(f"{module}.addon.recipes.")])]
         addon_utils.disable(module, default_set=True)
         return took
 
     started = statistics.median([startup() for _ in range(ctx.repeat)])
-    modules = loaded[0]
+    modules, declarations = loaded
     real = pathlib.Path(path).read_text(encoding="utf-8")
     data = json.loads(real)
     entries = data["recipes"]
@@ -88,8 +89,9 @@ def run(ctx: Context) -> list[Figure]:
     anchor = statistics.median([cycle("node_wrangler") for _ in range(ctx.repeat)])
     return [
         timing("enable add-on, first", first, "enable Node Wrangler", anchor, recipes=recipes, modules=first_modules),
-        timing("enable add-on, startup", started, "enable Node Wrangler", anchor, recipes=recipes, modules=modules),
+        timing("enable add-on, startup", started, "enable Node Wrangler", anchor, recipes=recipes, modules=modules,
+               declarations=declarations),
         timing("enable add-on, startup, 100 recipes", grown_time, "enable Node Wrangler", anchor, recipes=len(grown),
-               modules=modules),
+               modules=modules, declarations=declarations),
         timing("enable add-on, again", ours, "enable Node Wrangler", anchor, recipes=recipes, modules=first_modules),
     ]
