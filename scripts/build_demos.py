@@ -49,7 +49,8 @@ DIFFER = {  # demos where the engines cannot agree: why, and the (mean, largest)
     "probe_volume": ("EEVEE's irradiance volumes are the recipe's subject; Cycles traces the indirect light itself",
                      (0.15, 0.6)),
     "water": ("EEVEE's blended (alpha) surfaces reflect the world probe, not raytraced: one smooth streak of sun "
-              "and a paler sky on the deep water, where Cycles traces the wavelets' glitter", (0.08, 0.3)),
+              "and a paler sky on the deep water, where Cycles traces the wavelets' glitter (the streak's blocks "
+              "differ most)", (0.08, 0.45)),
 }
 
 

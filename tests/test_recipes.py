@@ -1,5 +1,8 @@
 """Every recipe in the registry, found by itself: its demo renders to a non-flat image matching its reference in
 each engine it lists, its groups build idempotently, and its saved demo renders the same without the add-on.
+Its pictures pass the gallery's checks (scripts/build_demos.py: neither flat nor clipped, a subject meant to be
+whole inside the frame) and its EEVEE and Cycles pictures agree, block by block (where an engine cannot,
+build_demos.DIFFER says why and bounds the difference).
 
 A new recipe gets these tests without editing this file. Budget: about 15 s per recipe on 2 cores (one 128 x 72
 render per engine here, one in the add-on-free process, a group build), so twenty recipes stay near 5 minutes.
@@ -28,6 +31,7 @@ import numpy as np
 import OpenImageIO as oiio
 import pytest
 
+import build_demos
 import helpers
 from conftest import RECIPE_ENGINES, RECIPE_IDS, ROOT
 
@@ -59,6 +63,8 @@ class Demos:
         self.engines[recipe_id] = engines
         bpy.ops.wm.read_homefile(use_empty=True)
         scene = bpy.context.scene
+        blend = self.out / f"{recipe.id}.blend"
+        bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # saved first, as the gallery does: bakes go next to it
         self.applying.build_demo(recipe, scene, recipe.resolve())
         scene.render.resolution_x, scene.render.resolution_y = SIZE
         scene.render.resolution_percentage = 100
@@ -73,8 +79,8 @@ class Demos:
             scene.render.filepath = str(self.out / f"{recipe.id}_{engine}.png")
             bpy.ops.render.render(write_still=True)
             self.rendered[recipe.id, engine] = pathlib.Path(scene.render.filepath)
-        blend = self.out / f"{recipe.id}.blend"
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+        blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's backup
         self.blends[recipe.id] = blend
         bpy.ops.wm.read_homefile(use_empty=True)
 
@@ -106,10 +112,10 @@ def demos(request, urp, registry, applying, tmp_path_factory):
     cache = Demos(registry, applying, tmp_path_factory.mktemp("demos"))
     for item in request.session.items:
         params = getattr(getattr(item, "callspec", None), "params", {})
-        if "demos" in getattr(item, "fixturenames", ()) and "recipe_id" in params and "engine" in params:
+        if "demos" in getattr(item, "fixturenames", ()) and "recipe_id" in params:
             engines = cache.engines.setdefault(params["recipe_id"], [])
-            if params["engine"] not in engines:
-                engines.append(params["engine"])
+            wanted = [params["engine"]] if "engine" in params else registry.get(params["recipe_id"]).engines
+            engines += [e for e in wanted if e not in engines]
     for recipe_id in list(cache.engines):
         cache.build(recipe_id)
     return cache
@@ -179,3 +185,23 @@ def test_groups_build_once_and_again_change_nothing(fresh, registry, builder, re
     assert all(builder.status(g, s) == "current" for g, s in zip(second, specs))
     [builder.build(s, force=True) for s in specs]  # a forced rebuild reuses the datablocks too
     assert sorted(bpy.data.node_groups.keys()) == names
+
+
+@pytest.mark.parametrize("recipe_id, engine", RECIPE_ENGINES)
+def test_demo_is_neither_flat_nor_clipped_and_keeps_its_subject_whole(demos, recipe_id, engine):
+    rgb = build_demos.pixels(demos.image(recipe_id, engine))
+    assert build_demos.problems(rgb, recipe_id) == []
+
+
+BOTH = [r for r in RECIPE_IDS if {"eevee", "cycles"} <= {e for i, e in RECIPE_ENGINES if i == r}]
+
+
+@pytest.mark.parametrize("recipe_id", BOTH)
+def test_engines_agree_on_the_demo(demos, recipe_id):
+    """EEVEE's and Cycles' pictures of the demo, 16 x 9 blocks of 8 x 8 pixels: the mean |difference| of the blocks'
+    colours and the largest within build_demos.AGREE; where an engine cannot agree (build_demos.DIFFER, with the
+    reason), within that demo's own looser bound."""
+    eevee, cycles = (build_demos.pixels(demos.image(recipe_id, e)) for e in ("eevee", "cycles"))
+    difference = build_demos.engine_difference(eevee, cycles)
+    print(f"{recipe_id}: EEVEE/Cycles mean |difference| {difference[0]:.3f}, largest {difference[1]:.3f}")
+    assert build_demos.engines_agree(difference, recipe_id), (difference, build_demos.DIFFER.get(recipe_id))
