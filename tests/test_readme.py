@@ -17,11 +17,12 @@ import helpers
 from conftest import ROOT
 
 SECTION = "## Adding a recipe, end to end"
-IMPORT_LINE = re.compile(r"`(from \. import \w+  # noqa: F401)` at the end of\s+`addon/recipes/__init__.py`")
+MODULE_LINE = re.compile(r'`"(\w+)"`, at the end of `MODULES` in\s+`addon/recipes/__init__.py`')
 
 
 def _example() -> tuple[dict[str, str], str]:
-    """{path: code} of the section's Python blocks that start with their file's path, and the import line."""
+    """{path: code} of the section's Python blocks that start with their file's path, and the module name the
+    section says to add to ``MODULES``."""
     text = (ROOT / "README.md").read_text()
     section = text[text.index(SECTION):]
     section = section[:section.index("\n## ", len(SECTION))]
@@ -31,15 +32,15 @@ def _example() -> tuple[dict[str, str], str]:
         first = code.splitlines()[0]
         if first.startswith("# ") and first.endswith(".py"):
             blocks[first[2:]] = code + "\n"
-    match = IMPORT_LINE.search(section)
-    assert match, "the README no longer says which import line a new recipe adds"
+    match = MODULE_LINE.search(section)
+    assert match, "the README no longer says which name a new recipe adds to MODULES"
     return blocks, match.group(1)
 
 
 @pytest.fixture(scope="module")
 def example(tmp_path_factory):
     """The package copied under another name, with the README's recipe added to it, imported."""
-    blocks, import_line = _example()
+    blocks, module_name = _example()
     assert sorted(blocks) == ["addon/impl/rim.py", "addon/recipes/rim.py", "node_groups/rim.py"]
     root = tmp_path_factory.mktemp("readme") / "urp_readme_example"
     shutil.copytree(ROOT, root, ignore=shutil.ignore_patterns(".*", "tests", "scripts", "requirements", "build",
@@ -47,8 +48,11 @@ def example(tmp_path_factory):
     for path, code in blocks.items():
         assert not (root / path).exists(), f"{path} exists already: the example must add new files"
         (root / path).write_text(code)
-    with open(root / "addon" / "recipes" / "__init__.py", "a") as init:
-        init.write(import_line + "\n")
+    init = root / "addon" / "recipes" / "__init__.py"
+    text = init.read_text()
+    modules = re.search(r"^MODULES = \((.*?)\)", text, re.S | re.M)
+    assert modules, "addon/recipes/__init__.py has no MODULES tuple"
+    init.write_text(text[:modules.end(1)] + f', "{module_name}"' + text[modules.end(1):])
     spec = importlib.util.spec_from_file_location(root.name, root / "__init__.py",
                                                   submodule_search_locations=[str(root)])
     package = importlib.util.module_from_spec(spec)
