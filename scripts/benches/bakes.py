@@ -17,7 +17,8 @@ def bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Fi
     saved-file megabytes (against the baked arrays' own bytes, ``point_bytes`` per point and frame), Blender's
     memory growth while the simulation runs (peak RSS beyond its start; against one frame in the file), and the
     simulation process's peak memory over BAKE_FRAMES frames against its peak over 2 (flat: it holds no more
-    frames however long the bake)."""
+    frames however long the bake), and the bake's time against the estimate a bake is refused by
+    (addon/sim/budget.py: the figure's ratio says how far the estimate is off on this machine)."""
     import bpy
 
     registry, applying = ctx.source("addon.registry"), ctx.applying()
@@ -37,6 +38,7 @@ def bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Fi
     start = time.perf_counter()
     applying.run_bake(recipe, scene, params, report=report)
     took = time.perf_counter() - start
+    estimate = ctx.source("addon.impl.compute")._estimate(recipe, params)
     folder = tempfile.mkdtemp(prefix="urp_bench_bake_")
     blend = os.path.join(folder, "bake.blend")
     bpy.ops.wm.save_as_mainfile(filepath=blend)
@@ -57,6 +59,8 @@ def bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Fi
     written = time.perf_counter() - start
     return [
         timing(f"{recipe_id}, bake {BAKE_FRAMES} frames", took, "numpy writing the same bytes", written, **sizes),
+        timing(f"{recipe_id}, bake {BAKE_FRAMES} frames against its estimate", took, "the estimate",
+               estimate.seconds, **sizes),
         Figure(f"{recipe_id}, .blend size, {BAKE_FRAMES} frames", size, "the baked arrays' bytes",
                values["count"] * point_bytes * BAKE_FRAMES / 1e6, "MB", sizes),
         Figure(f"{recipe_id}, Blender's memory while baking", max(peak[0] - base, 0.0), "one frame in the file",
