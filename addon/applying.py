@@ -30,6 +30,16 @@ def rendered_collections(scene) -> set:
     Rendering) where none of the path is Excluded. An object in any of them renders unless its own flag hides it."""
     shown = set()
     for layer in render_layers(scene):
+        if layer.layer_collection is None:
+            # A view layer Blender has not synced yet (a scene made a moment ago): it excludes nothing yet.
+            stack = [scene.collection]
+            while stack:
+                collection = stack.pop()
+                if collection.hide_render:
+                    continue
+                shown.add(collection.as_pointer())
+                stack.extend(collection.children)
+            continue
         stack = [layer.layer_collection]
         while stack:
             lc = stack.pop()

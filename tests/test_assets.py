@@ -84,7 +84,7 @@ def test_switching_on_lists_the_library_once_and_off_unlists_it(library):
     assert entry.import_method in ("APPEND", "APPEND_REUSE")
     for name in ("urp_cookbook_node_groups.blend", "blender_assets.cats.txt"):
         assert os.path.getsize(os.path.join(library, name)) > 0, name
-    assert _drawn(True) == [("use_asset_library", "PROP"), (f'{len(_assets().assets())} node groups in "{NAME}"',
+    assert _drawn(True) == [("bake_limit", "PROP"), ("use_asset_library", "PROP"), (f'{len(_assets().assets())} node groups in "{NAME}"',
                                                              "ASSET_MANAGER"), (library, "FILE_FOLDER")]
     _prefs().use_asset_library = True  # again: no second entry
     _prefs().use_asset_library = False
@@ -194,7 +194,7 @@ def test_a_library_that_cannot_be_built_says_why_and_stays_off(library, monkeypa
     assert not _prefs().use_asset_library and not _ours(library)
     assert preferences._STATE["error"].startswith("Could not build the node group library")
     assert preferences._STATE["error"].endswith("no disk")
-    assert _drawn(False) == [("use_asset_library", "PROP"), (preferences._STATE["error"], "ERROR")]
+    assert _drawn(False) == [("bake_limit", "PROP"), ("use_asset_library", "PROP"), (preferences._STATE["error"], "ERROR")]
     monkeypatch.undo()
     _prefs().use_asset_library = True
     assert preferences._STATE["error"] == "" and len(_ours(library)) == 1
