@@ -1,5 +1,7 @@
 """Scene.urp: one settings group per recipe, generated from the registry, used by the panel and operators."""
 
+import math
+
 import bpy
 
 from . import catalogue, registry
@@ -84,13 +86,25 @@ def settings_class(recipe: registry.Recipe):
     )
 
 
+# Blender's float properties hold 32-bit floats and clamp what they are given to this: an infinity typed into a
+# field, or passed to an operator, arrives as it.
+FLOAT_MAX = 3.4028234663852886e38
+
+
+def _unclamped(value: float) -> float:
+    """The value the user gave: ±inf for the ±FLOAT_MAX Blender stored it as, so it is refused as not finite."""
+    return math.copysign(math.inf, value) if abs(value) >= FLOAT_MAX else value
+
+
 def values_of(settings, recipe: registry.Recipe) -> dict:
     """Parameter values held by a settings group or an operator, as ``recipe.resolve`` takes them."""
     out = {}
     for p in recipe.params:
         value = getattr(settings, p.id)
-        if p.type in ("COLOR", "VECTOR"):
-            value = tuple(value)
+        if p.type == "FLOAT":
+            value = _unclamped(value)
+        elif p.type in ("COLOR", "VECTOR"):
+            value = tuple(_unclamped(v) for v in value)
         elif p.type in registry.ID_TYPES and not isinstance(value, str):
             value = value.name if value is not None else ""
         out[p.id] = value

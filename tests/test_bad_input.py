@@ -135,6 +135,8 @@ def test_a_damaged_file_is_refused_naming_it_and_nothing_changes(fresh, applying
                                                                  ext):
     """Every file parameter, handed a file that is not what its name says (as a truncated download is)."""
     ob = _ball(fresh)
+    # A camera that sees the ball: the decal's placement (on the ball, facing the camera) is checked first.
+    helpers.ortho_camera(fresh, (0, -6, 0), (math.pi / 2, 0, 0), 4)
     damaged = tmp_path / f"damaged{ext}"
     damaged.write_bytes(b"\x89PNG\r\n not really\x00\x01")
     recipe = registry.get(recipe_id)
