@@ -5,8 +5,10 @@ BLENDER_USER_RESOURCES must point at the sandbox before bpy is imported, so this
 
 from __future__ import annotations
 
+import atexit
 import os
 import pathlib
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -18,6 +20,8 @@ PKG_ID = "urp_cookbook"
 MODULE = f"bl_ext.user_default.{PKG_ID}"
 
 _SANDBOX = tempfile.mkdtemp(prefix="urp_user_")
+# The installed extension with its numba wheels is about 300 MB: removed when the run ends, whatever happened.
+atexit.register(shutil.rmtree, _SANDBOX, ignore_errors=True)
 os.environ["BLENDER_USER_RESOURCES"] = _SANDBOX
 
 import bpy  # noqa: E402

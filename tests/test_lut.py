@@ -121,10 +121,8 @@ def test_compositor_matches_colour_science_trilinear(fresh, applying, registry, 
     assert np.abs(display - expected).max() > 0.05  # the LUT does change the image
 
 
-def test_contribution_mixes_and_zero_is_the_identity(fresh, applying, registry):
-    import tempfile, pathlib
-
-    tmp = pathlib.Path(tempfile.mkdtemp())
+def test_contribution_mixes_and_zero_is_the_identity(fresh, applying, registry, tmp_path):
+    tmp = tmp_path
     display = _colours(32)
     _image_scene(fresh, display, tmp)
     none = _grade(fresh, applying, registry, {"look": "BLACK_WHITE", "contribution": 0.0}, "c0")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import shutil
 import statistics
 import subprocess
 import sys
@@ -100,6 +101,7 @@ class Context:
             bpy.ops.wm.read_factory_settings(use_empty=True)
             bpy.ops.extensions.package_install_files(filepath=str(zip_path), repo="user_default",
                                                      enable_on_install=False)
+            shutil.rmtree(out, ignore_errors=True)  # installed: the zip is not needed again
             self._extension = EXTENSION
         return self._extension
 

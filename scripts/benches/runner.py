@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import atexit
 import inspect
 import json
 import os
 import pkgutil
+import shutil
 import sys
 import tempfile
 from dataclasses import asdict, dataclass, replace
@@ -149,7 +151,9 @@ def main(argv=None, description: str = "URP Cookbook benchmarks") -> int:
             return 2
 
     # Before bpy is imported: install into a throwaway user folder, never the user's own.
-    os.environ.setdefault("BLENDER_USER_RESOURCES", tempfile.mkdtemp(prefix="urp_bench_user_"))
+    if "BLENDER_USER_RESOURCES" not in os.environ:
+        os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="urp_bench_user_")
+        atexit.register(shutil.rmtree, os.environ["BLENDER_USER_RESOURCES"], ignore_errors=True)
     out = _claim_stdout()
     ctx = Context(args.repeat, wanted, args)
     for g in selected:
