@@ -6,6 +6,7 @@ BLENDER_USER_RESOURCES must point at the sandbox before bpy is imported, so this
 from __future__ import annotations
 
 import atexit
+import importlib
 import os
 import pathlib
 import shutil
@@ -74,8 +75,6 @@ def extension_zip(tmp_path_factory) -> pathlib.Path:
 @pytest.fixture(scope="session")
 def urp(extension_zip):
     """The installed and enabled add-on's package (bl_ext.user_default.urp_cookbook)."""
-    import importlib
-
     bpy.ops.wm.read_homefile(use_empty=True)
     result = bpy.ops.extensions.package_install_files(
         filepath=str(extension_zip), repo="user_default", enable_on_install=True
@@ -86,6 +85,18 @@ def urp(extension_zip):
     module = importlib.import_module(MODULE)
     assert pathlib.Path(module.__file__).is_relative_to(installed), module.__file__
     return module
+
+
+@pytest.fixture(scope="module")
+def lutmod(urp):
+    """The installed copy's LUT tables module (addon/color/lut.py)."""
+    return importlib.import_module(urp.__name__ + ".addon.color.lut")
+
+
+@pytest.fixture(scope="module")
+def ociomod(urp):
+    """The installed copy's OpenColorIO module (addon/color/ocio.py)."""
+    return importlib.import_module(urp.__name__ + ".addon.color.ocio")
 
 
 @pytest.fixture
@@ -106,37 +117,27 @@ def source():
 
 @pytest.fixture(scope="session")
 def registry(urp):
-    import importlib
-
     return importlib.import_module(f"{MODULE}.addon.registry")
 
 
 @pytest.fixture(scope="session")
 def builder(urp):
-    import importlib
-
     return importlib.import_module(f"{MODULE}.node_groups.builder")
 
 
 @pytest.fixture(scope="session")
 def applying(urp):
     """The installed add-on's ``addon.applying``: apply_recipe, build_demo, run_bake as a user's script calls them."""
-    import importlib
-
     return importlib.import_module(f"{MODULE}.addon.applying")
 
 
 @pytest.fixture(scope="session")
 def stage(urp):
-    import importlib
-
     return importlib.import_module(f"{MODULE}.addon.stage")
 
 
 @pytest.fixture(scope="session")
 def spec(urp):
-    import importlib
-
     return importlib.import_module(f"{MODULE}.node_groups.spec")
 
 

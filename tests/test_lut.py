@@ -20,16 +20,6 @@ RNG = np.random.default_rng(7)
 
 
 @pytest.fixture(scope="module")
-def lutmod(urp):
-    return importlib.import_module(urp.__name__ + ".addon.color.lut")
-
-
-@pytest.fixture(scope="module")
-def ociomod(urp):
-    return importlib.import_module(urp.__name__ + ".addon.color.ocio")
-
-
-@pytest.fixture(scope="module")
 def formats(urp):
     color = importlib.import_module(urp.__name__ + ".addon.color")
     return color.LUT_FILE_FORMATS, color.LUT_WRITE_FORMATS

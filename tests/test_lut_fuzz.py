@@ -21,16 +21,6 @@ NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
 
 @pytest.fixture(scope="module")
-def lutmod(urp):
-    return importlib.import_module(urp.__name__ + ".addon.color.lut")
-
-
-@pytest.fixture(scope="module")
-def ociomod(urp):
-    return importlib.import_module(urp.__name__ + ".addon.color.ocio")
-
-
-@pytest.fixture(scope="module")
 def recipe_module(urp):
     return importlib.import_module(urp.__name__ + ".addon.impl.lut")
 
