@@ -51,11 +51,17 @@ def apply_operator_class(entry):
         recipe = catalogue.recipe(entry)
         try:
             params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
-            message = applying.apply_recipe(recipe, context.scene, _selected_meshes(context), params)
+            targets = _selected_meshes(context)
+            message = applying.apply_recipe(recipe, context.scene, targets, params)
         except ERRORS as exc:
             self.report({"ERROR"}, error_line(exc))
             return {"CANCELLED"}
         self.report({"INFO"}, message)
+        # What the render will not show (a decal on no visible surface, grass with every blade off the mesh): the
+        # CLI's last "warning:" line, here as a warning in the status bar.
+        unseen = recipe.hooks.unseen(context.scene, targets, params) if recipe.hooks.unseen is not None else None
+        if unseen:
+            self.report({"WARNING"}, unseen[:1].upper() + unseen[1:])
         return {"FINISHED"}
 
     target = "the scene" if on_scene else "the selected meshes"

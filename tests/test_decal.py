@@ -246,3 +246,20 @@ def test_bad_arguments_to_the_script_functions_are_refused_and_nothing_changes(f
     assert "\n" not in str(refused.value)
     assert _fingerprint() == before
     assert decal_module.projectors() == []
+
+
+def test_the_sidebar_apply_warns_when_the_decal_will_not_show(floor, capfd):
+    """Apply with nothing selected puts the decal at the 3D cursor; where no surface receives it there, the
+    operator finishes with a warning in the status bar (the CLI's last "warning:" line), and says nothing more
+    where the decal shows."""
+    for ob in floor.objects:
+        ob.select_set(False)
+    floor.cursor.location = (50.0, 0.0, 0.0)
+    assert bpy.ops.urp.apply_decal() == {"FINISHED"}
+    out = capfd.readouterr()
+    assert "is on no visible surface" in out.out + out.err
+    floor.cursor.location = (0.0, 0.0, 0.5)
+    assert bpy.ops.urp.apply_decal() == {"FINISHED"}
+    out = capfd.readouterr()
+    text = out.out + out.err
+    assert "1 material(s) receive it" in text and "visible surface" not in text and "outside" not in text
