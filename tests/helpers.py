@@ -199,3 +199,13 @@ def node_editor(tree):
             yield tree
     finally:
         area.type = "VIEW_3D"
+
+
+def write_exr(path, rgb):
+    """A float RGBA EXR of ``rgb`` (rows top first, as files store them), alpha 1."""
+    height, width = rgb.shape[:2]
+    rgba = np.concatenate([rgb, np.ones((height, width, 1))], axis=-1).astype(np.float32)
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(width, height, 4, oiio.FLOAT))
+    out.write_image(rgba)
+    out.close()

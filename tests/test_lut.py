@@ -38,15 +38,6 @@ def _linear_to_display(linear):
     return colour.cctf_encoding(np.clip(linear, 0, None), function="sRGB")
 
 
-def _write_exr(path, rgb):
-    h, w = rgb.shape[:2]
-    rgba = np.concatenate([rgb, np.ones((h, w, 1))], axis=-1).astype(np.float32)
-    out = oiio.ImageOutput.create(str(path))
-    out.open(str(path), oiio.ImageSpec(w, h, 4, oiio.FLOAT))
-    out.write_image(rgba)
-    out.close()
-
-
 def _write_png(path, rgb):
     h, w = rgb.shape[:2]
     out = oiio.ImageOutput.create(str(path))
@@ -58,7 +49,7 @@ def _write_png(path, rgb):
 def _image_scene(scene, display, tmp_path):
     """The compositor reads a float image of the given display values (no render): returns the input node."""
     path = tmp_path / "input.exr"
-    _write_exr(path, _display_to_linear(display)[::-1])  # file rows top first, Blender rows bottom first
+    helpers.write_exr(path, _display_to_linear(display)[::-1])  # file rows top first, Blender rows bottom first
     image = bpy.data.images.load(str(path))
     tree = helpers.compat.new_compositor_tree(scene, "User Compositing")
     source = tree.nodes.new("CompositorNodeImage")

@@ -10,8 +10,9 @@ import time
 
 import bpy
 import numpy as np
-import OpenImageIO as oiio
 import pytest
+
+import helpers
 
 HOSTILE = ["nan", "NaN", "-nan", "inf", "-inf", "+Infinity", "1e39", "-1e39", "3.4e38", "3.5e38", "1e309", "9" * 40,
            "1e-400", "-0", "0", "1", "2", "65", "66", "1.5", "-1", "1e10", "x", "", " ", "\n", "\t", "#", '"',
@@ -194,16 +195,6 @@ def test_mutated_files_of_the_other_formats_pass_the_number_check_only_when_fini
     assert all(c["refused"] > 5 and c["accepted"] > 20 for c in totals.values()) and elapsed < 30
 
 
-def _write_exr(path, strip_rows_bottom_first):
-    rgb = strip_rows_bottom_first[::-1]
-    h, w = rgb.shape[:2]
-    rgba = np.concatenate([rgb, np.ones((h, w, 1))], axis=-1).astype(np.float32)
-    out = oiio.ImageOutput.create(str(path))
-    out.open(str(path), oiio.ImageSpec(w, h, 4, oiio.FLOAT))
-    out.write_image(rgba)
-    out.close()
-
-
 def test_strip_images_with_nan_inf_or_huge_texels(fresh, lutmod, recipe_module, applying, registry, tmp_path):
     """60 float strips with 1-4 texels set to NaN, inf, -inf, 3e38 or out-of-[0, 1] values: refused exactly when
     one is not finite, naming that pixel (x from the left, y from the top), both when read and when applied (then
@@ -218,7 +209,7 @@ def test_strip_images_with_nan_inf_or_huge_texels(fresh, lutmod, recipe_module, 
             strip[int(rng.integers(0, 16)), int(rng.integers(0, 256)), int(rng.integers(0, 3))] = \
                 specials[int(rng.integers(0, len(specials)))]
         path = tmp_path / f"strip{case}.exr"
-        _write_exr(path, strip)
+        helpers.write_exr(path, strip[::-1])  # Blender's rows bottom first
         counts["cases"] += 1
         images = len(bpy.data.images)
         finite = np.isfinite(strip.astype(np.float32)).all()
