@@ -270,3 +270,24 @@ def test_the_simulation_process_whose_blender_is_gone_removes_its_staging(tmp_pa
     process.stdout.close()
     assert process.wait(timeout=30) == 1, process.stderr.read()[-2000:]
     assert not staging.exists()
+
+
+def test_the_simulation_process_reports_its_own_peak_memory_not_blenders(tmp_path):
+    """The peak on the progress lines is the simulation process's own: a parent that once held 1 GB (as Blender
+    does, rendering) does not lend it its peak (Linux's ru_maxrss carries it over fork and exec)."""
+    import re
+    import resource
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the parent's peak is carried over by Linux")
+    held = np.ones(2**30 // 8)  # 1 GB resident in this process, then freed: its peak stays
+    del held
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss > 2**20  # kB: this process's peak is over 1 GB
+    job = {**_long_job(tmp_path / "staging"), "count": 1000}
+    job["frames"], job["targets"] = job["frames"][:3], job["targets"][:3]
+    process = _worker(job)
+    lines = process.stdout.read().splitlines()
+    assert process.wait(timeout=120) == 0, process.stderr.read()[-2000:]
+    peaks = [float(re.search(r"([\d.]+) MB peak$", line).group(1)) for line in lines if line.startswith("FRAME")]
+    assert len(peaks) == 3 and 0 < peaks[0] <= peaks[-1] < 500, lines  # numba and its kernels: about 160 MB

@@ -30,23 +30,45 @@ from . import bakefile, budget, compiled, flocking, particles, stop
 
 def simulate(job, emit) -> None:
     """Run ``job`` (the dict above), calling ``emit(done, total, text)`` after each frame is written."""
+    frames, staging = job["frames"], job["staging"]
+    run = _run(job)
+    next(run)  # the state
+    written = budget.attributes(job["kind"], job["names"], skinned=bool(job.get("poses")))
+    for i, (count, arrays, text) in enumerate(run):
+        size = bakefile.write_frame(staging, frames[i], count, [(*a, v) for a, v in zip(written, arrays)],
+                                    layout=job.get("layout"))
+        emit(i + 1, len(frames), text(size))
+
+
+def state_bytes(job) -> int:
+    """The bytes of the arrays ``job``'s simulation carries from frame to frame (its state: particles' or boids'
+    arrays, the birds' headings and animation frames, the frame's interleaved positions). With one frame's bytes
+    (``budget.estimate``'s frame_bytes) this is what a bake holds beyond the process's fixed cost (Python, numpy,
+    numba and the kernels): the anchor of the bench's peak figures."""
+    run = _run(job)
+    held = next(run)
+    run.close()
+    return sum(a.nbytes for a in held)
+
+
+def _run(job):
+    """The simulation of ``job`` as a generator: first the arrays it holds for the whole bake (``state_bytes``),
+    then per frame (count, the arrays written in ``budget.attributes``' order, the progress text given the bytes
+    written). Each frame's arrays are rewritten in place by the next: one frame is held at a time."""
     import numpy as np
 
-    frames, dt, staging, names = job["frames"], float(job["dt"]), job["staging"], job["names"]
+    frames, dt = job["frames"], float(job["dt"])
     fast = compiled.available()
-    written = budget.attributes(job["kind"], names, skinned=bool(job.get("poses")))
     if job["kind"] == "particles":
         s = particles.initial(job["count"], job["seed"])
         xyz = np.empty((s.count, 3), np.float32)
         step = compiled.step_particles if fast else particles.step_numpy
-        for i, frame in enumerate(frames):
+        yield (s.x, s.y, s.z, s.vx, s.vy, s.vz, s.life, xyz)
+        for i in range(len(frames)):
             if i:
                 step(s, job["targets"][i], dt)
             xyz[:, 0], xyz[:, 1], xyz[:, 2] = s.x, s.y, s.z
-            arrays = (xyz, s.life)
-            size = bakefile.write_frame(staging, frame, s.count, [(*a, v) for a, v in zip(written, arrays)],
-                                        layout=job.get("layout"))
-            emit(i + 1, len(frames), f"{s.count:,} particles, {size / 1e6:.1f} MB")
+            yield s.count, (xyz, s.life), lambda size: f"{s.count:,} particles, {size / 1e6:.1f} MB"
         return
     f = flocking.initial(job["count"], job["seed"], job["spawn_radius"], speed=job["speed"],
                          variation=job["variation"], neighbour_distance=job["neighbour_distance"])
@@ -60,7 +82,8 @@ def simulate(job, emit) -> None:
         rng = np.random.default_rng(job["seed"] + 1)
         animation = (rng.random(n) * poses).astype(np.float32)
     step = compiled.step_flock if fast else flocking.step_numpy
-    for i, frame in enumerate(frames):
+    yield (*f.arrays(), f.offset, heading, xyz) + (() if animation is None else (animation,))
+    for i in range(len(frames)):
         if i:
             speed = flocking.speeds(f)  # this step's speed per boid (the kernel moves by the same)
             step(f, dt)
@@ -74,12 +97,23 @@ def simulate(job, emit) -> None:
                 flocking.advance_frames(animation, speed, dt, job["frame_speed"], poses)
         xyz[:, 0], xyz[:, 1], xyz[:, 2] = f.px, f.py, f.pz
         arrays = (xyz, heading) if animation is None else (xyz, heading, animation)
-        bakefile.write_frame(staging, frame, n, [(*a, v) for a, v in zip(written, arrays)], layout=job.get("layout"))
-        emit(i + 1, len(frames), f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}")
+        yield n, arrays, lambda size: f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}"
 
 
 def peak_mb() -> float | None:
-    """This process's peak memory so far (None where the platform does not say: Windows)."""
+    """This process's peak resident memory so far in MB (None where the platform does not say: Windows).
+
+    On Linux it is /proc/self/status's VmHWM, the peak of this program alone: getrusage's ru_maxrss there carries
+    the parent's peak over fork and exec (Linux keeps the old memory map's high-water mark), so a simulation
+    process Blender starts reported Blender's own peak, 3.7 GB from its first frame in the gallery, where it held
+    about 160 MB. Elsewhere getrusage's ru_maxrss (bytes on macOS)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            for line in status:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 2**10  # kB
+    except OSError:
+        pass
     try:
         import resource
     except ImportError:
