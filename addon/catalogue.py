@@ -8,6 +8,11 @@ package's files it was made from (``sources()``: the declarations and what they 
 declarations when either changed (or the file is missing, unreadable or of another shape). An entry has the
 attribute names of a ``registry.Recipe`` (and its params those of a ``registry.Param``) for the fields
 registering reads; the real recipe is loaded on first use (``recipe(entry)``: applying, drawing its section).
+
+Enabling reads each recipe's id, title and tools only: a recipe's parameters are stored as JSON text inside its
+entry and parsed when its classes are first registered (``Entry.params``), so reading the catalogue costs little
+per recipe. Nor does this module import the registry (its dataclasses are the costliest import left): it looks
+at it only where a script or the CLI has loaded it already, and imports it when a recipe itself is needed.
 """
 
 from __future__ import annotations
@@ -17,19 +22,21 @@ import json
 import os
 import sys
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import bpy
 
-from . import registry
+if TYPE_CHECKING:
+    from . import registry
 
-FORMAT = 1  # bump when an entry's fields change
+FORMAT = 2  # bump when an entry's fields change
 FILE = "recipe_catalogue.json"
 PACKAGE = __package__.rpartition(".")[0]  # the extension's module (bl_ext.<repository>.urp_cookbook)
 PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RECIPE_FIELDS = ("id", "title", "chapter", "description", "engines", "target", "tools")
 PARAM_FIELDS = ("id", "name", "type", "default", "min", "max", "description", "subtype", "choices", "object_types")
 
-_HELD: list = []  # the entries of the registering in progress (``hold``), read once for every module
+_HELD: list = []  # the entries of the enabled add-on (``start``), read once at its registering
 
 
 def entry_data(recipe: registry.Recipe) -> dict:
@@ -45,8 +52,49 @@ def entry_data(recipe: registry.Recipe) -> dict:
     return out
 
 
-def _entry(data: dict) -> SimpleNamespace:
-    return SimpleNamespace(**{**data, "params": tuple(SimpleNamespace(**p) for p in data["params"])})
+_PARAM_KEYS = set(PARAM_FIELDS)
+REGISTRY = __name__.rpartition(".")[0] + ".registry"
+
+
+def _registry():
+    """The registry module where something imported it already (a script, the CLI, a recipe used), else None:
+    then no recipe is loaded and no script registered one."""
+    return sys.modules.get(REGISTRY)
+
+
+def _params(recipe_id: str, text: str) -> tuple:
+    """A cached entry's parameters, parsed from its JSON text; the declaration's where the text is damaged."""
+    try:
+        params = json.loads(text)
+        if isinstance(params, list) and all(isinstance(p, dict) and p.keys() == _PARAM_KEYS for p in params):
+            return tuple(SimpleNamespace(**p) for p in params)
+    except (TypeError, ValueError):
+        pass
+    from . import registry
+
+    return registry.get(recipe_id).params
+
+
+class Entry:
+    """A recipe as registering needs it: its ``RECIPE_FIELDS`` and ``params``, parsed when first read."""
+
+    __slots__ = (*RECIPE_FIELDS, "_params")
+
+    def __init__(self, data: dict):
+        for name in RECIPE_FIELDS:
+            setattr(self, name, data[name])
+        self._params = data["params"]
+
+    @property
+    def params(self) -> tuple:
+        if isinstance(self._params, str):
+            self._params = _params(self.id, self._params)
+        elif isinstance(self._params, list):
+            self._params = tuple(SimpleNamespace(**p) for p in self._params)
+        return self._params
+
+    def __repr__(self):
+        return f"<catalogue entry {self.id}>"
 
 
 def folder() -> str | None:
@@ -93,21 +141,22 @@ def read(path: str) -> list[dict] | None:
         return None
     if data.get("key") != key(data["files"]):
         return None
-    fields, param_fields = {*RECIPE_FIELDS, "params"}, set(PARAM_FIELDS)
-    if not all(isinstance(r, dict) and r.keys() == fields and all(isinstance(p, dict) and p.keys() == param_fields
-                                                                  for p in r["params"]) for r in data["recipes"]):
+    fields = {*RECIPE_FIELDS, "params"}
+    if not all(isinstance(r, dict) and r.keys() == fields and isinstance(r["params"], str) for r in data["recipes"]):
         return None  # made by hand, or by another version of this module
-    return data["recipes"]
+    return data["recipes"]  # each one's params still JSON text: parsed when first needed (Entry.params)
 
 
 def write(path: str, recipes: list[dict], files: list[str]) -> bool:
-    """Write the catalogue (through a temporary file, so a reader never sees half of one), keyed by ``files``;
-    False if it could not be written (the add-on then reads its declarations at each start)."""
+    """Write the catalogue (through a temporary file, so a reader never sees half of one), keyed by ``files``,
+    each recipe's params as JSON text; False if it could not be written (the add-on then reads its declarations
+    at each start)."""
     try:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         staging = f"{path}.{os.getpid()}.tmp"
+        stored = [{**r, "params": json.dumps(r["params"])} for r in recipes]
         with open(staging, "w", encoding="utf-8") as f:
-            json.dump({"key": key(files), "files": files, "recipes": recipes}, f)
+            json.dump({"key": key(files), "files": files, "recipes": stored}, f)
         os.replace(staging, path)
     except (OSError, TypeError, ValueError):
         return False
@@ -115,13 +164,18 @@ def write(path: str, recipes: list[dict], files: list[str]) -> bool:
 
 
 def _declared() -> list[dict]:
+    from . import registry
+
     return [entry_data(r) for r in registry.declared()]
 
 
 def build() -> list[dict]:
     """The entries, from the cached file when current, else from the declarations (and the file rewritten)."""
     where = folder()
-    if registry.loaded() or where is None:
+    loaded = _registry() is not None and _registry().loaded()
+    if loaded or where is None:
+        from . import registry
+
         return [entry_data(r) for r in registry.recipes()]
     path = os.path.join(where, FILE)
     cached = read(path)
@@ -131,26 +185,28 @@ def build() -> list[dict]:
     return cached
 
 
-def entries() -> list[SimpleNamespace]:
+def entries() -> list[Entry]:
     """Every recipe as registering needs it: the catalogue's entries, then the recipes a script registered
-    itself (not in the catalogue), in registry order."""
+    itself (not in the catalogue), in registry order; while the add-on is enabled, the list read by ``start()``."""
     if _HELD:
         return _HELD[0]
     data = build()
-    ids = {d["id"] for d in data}
-    data = data + [entry_data(r) for r in registry.registered() if r.id not in ids]
-    return [_entry(d) for d in data]
+    if _registry() is not None:  # a script's own recipes
+        ids = {d["id"] for d in data}
+        data = data + [entry_data(r) for r in _registry().registered() if r.id not in ids]
+    return [Entry(d) for d in data]
 
 
-class hold:
-    """``with catalogue.hold():`` the registering of properties, operators and panels reads one list."""
+def start() -> list[Entry]:
+    """Read the entries once for the add-on being enabled: properties, operators, the sidebar and the recipes
+    registered on first use (``ui.load``) all read this one list until ``stop()``."""
+    _HELD.clear()
+    _HELD.append(entries())
+    return _HELD[0]
 
-    def __enter__(self):
-        _HELD[:] = [entries()]
-        return _HELD[0]
 
-    def __exit__(self, *exc):
-        _HELD.clear()
+def stop() -> None:
+    _HELD.clear()
 
 
 def choices(recipe_id: str, param_id: str) -> tuple:
@@ -163,4 +219,6 @@ def choices(recipe_id: str, param_id: str) -> tuple:
 def recipe(entry) -> registry.Recipe:
     """The real recipe of an entry (an entry that is a Recipe already is itself), its declaration imported on
     first use."""
+    from . import registry
+
     return entry if isinstance(entry, registry.Recipe) else registry.get(entry.id)

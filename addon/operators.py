@@ -1,15 +1,36 @@
 """Operators under bpy.ops.urp: apply a recipe, bake and clear scene recipes, create a demo scene, add and update
-URP node groups. Every one checks its input before changing anything and reports what is wrong."""
+URP node groups. Every one checks its input before changing anything and reports what is wrong.
+
+Enabling imports neither the registry nor the node-group builder nor ``applying``: each operator imports what it
+runs when it first runs (``_registry()``, ``_builder()``, ``_applying()``).
+"""
 
 import bpy
 import bpy.app.handlers
 
-from ..node_groups import builder
-from . import applying, catalogue, paths, properties, registry
+from . import base, catalogue, paths, properties
 
 # What an operator reports in one line and cancels on: bad input (nothing changed) and the file system's refusals
 # (disk full, not a folder, permission).
-ERRORS = (registry.RecipeError, ValueError, KeyError, OSError)
+ERRORS = (base.RecipeError, ValueError, KeyError, OSError)
+
+
+def _registry():
+    from . import registry  # the recipes' declarations and their dataclasses: on first use, not when enabling
+
+    return registry
+
+
+def _builder():
+    from ..node_groups import builder
+
+    return builder
+
+
+def _applying():
+    from . import applying
+
+    return applying
 
 
 def error_line(exc: Exception) -> str:
@@ -52,7 +73,7 @@ def apply_operator_class(entry):
         try:
             params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
             targets = _selected_meshes(context)
-            message = applying.apply_recipe(recipe, context.scene, targets, params)
+            message = _applying().apply_recipe(recipe, context.scene, targets, params)
         except ERRORS as exc:
             self.report({"ERROR"}, error_line(exc))
             return {"CANCELLED"}
@@ -86,13 +107,13 @@ _ENUM_CACHE = {}
 
 
 def _recipe_items(self, context):
-    _ENUM_CACHE["recipes"] = [(r.id, r.title, r.description) for r in registry.recipes()]
+    _ENUM_CACHE["recipes"] = [(r.id, r.title, r.description) for r in _registry().recipes()]
     return _ENUM_CACHE["recipes"]
 
 
 def _hooked_items(hook):
     def items(self, context):
-        _ENUM_CACHE[hook] = [(r.id, r.title, r.description) for r in registry.recipes() if r.hook(hook)]
+        _ENUM_CACHE[hook] = [(r.id, r.title, r.description) for r in _registry().recipes() if r.hook(hook)]
         return _ENUM_CACHE[hook] or [("NONE", "None", "No recipe offers this")]
 
     return items
@@ -100,9 +121,9 @@ def _hooked_items(hook):
 
 def _hooked(recipe_id: str, hook: str):
     """(recipe, its hook) or a RecipeError saying the recipe has no such step."""
-    recipe = registry.get(recipe_id)
+    recipe = _registry().get(recipe_id)
     if recipe.hook(hook) is None:
-        raise registry.RecipeError(f"{recipe.title} has nothing to {hook}")
+        raise base.RecipeError(f"{recipe.title} has nothing to {hook}")
     return recipe, recipe.hook(hook)
 
 
@@ -117,9 +138,9 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
 
     def execute(self, context):
         try:
-            recipe = registry.get(self.recipe)
+            recipe = _registry().get(self.recipe)
             params = properties.scene_params(context, recipe)
-            scene = applying.create_demo_scene(recipe, params, f"URP Demo: {recipe.title}")
+            scene = _applying().create_demo_scene(recipe, params, f"URP Demo: {recipe.title}")
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -129,7 +150,7 @@ class SCENE_OT_urp_create_demo_scene(bpy.types.Operator):
         return {"FINISHED"}
 
 
-def bake_params(context, recipe: registry.Recipe) -> dict:
+def bake_params(context, recipe) -> dict:
     """What Bake bakes: the values the recipe was last applied with in the scene (a script's, the redo panel's,
     the CLI's), where the recipe keeps them; else the sidebar's. Sidebar edits take effect when applied."""
     applied = recipe.hooks.applied(context.scene) if recipe.hooks.applied else None
@@ -161,7 +182,7 @@ class SCENE_OT_urp_bake(bpy.types.Operator):
         """Without a window (background mode, scripts): the whole bake, one line per step on stdout."""
         try:
             recipe, _bake = _hooked(self.recipe, "bake")
-            applying.run_bake(recipe, context.scene, bake_params(context, recipe))
+            _applying().run_bake(recipe, context.scene, bake_params(context, recipe))
         except ERRORS as exc:
             self.report({"ERROR"}, str(exc))
             return {"CANCELLED"}
@@ -238,8 +259,9 @@ class SCENE_OT_urp_clear(bpy.types.Operator):
 def group_specs() -> dict:
     """Every recipe's node-group specs by name, nested groups included (made once: specs are plain data)."""
     if "specs" not in _ENUM_CACHE:
+        builder = _builder()
         found = {}
-        for r in registry.recipes():
+        for r in _registry().recipes():
             for spec in r.groups():
                 for s in builder.nested(spec) + [spec]:
                     found.setdefault(s.name, s)
@@ -270,6 +292,7 @@ class NODE_OT_urp_add_node_group(bpy.types.Operator):
         return True
 
     def execute(self, context):
+        builder = _builder()
         spec = group_specs()[self.group]
         tree = context.space_data.edit_tree
         if tree.bl_idname != spec.tree_type:
@@ -302,6 +325,7 @@ def stale_groups(cached: bool = False):
     """Our groups in the file that need a rebuild, as (group, spec, status): 'outdated' (an older add-on made
     them) or 'modified' (edited since they were built). ``cached`` (the panel's redraws) reuses a group's
     status while its version and its node, link and socket counts stay the same."""
+    builder = _builder()
     found = []
     for spec in group_specs().values():
         group = builder.find(spec)
@@ -337,7 +361,7 @@ class NODE_OT_urp_update_node_groups(bpy.types.Operator):
     def execute(self, context):
         groups = stale_groups()
         for _group, spec, _state in groups:
-            builder.build(spec, force=True)
+            _builder().build(spec, force=True)
         self.report({"INFO"}, f"Updated {len(groups)} node group(s): {', '.join(s.name for _, s, _ in groups)}")
         return {"FINISHED"}
 
@@ -350,7 +374,7 @@ def recipe_operators(entries=None) -> list:
     modules, not their implementations)."""
     out = []
     for entry in catalogue.entries() if entries is None else entries:
-        out.extend(cls for cls in registry.tools_of(entry.tools).operators if cls not in out)
+        out.extend(cls for cls in base.tools_of(entry.tools).operators if cls not in out)
     return out
 
 
@@ -360,7 +384,7 @@ _HANDLERS: list = []
 def _add_handlers(entries):
     handlers = bpy.app.handlers
     for entry in entries:
-        for name, fn in registry.tools_of(entry.tools).handlers.items():
+        for name, fn in base.tools_of(entry.tools).handlers.items():
             getattr(handlers, name).append(fn)
             _HANDLERS.append((name, fn))
 
@@ -373,12 +397,29 @@ def _remove_handlers():
     _HANDLERS.clear()
 
 
+_APPLY: dict = {}  # recipe id -> its registered Apply operator
+
+
+def has(recipe_id: str) -> bool:
+    """Whether the recipe's Apply operator (``urp.apply_<id>``) is registered."""
+    return recipe_id in _APPLY
+
+
+def add(entry) -> None:
+    """Register a recipe's Apply operator (from its catalogue entry, or a Recipe), once."""
+    if entry.id in _APPLY:
+        return
+    cls = apply_operator_class(entry)
+    bpy.utils.register_class(cls)
+    _APPLY[entry.id] = cls
+
+
 def register():
     _ENUM_CACHE.clear()
     entries = catalogue.entries()  # plain data: registering loads no recipe declaration
-    classes[:] = [apply_operator_class(r) for r in entries]
-    classes.extend((SCENE_OT_urp_create_demo_scene, SCENE_OT_urp_bake, SCENE_OT_urp_clear,
-                    NODE_OT_urp_add_node_group, NODE_OT_urp_update_node_groups))
+    # The recipes' Apply operators are registered with each recipe (``ui.load``), not here.
+    classes[:] = [SCENE_OT_urp_create_demo_scene, SCENE_OT_urp_bake, SCENE_OT_urp_clear, NODE_OT_urp_add_node_group,
+                  NODE_OT_urp_update_node_groups]
     classes.extend(recipe_operators(entries))
     for cls in classes:
         bpy.utils.register_class(cls)
@@ -387,6 +428,9 @@ def register():
 
 def unregister():
     _remove_handlers()
+    for cls in reversed(list(_APPLY.values())):
+        bpy.utils.unregister_class(cls)
+    _APPLY.clear()
     for cls in reversed(classes):
         bpy.utils.unregister_class(cls)
     classes.clear()

@@ -1,10 +1,20 @@
 """The add-on's preferences (Edit > Preferences > Add-ons > URP Cookbook): the opt-in node group asset library,
-and the Bake Limit (the largest bake the add-on starts)."""
+and the Bake Limit (the largest bake the add-on starts).
+
+The asset library's module (``assets``, which imports the registry and the node-group builder) is imported when
+the library is switched on, drawn or unlisted, not when the add-on is enabled with the library off.
+"""
 
 import bpy
 
-from . import assets
+from . import catalogue
 from .sim import budget
+
+
+def _assets():
+    from . import assets
+
+    return assets
 
 # Why the last switch-on failed, shown under the switch until the next try; the CLI's --bake-limit for its run.
 _STATE = {"error": "", "bake_limit": None}
@@ -12,6 +22,7 @@ WHERE_LIMIT = "Preferences > Add-ons > URP Cookbook > Bake Limit"
 
 
 def _toggled(self, context):
+    assets = _assets()
     if not self.use_asset_library:
         assets.disable()
         return
@@ -25,14 +36,13 @@ def _toggled(self, context):
 
 
 class URPCookbookPreferences(bpy.types.AddonPreferences):
-    bl_idname = assets.PACKAGE
+    bl_idname = catalogue.PACKAGE  # the extension's module
 
     use_asset_library: bpy.props.BoolProperty(
         name="Node Group Asset Library",
-        description=f"Build every recipe's node groups into a library in the add-on's user folder and list it as "
-                    f"\"{assets.LIBRARY_NAME}\" under File Paths > Asset Libraries: the Asset Browser and the node "
-                    "editors' Add menus then offer the groups, one catalog per e-book chapter. Off removes the "
-                    "entry",
+        description="Build every recipe's node groups into a library in the add-on's user folder and list it under "
+                    "File Paths > Asset Libraries: the Asset Browser and the node editors' Add menus then offer the "
+                    "groups, one catalog per e-book chapter. Off removes the entry",
         default=False,
         update=_toggled,
     )
@@ -52,6 +62,7 @@ class URPCookbookPreferences(bpy.types.AddonPreferences):
         if _STATE["error"]:
             layout.label(text=_STATE["error"], icon="ERROR")
         if self.use_asset_library:
+            assets = _assets()
             try:
                 path = assets.folder(create=False)
             except assets.LibraryError as exc:
@@ -64,7 +75,7 @@ class URPCookbookPreferences(bpy.types.AddonPreferences):
 
 def preferences():
     """This add-on's preferences, or None when it is not enabled (the package is imported by a script)."""
-    addon = bpy.context.preferences.addons.get(assets.PACKAGE)
+    addon = bpy.context.preferences.addons.get(catalogue.PACKAGE)
     return addon.preferences if addon is not None else None
 
 
@@ -89,6 +100,7 @@ def register():
     bpy.utils.register_class(URPCookbookPreferences)
     prefs = preferences()
     if prefs is not None and prefs.use_asset_library:
+        assets = _assets()
         try:  # after an upgrade of the add-on or of Blender the library is rebuilt, and listed again
             assets.enable()
         except assets.LibraryError as exc:
@@ -97,5 +109,5 @@ def register():
 
 
 def unregister():
-    assets.disable()
+    _assets().disable()
     bpy.utils.unregister_class(URPCookbookPreferences)

@@ -1,10 +1,23 @@
-"""Scene.urp: one settings group per recipe, generated from the registry, used by the panel and operators."""
+"""Scene.urp: one settings group per recipe, generated from the registry, used by the panel and operators.
+
+``Scene.urp`` (``URPSceneSettings``) is registered with the add-on; a recipe's own group (``Scene.urp.<recipe
+id>``) is registered when it is first used (``add``): when its sidebar section first opens, when its Apply
+operator is registered, or when something reads ``scene.urp.<recipe id>`` (a script, the farm, a handler). The
+values a saved file holds are Blender's ID properties of the scene, kept whether the group is registered or not,
+so a file saved with a recipe's settings shows them again once that recipe is registered.
+"""
+
+from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import bpy
 
-from . import catalogue, registry
+from . import catalogue
+
+if TYPE_CHECKING:
+    from . import registry
 
 
 def _class_name(recipe_id: str, suffix: str) -> str:
@@ -98,6 +111,8 @@ def _unclamped(value: float) -> float:
 
 def values_of(settings, recipe: registry.Recipe) -> dict:
     """Parameter values held by a settings group or an operator, as ``recipe.resolve`` takes them."""
+    from .registry import ID_TYPES  # loaded with the recipe: not when enabling
+
     out = {}
     for p in recipe.params:
         value = getattr(settings, p.id)
@@ -105,7 +120,7 @@ def values_of(settings, recipe: registry.Recipe) -> dict:
             value = _unclamped(value)
         elif p.type in ("COLOR", "VECTOR"):
             value = tuple(_unclamped(v) for v in value)
-        elif p.type in registry.ID_TYPES and not isinstance(value, str):
+        elif p.type in ID_TYPES and not isinstance(value, str):
             value = value.name if value is not None else ""
         out[p.id] = value
     return out
@@ -114,10 +129,12 @@ def values_of(settings, recipe: registry.Recipe) -> dict:
 def store(settings, recipe: registry.Recipe, params: dict) -> None:
     """Write checked parameter values (``Recipe.resolve``'s) into a settings group: the reverse of ``values_of``,
     datablock names as pointers."""
+    from .registry import ID_TYPES
+
     for p in recipe.params:
         value = params[p.id]
-        if p.type in registry.ID_TYPES:
-            value = getattr(bpy.data, registry.ID_TYPES[p.type]).get(value) if value else None
+        if p.type in ID_TYPES:
+            value = getattr(bpy.data, ID_TYPES[p.type]).get(value) if value else None
         setattr(settings, p.id, value)
 
 
@@ -140,30 +157,63 @@ def set_values(target, settings, recipe: registry.Recipe, only_unset: bool = Fal
         setattr(target, p, value)
 
 
-classes = []
+_SCENE: list = []  # the registered URPSceneSettings
+_ADDED: dict = {}  # recipe id -> its registered settings group
+_KNOWN: dict = {}  # recipe id -> its catalogue entry, for the recipes of the enabled add-on
+
+
+def _missing(self, name):
+    """``scene.urp.<recipe id>`` before that recipe's group is registered: registered now, on first use. Where
+    Blender allows no registering (a panel's draw) it stays missing: the sidebar registers it from a timer."""
+    entry = _KNOWN.get(name)
+    if entry is None or name in _ADDED:
+        raise AttributeError(f"'URPSceneSettings' object has no attribute {name!r}")
+    try:
+        add(entry)
+    except (RuntimeError, AttributeError):  # Blender's read-only state (drawing): not now
+        raise AttributeError(f"{name!r}: the recipe's settings are not registered yet") from None
+    return getattr(self, name)
+
+
+def has(recipe_id: str) -> bool:
+    """Whether the recipe's settings group is registered."""
+    return recipe_id in _ADDED
+
+
+def add(entry) -> None:
+    """Register a recipe's settings group (its catalogue entry's, or a Recipe's) as ``Scene.urp.<id>``, once."""
+    if entry.id in _ADDED or not _SCENE:
+        return
+    cls = settings_class(entry)
+    bpy.utils.register_class(cls)
+    try:
+        setattr(_SCENE[0], entry.id, bpy.props.PointerProperty(type=cls, name=entry.title))
+    except BaseException:
+        bpy.utils.unregister_class(cls)
+        raise
+    _ADDED[entry.id] = cls
 
 
 def register():
-    entries = catalogue.entries()  # plain data: registering loads no recipe declaration
-    per_recipe = [settings_class(r) for r in entries]
+    # No recipe's group yet: each is added on first use (``add``), from plain catalogue data (no declaration).
     scene_settings = type(
         "URPSceneSettings",
         (bpy.types.PropertyGroup,),
-        {
-            "__annotations__": {
-                r.id: bpy.props.PointerProperty(type=cls, name=r.title) for r, cls in zip(entries, per_recipe)
-            },
-            "__doc__": "URP Cookbook settings of this scene",
-        },
+        {"__doc__": "URP Cookbook settings of this scene", "__getattr__": _missing},
     )
-    classes[:] = per_recipe + [scene_settings]
-    for cls in classes:
-        bpy.utils.register_class(cls)
+    bpy.utils.register_class(scene_settings)
+    _SCENE[:] = [scene_settings]
+    _KNOWN.clear()
+    _KNOWN.update((e.id, e) for e in catalogue.entries())
     bpy.types.Scene.urp = bpy.props.PointerProperty(type=scene_settings, name="URP Cookbook")
 
 
 def unregister():
     del bpy.types.Scene.urp
-    for cls in reversed(classes):
+    for cls in _SCENE:
         bpy.utils.unregister_class(cls)
-    classes.clear()
+    for cls in reversed(list(_ADDED.values())):
+        bpy.utils.unregister_class(cls)
+    _SCENE.clear()
+    _ADDED.clear()
+    _KNOWN.clear()

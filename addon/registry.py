@@ -19,6 +19,7 @@ if TYPE_CHECKING:  # the types only: this module runs without Blender
 
 from ..node_groups.spec import srgb_to_linear
 from . import paths
+from .base import IMPL_PACKAGE, ParamError, RecipeError, Tools, tools_of  # noqa: F401  (the registry's names too)
 
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
 ENGINES = ("eevee", "cycles")  # what recipes list; Blender's ids differ between versions: compat.ENGINES
@@ -33,9 +34,6 @@ ID_TYPES = {"OBJECT": "objects", "COLLECTION": "collections"}
 
 # The names ``Recipe.hook`` answers: the declaration's rule, the implementation's steps, the tools' operators.
 HOOKS = ("validate", "passes", "bake", "clear", "operators", "handlers", "views", "status", "bake_states", "unseen")
-# Where a recipe's Blender side lives: ``addon/impl/<Recipe.impl>.py`` (its ``HOOKS``, one per recipe id) and the
-# module its sidebar operators come from, ``addon/impl/<Recipe.tools>.py`` (its ``TOOLS``).
-IMPL_PACKAGE = __name__.rpartition(".")[0] + ".impl"
 
 Params = dict  # parameter id -> value, as ``Recipe.resolve`` returns them
 # One more gallery render of a demo (a comparison): (label, engine, prepare). prepare() changes the scene and
@@ -81,31 +79,7 @@ class Hooks:
     uses_objects: bool = False
 
 
-@dataclass(frozen=True)
-class Tools:
-    """A recipe's own operators and app handlers, registered with the add-on (``addon/impl/<Recipe.tools>.py``)."""
-
-    operators: tuple[type, ...] = ()  # shown in the recipe's sidebar section (e.g. exporting a LUT strip)
-    handlers: Mapping[str, Callable] = field(default_factory=dict)  # bpy.app.handlers name -> function
-
-
-def tools_of(tools: str | Tools | None) -> Tools:
-    """A recipe's ``tools`` as its Tools: the module under addon/impl is imported (its ``TOOLS``)."""
-    if tools is None or isinstance(tools, Tools):
-        return tools or Tools()
-    return import_module(f"{IMPL_PACKAGE}.{tools}").TOOLS
-
-
 STRING_MAX = 1024
-
-
-class RecipeError(Exception):
-    """Bad input for a recipe (wrong selection, missing light, bad value): shown to the user, nothing changed."""
-
-
-class ParamError(RecipeError):
-    """A parameter's value the file cannot take (no such object, an unreadable image, a missing vertex group, a
-    required pick left empty): the user's argument is wrong, so the CLI exits 2, not 1."""
 
 
 def _finite(number, pid):

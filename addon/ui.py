@@ -1,8 +1,78 @@
-"""The 3D View sidebar tab "URP" (a section per recipe) and the Add > URP menus, all read from the registry."""
+"""The 3D View sidebar tab "URP" (a section per recipe) and the Add menus, all read from the registry.
+
+Each recipe is a section of the one sidebar panel (``layout.panel``), from its catalogue entry. A recipe's
+Blender classes (its settings group ``Scene.urp.<id>`` and its Apply operator ``urp.apply_<id>``) are registered
+when it is first used (``load``), so enabling the add-on costs the same however many recipes there are:
+- in a background Blender (scripts, the CLI, the farm, the tests) every recipe's at once when the add-on is
+  enabled, since a script may call ``bpy.ops.urp.apply_<id>`` at once and nothing of ours runs before it;
+- in an interactive Blender a recipe's the first time its section opens (from a timer: a panel's draw may not
+  register anything; the section reads "Loading" for that redraw), and the others a few at a time from a timer
+  after the window is up (``IDLE_MS`` a tick), so shortcuts, Quick Favorites and the Python console find them.
+``URP_COOKBOOK_LAZY=1`` in the environment gives a background Blender the interactive way (the bench and the
+tests measure and check it there).
+"""
+
+import os
+import time
 
 import bpy
 
-from . import catalogue, operators, properties, registry
+from . import catalogue, operators, properties
+
+IDLE_MS = 2.0  # the most a timer tick spends registering recipes in an interactive Blender
+IDLE_DELAY = 0.05  # seconds between those ticks (the first after the window is up)
+
+
+def load(entry) -> None:
+    """Register a recipe's settings group and Apply operator, once (its entry's, or a Recipe's)."""
+    properties.add(entry)
+    operators.add(entry)
+
+
+def loaded(recipe_id: str) -> bool:
+    return properties.has(recipe_id) and operators.has(recipe_id)
+
+
+def eager() -> bool:
+    """Whether enabling registers every recipe at once: in a background Blender, unless URP_COOKBOOK_LAZY=1."""
+    return bpy.app.background and os.environ.get("URP_COOKBOOK_LAZY") != "1"
+
+
+_REQUESTED: dict = {}  # recipe id -> entry: sections drawn before their recipe was registered
+
+
+def _redraw_sidebars():
+    for window in getattr(bpy.context.window_manager, "windows", ()):
+        for area in window.screen.areas:
+            if area.type == "VIEW_3D":
+                area.tag_redraw()
+
+
+def _load_requested():
+    """Timer: the recipes whose sections were drawn before they were registered, then the sidebars redrawn."""
+    for entry in list(_REQUESTED.values()):
+        load(entry)
+    _REQUESTED.clear()
+    _redraw_sidebars()
+    return None
+
+
+def request(entry) -> None:
+    """A section drawn before its recipe is registered: registered at the next timer tick."""
+    _REQUESTED[entry.id] = entry
+    if not bpy.app.timers.is_registered(_load_requested):
+        bpy.app.timers.register(_load_requested, first_interval=0.0)
+
+
+def _load_rest():
+    """Timer (interactive Blender): register the recipes not used yet, a few a tick, until every one is."""
+    start = time.perf_counter()
+    for entry in catalogue.entries():
+        if not loaded(entry.id):
+            load(entry)
+            if (time.perf_counter() - start) * 1e3 >= IDLE_MS:
+                return IDLE_DELAY
+    return None
 
 
 class VIEW3D_PT_urp(bpy.types.Panel):
@@ -18,59 +88,50 @@ class VIEW3D_PT_urp(bpy.types.Panel):
         stale = operators.stale_groups(cached=True)
         if stale:
             layout.operator("urp.update_node_groups", text=f"Update {len(stale)} Node Group(s)", icon="FILE_REFRESH")
+        for entry in catalogue.entries():
+            header, body = layout.panel("urp_" + entry.id, default_closed=True)
+            header.label(text=entry.title)
+            if body is None:  # closed: nothing of the recipe is needed
+                continue
+            settings = getattr(context.scene.urp, entry.id, None) if loaded(entry.id) else None
+            if settings is None:
+                body.label(text="Loading...", icon="TIME")
+                request(entry)
+                continue
+            draw_recipe(body, context, catalogue.recipe(entry), settings)
 
 
-def recipe_panel_class(entry):
-    """A recipe's sidebar section, made from its catalogue entry (``addon/catalogue.py``; a ``registry.Recipe``
-    does too): the recipe and its Blender side are loaded the first time the section is drawn."""
+def draw_recipe(layout, context, recipe, settings):
+    """A recipe's section: its settings, Apply (and Bake, Clear), its status, own operators and demo. The recipe
+    is loaded (its declaration, and its Blender side for the hooks) the first time its section is drawn."""
+    from . import farm  # the bake states' types: loaded with the first section drawn, not when enabling
 
-    def draw(self, context):
-        from . import farm  # the bake states' types: loaded with the first section drawn, not when enabling
-
-        recipe = catalogue.recipe(entry)
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        settings = getattr(context.scene.urp, recipe.id)
-        col = layout.column()
-        for p in recipe.params:
-            col.prop(settings, p.id)
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    col = layout.column()
+    for p in recipe.params:
+        col.prop(settings, p.id)
+    row = layout.row(align=True)
+    text = "Apply to Scene" if recipe.target == "SCENE" else "Apply to Selected"
+    op = row.operator("urp.apply_" + recipe.id, text=text, icon="CHECKMARK")
+    properties.set_values(op, settings, recipe)  # the panel's values go in; the redo panel can change them
+    hooks = recipe.hooks  # the recipe's Blender side, imported the first time its section is drawn
+    if hooks.bake or hooks.clear:
         row = layout.row(align=True)
-        text = "Apply to Scene" if recipe.target == "SCENE" else "Apply to Selected"
-        op = row.operator("urp.apply_" + recipe.id, text=text, icon="CHECKMARK")
-        properties.set_values(op, settings, recipe)  # the panel's values go in; the redo panel can change them
-        hooks = recipe.hooks  # the recipe's Blender side, imported the first time its section is drawn
-        if hooks.bake or hooks.clear:
-            row = layout.row(align=True)
-            if hooks.bake:
-                row.operator("urp.bake", icon="RENDER_ANIMATION").recipe = recipe.id
-            if hooks.clear:
-                row.operator("urp.clear", icon="TRASH").recipe = recipe.id
-        if hooks.status:  # a line each (a simulation's: what was applied, what is baked)
-            for line in hooks.status(context.scene).splitlines():
-                layout.label(text=line, icon="INFO")
-        if hooks.bake:  # what a render farm needs: where the bake is stored, and a warning when it is not usable
-            for text, warning in farm.panel_lines(context.scene, recipe):
-                layout.label(text=text, icon="ERROR" if warning else "FILE_BLEND")
-        for cls in recipe.operators:
-            layout.operator(cls.bl_idname, icon=getattr(cls, "urp_icon", "NONE"))
-        layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id
-        layout.label(text=f"Engines: {', '.join(e.upper() if e == 'eevee' else e.title() for e in recipe.engines)}")
-
-    return type(
-        "VIEW3D_PT_urp_" + entry.id,
-        (bpy.types.Panel,),
-        {
-            "bl_space_type": "VIEW_3D",
-            "bl_region_type": "UI",
-            "bl_category": "URP",
-            "bl_parent_id": "VIEW3D_PT_urp",
-            "bl_label": entry.title,
-            "bl_options": {"DEFAULT_CLOSED"},
-            "bl_description": entry.chapter,
-            "draw": draw,
-        },
-    )
+        if hooks.bake:
+            row.operator("urp.bake", icon="RENDER_ANIMATION").recipe = recipe.id
+        if hooks.clear:
+            row.operator("urp.clear", icon="TRASH").recipe = recipe.id
+    if hooks.status:  # a line each (a simulation's: what was applied, what is baked)
+        for line in hooks.status(context.scene).splitlines():
+            layout.label(text=line, icon="INFO")
+    if hooks.bake:  # what a render farm needs: where the bake is stored, and a warning when it is not usable
+        for text, warning in farm.panel_lines(context.scene, recipe):
+            layout.label(text=text, icon="ERROR" if warning else "FILE_BLEND")
+    for cls in recipe.operators:
+        layout.operator(cls.bl_idname, icon=getattr(cls, "urp_icon", "NONE"))
+    layout.operator("urp.create_demo_scene", icon="SCENE_DATA").recipe = recipe.id
+    layout.label(text=f"Engines: {', '.join(e.upper() if e == 'eevee' else e.title() for e in recipe.engines)}")
 
 
 class VIEW3D_MT_urp_add(bpy.types.Menu):
@@ -78,6 +139,8 @@ class VIEW3D_MT_urp_add(bpy.types.Menu):
     bl_label = "URP"
 
     def draw(self, context):
+        from . import registry  # every declaration: loaded when the menu is first shown
+
         layout = self.layout
         for r in registry.recipes():
             layout.operator("urp.create_demo_scene", text=f"{r.title} Demo Scene", icon="SCENE_DATA").recipe = r.id
@@ -110,15 +173,23 @@ classes = []
 
 
 def register():
-    classes[:] = [VIEW3D_PT_urp, *(recipe_panel_class(r) for r in catalogue.entries()), VIEW3D_MT_urp_add,
-                  NODE_MT_urp_add]
+    classes[:] = [VIEW3D_PT_urp, VIEW3D_MT_urp_add, NODE_MT_urp_add]
     for cls in classes:
         bpy.utils.register_class(cls)
     bpy.types.VIEW3D_MT_add.append(_draw_view3d_add)
     bpy.types.NODE_MT_add.append(_draw_node_add)
+    if eager():
+        for entry in catalogue.entries():
+            load(entry)
+    else:
+        bpy.app.timers.register(_load_rest, first_interval=IDLE_DELAY, persistent=True)
 
 
 def unregister():
+    for timer in (_load_rest, _load_requested):
+        if bpy.app.timers.is_registered(timer):
+            bpy.app.timers.unregister(timer)
+    _REQUESTED.clear()
     bpy.types.NODE_MT_add.remove(_draw_node_add)
     bpy.types.VIEW3D_MT_add.remove(_draw_view3d_add)
     for cls in reversed(classes):

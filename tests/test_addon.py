@@ -278,7 +278,7 @@ catalogue = sys.modules[M + ".addon.catalogue"]
 registry = sys.modules[M + ".addon.registry"]
 path = os.path.join(catalogue.folder(), catalogue.FILE)
 out["declared"] = [catalogue.entry_data(r) for r in registry.declared()]
-out["written"] = catalogue.read(path)
+out["written"] = [{{**r, "params": json.loads(r["params"])}} for r in catalogue.read(path)]  # params: JSON text
 addon_utils.disable(M, default_set=True)
 out["modules"] = fresh_start()
 out["ops"] = sorted(n for n in dir(bpy.ops.urp) if n.startswith("apply_"))
@@ -322,6 +322,9 @@ def test_enabling_registers_from_the_catalogue_without_importing_declarations(ur
     declarations = {m for m in out["modules"] if m.startswith(".addon.recipes.")}  # the tools' neither
     assert not declarations, declarations
     assert ".node_groups.toon" not in out["modules"] and ".addon.farm" not in out["modules"]
+    # Nor the registry, the node-group specs and builder, applying or the asset library: loaded on first use.
+    heavy = {".addon.registry", ".node_groups.spec", ".node_groups.builder", ".addon.applying", ".addon.assets"}
+    assert not heavy & set(out["modules"]), heavy & set(out["modules"])
     assert out["shades"] == [32, 32]
     assert out["apply"] == ["FINISHED"] and out["loaded_after_apply"]
     assert out["junk_rewritten"] and out["junk_ops"] == len(ids)
@@ -346,3 +349,86 @@ def test_a_file_system_refusal_during_apply_is_one_line(fresh, registry, urp):
         assert "Traceback" not in str(refused.value)
     finally:
         bpy.utils.unregister_class(cls)
+
+
+LAZY_SCRIPT = """
+import json, os, sys
+os.environ["BLENDER_USER_RESOURCES"] = {user!r}
+os.environ["URP_COOKBOOK_LAZY"] = "1"  # the interactive Blender's way, in this background process
+import bpy, addon_utils
+bpy.ops.extensions.package_install_files(filepath={zip!r}, repo="user_default", enable_on_install=False)
+M = {module!r}
+def fresh_start():
+    for name in [m for m in sys.modules if m == M or m.startswith(M + ".")]:
+        del sys.modules[name]
+    addon_utils.enable(M, default_set=True)
+    return sys.modules[M + ".addon.ui"]
+def ops():
+    return sorted(n[len("apply_"):] for n in dir(bpy.ops.urp) if n.startswith("apply_"))
+class Layout:  # a UILayout's stand-in: records labels and props; only the section named OPEN is open
+    def __init__(self, log): self.log = log
+    def __getattr__(self, name):
+        if name == "panel":
+            return lambda idname, **k: (self, self if idname == "urp_" + OPEN else None)
+        if name in ("row", "column", "box"):
+            return lambda *a, **k: self
+        return lambda *a, **k: self.log.append((name, a[1] if name == "prop" else k.get("text"))) or Dummy()
+    def __setattr__(self, name, value):
+        if name == "log": object.__setattr__(self, name, value)
+class Dummy:
+    def __setattr__(self, name, value): pass
+def draw():
+    log = []
+    bpy.types.VIEW3D_PT_urp.draw(type("P", (), {{"layout": Layout(log)}})(), bpy.context)
+    return log
+out = {{}}
+addon_utils.enable(M, default_set=True)  # the first start writes the catalogue
+addon_utils.disable(M, default_set=True)
+ui = fresh_start()
+out["ops"] = ops()
+out["registry"] = M + ".addon.registry" in sys.modules
+scene = bpy.context.scene
+scene.urp.toon_simple.shades = 5  # first use of the recipe's settings: registered now
+out["shades"] = scene.urp.toon_simple.shades
+path = os.path.join({user!r}, "settings.blend")
+bpy.ops.wm.save_as_mainfile(filepath=path)
+addon_utils.disable(M, default_set=True)
+out["left"] = [n for n in dir(bpy.types) if "urp" in n.lower()]
+ui = fresh_start()
+bpy.ops.wm.open_mainfile(filepath=path)
+out["reopened"] = bpy.context.scene.urp.toon_simple.shades
+OPEN = "outline_hull"
+out["first"] = draw()
+out["loading"] = ui._REQUESTED.get(OPEN) is not None
+ui._load_requested()  # what the timer the draw asked for does
+out["after_timer"] = ops()
+out["open"] = draw()
+while ui._load_rest() is not None:  # the idle timer, tick after tick
+    pass
+out["all"] = ops()
+bpy.ops.object.light_add(type="SUN")
+bpy.ops.mesh.primitive_cube_add()
+out["apply"] = list(bpy.ops.urp.apply_toon_ramp())
+addon_utils.disable(M, default_set=True)
+print("OUT" + json.dumps(out))
+"""
+
+
+def test_an_interactive_enable_registers_each_recipe_when_first_used(urp, extension_zip, tmp_path, registry):
+    """In an interactive Blender (here URP_COOKBOOK_LAZY=1) enabling registers no recipe's settings or operator:
+    a recipe's settings when first read, its section's classes when it first opens (from a timer), the rest from
+    the idle timer; a file saved with a recipe's settings reopens with them."""
+    script = LAZY_SCRIPT.format(user=str(tmp_path), zip=str(extension_zip), module=MODULE)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    out = json.loads(next(line for line in run.stdout.splitlines() if line.startswith("OUT"))[3:])
+    ids = [r.id for r in registry.recipes()]
+    assert out["ops"] == [] and not out["registry"]
+    assert out["shades"] == 5 and out["left"] == [] and out["reopened"] == 5
+    titles = [text for kind, text in out["first"] if kind == "label" and text != "Loading..."][1:]
+    assert titles == [r.title for r in registry.recipes()]  # every section's header
+    assert ["label", "Loading..."] in out["first"] and out["loading"]  # the open one, not registered yet
+    assert out["after_timer"] == ["outline_hull"]
+    hull = registry.get("outline_hull")
+    assert [name for kind, name in out["open"] if kind == "prop"] == [p.id for p in hull.params]
+    assert out["all"] == sorted(ids) and out["apply"] == ["FINISHED"]

@@ -12,7 +12,7 @@ from conftest import ROOT
 PACKAGES = ("addon", "node_groups")
 BLENDER_MODULES = {"bpy", "bmesh", "mathutils", "bpy_extras", "addon_utils", "gpu", "blf"}
 # Modules that make up the declarations: the CLI, the registry-driven tests and the panel read them without bpy.
-DECLARATIONS = ("addon.registry", "addon.ownership", "addon.recipes", "addon.color", "node_groups.spec")
+DECLARATIONS = ("addon.registry", "addon.base", "addon.ownership", "addon.recipes", "addon.color", "node_groups.spec")
 # What a declaration may not import: the Blender side.
 BLENDER_SIDE = ("addon.impl", "addon.applying", "addon.kinds", "addon.shading", "addon.stage", "addon.properties",
                 "addon.operators", "addon.ui", "addon.compositor", "node_groups.builder")

@@ -15,6 +15,8 @@ class Recorder:
     def __getattr__(self, name):
         if name in {"column", "row", "box", "split"}:
             return lambda *a, **k: self
+        if name == "panel":
+            return lambda *a, **k: (self._record(name, a, k), self, self)[1:]  # a section, open: (header, body)
         return lambda *a, **k: self._record(name, a, k)
 
     def __setattr__(self, name, value):
@@ -42,10 +44,24 @@ def _draw(cls, context):
     return log
 
 
+def _sections(log):
+    """The panel's log cut into its recipe sections: {recipe id: what the section showed}."""
+    out, current = {}, None
+    for kind, args, kwargs in log:
+        if kind == "panel":
+            current = out.setdefault(args[0].removeprefix("urp_"), [])
+        elif current is not None:
+            current.append((kind, args, kwargs))
+    return out
+
+
 def test_each_recipe_section_shows_its_parameters_and_buttons(fresh, registry):
     context = bpy.context
+    sections = _sections(_draw(bpy.types.VIEW3D_PT_urp, context))
+    assert list(sections) == [r.id for r in registry.recipes()]  # a section each, in the registry's order
     for recipe in registry.recipes():
-        log = _draw(getattr(bpy.types, "VIEW3D_PT_urp_" + recipe.id), context)
+        log = sections[recipe.id]
+        assert log[0] == ("label", (), {"text": recipe.title})  # the section's header
         shown = [args[1] for kind, args, _ in log if kind == "prop"]
         assert shown == [p.id for p in recipe.params]
         operators = [args[0] for kind, args, _ in log if kind == "operator"]
@@ -123,9 +139,8 @@ def test_a_scene_recipe_section_offers_apply_to_scene_bake_and_clear(urp, regist
         extra_params=(registry.Param("count", "Count", "INT", 2, min=1, description="How many"),),
         impl=registry.Hooks(lambda *a: "", lambda *a: None, bake=lambda scene, params: iter(()),
                             clear=lambda scene: None))
-    panel = ui.recipe_panel_class(recipe)
-    context = SimpleNamespace(scene=SimpleNamespace(urp=SimpleNamespace(test_scene=SimpleNamespace(count=5))))
-    log = _draw(panel, context)
+    log = []
+    ui.draw_recipe(Recorder(log), SimpleNamespace(scene=None), recipe, SimpleNamespace(count=5))
     buttons = [(args[0], kwargs.get("text")) for kind, args, kwargs in log if kind == "operator"]
     assert buttons == [("urp.apply_test_scene", "Apply to Scene"), ("urp.bake", None), ("urp.clear", None),
                        ("urp.create_demo_scene", None)]

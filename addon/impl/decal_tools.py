@@ -9,7 +9,7 @@ from bpy.app.handlers import persistent
 from bpy_extras import view3d_utils
 
 from .. import ownership, properties
-from ..registry import RecipeError, Tools
+from ..base import RecipeError, Tools
 
 RECIPE = "decal"
 

@@ -8,7 +8,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from .. import color, paths
-from ..registry import RecipeError, Tools
+from ..base import RecipeError, Tools
 
 
 class URP_OT_export_lut(bpy.types.Operator, ExportHelper):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import bpy
 
 from .. import catalogue, properties
-from ..registry import RecipeError, Tools
+from ..base import RecipeError, Tools
 
 RECIPE = "probe_volume"
 # The scenarios, as the recipe's Scenario parameter lists them: read from the recipe catalogue, so registering

@@ -6,7 +6,7 @@ import bpy
 from bpy_extras.io_utils import ExportHelper
 
 from .. import paths
-from ..registry import RecipeError, Tools
+from ..base import RecipeError, Tools
 
 
 def _terrain():

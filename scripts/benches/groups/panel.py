@@ -1,6 +1,6 @@
-"""sizes: recipes, panels, groups (URP groups in the file)
+"""sizes: recipes, sections (recipe sections drawn open), groups (URP groups in the file)
 
-panel draw              one draw of the URP sidebar tab: VIEW3D_PT_urp and every recipe's sub-panel, with
+panel draw              one draw of the URP sidebar tab: VIEW3D_PT_urp with every recipe's section open, with
                         every recipe's node groups built in the file and their statuses cached (a redraw)
                         anchor: the same draw in a file with no URP groups
 panel draw, first       the same draw right after the groups changed (the status cache empty, so every
@@ -32,6 +32,8 @@ class _Layout:
             return lambda *a, **k: self
         if name == "operator":
             return lambda *a, **k: _OperatorProps()
+        if name == "panel":
+            return lambda *a, **k: (self, self)  # a section, open: (header, body)
         return lambda *a, **k: None
 
     def __setattr__(self, name, value):
@@ -57,14 +59,14 @@ def run(ctx: Context) -> list[Figure]:
         registry = import_module(f"{module}.addon.registry")
         operators = import_module(f"{module}.addon.operators")
         builder = import_module(f"{module}.node_groups.builder")
+        ui = import_module(f"{module}.addon.ui")
         recipes = registry.recipes()
-        panels = [bpy.types.VIEW3D_PT_urp] + [getattr(bpy.types, "VIEW3D_PT_urp_" + r.id) for r in recipes]
-        owners = [type(cls.__name__, (), {"layout": _Layout()})() for cls in panels]  # stands in for `self`
+        panel = bpy.types.VIEW3D_PT_urp
+        owner = type(panel.__name__, (), {"layout": _Layout()})()  # stands in for `self`
         context = bpy.context
 
         def draw():
-            for cls, owner in zip(panels, owners):
-                cls.draw(owner, context)
+            panel.draw(owner, context)
 
         draw()  # warm up (the add-on's spec cache)
         empty = ctx.measure(draw)
@@ -72,7 +74,7 @@ def run(ctx: Context) -> list[Figure]:
         for spec in specs:
             builder.build(spec)
         built = [s for s in all_specs(specs, builder) if builder.find(s) is not None]
-        sizes = {"recipes": len(recipes), "panels": len(panels), "groups": len(built)}
+        sizes = {"recipes": len(recipes), "sections": len(recipes), "groups": len(built)}
         draw()  # fills the status cache, as the first redraw after building does
         redraw = ctx.measure(draw)
         # The status cache is keyed on each group's pointer, version and counts: emptying it is what a change to
@@ -91,15 +93,16 @@ def run(ctx: Context) -> list[Figure]:
         table.update(extra)
         for spec in extra.values():
             builder.build(spec)
-        many = ([panels[0]] + (panels[1:] * copies)[:TWENTY], [owners[0]] + (owners[1:] * copies)[:TWENTY])
+        more = (recipes * copies)[len(recipes):TWENTY]  # sections drawn again, up to twenty
 
         def draw_twenty():
-            for cls, owner in zip(*many):
-                cls.draw(owner, context)
+            panel.draw(owner, context)
+            for recipe in more:
+                ui.draw_recipe(owner.layout, context, recipe, getattr(context.scene.urp, recipe.id))
 
         draw_twenty()
         twenty = ctx.measure(draw_twenty)
-        twenty_sizes = {"recipes": TWENTY, "panels": len(many[0]), "groups": len(built) + len(extra)}
+        twenty_sizes = {"recipes": TWENTY, "sections": len(recipes) + len(more), "groups": len(built) + len(extra)}
         for name in extra:
             del table[name]
     finally:
