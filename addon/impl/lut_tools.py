@@ -1,6 +1,6 @@
 """The LUT recipe's operator: write a neutral or example LUT strip or LUT file, or convert between formats."""
-
-from __future__ import annotations
+# No `from __future__ import annotations` here: Blender evaluates a registered class's string annotations (about
+# 0.15 ms a class when the add-on is enabled).
 
 import os
 

@@ -1,6 +1,6 @@
 """The probe volume recipe's operators: a denser local volume around the selection, and the scenario switch."""
-
-from __future__ import annotations
+# No `from __future__ import annotations` here: Blender evaluates a registered class's string annotations (about
+# 0.15 ms a class when the add-on is enabled).
 
 import bpy
 

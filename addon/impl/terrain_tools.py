@@ -1,6 +1,6 @@
 """The terrain recipe's operator: export the active terrain's heightmap for Unity or an image editor."""
-
-from __future__ import annotations
+# No `from __future__ import annotations` here: Blender evaluates a registered class's string annotations (about
+# 0.15 ms a class when the add-on is enabled).
 
 import bpy
 from bpy_extras.io_utils import ExportHelper
