@@ -5,7 +5,8 @@ flocking N, grid        ms per compiled step (the grid) after the flock has form
                         anchors: Blender's legacy particle boids (ms per frame_set, the same count), the O(N²)
                         reference (one step); at 100,000 the 100 ms target
 flocking N, numpy grid  the numpy fallback (the same grid in numpy); anchor: legacy particle boids
-flocking, bake ...      the flocking recipe's bake of 100 frames, 1,000 boids (benches/bakes.py)
+flocking, bake ...      the flocking recipe's bake of 100 frames, 1,000 boids (benches/bakes.py: the figures
+                        and anchors of the particles' bake, the simulation process's peak among them)
 flocking_skinned, bake ...
                         the skinned birds' bake of 100 frames, 2,000 birds
                         Nothing without numba (the add-on's compiled module unavailable).

@@ -9,9 +9,10 @@ particles, full frame (step + attribute API)
                         a compiled step plus writing positions and lives into a point cloud
                         anchor: the 15 ms target
 particles, bake ...     the recipe's bake of 100 frames (benches/bakes.py): time, .blend size, Blender's
-                        memory while baking, the simulation process's peak
+                        memory while baking, the simulation process's own peak (and beyond its fixed cost:
+                        Python, numpy, numba, the kernels)
                         anchors: numpy writing the same bytes, the baked arrays' bytes, one frame in the file,
-                        its peak over 2 frames
+                        its peak over 2 frames, its fixed cost + the state + one frame (the state + one frame)
                         The compiled figures need numba (the add-on's compiled module available).
 """
 
