@@ -15,8 +15,8 @@ class Recorder:
     def __getattr__(self, name):
         if name in {"column", "row", "box", "split"}:
             return lambda *a, **k: self
-        if name == "panel":
-            return lambda *a, **k: (self._record(name, a, k), self, self)[1:]  # a section, open: (header, body)
+        if name == "panel":  # a section of the panel, drawn open: (header, body)
+            return lambda *a, **k: self._record(name, a, k) or (self, self)
         return lambda *a, **k: self._record(name, a, k)
 
     def __setattr__(self, name, value):
