@@ -9,16 +9,19 @@ engines side by side).
 
 renders/ and demo_blend/ stay out of git; docs/gallery/ is committed (JPEG quality 85, about 100 KB a picture).
 Each demo's .blend is saved before its demo is built, so a simulation's bake goes into demo_blend/urp_bake/ next
-to it instead of into the file. The log gives each demo's build and render times, the process's peak memory,
-what the picture checks found (flat, clipped, cut by the frame) and the EEVEE/Cycles difference, and ends with a
-table of them.
+to it instead of into the file. The log gives each demo's build and render times, the process's memory (its peak
+so far and what it holds after the demo) and the largest simulation process's peak, what the picture checks found
+(flat, clipped, cut by the frame) and the EEVEE/Cycles difference, and ends with a table of them.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import ctypes
 import math
 import pathlib
+import re
 import resource
 import sys
 import time
@@ -52,6 +55,19 @@ DIFFER = {  # demos where the engines cannot agree: why, and the (mean, largest)
               "and a paler sky on the deep water, where Cycles traces the wavelets' glitter (the streak's blocks "
               "differ most)", (0.08, 0.45)),
 }
+# EEVEE's shadow pool for the gallery's renders, in MB per 640 x 360 (the smallest choice at or above it for the
+# render's size). On a machine without a GPU the pool is the process's own memory, held through every EEVEE
+# render: Blender's default, 512 MB, took a demo's first render from 290 MB to a 1.6 GB peak, 64 MB to 1.16 GB, with
+# the same pixels (toon_simple at 640 x 360, 5.3; so from 16 MB, 1.11 GB).
+SHADOW_POOL_MB = 64
+
+
+def shadow_pool(scene, resolution):
+    """The shadow pool choice (``scene.eevee.shadow_pool_size``) for a render of ``resolution`` (w, h): the
+    smallest at or above SHADOW_POOL_MB per 640 x 360, the largest Blender offers where none is."""
+    wanted = SHADOW_POOL_MB * resolution[0] * resolution[1] / (640 * 360)
+    items = sorted(int(i.identifier) for i in scene.eevee.bl_rna.properties["shadow_pool_size"].enum_items)
+    return str(next((i for i in items if i >= wanted), items[-1]))
 
 
 def pixels(path):
@@ -101,12 +117,46 @@ def engines_agree(difference, recipe_id=None) -> bool:
     return difference[0] <= bound[0] and difference[1] <= bound[1]
 
 
-def peak_memory_mb() -> float:
-    """(this process's, its largest finished child's: a bake's simulation) peak resident memory in MB."""
-    scale = 1 / 1024 if sys.platform != "darwin" else 1 / 2**20  # Linux: kilobytes, macOS: bytes
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale
-    child = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * scale
-    return own, child
+def memory_mb():
+    """(peak, now) resident memory of this process in MB: /proc/self/status's VmHWM and VmRSS on Linux (getrusage's
+    ru_maxrss elsewhere, no figure for now)."""
+    try:
+        with open("/proc/self/status", encoding="ascii") as status:
+            found = dict(line.split(":", 1) for line in status if line.startswith(("VmHWM:", "VmRSS:")))
+        return int(found["VmHWM"].split()[0]) / 1024, int(found["VmRSS"].split()[0]) / 1024
+    except (OSError, KeyError, ValueError):
+        scale = 1 / 1024 if sys.platform != "darwin" else 1 / 2**20  # Linux: kilobytes, macOS: bytes
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale, None
+
+
+SIMULATION_PEAK = re.compile(r"(\d+) MB peak$")  # the end of a bake's progress line (addon/sim/worker.py)
+
+
+class SimulationPeaks:
+    """Passes the build's output through and keeps the largest peak its bakes' progress lines report: the
+    simulation process's own (getrusage's RUSAGE_CHILDREN would give Blender's, which Linux carries over exec)."""
+
+    def __init__(self, out):
+        self.out, self.peak = out, 0.0
+
+    def write(self, text):
+        for line in text.splitlines():
+            found = SIMULATION_PEAK.search(line)
+            if found:
+                self.peak = max(self.peak, float(found.group(1)))
+        return self.out.write(text)
+
+    def flush(self):
+        self.out.flush()
+
+
+def release_memory():
+    """Give back to the system what the allocator keeps of the freed heap (glibc's malloc_trim; nothing elsewhere):
+    EEVEE's renders leave about 100 MB of it after each demo, which the next one would start from."""
+    try:
+        ctypes.CDLL(None).malloc_trim(0)
+    except (OSError, AttributeError):
+        pass
 
 
 def _size(text, option, parser):
@@ -254,18 +304,22 @@ def main(argv=None) -> int:
     jobs = [(r, e) for r in args.recipes for e in r.engines]
     done = 0
     table = []  # recipe id, build s, {engine or view: s}, EEVEE/Cycles difference, problems
+    peaks = SimulationPeaks(sys.stdout)
     for recipe in args.recipes:
         bpy.ops.wm.read_factory_settings(use_empty=True)
+        release_memory()  # what the last demo's file and renders left in the heap
         scene = bpy.context.scene
         blend = blends / f"{recipe.id}.blend"
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # a bake built into the demo goes next to it
         start = time.perf_counter()
-        applying.build_demo(recipe, scene, recipe.resolve())
+        with contextlib.redirect_stdout(peaks):
+            applying.build_demo(recipe, scene, recipe.resolve())
         built = time.perf_counter() - start
         scene.render.resolution_x, scene.render.resolution_y = args.resolution
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))
         blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's, kept as a backup by Blender
         print(f"saved {blend} ({blend.stat().st_size / 1e6:.1f} MB), built in {built:.1f} s", flush=True)
+        scene.eevee.shadow_pool_size = shadow_pool(scene, args.resolution)  # the renders', not the saved file's
         times, images, found = {}, {}, []
         for engine in recipe.engines:
             done += 1
@@ -310,9 +364,12 @@ def main(argv=None) -> int:
                   f"(16 x 9 blocks; agree within {AGREE[0]}, {AGREE[1]}): {verdict}", flush=True)
         for problem in found:
             print(f"        check: {problem}", flush=True)
-        own, child = peak_memory_mb()
-        print(f"        peak memory so far: {own:.0f} MB (this process), {child:.0f} MB (its largest child: a "
-              "simulation)", flush=True)
+        release_memory()
+        peak, now = memory_mb()
+        print(f"        memory: peak so far {peak:.0f} MB, now {now:.0f} MB (this process)" if now else
+              f"        memory: peak so far {peak:.0f} MB (this process)", flush=True)
+        if peaks.peak:
+            print(f"        largest simulation process so far: {peaks.peak:.0f} MB peak", flush=True)
         table.append((recipe.id, built, times, difference, found))
         if args.gallery:
             picture = pathlib.Path(args.gallery) / f"{recipe.id}.jpg"

@@ -144,3 +144,41 @@ def test_a_demo_where_an_engine_cannot_agree_has_its_own_bound():
     assert not build_demos.engines_agree(difference, "toon_simple")
     assert build_demos.engines_agree(difference, "water")  # EEVEE's blended surfaces: probes only
     assert not build_demos.engines_agree(build_demos.engine_difference(a, a + 0.2), "water")
+
+
+def test_the_shadow_pool_grows_with_the_render_and_stops_at_the_largest_blender_offers():
+    import bpy
+
+    scene = bpy.context.scene
+    choices = sorted(int(i.identifier) for i in scene.eevee.bl_rna.properties["shadow_pool_size"].enum_items)
+    assert build_demos.shadow_pool(scene, (640, 360)) == str(build_demos.SHADOW_POOL_MB) == "64"
+    assert build_demos.shadow_pool(scene, (1280, 720)) == "256"  # four times the pixels
+    assert build_demos.shadow_pool(scene, (700, 360)) == "128"  # a little over: the next choice up
+    assert build_demos.shadow_pool(scene, (64, 36)) == str(choices[0])
+    assert build_demos.shadow_pool(scene, (7680, 4320)) == str(choices[-1])  # 9 GB wanted: the largest there is
+    scene.eevee.shadow_pool_size = build_demos.shadow_pool(scene, (1920, 1080))  # a choice Blender takes
+    assert scene.eevee.shadow_pool_size == "1024"
+
+
+def test_the_simulation_peak_is_the_largest_its_progress_lines_report_and_the_output_passes_through():
+    import io
+
+    out = io.StringIO()
+    peaks = build_demos.SimulationPeaks(out)
+    print("       [1/250] frame 1: 2,000 boids, polarisation 0.10, 157 MB peak", file=peaks)
+    print("       [2/250] frame 2: 2,000 boids, polarisation 0.11, 251 MB peak\n", file=peaks)
+    print("       [3/250] frame 3: 2,000 boids, polarisation 0.12, 158 MB peak", file=peaks)
+    print("saved demo.blend (3000 MB)", file=peaks)  # not a progress line
+    assert peaks.peak == 251
+    assert out.getvalue().count("MB peak") == 3 and out.getvalue().endswith("(3000 MB)\n")
+
+
+def test_the_memory_figures_are_this_process_own():
+    peak, now = build_demos.memory_mb()
+    held = bytearray(200 * 2**20)  # touched: 200 MB more resident
+    held[::4096] = b"\1" * len(held[::4096])
+    peak_held, now_held = build_demos.memory_mb()
+    assert now is None or now_held - now > 150
+    assert peak_held >= max(peak, now_held or 0) - 1
+    del held
+    build_demos.release_memory()
