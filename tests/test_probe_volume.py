@@ -29,6 +29,55 @@ def test_fit_follows_the_spacing_and_covers_the_box(module):
         assert first <= lo + 1e-9 and last >= hi - 1e-9
 
 
+def test_fit_walls_puts_probes_on_both_walls_and_a_layer_beyond(module):
+    centre, half, probes = module.fit_walls((-4.1, -4.1, -0.1), (4.1, 4.1, 3.1), 1.0)
+    assert probes == [12, 12, 7]  # 10 x 10 x 5 from wall to wall (8.2 m at most 1 m apart), one more each side
+    for c, h, n, lo, hi in zip(centre, half, probes, (-4.1, -4.1, -0.1), (4.1, 4.1, 3.1)):
+        step = 2 * h / n
+        centres = [c - h + step * (i + 0.5) for i in range(n)]
+        assert centres[1] == pytest.approx(lo) and centres[-2] == pytest.approx(hi)  # probes in the walls
+        assert step <= 1.0 + 1e-9
+        assert min(lo - (c - h), (c + h) - hi) >= 1.25 * step  # EEVEE blends volumes within 1.25 probes of a side
+
+
+def room(scene, thickness=0.2, opening=True):
+    """A closed room 8 x 8 x 3 m inside, its walls ``thickness`` thick, a 2 m opening in its south wall."""
+    t = thickness
+    boxes = [("Floor", (0, 0, -t / 2), (8, 8, t)), ("Ceiling", (0, 0, 3 + t / 2), (8, 8, t)),
+             ("North", (0, 4 + t / 2, 1.5), (8 + 2 * t, t, 3 + 2 * t)), ("West", (-4 - t / 2, 0, 1.5), (t, 8, 3 + 2 * t)),
+             ("East", (4 + t / 2, 0, 1.5), (t, 8, 3 + 2 * t))]
+    boxes += ([("South West", (-2.5, -4 - t / 2, 1.5), (3 + 2 * t, t, 3 + 2 * t)),
+               ("South East", (2.5, -4 - t / 2, 1.5), (3 + 2 * t, t, 3 + 2 * t))] if opening else
+              [("South", (0, -4 - t / 2, 1.5), (8 + 2 * t, t, 3 + 2 * t))])
+    made = []
+    for name, location, size in boxes:
+        ob = helpers.mesh_object(scene, name, "cube", size=1.0, location=location)
+        ob.scale = size
+        made.append(ob)
+    table = helpers.mesh_object(scene, "Table", "cube", size=1.0, location=(-1.8, 1.8, 0.4))
+    table.scale = (1.6, 1.0, 0.8)
+    return made + [table]
+
+
+def test_walls_finds_the_middle_of_each_wall_past_an_opening_and_a_table(fresh, module):
+    objects = room(fresh, thickness=0.4)
+    bpy.context.view_layer.update()
+    low, high, sides = module.walls(objects, *module.scene_bounds(fresh, objects))
+    assert sides == 6
+    assert low == pytest.approx([-4.2, -4.2, -0.2], abs=1e-4) and high == pytest.approx([4.2, 4.2, 3.2], abs=1e-4)
+
+
+def test_walls_of_a_solid_or_an_open_side_keep_the_bounds(fresh, module):
+    cube = helpers.mesh_object(fresh, "Block", "cube", size=2.0)
+    bpy.context.view_layer.update()
+    bounds = module.scene_bounds(fresh, [cube])
+    low, high, sides = module.walls([cube], *bounds)  # rays from its middle start inside the solid
+    assert sides == 0 and (low, high) == (bounds[0], bounds[1])
+    floor = room(fresh)[0]  # a floor alone encloses nothing: no side has a wall on both ends
+    bounds = module.scene_bounds(fresh, [floor])
+    assert module.walls([floor], *bounds)[2] == 0
+
+
 @pytest.fixture
 def corridor(fresh, applying, registry):
     """A floor and a wall 27 m long, lit by a sun past the wall's top: the floor behind it is lit indirectly."""
@@ -123,10 +172,19 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     for ob in local:
         ob.hide_render = False  # the local volume alone: the same image, it wins wherever it reaches
     local_only = helpers.render(scene, "eevee", samples=8, name="probe_room_local")[..., :3]
+    for ob in local:
+        ob.hide_render = True
+    # The e-book's comparison: 8 probes placed by hand at the room's corners instead of the fitted volumes.
+    probes = module.light_probes(scene, [ob for ob in scene.objects if ob.type == "MESH" and not ob.animation_data],
+                                 recipe.param("samples").default)
+    light_probes = helpers.render(scene, "eevee", samples=8, name="probe_room_light_probes")[..., :3]
+    bpy.data.objects.remove(probes)
     module.set_scenario(scene, "DAY")
-    errors = [np.abs(image - reference).mean() for image in (unbaked, leaking, fixed)]
-    print("GI error against Cycles: unbaked {:.4f}, baked {:.4f}, baked with the leak fix {:.4f}".format(*errors))
+    errors = [np.abs(image - reference).mean() for image in (unbaked, leaking, fixed, light_probes)]
+    print("GI error against Cycles: unbaked {:.4f}, baked {:.4f}, baked with the leak fix {:.4f}, "
+          "8 light probes {:.4f}".format(*errors))
     assert errors[2] < errors[1] < errors[0]
+    assert errors[2] < 0.8 * errors[3]  # the fitted volumes with the leak fix beat the hand-placed probes
     # The local volume wins wherever it reaches: hiding the global one changes (almost) nothing, while hiding
     # the local one brings the leaks back. (Pixels at the edge of its influence may blend in a trace of the
     # global one.)

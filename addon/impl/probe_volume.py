@@ -5,12 +5,14 @@ with (a scene recipe with a bake and a gallery view)."""
 from __future__ import annotations
 
 import bpy
+import numpy as np
 from mathutils import Vector
+from mathutils.bvhtree import BVHTree
 
 from ... import compat
 from .. import applying, farm, kinds, stage
 from ..recipes.probe_volume import (ACTIVE_KEY, KIND_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS, TAG_KEY,
-                                    VOLUME_NAMES, WORLD_KEY, fit)
+                                    VOLUME_NAMES, WORLD_KEY, fit, fit_walls)
 from ..registry import RecipeError
 
 # ------------------------------------------------------------------------------------------------ placement
@@ -31,8 +33,63 @@ def volumes(scene, kind=None, scenario=None):
             and (kind is None or ob[KIND_KEY] == kind) and (scenario is None or ob.get(SCENARIO_KEY) == scenario)]
 
 
-def _place(scene, kind, low, high, spacing, scenario, name_suffix=""):
-    centre, half, probes = fit(low, high, spacing)
+def walls(objects, low, high):
+    """The middles of the walls enclosing the inside of the box ``low``..``high`` (world space) among the meshes
+    ``objects``: (low, high) planes per axis, and how many of the six sides have a wall. From points across the
+    box's middle, rays go both ways along each axis; where both first meet a surface facing them (the inside of
+    an enclosure, not the inside of a solid or an opening), the wall runs from that surface to where its solid
+    ends. Each side takes its outermost wall (a table in the way is nearer); a side no ray pair finds enclosed
+    keeps the box's side."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    points, faces = [], []
+    for ob in objects:
+        evaluated = ob.evaluated_get(depsgraph)
+        mesh = evaluated.to_mesh()
+        co = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
+        mesh.vertices.foreach_get("co", co)
+        matrix = np.array(evaluated.matrix_world, dtype=np.float64)
+        co = co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3]
+        flip = evaluated.matrix_world.determinant() < 0  # mirrored: the winding, so the normals, turn over
+        start = len(points)
+        faces.extend([start + v for v in (reversed(p.vertices) if flip else p.vertices)] for p in mesh.polygons)
+        points.extend(map(tuple, co))
+        evaluated.to_mesh_clear()
+    found = [list(low), list(high)]
+    if not faces:
+        return found[0], found[1], 0
+    tree = BVHTree.FromPolygons(points, faces)
+
+    def wall(origin, axis, sign):
+        direction = Vector([0.0, 0.0, 0.0])
+        direction[axis] = sign
+        location, normal, _, _ = tree.ray_cast(origin, direction)
+        if location is None or normal.dot(direction) >= 0:
+            return None  # nothing that way (an opening), or the ray starts inside a solid
+        end, normal_out, _, _ = tree.ray_cast(location + direction * 1e-4, direction)
+        return (location[axis] + end[axis]) / 2 if end is not None and normal_out.dot(direction) > 0 else location[axis]
+
+    sides = 0
+    ts = (0.1, 0.3, 0.5, 0.7, 0.9)
+    for axis in range(3):
+        u, v = [a for a in range(3) if a != axis]
+        pairs = []
+        for tu in ts:
+            for tv in ts:
+                origin = Vector([0.0, 0.0, 0.0])
+                origin[axis] = (low[axis] + high[axis]) / 2
+                origin[u] = low[u] + (high[u] - low[u]) * tu
+                origin[v] = low[v] + (high[v] - low[v]) * tv
+                a, b = wall(origin, axis, -1.0), wall(origin, axis, 1.0)
+                if a is not None and b is not None:
+                    pairs.append((a, b))
+        if pairs:
+            found[0][axis], found[1][axis] = min(p[0] for p in pairs), max(p[1] for p in pairs)
+            sides += 2
+    return found[0], found[1], sides
+
+
+def _place(scene, kind, placement, scenario, name_suffix=""):
+    centre, half, probes = placement
     found = [ob for ob in volumes(scene, kind, scenario) if ob.get(TAG_KEY, "") == name_suffix]
     if found:
         ob = found[0]
@@ -94,7 +151,7 @@ def _apply(scene, objects, params):
     spacing = float(params["spacing"][:-1])
     kept = bool(volumes(scene, "GLOBAL")) and not params["recalculate"]
     made = [(volumes(scene, "GLOBAL", s[0]) or [None])[0] if kept else None for s in SCENARIOS]
-    made = [ob or _place(scene, "GLOBAL", low, high, spacing, s[0]) for ob, s in zip(made, SCENARIOS)]
+    made = [ob or _place(scene, "GLOBAL", fit(low, high, spacing), s[0]) for ob, s in zip(made, SCENARIOS)]
     for ob in volumes(scene):
         _settings(ob.data, params)
     set_scenario(scene, params["scenario"])
@@ -109,22 +166,25 @@ def _apply(scene, objects, params):
 
 
 def add_local(scene, objects, params):
-    """A denser volume around ``objects`` (one spacing beyond them), in every scenario; where volumes overlap
-    EEVEE uses the smaller one, so it wins inside. Around a room, it keeps the coarse global probes outside
-    the walls from leaking in (EEVEE captures only what lies inside a volume's bounds, so a volume must
-    reach past the walls, not stop at their inner faces)."""
+    """A denser volume for the inside of ``objects`` (a room, a tent), in every scenario; where volumes overlap
+    EEVEE uses the smaller one, so it wins inside. Its boundary probes lie in the enclosure's walls (``walls``,
+    ``fit_walls``): invalid there, EEVEE fills them from the room's side, so the bright outside does not leak
+    in; one more layer of probes lies beyond the walls, so EEVEE does not blend the coarse global volume in
+    along them. Where no wall encloses a side, the volume reaches one spacing past the objects there."""
     bounds = scene_bounds(scene, objects)
     if bounds is None:
         raise RecipeError("Select the meshes the local probe volume should surround")
     spacing = float(params["local_spacing"][:-1])
-    low, high = ([v - spacing for v in bounds[0]], [v + spacing for v in bounds[1]])
+    meshes = [ob for ob in applying.rendered(objects, scene) if ob.type == "MESH" and KIND_KEY not in ob]
+    low, high, sides = walls(meshes, *bounds)
     tag = f" {len({ob.get(TAG_KEY) for ob in volumes(scene, 'LOCAL')}) + 1}"
-    made = [_place(scene, "LOCAL", low, high, spacing, s[0], tag) for s in SCENARIOS]
+    made = [_place(scene, "LOCAL", fit_walls(low, high, spacing), s[0], tag) for s in SCENARIOS]
     for ob in made:
         _settings(ob.data, params)
     set_scenario(scene, scene.get(ACTIVE_KEY, params["scenario"]))
     r = made[0].data
-    return f"Local probe volume at {spacing:g} m spacing: {r.resolution_x} x {r.resolution_y} x {r.resolution_z} probes"
+    return (f"Local probe volume at {spacing:g} m spacing: {r.resolution_x} x {r.resolution_y} x {r.resolution_z} "
+            f"probes, its outer probes in the walls on {sides} of 6 sides")
 
 
 # ------------------------------------------------------------------------------------------------ bake, clear

@@ -50,6 +50,20 @@ def fit(low, high, spacing):
     return centre, half, probes
 
 
+def fit_walls(low, high, spacing):
+    """(centre, half extent, probes per axis) of a volume for an enclosure whose walls' middles lie at ``low`` and
+    ``high``: a probe on each wall's plane, at most ``spacing`` apart between them (the spacing shrinks so both
+    planes get probes), and one more layer beyond each wall. EEVEE finds the boundary probes inside the walls
+    invalid and fills them from the room's side (the APV's Probe Adjustment Volume, done by placement), so no
+    probe outside lights the room; and every inner face lies more than a probe and a half inside the volume's
+    bounds, past the band where EEVEE dithers between a volume and the one around it (its leak)."""
+    inner = [max(2, math.ceil((b - a) / spacing - 1e-6) + 1) for a, b in zip(low, high)]
+    step = [(b - a) / (n - 1) if b > a else spacing for a, b, n in zip(low, high, inner)]
+    centre = [(a + b) / 2 for a, b in zip(low, high)]
+    probes = [n + 2 for n in inner]
+    return centre, [d * n / 2 for d, n in zip(step, probes)], probes
+
+
 PROBE_VOLUME = register_recipe(
     Recipe(
         "probe_volume",
