@@ -217,7 +217,7 @@ def test_stencil_lens_reveals_inside_and_follows_the_lens(desk, applying, regist
 
     def look(name, **values):
         applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk", **values}))
-        return helpers.render(scene, engine, samples=4, name=name)[::-1, :, :3]
+        return helpers.render(scene, engine, samples=1, name=name)[::-1, :, :3]  # emitters, edges left out
 
     red, green = np.array([0.9, 0, 0]), np.array([0, 0.8, 0])
     near = lambda px, c: np.abs(px - c).max(axis=-1) < 0.05  # noqa: E731

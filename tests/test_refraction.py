@@ -39,7 +39,7 @@ def stripes(fresh, applying, registry):
 
     def shot(engine, name, **values):
         applying.apply_recipe(recipe, scene, [ball], recipe.resolve({"normal_strength": 0.0, **values}))
-        return helpers.render(scene, engine, samples=8, name=name)[..., :3]
+        return helpers.render(scene, engine, samples=8 if engine == "cycles" else 2, name=name)[..., :3]
 
     y, x = np.mgrid[0:48, 0:48]
     inside = np.hypot(x - 23.5, y - 23.5) < 0.6 * 16  # well inside the sphere's 16-pixel radius

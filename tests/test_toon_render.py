@@ -109,10 +109,11 @@ def test_outline_shell_casts_no_shadow(fresh, registry, engine):
     ground, ball = helpers.ball_over_ground(scene)
     ramp = registry.get("toon_ramp")
     ramp.hooks.apply(scene, [ground, ball], ramp.resolve())
-    without = helpers.render(scene, engine, samples=16, name="shell_off")
+    samples = 16 if engine == "cycles" else 4  # EEVEE's samples cost seconds each here; its jitter repeats
+    without = helpers.render(scene, engine, samples=samples, name="shell_off")
     outline = registry.get("outline_hull")
     outline.hooks.apply(scene, [ball], outline.resolve({"thickness": 0.1}))
-    with_outline = helpers.render(scene, engine, samples=16, name="shell_on")
+    with_outline = helpers.render(scene, engine, samples=samples, name="shell_on")
     yy, xx = np.mgrid[0:96, 0:96] + 0.5
     beyond_rim = np.hypot(xx - 48, yy - 48) > (0.5 + 0.1) / 6 * 96 + 1
     changed = np.abs(with_outline - without)[..., :3].max(axis=2)[beyond_rim] > 0.1

@@ -83,7 +83,9 @@ def test_colour_runs_from_shallow_to_deep_and_moves_with_time(pond, engine):
     helpers.ortho_camera(scene, (0, 0, 20), (0, 0, 0), 12.0)
     helpers.setup(scene, 96, 96)
     scene.frame_set(1)
-    first = helpers.render(scene, engine, samples=8, name="water_transect")[..., :3]
+    # EEVEE's samples cost seconds each on a machine without a GPU: 2 for the transect's averages, 1 for the motion.
+    cycles = engine == "cycles"
+    first = helpers.render(scene, engine, samples=8 if cycles else 2, name="water_transect")[..., :3]
     # Transect along x through the middle rows (|y| < 1 m): columns of world x from the shore line at x = -1.5
     # (depth 0) to x = 4.5 (depth 6), averaged over the rows and over 0.5 m steps.
     px = (np.arange(96) + 0.5) / 96 * 12.0 - 6.0
@@ -100,10 +102,10 @@ def test_colour_runs_from_shallow_to_deep_and_moves_with_time(pond, engine):
     # wavelets show most; from above, the swell only lifts the surface.
     scene.camera.location.x, scene.camera.data.ortho_scale = 3.0, 1.5
     bpy.data.objects["Sun"].rotation_euler = (0, 0, 0)
-    now = helpers.render(scene, engine, samples=4, name="water_frame1")[..., :3]
-    again = helpers.render(scene, engine, samples=4, name="water_frame1_again")[..., :3]
+    now = helpers.render(scene, engine, samples=4 if cycles else 1, name="water_frame1")[..., :3]
+    again = helpers.render(scene, engine, samples=4 if cycles else 1, name="water_frame1_again")[..., :3]
     scene.frame_set(1 + round(scene.render.fps / scene.render.fps_base))
-    later = helpers.render(scene, engine, samples=4, name="water_frame1s")[..., :3]
+    later = helpers.render(scene, engine, samples=4 if cycles else 1, name="water_frame1s")[..., :3]
     assert np.array_equal(now, again)  # one frame rendered twice is the same image
     moved = np.abs(later - now).mean()
     print(engine, f"mean change over one second: {moved:.4f}")
