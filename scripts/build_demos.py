@@ -57,9 +57,10 @@ DIFFER = {  # demos where the engines cannot agree: why, and the (mean, largest)
 }
 # EEVEE's shadow pool for the gallery's renders, in MB per 640 x 360 (the smallest choice at or above it for the
 # render's size). On a machine without a GPU the pool is the process's own memory, held through every EEVEE
-# render: Blender's default, 512 MB, took a demo's first render from 290 MB to a 1.6 GB peak, 64 MB to 1.16 GB, with
-# the same pixels (toon_simple at 640 x 360, 5.3; so from 16 MB, 1.11 GB).
-SHADOW_POOL_MB = 64
+# render: Blender's default, 512 MB, took a demo's first render from 290 MB to a 1.6 GB peak, 64 MB to 1.16 GB
+# (toon_simple at 640 x 360, 5.3, the same pixels). At 64 MB grass, water and the probe volume's EEVEE renders
+# printed "Shadow buffer full" (up to 345 of 256 pages: missing shadows); 128 MB holds 512.
+SHADOW_POOL_MB = 128
 
 
 def shadow_pool(scene, resolution):

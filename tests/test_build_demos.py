@@ -151,13 +151,13 @@ def test_the_shadow_pool_grows_with_the_render_and_stops_at_the_largest_blender_
 
     scene = bpy.context.scene
     choices = sorted(int(i.identifier) for i in scene.eevee.bl_rna.properties["shadow_pool_size"].enum_items)
-    assert build_demos.shadow_pool(scene, (640, 360)) == str(build_demos.SHADOW_POOL_MB) == "64"
-    assert build_demos.shadow_pool(scene, (1280, 720)) == "256"  # four times the pixels
-    assert build_demos.shadow_pool(scene, (700, 360)) == "128"  # a little over: the next choice up
+    assert build_demos.shadow_pool(scene, (640, 360)) == str(build_demos.SHADOW_POOL_MB) == "128"
+    assert build_demos.shadow_pool(scene, (1280, 720)) == "512"  # four times the pixels
+    assert build_demos.shadow_pool(scene, (700, 360)) == "256"  # a little over: the next choice up
     assert build_demos.shadow_pool(scene, (64, 36)) == str(choices[0])
     assert build_demos.shadow_pool(scene, (7680, 4320)) == str(choices[-1])  # 9 GB wanted: the largest there is
-    scene.eevee.shadow_pool_size = build_demos.shadow_pool(scene, (1920, 1080))  # a choice Blender takes
-    assert scene.eevee.shadow_pool_size == "1024"
+    scene.eevee.shadow_pool_size = build_demos.shadow_pool(scene, (1280, 720))  # a choice Blender takes
+    assert scene.eevee.shadow_pool_size == "512"
 
 
 def test_the_simulation_peak_is_the_largest_its_progress_lines_report_and_the_output_passes_through():
