@@ -9,6 +9,7 @@ import os
 import pathlib
 import sys
 import tempfile
+import time
 
 # An empty user folder: no extension installed, so nothing of the add-on can help the file render.
 os.environ["BLENDER_USER_RESOURCES"] = tempfile.mkdtemp(prefix="urp_clean_user_")
@@ -26,8 +27,11 @@ for job in jobs:
     assert not hasattr(bpy.types.Scene, "urp")
     scene = bpy.context.scene
     ext = {"PNG": "png", "OPEN_EXR": "exr"}[scene.render.image_settings.file_format]
+    seconds = []
     for engine in engines.split(","):
         scene.render.engine = helpers.ENGINES[engine]
         scene.render.filepath = os.path.join(out_dir, f"reopened_{pathlib.Path(blend).stem}_{engine}.{ext}")
+        start = time.perf_counter()
         bpy.ops.render.render(write_still=True)
-    print("RENDERED", blend, engines, flush=True)
+        seconds.append(f"{engine} {time.perf_counter() - start:.1f} s")
+    print("RENDERED", blend, engines, f"({', '.join(seconds)})", flush=True)

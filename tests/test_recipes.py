@@ -39,6 +39,9 @@ REFERENCE = pathlib.Path(__file__).parent / "reference"
 REFERENCE_VERSION = "5.3"  # the release the shared references are rendered on (the README's test platform)
 VERSION = "{}.{}".format(*bpy.app.version[:2])
 SIZE = (128, 72)
+# Samples of the demo renders. EEVEE's cost on llvmpipe (no GPU) is per sample, about 10x a whole Cycles render
+# here: 2 samples (was 8) keep its anti-aliasing and soft shadows jittered once, and the checks read 8 x 8 blocks.
+CYCLES_SAMPLES, EEVEE_SAMPLES = 16, 2
 FAIL = 0.06  # per channel, display values
 FAIL_PERCENT = 1.5
 
@@ -68,10 +71,10 @@ class Demos:
         self.applying.build_demo(recipe, scene, recipe.resolve())
         scene.render.resolution_x, scene.render.resolution_y = SIZE
         scene.render.resolution_percentage = 100
-        scene.cycles.samples = 16
+        scene.cycles.samples = CYCLES_SAMPLES
         scene.cycles.use_denoising = False
         scene.cycles.seed = 0
-        scene.eevee.taa_render_samples = 8
+        scene.eevee.taa_render_samples = EEVEE_SAMPLES
         scene.render.image_settings.file_format = "PNG"
         scene.render.use_file_extension = False
         for engine in engines:
