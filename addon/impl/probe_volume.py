@@ -344,6 +344,9 @@ def _demo(scene, params):
     applying.apply_recipe(PROBE_VOLUME, scene, [], params)
     # Against the coarse global probes outside the walls leaking in: a 1 m volume around the room.
     add_local(scene, list(room.objects), {**params, "local_spacing": "1M"})
+    # The bake renders with the scene's shadow pool: Blender's 512 MB is the process's memory on a machine without
+    # a GPU (the bake's peak 2.1 GB at 512 MB, 1.3 GB at 128 MB); the room's few shadows fit in 128.
+    scene.eevee.shadow_pool_size = "128"
     applying.run_bake(PROBE_VOLUME, scene, params, report=lambda line: None)
 
 
