@@ -22,7 +22,6 @@ import ctypes
 import math
 import pathlib
 import re
-import resource
 import sys
 import time
 
@@ -126,6 +125,10 @@ def memory_mb():
             found = dict(line.split(":", 1) for line in status if line.startswith(("VmHWM:", "VmRSS:")))
         return int(found["VmHWM"].split()[0]) / 1024, int(found["VmRSS"].split()[0]) / 1024
     except (OSError, KeyError, ValueError):
+        try:
+            import resource  # Unix only
+        except ImportError:  # Windows: no figure
+            return 0.0, None
         scale = 1 / 1024 if sys.platform != "darwin" else 1 / 2**20  # Linux: kilobytes, macOS: bytes
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale, None
 
