@@ -24,6 +24,7 @@ import pathlib
 import re
 import sys
 import time
+from importlib import import_module
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
@@ -118,19 +119,10 @@ def engines_agree(difference, recipe_id=None) -> bool:
 
 
 def memory_mb():
-    """(peak, now) resident memory of this process in MB: /proc/self/status's VmHWM and VmRSS on Linux (getrusage's
-    ru_maxrss elsewhere, no figure for now)."""
-    try:
-        with open("/proc/self/status", encoding="ascii") as status:
-            found = dict(line.split(":", 1) for line in status if line.startswith(("VmHWM:", "VmRSS:")))
-        return int(found["VmHWM"].split()[0]) / 1024, int(found["VmRSS"].split()[0]) / 1024
-    except (OSError, KeyError, ValueError):
-        try:
-            import resource  # Unix only
-        except ImportError:  # Windows: no figure
-            return 0.0, None
-        scale = 1 / 1024 if sys.platform != "darwin" else 1 / 2**20  # Linux: kilobytes, macOS: bytes
-        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * scale, None
+    """(peak, now) resident memory of this process in MB (``addon/sim/memory.py``: VmHWM and VmRSS on Linux,
+    getrusage's peak elsewhere and no figure for now; 0 where there is none)."""
+    memory = import_module(f"{_package.load().__name__}.addon.sim.memory")
+    return memory.peak_mb() or 0.0, memory.resident_mb()
 
 
 SIMULATION_PEAK = re.compile(r"(\d+) MB peak$")  # the end of a bake's progress line (addon/sim/worker.py)
@@ -290,7 +282,6 @@ def summary(table) -> str:
 
 def main(argv=None) -> int:
     pkg = _package.load()
-    from importlib import import_module
 
     registry = import_module(f"{pkg.__name__}.addon").load()
     args = parse(sys.argv[1:] if argv is None else argv, registry)

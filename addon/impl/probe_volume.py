@@ -18,11 +18,15 @@ from ..registry import RecipeError
 # ------------------------------------------------------------------------------------------------ placement
 
 
+def _meshes(scene, objects):
+    """The meshes among ``objects`` that render in ``scene``, not ours."""
+    return [ob for ob in applying.rendered(objects, scene) if ob.type == "MESH" and KIND_KEY not in ob]
+
+
 def scene_bounds(scene, objects):
     """World-space (low, high) corners of the meshes among ``objects`` that render in ``scene``, or None."""
     bpy.context.view_layer.update()  # objects made or moved since the last update hold stale matrices
-    corners = [ob.matrix_world @ Vector(c) for ob in applying.rendered(objects, scene)
-               if ob.type == "MESH" and KIND_KEY not in ob for c in ob.bound_box]
+    corners = [ob.matrix_world @ Vector(c) for ob in _meshes(scene, objects) for c in ob.bound_box]
     if not corners:
         return None
     return ([min(c[i] for c in corners) for i in range(3)], [max(c[i] for c in corners) for i in range(3)])
@@ -175,8 +179,7 @@ def add_local(scene, objects, params):
     if bounds is None:
         raise RecipeError("Select the meshes the local probe volume should surround")
     spacing = float(params["local_spacing"][:-1])
-    meshes = [ob for ob in applying.rendered(objects, scene) if ob.type == "MESH" and KIND_KEY not in ob]
-    low, high, sides = walls(meshes, *bounds)
+    low, high, sides = walls(_meshes(scene, objects), *bounds)
     tag = f" {len({ob.get(TAG_KEY) for ob in volumes(scene, 'LOCAL')}) + 1}"
     made = [_place(scene, "LOCAL", fit_walls(low, high, spacing), s[0], tag) for s in SCENARIOS]
     for ob in made:

@@ -26,6 +26,7 @@ import shutil
 import sys
 
 from . import bakefile, budget, compiled, flocking, particles, stop
+from .memory import peak_mb
 
 
 def simulate(job, emit) -> None:
@@ -98,28 +99,6 @@ def _run(job):
         xyz[:, 0], xyz[:, 1], xyz[:, 2] = f.px, f.py, f.pz
         arrays = (xyz, heading) if animation is None else (xyz, heading, animation)
         yield n, arrays, lambda size: f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}"
-
-
-def peak_mb() -> float | None:
-    """This process's peak resident memory so far in MB (None where the platform does not say: Windows).
-
-    On Linux it is /proc/self/status's VmHWM, the peak of this program alone: getrusage's ru_maxrss there carries
-    the parent's peak over fork and exec (Linux keeps the old memory map's high-water mark), so a simulation
-    process Blender starts reported Blender's own peak, 3.7 GB from its first frame in the gallery, where it held
-    about 160 MB. Elsewhere getrusage's ru_maxrss (bytes on macOS)."""
-    try:
-        with open("/proc/self/status", encoding="ascii") as status:
-            for line in status:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 2**10  # kB
-    except OSError:
-        pass
-    try:
-        import resource
-    except ImportError:
-        return None
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return peak / 2**20 if sys.platform == "darwin" else peak / 2**10  # bytes on macOS, KiB on Linux
 
 
 def main() -> int:

@@ -18,7 +18,7 @@ def bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Fi
     saved-file megabytes (against the baked arrays' own bytes, ``point_bytes`` per point and frame), Blender's
     memory growth while the simulation runs (peak RSS beyond its start; against one frame in the file), the
     bake's time against the estimate a bake is refused by (addon/sim/budget.py: the figure's ratio says how far
-    the estimate is off on this machine), and the simulation process's peak memory (its own: ``worker.peak_mb``)
+    the estimate is off on this machine), and the simulation process's peak memory (its own: ``memory.peak_mb``)
     over BAKE_FRAMES frames against its peak over 2 (flat: it holds no more frames however long the bake),
     against its fixed cost plus its state and one frame (1: it holds nothing else), and beyond that fixed cost
     against the state and one frame. The fixed cost (Python, numpy, numba, the compiled kernels loaded) is the
@@ -47,7 +47,7 @@ def bake_figures(ctx, recipe_id: str, values: dict, point_bytes: int) -> list[Fi
     estimate = compute._estimate(recipe, params)
     job = compute._job(recipe, scene, compute.system(scene, recipe_id), params,
                        range(params["frame_start"], params["frame_end"] + 1))
-    held = (ctx.source("addon.sim.worker").state_bytes(job) + estimate.frame_bytes) / 2**20  # MB as peak_mb's
+    held = (ctx.source("addon.sim.worker").state_bytes(job) + estimate.frame_bytes) / 2**20  # MB as memory.peak_mb's
     fixed = _fixed_peak(compute, job)
     folder = tempfile.mkdtemp(prefix="urp_bench_bake_")
     blend = os.path.join(folder, "bake.blend")
