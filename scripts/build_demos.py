@@ -5,13 +5,17 @@ grid near square) and one small picture per recipe meant to be committed (docs/g
 engines side by side).
 
     python scripts/build_demos.py [--recipes toon_simple,outline_hull] [--resolution 640x360] [--samples N]
-        [--gallery docs/gallery] [--gallery-size 640x360] [--columns N]
+        [--gallery docs/gallery] [--gallery-size 640x360] [--columns N] [--process-memory MB]
 
 renders/ and demo_blend/ stay out of git; docs/gallery/ is committed (JPEG quality 85, about 100 KB a picture).
 Each demo's .blend is saved before its demo is built, so a simulation's bake goes into demo_blend/urp_bake/ next
-to it instead of into the file. The log gives each demo's build and render times, the process's memory (its peak
-so far and what it holds after the demo) and the largest simulation process's peak, what the picture checks found
-(flat, clipped, cut by the frame) and the EEVEE/Cycles difference, and ends with a table of them.
+to it instead of into the file. This process only starts Blender processes (this script again, one after another)
+and makes the contact sheet: a process builds demos until it holds --process-memory MB, then a fresh one takes the
+next, so the gallery's memory is one demo's and not what twenty left behind; a demo that crashes its process is
+reported and the others are still built (the exit status is then 1). The log gives each demo's build and render
+times, the process's memory (its peak so far and what it holds after the demo) and the largest simulation
+process's peak, what the picture checks found (flat, clipped, cut by the frame) and the EEVEE/Cycles difference,
+and ends with a table of them and the largest process's peak.
 """
 
 from __future__ import annotations
@@ -19,10 +23,13 @@ from __future__ import annotations
 import argparse
 import contextlib
 import ctypes
+import json
 import math
 import pathlib
 import re
+import subprocess
 import sys
+import tempfile
 import time
 from importlib import import_module
 
@@ -55,18 +62,27 @@ DIFFER = {  # demos where the engines cannot agree: why, and the (mean, largest)
               "and a paler sky on the deep water, where Cycles traces the wavelets' glitter (the streak's blocks "
               "differ most)", (0.08, 0.45)),
 }
-# EEVEE's shadow pool for the gallery's renders, in MB per 640 x 360 (the smallest choice at or above it for the
-# render's size). On a machine without a GPU the pool is the process's own memory, held through every EEVEE
-# render: Blender's default, 512 MB, took a demo's first render from 290 MB to a 1.6 GB peak, 64 MB to 1.16 GB
-# (toon_simple at 640 x 360, 5.3, the same pixels). At 64 MB grass, water and the probe volume's EEVEE renders
-# printed "Shadow buffer full" (up to 345 of 256 pages: missing shadows); 128 MB holds 512.
+# EEVEE's shadow pool for the gallery's renders, in MB at 640 x 360 (the smallest choice at or above it for the
+# render's size, never under SHADOW_POOL_LEAST). On a machine without a GPU the pool is the process's own memory,
+# held through every EEVEE render: Blender's default, 512 MB, took a demo's first render from 290 MB to a 1.6 GB
+# peak, 64 MB to 1.16 GB (toon_simple at 640 x 360, 5.3, the same pixels). At 64 MB grass, water and the probe
+# volume's EEVEE renders printed "Shadow buffer full" (up to 345 of 256 pages: missing shadows); 128 MB holds 512.
+# The pages a render needs grow more slowly than its pixels (toon_ramp: 130 at 160 x 90, a sixteenth of the
+# pixels), so the pool scales with the square root of the pixel count.
 SHADOW_POOL_MB = 128
+SHADOW_POOL_LEAST = 64
+# The demos are built in Blender processes one after another: a process keeps most of what its EEVEE renders
+# allocated (5.3, 640 x 360: about 920 MB after its first demo, 1.37 GB after sixteen), and a demo's peak comes on
+# top of what the process holds when it starts (the probe volume's bake and views add 1.1 GB). A process goes on
+# to its next demo while it holds less than this many MB; a new one (about 4 s to start) takes over after that.
+PROCESS_MEMORY = 1024
 
 
 def shadow_pool(scene, resolution):
     """The shadow pool choice (``scene.eevee.shadow_pool_size``) for a render of ``resolution`` (w, h): the
-    smallest at or above SHADOW_POOL_MB per 640 x 360, the largest Blender offers where none is."""
-    wanted = SHADOW_POOL_MB * resolution[0] * resolution[1] / (640 * 360)
+    smallest at or above SHADOW_POOL_MB x sqrt(pixels / 640 x 360) and SHADOW_POOL_LEAST, the largest Blender offers
+    where none is."""
+    wanted = max(SHADOW_POOL_MB * math.sqrt(resolution[0] * resolution[1] / (640 * 360)), SHADOW_POOL_LEAST)
     items = sorted(int(i.identifier) for i in scene.eevee.bl_rna.properties["shadow_pool_size"].enum_items)
     return str(next((i for i in items if i >= wanted), items[-1]))
 
@@ -176,6 +192,11 @@ def parse(argv, registry):
                              "(default: docs/gallery; empty: none)")
     parser.add_argument("--gallery-size", default="640x360", help="WxH of each engine's picture in the gallery")
     parser.add_argument("--columns", type=int, help="columns of the contact sheet (default: nearest to square)")
+    parser.add_argument("--process-memory", type=int, default=PROCESS_MEMORY, metavar="MB",
+                        help="a Blender process goes on to its next demo while it holds less than this, else a new "
+                             f"one takes over (default: {PROCESS_MEMORY})")
+    parser.add_argument("--part", help=argparse.SUPPRESS)  # a process of build(): its demos' lines go here
+    parser.add_argument("--count", default="0/0", help=argparse.SUPPRESS)  # renders done before it / in all
     args = parser.parse_args(argv)
     known = {r.id: r for r in registry.recipes()}
     wanted = args.recipes.split(",") if args.recipes else list(known)
@@ -185,6 +206,8 @@ def parse(argv, registry):
     args.recipes = [known[w] for w in wanted]
     args.resolution = _size(args.resolution, "--resolution", parser)
     args.gallery_size = _size(args.gallery_size, "--gallery-size", parser)
+    if args.process_memory < 1:
+        parser.error(f"--process-memory must be at least 1, not {args.process_memory}")
     if args.columns is not None and args.columns < 1:
         parser.error(f"--columns must be at least 1, not {args.columns}")
     return args
@@ -270,7 +293,7 @@ def gallery_picture(tiles, path, size=(640, 360), quality=GALLERY_QUALITY):
 def summary(table) -> str:
     """The log's closing table: per demo its build and render seconds, the EEVEE/Cycles difference, problems."""
     lines = [f"{'demo':18} {'build':>6} {'EEVEE':>6} {'Cycles':>6} {'views':>6} {'total':>6}  EEVEE/Cycles"]
-    for recipe_id, built, times, difference, found in table:
+    for recipe_id, built, times, difference, found, *_ in table:
         views = sum(v for k, v in times.items() if k not in ENGINE_NAMES)
         total = built + sum(times.values())
         cells = [f"{times[e]:6.1f}" if e in times else f"{'-':>6}" for e in ENGINE_NAMES]
@@ -282,9 +305,80 @@ def summary(table) -> str:
 
 def main(argv=None) -> int:
     pkg = _package.load()
-
-    registry = import_module(f"{pkg.__name__}.addon").load()
+    registry = import_module(f"{pkg.__name__}.addon").load()  # the catalogue only: no bpy in this process
     args = parse(sys.argv[1:] if argv is None else argv, registry)
+    if args.part:
+        return build_part(args, pkg)
+    began = time.perf_counter()
+    table, tiles, failed, processes, largest, simulation = build(args)
+    print(summary(table))
+    if tiles:
+        sheet = pathlib.Path(args.renders) / "contact_sheet.png"
+        width, height = contact_sheet(tiles, sheet, args.columns)
+        print(f"wrote {sheet} ({width} x {height}, {len(tiles)} tiles)")
+    if args.gallery:
+        print(f"gallery: {len(table)} pictures in {args.gallery}, "
+              f"{sum(row[5] for row in table) / 1024:.0f} KB in all")
+    print(f"memory: {processes} Blender process{'es' if processes != 1 else ''} one after another, the largest "
+          f"{largest:.0f} MB at its peak" + (f"; the largest simulation process {simulation:.0f} MB" if simulation
+                                               else ""))
+    print(f"done in {time.perf_counter() - began:.0f} s")
+    if failed:
+        print(f"build_demos.py: error: no demo from {', '.join(failed)} (see above)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def _part_command(args, recipes, part, done, total):
+    """The command line of a Blender process that builds ``recipes`` in turn, as far as PROCESS_MEMORY lets it."""
+    command = [sys.executable, str(pathlib.Path(__file__).resolve()), "--recipes", ",".join(r.id for r in recipes),
+               "--resolution", "{}x{}".format(*args.resolution), "--renders", args.renders, "--blends", args.blends,
+               "--gallery", args.gallery, "--gallery-size", "{}x{}".format(*args.gallery_size),
+               "--process-memory", str(args.process_memory), "--part", str(part), "--count", f"{done}/{total}"]
+    return command + (["--samples", str(args.samples)] if args.samples else [])
+
+
+def build(args, command=_part_command):
+    """Build every demo of ``args.recipes`` in Blender processes one after another, each going on to its next demo
+    while it holds less than ``args.process_memory`` MB (a process keeps most of what its EEVEE renders allocated,
+    and one demo's peak comes on top of what it holds when the demo starts). A process that fails loses the demo it
+    was building, which is reported, and the next process takes the demos after it.
+
+    Returns (table rows, contact-sheet tiles (recipe, caption, path), the failed recipes' ids, the number of
+    processes, the largest one's peak MB, the largest simulation process's peak MB). ``command(args, recipes,
+    part file, jobs done, jobs in all)`` gives a process's command line."""
+    remaining = list(args.recipes)
+    total = sum(len(r.engines) for r in remaining)
+    table, tiles, failed = [], [], []
+    processes, largest, simulation = 0, 0.0, 0.0
+    with tempfile.TemporaryDirectory(prefix="urp_gallery_") as folder:
+        while remaining:
+            part = pathlib.Path(folder) / f"part{processes}.jsonl"
+            done = sum(len(r.engines) for r in args.recipes if r not in remaining)  # built or lost
+            returncode = subprocess.run(command(args, remaining, part, done, total)).returncode
+            processes += 1
+            built = [json.loads(line) for line in part.read_text().splitlines()] if part.is_file() else []
+            known = {r.id: r for r in remaining}
+            for row in built:
+                recipe = known[row["recipe"]]
+                remaining.remove(recipe)
+                table.append((recipe.id, row["built"], row["times"], row["difference"], row["found"], row["bytes"]))
+                tiles += [(recipe, caption, pathlib.Path(path)) for caption, path in row["tiles"]]
+                largest, simulation = max(largest, row["peak"]), max(simulation, row["simulation"])
+            if returncode != 0 and remaining:
+                lost = remaining.pop(0)
+                failed.append(lost.id)
+                print(f"build_demos.py: the process building {lost.id} ended with {returncode}; going on without it",
+                      file=sys.stderr, flush=True)
+            elif not built and remaining:  # cannot happen with this script's own processes: never loop on it
+                failed += [r.id for r in remaining]
+                break
+    return table, tiles, failed, processes, largest, simulation
+
+
+def build_part(args, pkg) -> int:
+    """Build and render ``args.recipes`` in this process, one after another, until one leaves it holding more
+    than ``args.process_memory`` MB; write each finished demo's line to ``args.part`` (JSON lines) for ``build``."""
     import bpy
 
     applying = import_module(f"{pkg.__name__}.addon.applying")
@@ -293,14 +387,9 @@ def main(argv=None) -> int:
     renders, blends = pathlib.Path(args.renders), pathlib.Path(args.blends)
     renders.mkdir(parents=True, exist_ok=True)
     blends.mkdir(parents=True, exist_ok=True)
-    tiles = []
-    gallery_bytes = 0
-    began = time.perf_counter()
-    jobs = [(r, e) for r in args.recipes for e in r.engines]
-    done = 0
-    table = []  # recipe id, build s, {engine or view: s}, EEVEE/Cycles difference, problems
+    done, total = (int(v) for v in args.count.split("/"))
     peaks = SimulationPeaks(sys.stdout)
-    for recipe in args.recipes:
+    for index, recipe in enumerate(args.recipes):
         bpy.ops.wm.read_factory_settings(use_empty=True)
         release_memory()  # what the last demo's file and renders left in the heap
         scene = bpy.context.scene
@@ -315,7 +404,7 @@ def main(argv=None) -> int:
         blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's, kept as a backup by Blender
         print(f"saved {blend} ({blend.stat().st_size / 1e6:.1f} MB), built in {built:.1f} s", flush=True)
         scene.eevee.shadow_pool_size = shadow_pool(scene, args.resolution)  # the renders', not the saved file's
-        times, images, found = {}, {}, []
+        times, images, found, tiles = {}, {}, [], []
         for engine in recipe.engines:
             done += 1
             scene.render.engine = compat.ENGINES[engine]
@@ -327,7 +416,7 @@ def main(argv=None) -> int:
             scene.render.filepath = str(out)
             scene.render.use_file_extension = False
             start = time.perf_counter()
-            print(f"[{done}/{len(jobs)}] rendering {recipe.id} with {engine}", flush=True)
+            print(f"[{done}/{total}] rendering {recipe.id} with {engine}", flush=True)
             bpy.ops.render.render(write_still=True)
             if not out.is_file():
                 print(f"build_demos.py: error: {recipe.id} ({engine}) wrote no image", file=sys.stderr)
@@ -336,7 +425,7 @@ def main(argv=None) -> int:
             images[engine] = pixels(out)
             found += [f"{ENGINE_NAMES.get(engine, engine)}: {p}" for p in problems(images[engine], recipe.id)]
             print(f"        wrote {out} in {times[engine]:.1f} s", flush=True)
-            tiles.append((recipe, ENGINE_NAMES.get(engine, engine), out))
+            tiles.append((ENGINE_NAMES.get(engine, engine), out))
         views = recipe.hooks.views
         for label, engine, prepare in views(scene) if views else ():
             restore = prepare()
@@ -348,7 +437,7 @@ def main(argv=None) -> int:
             restore()
             times[label] = time.perf_counter() - start
             print(f"        wrote {out} ({label}) in {times[label]:.1f} s", flush=True)
-            tiles.append((recipe, f"{ENGINE_NAMES.get(engine, engine)}, {label}", out))
+            tiles.append((f"{ENGINE_NAMES.get(engine, engine)}, {label}", out))
         difference = engine_difference(images["eevee"], images["cycles"]) if len(images) == 2 else None
         if difference:
             verdict = "agree" if engines_agree(difference) else "DIFFER (more than the gallery allows)"
@@ -365,19 +454,20 @@ def main(argv=None) -> int:
               f"        memory: peak so far {peak:.0f} MB (this process)", flush=True)
         if peaks.peak:
             print(f"        largest simulation process so far: {peaks.peak:.0f} MB peak", flush=True)
-        table.append((recipe.id, built, times, difference, found))
+        size = 0
         if args.gallery:
             picture = pathlib.Path(args.gallery) / f"{recipe.id}.jpg"
-            size = gallery_picture([t for t in tiles if t[0] is recipe], picture, args.gallery_size)
-            gallery_bytes += size
+            size = gallery_picture([(recipe, caption, out) for caption, out in tiles], picture, args.gallery_size)
             print(f"        wrote {picture} ({size / 1024:.0f} KB)", flush=True)
-    print(summary(table))
-    sheet = renders / "contact_sheet.png"
-    width, height = contact_sheet(tiles, sheet, args.columns)
-    print(f"wrote {sheet} ({width} x {height}, {len(tiles)} tiles)")
-    if args.gallery:
-        print(f"gallery: {len(args.recipes)} pictures in {args.gallery}, {gallery_bytes / 1024:.0f} KB in all")
-    print(f"done in {time.perf_counter() - began:.0f} s")
+        with open(args.part, "a", encoding="utf-8") as part:
+            part.write(json.dumps({"recipe": recipe.id, "built": built, "times": times, "difference": difference,
+                                   "found": found, "tiles": [(c, str(o)) for c, o in tiles], "bytes": size,
+                                   "peak": peak, "simulation": peaks.peak}) + "\n")
+        held = now or peak  # without a figure for now, the peak stands in: more processes, never more memory
+        if held > args.process_memory and index + 1 < len(args.recipes):
+            print(f"        this process holds {held:.0f} MB (more than {args.process_memory} MB): "
+                  "a new one takes the next demo", flush=True)
+            return 0
     return 0
 
 

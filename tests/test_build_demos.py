@@ -152,12 +152,13 @@ def test_the_shadow_pool_grows_with_the_render_and_stops_at_the_largest_blender_
     scene = bpy.context.scene
     choices = sorted(int(i.identifier) for i in scene.eevee.bl_rna.properties["shadow_pool_size"].enum_items)
     assert build_demos.shadow_pool(scene, (640, 360)) == str(build_demos.SHADOW_POOL_MB) == "128"
-    assert build_demos.shadow_pool(scene, (1280, 720)) == "512"  # four times the pixels
+    assert build_demos.shadow_pool(scene, (1280, 720)) == "256"  # four times the pixels: twice the pool
     assert build_demos.shadow_pool(scene, (700, 360)) == "256"  # a little over: the next choice up
-    assert build_demos.shadow_pool(scene, (64, 36)) == str(choices[0])
-    assert build_demos.shadow_pool(scene, (7680, 4320)) == str(choices[-1])  # 9 GB wanted: the largest there is
+    assert build_demos.shadow_pool(scene, (160, 90)) == str(build_demos.SHADOW_POOL_LEAST) == "64"  # not 32 (16 MB)
+    assert build_demos.shadow_pool(scene, (64, 36)) == "64"
+    assert build_demos.shadow_pool(scene, (64000, 36000)) == str(choices[-1])  # 12 GB wanted: the largest there is
     scene.eevee.shadow_pool_size = build_demos.shadow_pool(scene, (1280, 720))  # a choice Blender takes
-    assert scene.eevee.shadow_pool_size == "512"
+    assert scene.eevee.shadow_pool_size == "256"
 
 
 def test_the_simulation_peak_is_the_largest_its_progress_lines_report_and_the_output_passes_through():
@@ -182,3 +183,42 @@ def test_the_memory_figures_are_this_process_own():
     assert peak_held >= max(peak, now_held or 0) - 1
     del held
     build_demos.release_memory()
+
+
+# A stand-in for the gallery's Blender processes: builds its recipes in turn (argv: part file, memory stop, crash
+# recipe, recipes), writing each one's line as build_part does; crashes (SIGSEGV) on the crash recipe and stops after
+# ``stop`` demos as a process over --process-memory does.
+_PROCESS = """
+import json, os, signal, sys
+part, stop, crash, *recipes = sys.argv[1:]
+for n, recipe in enumerate(recipes):
+    if recipe == crash:
+        os.kill(os.getpid(), signal.SIGSEGV)
+    with open(part, "a") as f:
+        f.write(json.dumps({"recipe": recipe, "built": 0.5, "times": {"eevee": 1.0, "cycles": 2.0},
+                            "difference": [0.01, 0.02], "found": [], "tiles": [["EEVEE", recipe + ".png"]],
+                            "bytes": 1000, "peak": 900.0 + 10 * len(recipe), "simulation": 0.0}) + "\\n")
+    if n + 1 == int(stop) and n + 1 < len(recipes):
+        break
+"""
+
+
+def test_the_gallery_goes_on_in_a_new_process_after_one_crashes_or_holds_too_much(registry, capsys):
+    import sys
+
+    ids = ["toon_simple", "toon_ramp", "outline_hull", "outline_sobel", "decal"]
+    args = build_demos.parse(["--recipes", ",".join(ids)], registry)
+    calls = []
+
+    def command(args, recipes, part, done, total):
+        calls.append(([r.id for r in recipes], done, total))
+        return [sys.executable, "-c", _PROCESS, str(part), "2", "toon_ramp", *(r.id for r in recipes)]
+
+    table, tiles, failed, processes, largest, simulation = build_demos.build(args, command)
+    assert failed == ["toon_ramp"]  # lost with the process it crashed, reported, and nothing else
+    assert "the process building toon_ramp ended with -11" in capsys.readouterr().err
+    assert [row[0] for row in table] == ["toon_simple", "outline_hull", "outline_sobel", "decal"]
+    assert calls == [(ids, 0, 10), (ids[2:], 4, 10), (ids[4:], 8, 10)]  # after the crash; after two demos
+    assert processes == 3 and largest == 900.0 + 10 * len("outline_sobel") and simulation == 0.0
+    assert [(t[0].id, t[1], t[2].name) for t in tiles][-1] == ("decal", "EEVEE", "decal.png")
+    assert "toon_ramp" not in build_demos.summary(table)
