@@ -1,8 +1,10 @@
 """Run in a fresh process without the add-on: open .blend files and render each in the given engines.
 
     python tests/render_saved_file.py OUTDIR FILE=eevee,cycles [FILE=cycles ...]
+    python tests/render_saved_file.py OUTDIR -          the jobs come on standard input, a line each, until it ends
 
-Writes OUTDIR/reopened_<file stem>_<engine>.<the file's own image format extension>.
+Writes OUTDIR/reopened_<file stem>_<engine>.<the file's own image format extension>. With ``-`` a test can hand
+over each file as soon as it is saved, so this process renders one while the test builds the next.
 """
 
 import os
@@ -19,7 +21,7 @@ import addon_utils  # noqa: E402  (importable once bpy is)
 import helpers  # noqa: E402  (this folder is on sys.path: the script runs from it)
 
 out_dir, *jobs = sys.argv[1:]
-for job in jobs:
+for job in (line.strip() for line in sys.stdin if line.strip()) if jobs == ["-"] else jobs:
     blend, _, engines = job.partition("=")
     bpy.ops.wm.open_mainfile(filepath=blend)
     enabled = [m.__name__ for m in addon_utils.modules() if addon_utils.check(m.__name__)[1]]

@@ -48,8 +48,10 @@ FAIL_PERCENT = 1.5
 
 class Demos:
     """Demos built on demand, once per recipe (cached by id): built, rendered here in the engines asked for, saved,
-    and re-rendered without the add-on. The saved files are re-rendered together, in one fresh process for every
-    demo built so far (EEVEE compiles its shaders once there; a process per recipe would add 10-30 s each)."""
+    and re-rendered without the add-on. The saved files are re-rendered in one fresh process for every demo built
+    (EEVEE compiles its shaders once there; a process per recipe would add 10-30 s each), started before the first
+    build: each file goes to it as soon as it is saved, so it renders one demo while this process builds the next
+    (on 2 cores the two overlap: EEVEE's shader compiles are mostly one thread)."""
 
     def __init__(self, registry, applying, out):
         self.registry, self.applying, self.out = registry, applying, out
@@ -57,6 +59,31 @@ class Demos:
         self.blends = {}  # recipe id -> saved .blend
         self.runs = {}  # recipe id -> the add-on-free process that re-rendered its saved file
         self.engines = {}  # recipe id -> the engines its tests ask for
+        self.pending = None  # (process, its log, recipe ids handed to it) while it takes files
+
+    def start(self):
+        """Start the add-on-free process that re-renders each saved file handed to it."""
+        log = open(self.out / f"reopened{len(self.runs)}.log", "w+", encoding="utf-8")
+        process = subprocess.Popen([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(self.out), "-"],
+                                   stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, text=True)
+        self.pending = process, log, []
+
+    def finish(self):
+        """Wait for the process to render what it was handed; its result becomes those recipes' run."""
+        if self.pending is None:
+            return
+        process, log, batch = self.pending
+        self.pending = None
+        process.stdin.close()
+        try:
+            returncode = process.wait(timeout=1200)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            returncode = process.wait()
+        log.seek(0)
+        run = subprocess.CompletedProcess(process.args, returncode, log.read(), "")
+        log.close()
+        self.runs.update(dict.fromkeys(batch, run))
 
     def build(self, recipe_id):
         if recipe_id in self.blends:
@@ -77,14 +104,18 @@ class Demos:
         scene.eevee.taa_render_samples = EEVEE_SAMPLES
         scene.render.image_settings.file_format = "PNG"
         scene.render.use_file_extension = False
+        bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # as it will render: handed over before rendering here
+        blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's backup
+        self.blends[recipe.id] = blend
+        if self.pending is not None:
+            self.pending[0].stdin.write(f"{blend}={','.join(engines)}\n")
+            self.pending[0].stdin.flush()
+            self.pending[2].append(recipe.id)
         for engine in engines:
             scene.render.engine = helpers.ENGINES[engine]
             scene.render.filepath = str(self.out / f"{recipe.id}_{engine}.png")
             bpy.ops.render.render(write_still=True)
             self.rendered[recipe.id, engine] = pathlib.Path(scene.render.filepath)
-        bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-        blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's backup
-        self.blends[recipe.id] = blend
         bpy.ops.wm.read_homefile(use_empty=True)
 
     def image(self, recipe_id, engine):
@@ -96,32 +127,44 @@ class Demos:
         return self.rendered[recipe_id, engine]
 
     def reopened(self, recipe_id, engine):
-        """(the add-on-free process, its image of the saved demo): the first call re-renders every saved demo
-        not re-rendered yet, in one process."""
+        """(the add-on-free process, its image of the saved demo): waits for the process the files went to, or
+        re-renders in a new one every saved demo that none rendered yet (a demo built after it finished)."""
         self.image(recipe_id, engine)
         if recipe_id not in self.runs:
-            batch = [i for i in self.blends if i not in self.runs]
-            jobs = [f"{self.blends[i]}={','.join(self.engines[i])}" for i in batch]
-            run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(self.out),
-                                  *jobs], capture_output=True, text=True, timeout=1200)
-            self.runs.update(dict.fromkeys(batch, run))
+            self.finish()
+        if recipe_id not in self.runs:
+            self.start()
+            for i in [i for i in self.blends if i not in self.runs]:
+                self.pending[0].stdin.write(f"{self.blends[i]}={','.join(self.engines[i])}\n")
+                self.pending[2].append(i)
+            self.finish()
         return self.runs[recipe_id], self.out / f"reopened_{recipe_id}_{engine}.png"
 
 
 @pytest.fixture(scope="session")
 def demos(request, urp, registry, applying, tmp_path_factory):
     """The demos of the recipes (and engines) that the selected tests ask for, and only those: `-k toon_simple`
-    builds and renders toon_simple's alone. Built here, before the first test that uses them, as before."""
+    builds and renders toon_simple's alone. Built here, before the first test that uses them, as before, while the
+    add-on-free process re-renders each saved file (started first when a selected test re-renders one)."""
     cache = Demos(registry, applying, tmp_path_factory.mktemp("demos"))
+    reopening = False
     for item in request.session.items:
         params = getattr(getattr(item, "callspec", None), "params", {})
         if "demos" in getattr(item, "fixturenames", ()) and "recipe_id" in params:
             engines = cache.engines.setdefault(params["recipe_id"], [])
             wanted = [params["engine"]] if "engine" in params else registry.get(params["recipe_id"]).engines
             engines += [e for e in wanted if e not in engines]
-    for recipe_id in list(cache.engines):
-        cache.build(recipe_id)
-    return cache
+            reopening = reopening or item.originalname == "test_saved_demo_renders_the_same_without_the_addon"
+    if reopening:
+        cache.start()
+    try:
+        for recipe_id in list(cache.engines):
+            cache.build(recipe_id)
+    except BaseException:
+        cache.finish()
+        raise
+    yield cache
+    cache.finish()
 
 
 def update_command(recipe_id, engine, version=REFERENCE_VERSION):
