@@ -144,6 +144,11 @@ def test_cancelled_bake_keeps_the_previous_one(corridor, applying, module):
     assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_after"), before)
 
 
+# EEVEE's samples of the room's renders: each costs about 1.5 s at 96 x 54 here (8 samples: 14 s a render, seven
+# of them). The GI errors below move by under 0.002 between 4 and 8.
+ROOM_SAMPLES = 4
+
+
 @pytest.fixture(scope="module")
 def demo_room(urp, registry, applying):
     """The demo room, baked, with a Cycles reference of the same view."""
@@ -161,23 +166,23 @@ def demo_room(urp, registry, applying):
 def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenarios_switch(demo_room, module, applying):
     scene, recipe, reference = demo_room
     module.set_scenario(scene, "DAY")
-    fixed = helpers.render(scene, "eevee", samples=8, name="probe_room_fixed")[..., :3]
+    fixed = helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_fixed")[..., :3]
     local = module.volumes(scene, "LOCAL", "DAY")
     for ob in local:
         ob.hide_render = True  # the global 3 m volume alone: its probes outside the walls leak in
-    leaking = helpers.render(scene, "eevee", samples=8, name="probe_room_leaking")[..., :3]
+    leaking = helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_leaking")[..., :3]
     for ob in module.volumes(scene):
         ob.hide_render = True  # no probes: EEVEE lights the room from the world
-    unbaked = helpers.render(scene, "eevee", samples=8, name="probe_room_unbaked")[..., :3]
+    unbaked = helpers.render(scene, "eevee", samples=2, name="probe_room_unbaked")[..., :3]  # far off anyway
     for ob in local:
         ob.hide_render = False  # the local volume alone: the same image, it wins wherever it reaches
-    local_only = helpers.render(scene, "eevee", samples=8, name="probe_room_local")[..., :3]
+    local_only = helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_local")[..., :3]
     for ob in local:
         ob.hide_render = True
     # The e-book's comparison: 8 probes placed by hand at the room's corners instead of the fitted volumes.
     probes = module.light_probes(scene, [ob for ob in scene.objects if ob.type == "MESH" and not ob.animation_data],
                                  recipe.param("samples").default)
-    light_probes = helpers.render(scene, "eevee", samples=8, name="probe_room_light_probes")[..., :3]
+    light_probes = helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_light_probes")[..., :3]
     bpy.data.objects.remove(probes)
     module.set_scenario(scene, "DAY")
     errors = [np.abs(image - reference).mean() for image in (unbaked, leaking, fixed, light_probes)]
@@ -194,11 +199,11 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     baked = fixed
     # Switching as the CLI does (--set scenario=night): applying again, no bake.
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
-    night = helpers.render(scene, "eevee", samples=8, name="probe_room_night")[..., :3]
+    night = helpers.render(scene, "eevee", samples=2, name="probe_room_night")[..., :3]
     print(f"night against day: mean difference {np.abs(night - baked).mean():.4f}")
     assert np.abs(night - baked).mean() > 0.02
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY"}))
-    assert np.array_equal(helpers.render(scene, "eevee", samples=8, name="probe_room_day")[..., :3], baked)
+    assert np.array_equal(helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_day")[..., :3], baked)
 
 
 def test_lights_follow_their_scenario(corridor, applying, module):
