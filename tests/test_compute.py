@@ -238,37 +238,50 @@ SAVED = (("particles", {"count": 4000, "point_radius": 0.06}, 14.0),
 
 
 def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying, registry, tmp_path):
-    """Every system: rendered at frame 20 in both engines, saved, and rendered again in a fresh process with no
-    add-on installed (one process for the three files)."""
-    before, jobs = {}, []
-    for recipe_id, values, height in SAVED:
-        bpy.ops.wm.read_homefile(use_empty=True)
-        scene = bpy.context.scene
-        helpers.setup(scene, 64, 48)
-        scene.render.film_transparent = False
-        cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
-        cam.location = (0.0, 0.0, height)
-        scene.collection.objects.link(cam)
-        scene.camera = cam
-        helpers.black_world(scene)
-        scene.world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
-        helpers.sun(scene, (0.3, 0.2, 0.0))
-        recipe = registry.get(recipe_id)
-        params = recipe.resolve({**values, "frame_end": 20})
-        applying.apply_recipe(recipe, scene, [], params)
-        applying.run_bake(recipe, scene, params, report=lambda line: None)
-        scene.frame_set(20)
-        for engine in ("cycles", "eevee"):
-            image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
-            assert np.abs(image[..., :3] - 0.5).max() > 0.3, (recipe_id, engine)  # the system shows on grey
-            before[recipe_id, engine] = image
-        scene.render.image_settings.file_format = "OPEN_EXR"
-        blend = tmp_path / f"{recipe_id}.blend"
-        bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-        jobs.append(f"{blend}=cycles,eevee")
-    run = subprocess.run([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(tmp_path), *jobs],
-                         capture_output=True, text=True, timeout=600)
-    assert run.returncode == 0, run.stderr[-2000:]
+    """Every system: baked, saved, rendered at frame 20 in both engines here and again in a fresh process with no
+    add-on installed (one process for the three files, each handed to it when saved: it renders one system while
+    this process bakes the next)."""
+    before = {}
+    log = open(tmp_path / "reopened.log", "w+", encoding="utf-8")
+    process = subprocess.Popen([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(tmp_path), "-"],
+                               stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, text=True)
+    try:
+        for recipe_id, values, height in SAVED:
+            bpy.ops.wm.read_homefile(use_empty=True)
+            scene = bpy.context.scene
+            helpers.setup(scene, 64, 48)
+            scene.render.film_transparent = False
+            cam = bpy.data.objects.new("Camera", bpy.data.cameras.new("Camera"))
+            cam.location = (0.0, 0.0, height)
+            scene.collection.objects.link(cam)
+            scene.camera = cam
+            helpers.black_world(scene)
+            scene.world.node_tree.nodes["Background"].inputs["Color"].default_value = (0.5, 0.5, 0.5, 1.0)
+            helpers.sun(scene, (0.3, 0.2, 0.0))
+            recipe = registry.get(recipe_id)
+            params = recipe.resolve({**values, "frame_end": 20})
+            applying.apply_recipe(recipe, scene, [], params)
+            applying.run_bake(recipe, scene, params, report=lambda line: None)
+            scene.frame_set(20)
+            scene.cycles.samples = scene.eevee.taa_render_samples = 4  # as helpers.render sets them below
+            scene.cycles.use_denoising = False
+            scene.render.image_settings.file_format = "OPEN_EXR"
+            scene.render.image_settings.color_depth = "32"
+            blend = tmp_path / f"{recipe_id}.blend"
+            bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+            process.stdin.write(f"{blend}=cycles,eevee\n")
+            process.stdin.flush()
+            for engine in ("cycles", "eevee"):
+                image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
+                assert np.abs(image[..., :3] - 0.5).max() > 0.3, (recipe_id, engine)  # the system shows on grey
+                before[recipe_id, engine] = image
+    finally:
+        process.stdin.close()
+        returncode = process.wait(timeout=600)
+        log.seek(0)
+        output = log.read()
+        log.close()
+    assert returncode == 0, output[-2000:]
     for (recipe_id, engine), image in before.items():
         after = helpers.read(tmp_path / f"reopened_{recipe_id}_{engine}.exr")
         assert np.abs(after - image).max() < 1e-5, (recipe_id, engine)
