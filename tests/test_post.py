@@ -117,9 +117,9 @@ def ssao(fresh, applying, registry):
     fresh.view_layers[0].use_pass_position = True
     recipe = registry.get("ssao")
 
-    def apply(engine, name, **values):
+    def apply(engine, name, samples=16, **values):
         applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
-        layers = helpers.render_layers(fresh, engine, name, samples=16)
+        layers = helpers.render_layers(fresh, engine, name, samples=samples)
         luma = lambda rgb: rgb[..., :3] @ [0.2126, 0.7152, 0.0722]  # noqa: E731
         darkening = 1 - luma(layers["Composite"]) / np.maximum(luma(layers["Combined"]), 1e-6)
         return layers, darkening
@@ -146,7 +146,8 @@ def test_ssao_darkens_contacts_not_open_floor_and_intensity_zero_is_identity(ssa
     # 5.2 and 5.3 (measured here; the contact 0.54 and 0.74); Cycles' AO rays and URP's SSAO as open (0.000).
     assert dark[open_floor].mean() < (0.06 if method == "engine" else 0.01)
 
-    layers, dark = ssao(engine, f"ao_off_{method}", radius=0.5, intensity=0.0, method=method)
+    # One sample: the identity holds at any count (EEVEE costs about 1 s a sample here).
+    layers, dark = ssao(engine, f"ao_off_{method}", samples=1, radius=0.5, intensity=0.0, method=method)
     assert np.abs(layers["Composite"][..., :3] - layers["Combined"][..., :3]).max() < 1e-4
 
 
