@@ -353,6 +353,11 @@ def _vmath(op, label="", frame="", **inputs):
     return Node("ShaderNodeVectorMath", label=label, frame=frame, props={"operation": op}, inputs=inputs)
 
 
+def _mix_of(data_type, label="", frame=""):
+    """A Mix node of FLOAT or VECTOR values (uniform factor): A where the factor is 0, B where it is 1."""
+    return Node("ShaderNodeMix", label=label, frame=frame, props={"data_type": data_type})
+
+
 def _xyz(label="", frame="", **inputs):
     return Node("ShaderNodeCombineXYZ", label=label, frame=frame, inputs=inputs)
 
@@ -535,7 +540,9 @@ def screen_space_ao() -> GroupSpec:
     tileable blue-noise texture. The sample is projected, the depth pass read there and the point it shows
     reconstructed; it counts when the depth read is within Radius of the sample's own depth, by
     max(v·n - β depth, 0) / (v·v + ε). Occlusion = saturate(Σ × Radius × Intensity / N × falloff)^0.6, with
-    falloff = saturate(1 - depth / Falloff Distance). Samples past Samples weigh 0.
+    falloff = saturate(1 - depth / Falloff Distance). Samples past Samples weigh 0. With Downsample, URP's half
+    resolution: each 2 x 2 block of pixels is one texel, its first pixel's depth, normal and ray, and its noise
+    that of the half-resolution pixel; the samples still read the full-resolution depth, as URP's do.
     """
     nodes = {
         # Image size and the view plane, worked out once (single values).
@@ -597,6 +604,23 @@ def screen_space_ao() -> GroupSpec:
         "bias": math_node("MULTIPLY", "β depth", "pixel", Value_001=SSAO_BETA),
         "ign_base": _vmath("DOT_PRODUCT", "Gradient noise base", "pixel",
                            Vector_001=(IGN[0], IGN[1], 0.0)),
+        # Downsample: every pixel of a 2 x 2 block takes its first texel's depth, normal, ray and noise.
+        "k": math_node("MULTIPLY_ADD", "Block: 1 or 2 pixels", "block", Value_001=1.0, Value_002=1.0),
+        "kk": _xyz("(k, k, 1)", "block", Z=1.0),
+        "block_d": _vmath("DIVIDE", "", "block"),
+        "block_i": _vmath("FLOOR", "Half-resolution pixel", "block"),
+        "block_px": _vmath("MULTIPLY", "Its first pixel", "block"),
+        "block_uv": _vmath("MULTIPLY_ADD", "Its centre, 0..1", "block"),
+        "block_read": _vmath("ADD", "z 1: Map UV multiplies alpha by it", "block", Vector_001=(0.0, 0.0, 1.0)),
+        "block_z": Node("CompositorNodeMapUV", label="Depth there", frame="block", inputs={"Interpolation": "Nearest"}),
+        "block_zr": Node("CompositorNodeSeparateColor", frame="block", hide_unused=True),
+        "block_n": Node("CompositorNodeMapUV", label="Normal there", frame="block", inputs={"Interpolation": "Nearest"}),
+        "block_nc": Node("CompositorNodeSeparateColor", frame="block", hide_unused=True),
+        "block_nv": _xyz("", "block"),
+        "depth": _mix_of("FLOAT", "Depth", "block"),
+        "world_normal": _mix_of("VECTOR", "Normal", "block"),
+        "uv": _mix_of("VECTOR", "0..1 coordinate", "block"),
+        "pixel": _mix_of("VECTOR", "Pixel (noise)", "block"),
         # The sum and what URP does to it.
         "norm": math_node("DIVIDE", "Radius × Intensity / N", "result"),
         "ri": math_node("MULTIPLY", "Radius × Intensity", "result"),
@@ -642,26 +666,41 @@ def screen_space_ao() -> GroupSpec:
         ("in:Camera X Axis", "axis_x:Vector"), ("in:Camera Y Axis", "axis_y:Vector"),
         ("in:Camera Z Axis", "axis_z:Vector"),
         ("in:Depth", "coords:Image"),
-        ("coords:Normalized", "ray:Vector"), ("two_s:Vector", "ray:Vector#2"), ("ray_o:Vector", "ray:Vector#3"),
-        ("in:Depth", "m:Value"), ("persp:Value", "m:Value#2"), ("in:Orthographic", "m:Value#3"),
-        ("m:Value", "scale_o:X"), ("m:Value", "scale_o:Y"), ("in:Depth", "scale_o:Z"),
+        ("in:Downsample", "k:Value"), ("k:Value", "kk:X"), ("k:Value", "kk:Y"),
+        ("coords:Pixel", "block_d:Vector"), ("kk:Vector", "block_d:Vector#2"), ("block_d:Vector", "block_i:Vector"),
+        ("block_i:Vector", "block_px:Vector"), ("kk:Vector", "block_px:Vector#2"),
+        ("block_px:Vector", "block_uv:Vector"), ("texel:Vector", "block_uv:Vector#2"),
+        ("half_texel:Vector", "block_uv:Vector#3"),
+        ("block_uv:Vector", "block_read:Vector"),
+        ("in:Depth", "block_z:Image"), ("block_read:Vector", "block_z:UV"), ("block_z:Image", "block_zr:Image"),
+        ("in:Normal", "block_n:Image"), ("block_read:Vector", "block_n:UV"), ("block_n:Image", "block_nc:Image"),
+        ("block_nc:Red", "block_nv:X"), ("block_nc:Green", "block_nv:Y"), ("block_nc:Blue", "block_nv:Z"),
+        ("in:Downsample", "depth:Factor_Float"), ("in:Depth", "depth:A_Float"), ("block_zr:Red", "depth:B_Float"),
+        ("in:Downsample", "world_normal:Factor_Float"), ("in:Normal", "world_normal:A_Vector"),
+        ("block_nv:Vector", "world_normal:B_Vector"),
+        ("in:Downsample", "uv:Factor_Float"), ("coords:Normalized", "uv:A_Vector"),
+        ("block_uv:Vector", "uv:B_Vector"),
+        ("in:Downsample", "pixel:Factor_Float"), ("coords:Pixel", "pixel:A_Vector"), ("block_i:Vector", "pixel:B_Vector"),
+        ("uv:Result_Vector", "ray:Vector"), ("two_s:Vector", "ray:Vector#2"), ("ray_o:Vector", "ray:Vector#3"),
+        ("depth:Result_Float", "m:Value"), ("persp:Value", "m:Value#2"), ("in:Orthographic", "m:Value#3"),
+        ("m:Value", "scale_o:X"), ("m:Value", "scale_o:Y"), ("depth:Result_Float", "scale_o:Z"),
         ("ray:Vector", "pos:Vector"), ("scale_o:Vector", "pos:Vector#2"),
-        ("in:Normal", "nx:Vector"), ("axis_x:Vector", "nx:Vector#2"),
-        ("in:Normal", "ny:Vector"), ("axis_y:Vector", "ny:Vector#2"),
-        ("in:Normal", "nz:Vector"), ("axis_z:Vector", "nz:Vector#2"),
+        ("world_normal:Result_Vector", "nx:Vector"), ("axis_x:Vector", "nx:Vector#2"),
+        ("world_normal:Result_Vector", "ny:Vector"), ("axis_y:Vector", "ny:Vector#2"),
+        ("world_normal:Result_Vector", "nz:Vector"), ("axis_z:Vector", "nz:Vector#2"),
         ("nx:Value", "normal:X"), ("ny:Value", "normal:Y"), ("nz:Value", "normal:Z"),
-        ("in:Depth", "bias:Value"),
-        ("coords:Pixel", "ign_base:Vector"),
+        ("depth:Result_Float", "bias:Value"),
+        ("pixel:Result_Vector", "ign_base:Vector"),
         ("in:Radius", "ri:Value"), ("in:Intensity", "ri:Value#2"),
         ("ri:Value", "norm:Value"), ("in:Samples", "norm:Value#2"),
-        ("in:Depth", "by_depth:Value"), ("in:Falloff Distance", "by_depth:Value#2"),
+        ("depth:Result_Float", "by_depth:Value"), ("in:Falloff Distance", "by_depth:Value#2"),
         ("by_depth:Value", "falloff:Value#2"),
         ("norm:Value", "scaled:Value#2"),
         ("scaled:Value", "faded:Value"), ("falloff:Value", "faded:Value#2"),
         ("faded:Value", "contrast:Value"), ("contrast:Value", "out:Occlusion"),
     ]
     wires = {"Depth": "in:Depth", "Position": "pos:Vector", "View Normal": "normal:Vector", "Bias": "bias:Value",
-             "Pixel": "coords:Pixel", "Gradient Base": "ign_base:Value", "Blue Noise": "in:Blue Noise",
+             "Pixel": "pixel:Result_Vector", "Gradient Base": "ign_base:Value", "Blue Noise": "in:Blue Noise",
              "Blue Noise Texture": "in:Blue Noise Texture", "Radius": "in:Radius", "Samples": "in:Samples",
              "Perspective": "persp:Value", "Ray Scale": "two_s:Vector", "Ray Offset": "ray_o:Vector",
              "Projection Scale": "proj_a:Vector", "Projection Offset": "proj_b:Vector", "Texel": "texel:Vector",
@@ -681,7 +720,7 @@ def screen_space_ao() -> GroupSpec:
     return GroupSpec(
         name="URP Screen Space Ambient Occlusion",
         tree_type="CompositorNodeTree",
-        version=1,
+        version=2,
         description="URP's SSAO computed from the depth and normal passes and the camera: samples in the normal's "
         "hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise",
         inputs=[
@@ -695,6 +734,9 @@ def screen_space_ao() -> GroupSpec:
                    description="Strength of the darkening (Unity: Intensity)"),
             Socket("Falloff Distance", "FLOAT", default=100.02, min=0.0, max=10000.0, subtype="DISTANCE",
                    description="Distance from the camera beyond which nothing is occluded (Unity: Falloff Distance)"),
+            Socket("Downsample", "BOOL", default=False,
+                   description="Compute the occlusion at half resolution, a texel per 2 x 2 pixels, and blur it "
+                   "twice as wide (Unity: Downsample)"),
             Socket("Blue Noise", "BOOL", default=False,
                    description="Rotate the kernel by the blue-noise texture instead of interleaved gradient noise "
                    "(Unity: Method)"),
@@ -719,6 +761,7 @@ def screen_space_ao() -> GroupSpec:
         ],
         outputs=[Socket("Occlusion", "FLOAT", description="URP's occlusion before the blur, 0..1")],
         frames={"camera": "The camera's view plane (once)", "pixel": "This pixel in view space",
+                "block": "Downsample: the 2 x 2 block's first texel",
                 "samples": "The samples, unrolled", "result": "Normalise, falloff, contrast"},
         nodes=nodes,
         links=links,
@@ -734,9 +777,9 @@ def ambient_occlusion() -> GroupSpec:
 
     The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
     Engine Occlusion on, saturate((1 - AO pass) × Intensity) × saturate(1 - depth / Falloff Distance) from the
-    engine's own AO pass. Either is blurred with the depth and normals as the guide (at half resolution when
-    downsampled: URP also computes it at half resolution, which this group does not yet do) and is zero beyond
-    Falloff Distance. As URP
+    engine's own AO pass. Either is blurred with the depth and normals as the guide and is zero beyond Falloff
+    Distance. Downsampled, URP's occlusion is computed a texel per 2 x 2 pixels, as URP's at half resolution,
+    and blurred over twice as many pixels (URP's blur runs at half resolution: the same reach on screen). As URP
     does in its lit pass, indirect light is multiplied by 1 - occlusion and direct light by 1 - Direct Lighting
     Strength × occlusion; emission is left alone. Direct light = Diffuse Direct × Diffuse Color + Glossy Direct
     × Glossy Color; the rest of the image counts as indirect.
@@ -756,14 +799,9 @@ def ambient_occlusion() -> GroupSpec:
         "normal_xyz": Node("ShaderNodeSeparateXYZ", frame="blur"),
         "guide": Node("CompositorNodeCombineColor", label="Guide: depth, normal", frame="blur",
                       inputs={"Alpha": 1.0}),
-        "half": math_node("MULTIPLY_ADD", "Scale: 1 or ½", "blur", Value_001=-0.5, Value_002=1.0),
-        "back": math_node("DIVIDE", "Scale back", "blur", Value=1.0),
-        "shrink": Node("CompositorNodeScale", label="Downsample", frame="blur", inputs={"Type": "Relative"}),
-        "shrink_guide": Node("CompositorNodeScale", label="Downsample guide", frame="blur",
-                             inputs={"Type": "Relative"}),
+        "blur_size": math_node("MULTIPLY_ADD", "Blur Size, twice if downsampled", "blur"),
         "blur": Node("CompositorNodeBilateralblur", label="Depth-guided blur", frame="blur",
                      inputs={"Threshold": 0.1}),
-        "grow": Node("CompositorNodeScale", label="Back to full size", frame="blur", inputs={"Type": "Relative"}),
         "blurred": Node("ShaderNodeSeparateXYZ", label="Blurred", frame="blur"),
         "near": math_node("LESS_THAN", "Nearer than Falloff", "blur"),
         "occlusion": math_node("MULTIPLY", "Nothing beyond it", "blur", True),
@@ -795,25 +833,18 @@ def ambient_occlusion() -> GroupSpec:
         ("in:Use Engine Occlusion", "amount:Factor_Float"),
         ("ssao:Occlusion", "amount:A_Float"),
         ("engine_amount:Value", "amount:B_Float"),
-        ("amount:Result_Float", "shrink:Image"), ("half:Value", "shrink:X"), ("half:Value", "shrink:Y"),
+        ("amount:Result_Float", "blur:Image"),
         ("in:Depth", "log_depth:Value"),
         ("log_depth:Value", "guide_depth:Value"),
         ("in:Normal", "normal_xyz:Vector"),
         ("guide_depth:Value", "guide:Red"),
         ("normal_xyz:X", "guide:Green"),
         ("normal_xyz:Z", "guide:Blue"),
-        ("in:Downsample", "half:Value"),
-        ("half:Value", "back:Value#2"),
-        ("guide:Image", "shrink_guide:Image"),
-        ("half:Value", "shrink_guide:X"),
-        ("half:Value", "shrink_guide:Y"),
-        ("shrink:Image", "blur:Image"),
-        ("shrink_guide:Image", "blur:Determinator"),
-        ("in:Blur Size", "blur:Size"),
-        ("blur:Image", "grow:Image"),
-        ("back:Value", "grow:X"),
-        ("back:Value", "grow:Y"),
-        ("grow:Image", "blurred:Vector"),
+        ("guide:Image", "blur:Determinator"),
+        ("in:Downsample", "blur_size:Value"), ("in:Blur Size", "blur_size:Value#2"),
+        ("in:Blur Size", "blur_size:Value#3"),
+        ("blur_size:Value", "blur:Size"),
+        ("blur:Image", "blurred:Vector"),
         ("in:Depth", "near:Value"),
         ("in:Falloff Distance", "near:Value#2"),
         ("blurred:X", "occlusion:Value"),
@@ -846,11 +877,11 @@ def ambient_occlusion() -> GroupSpec:
         ("alpha:Image", "out:Image"),
         ("occlusion:Value", "out:Occlusion"),
     ]
-    params = [s for s in through if s.name not in ("Blue Noise Texture", *CAMERA_INPUTS)]
+    params = [s for s in through if s.name not in ("Blue Noise Texture", "Downsample", *CAMERA_INPUTS)]
     return GroupSpec(
         name="URP Ambient Occlusion",
         tree_type="CompositorNodeTree",
-        version=2,
+        version=3,
         description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
         "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
         "direct light",
@@ -871,8 +902,7 @@ def ambient_occlusion() -> GroupSpec:
                    "Strength)"),
             Socket("Blur Size", "INT", default=4, min=0, max=16,
                    description="Radius in pixels of the depth-guided blur of the occlusion"),
-            Socket("Downsample", "BOOL", default=False,
-                   description="Blur the occlusion at half resolution (Unity: Downsample)"),
+            *(s for s in through if s.name == "Downsample"),
             Socket("Use Engine Occlusion", "BOOL", default=False,
                    description="Take the occlusion from the engine's AO pass instead of computing URP's"),
             *(s for s in through if s.name == "Blue Noise Texture"),
@@ -880,7 +910,7 @@ def ambient_occlusion() -> GroupSpec:
         ],
         outputs=[Socket("Image", "COLOR"), Socket("Occlusion", "FLOAT", description="The occlusion applied, 0..1")],
         frames={"amount": "The occlusion: URP's SSAO, or the engine's AO pass × Intensity × falloff",
-                "blur": "Depth-guided blur (half resolution if asked), nothing beyond Falloff Distance",
+                "blur": "Depth-guided blur (twice as wide if downsampled), nothing beyond Falloff Distance",
                 "light": "Indirect × (1 - occlusion), direct × (1 - strength × occlusion)"},
         nodes=nodes,
         links=links,

@@ -83,8 +83,11 @@ def crease(layers, dark):
     return dark[band].mean(), dark[open_floor].mean()
 
 
-def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, falloff=100.02, blue=None):
-    """The group's occlusion before its blur, worked out in numpy from the same passes (rows bottom first)."""
+def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, falloff=100.02, blue=None,
+              downsample=False):
+    """The group's occlusion before its blur, worked out in numpy from the same passes (rows bottom first).
+    Downsampled, as URP at half resolution: a 2 x 2 block of pixels is one texel, its first pixel's depth, normal
+    and ray, its noise the half-resolution pixel's; the samples read the full-resolution depth."""
     cam = scene.camera.data
     depth = layers["Depth"][::-1].astype(np.float64)
     normal = layers["Normal"][::-1].astype(np.float64)
@@ -95,22 +98,26 @@ def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, fallo
     sx, sy = 0.5 * full * width / fitted, 0.5 * full * height / fitted
     cx, cy = cam.shift_x * full, cam.shift_y * full
     px, py = np.meshgrid(np.arange(width) + 0.0, np.arange(height) + 0.0)
+    k = 2 if downsample else 1
+    qx, qy = px // k, py // k  # the (half-resolution) pixel: its noise
+    bx, by = qx * k, qy * k  # its first full-resolution pixel: its depth, normal and ray
+    depth_b, normal_b = depth[by.astype(int), bx.astype(int)], normal[by.astype(int), bx.astype(int)]
 
     def seen(ix, iy, d):  # the view-space point a texel's depth shows
         m = d * persp + (1 - persp)
         return np.stack([((ix + 0.5) / width * 2 * sx + cx - sx) * m, ((iy + 0.5) / height * 2 * sy + cy - sy) * m,
                          -d], -1)
 
-    origin = seen(px, py, depth)
+    origin = seen(bx, by, depth_b)
     axes = np.array(scene.camera.matrix_world)[:3, :3]
-    n = normal @ (axes / np.linalg.norm(axes, axis=0))
+    n = normal_b @ (axes / np.linalg.norm(axes, axis=0))
     total = np.zeros_like(depth)
     for s in range(samples):
         c = post.sample_constants(s)
-        noise = np.mod(np.mod(px * post.IGN[0] + py * post.IGN[1] + c["ign"], 1) * post.IGN[2], 1)
+        noise = np.mod(np.mod(qx * post.IGN[0] + qy * post.IGN[1] + c["ign"], 1) * post.IGN[2], 1)
         if blue is not None:
             size = post.BLUE_NOISE_SIZE
-            noise = blue[np.mod(py + c["blue"][1], size).astype(int), np.mod(px + c["blue"][0], size).astype(int)]
+            noise = blue[np.mod(qy + c["blue"][1], size).astype(int), np.mod(qx + c["blue"][0], size).astype(int)]
         u = np.mod(noise + c["h0"], 1) * 2 - 1
         theta = 2 * np.pi * (noise + c["h1"])
         r = np.sqrt(np.maximum(1 - u * u, 0))
@@ -122,9 +129,9 @@ def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, fallo
         iy = np.floor(np.clip(point[..., 1] / w / (2 * sy) + (sy - cy) / (2 * sy), 0, 1 - 0.5 / height) * height)
         there = depth[iy.astype(int), ix.astype(int)]
         v = seen(ix, iy, there) - origin
-        a = np.maximum((v * n).sum(-1) - post.SSAO_BETA * depth, 0) / ((v * v).sum(-1) + post.SSAO_EPSILON)
+        a = np.maximum((v * n).sum(-1) - post.SSAO_BETA * depth_b, 0) / ((v * v).sum(-1) + post.SSAO_EPSILON)
         total += a * (np.abs(point[..., 2] + there) < radius)
-    fade = np.clip(1 - depth / falloff, 0, 1)
+    fade = np.clip(1 - depth_b / falloff, 0, 1)
     return np.clip(total * radius * intensity / samples * fade, 0, 1) ** post.SSAO_CONTRAST
 
 
@@ -167,6 +174,30 @@ def test_urp_ssao_darkens_the_crease_not_the_open_floor_as_the_algorithm_says(ss
     expected = reference(layers, scene, post, blue=blue)
     print(f"occlusion vs numpy: max {np.abs(occ - expected).max():.2e}, mean {np.abs(occ - expected).mean():.2e}")
     assert np.abs(occ - expected).max() < 2e-3
+
+
+def test_downsampled_the_occlusion_is_urps_at_half_resolution(ssao, urp):
+    """Downsample: the occlusion of each 2 x 2 block is one half-resolution texel's, as the numpy reference works
+    it out, and the blur reaches twice as far; the crease still darkens and the open floor does not."""
+    import importlib
+
+    post = importlib.import_module(urp.__name__ + ".node_groups.post")
+    full_near, _ = crease(*ssao("cycles", "full"))
+    layers, dark = ssao("cycles", "half", downsample=True)
+    near, far = crease(layers, dark)
+    print(f"\ncycles, downsampled: darkening at the crease {near:.3f} (full resolution {full_near:.3f}), open floor "
+          f"{far:.3f}")
+    assert near > far + 0.04 and far < 0.02
+    scene = bpy.context.scene
+    layers, occ = occlusion_only(scene, "half_occlusion")
+    half, full = reference(layers, scene, post, downsample=True), reference(layers, scene, post)
+    h, w = occ.shape[0] // 2 * 2, occ.shape[1] // 2 * 2
+    spread = np.ptp(occ[:h, :w].reshape(h // 2, 2, w // 2, 2), axis=(1, 3))
+    print(f"occlusion vs numpy at half resolution: max {np.abs(occ - half).max():.2e}; largest spread in a "
+          f"2 x 2 block {spread.max():.2e}; vs full resolution: max {np.abs(occ - full).max():.3f}")
+    assert np.abs(occ - half).max() < 2e-3
+    assert spread.max() < 1e-5  # one texel per block
+    assert np.abs(occ - full).max() > 0.05  # not the full-resolution occlusion
 
 
 def test_both_engines_give_the_same_urp_ssao(ssao):
