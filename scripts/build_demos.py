@@ -319,9 +319,9 @@ def main(argv=None) -> int:
     if args.gallery:
         print(f"gallery: {len(table)} pictures in {args.gallery}, "
               f"{sum(row[5] for row in table) / 1024:.0f} KB in all")
-    print(f"memory: {processes} Blender process{'es' if processes != 1 else ''} one after another, the largest "
-          f"{largest:.0f} MB at its peak" + (f"; the largest simulation process {simulation:.0f} MB" if simulation
-                                               else ""))
+    print((f"memory: {processes} Blender processes one after another, the largest {largest:.0f} MB at its peak"
+           if processes != 1 else f"memory: 1 Blender process, {largest:.0f} MB at its peak")
+          + (f"; the largest simulation process {simulation:.0f} MB" if simulation else ""))
     print(f"done in {time.perf_counter() - began:.0f} s")
     if failed:
         print(f"build_demos.py: error: no demo from {', '.join(failed)} (see above)", file=sys.stderr)

@@ -197,12 +197,13 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     print(f"mean change hiding the global volume {without_global:.5f}, hiding the local one {without_local:.5f}")
     assert without_global < 0.02 * without_local
     baked = fixed
-    # Switching as the CLI does (--set scenario=night): applying again, no bake.
-    applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT"}))
+    # Switching as the CLI does (--set scenario=night, and the demo's own biases): applying again, no bake.
+    demo = {k: getattr(local[0].data, k) for k in ("normal_bias", "view_bias")}
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "NIGHT", **demo}))
     night = helpers.render(scene, "eevee", samples=2, name="probe_room_night")[..., :3]
     print(f"night against day: mean difference {np.abs(night - baked).mean():.4f}")
     assert np.abs(night - baked).mean() > 0.02
-    applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY"}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"scenario": "DAY", **demo}))
     assert np.array_equal(helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_day")[..., :3], baked)
 
 

@@ -343,7 +343,11 @@ def _demo(scene, params):
     lamp.location = (1.5, 1.5, 2.5)
     lamp[SCENARIO_KEY] = "NIGHT"
     scene.collection.objects.link(lamp)
-    params = {**params, "fit": "SCENE"}
+    # The chapter's run-time fix as well (its Adaptive Probe Volume Options override): Normal Bias pushes the
+    # sampling point away from the walls, View Bias towards the camera, keeping it on the camera's side of a wall.
+    # In this room they take the bright lines off the joins (pixels 0.1 brighter than Cycles: 0.47 % -> 0.03 %;
+    # GI error 0.0269 -> 0.0256 at 160 x 90) where EEVEE's defaults (0.3, 0) sample a wall's probes.
+    params = {**params, "fit": "SCENE", "normal_bias": 0.6, "view_bias": 0.5}
     applying.apply_recipe(PROBE_VOLUME, scene, [], params)
     # Against the coarse global probes outside the walls leaking in: a 1 m volume around the room.
     add_local(scene, list(room.objects), {**params, "local_spacing": "1M"})
@@ -356,5 +360,6 @@ def _demo(scene, params):
 HOOKS = {
     PROBE_VOLUME.id: kinds.scene(PROBE_VOLUME, apply=_apply, clear=_clear, build_demo=_demo, bake=_bake,
                                  views=_views, bake_states=_bake_states,
-                                 demo_fixed=("fit", "local_spacing")),  # the demo fits the scene, its room at 1 m
+                                 # the demo fits the scene, its room at 1 m, with the chapter's biases
+                                 demo_fixed=("fit", "local_spacing", "normal_bias", "view_bias")),
 }
