@@ -353,9 +353,12 @@ def _vmath(op, label="", frame="", **inputs):
     return Node("ShaderNodeVectorMath", label=label, frame=frame, props={"operation": op}, inputs=inputs)
 
 
-def _mix_of(data_type, label="", frame=""):
-    """A Mix node of FLOAT or VECTOR values (uniform factor): A where the factor is 0, B where it is 1."""
-    return Node("ShaderNodeMix", label=label, frame=frame, props={"data_type": data_type})
+# What each pixel of URP's SSAO reads at full resolution, or with Downsample from its 2 x 2 block's first texel: a
+# Mix node each (name, label, Float or Vector, the full-resolution source, the block's), factor = Downsample.
+BLOCK_CHOICES = (("depth", "Depth", "Float", "in:Depth", "block_zr:Red"),
+                 ("world_normal", "Normal", "Vector", "in:Normal", "block_nv:Vector"),
+                 ("uv", "0..1 coordinate", "Vector", "coords:Normalized", "block_uv:Vector"),
+                 ("pixel", "Pixel (noise)", "Vector", "coords:Pixel", "block_i:Vector"))
 
 
 def _xyz(label="", frame="", **inputs):
@@ -617,10 +620,8 @@ def screen_space_ao() -> GroupSpec:
         "block_n": Node("CompositorNodeMapUV", label="Normal there", frame="block", inputs={"Interpolation": "Nearest"}),
         "block_nc": Node("CompositorNodeSeparateColor", frame="block", hide_unused=True),
         "block_nv": _xyz("", "block"),
-        "depth": _mix_of("FLOAT", "Depth", "block"),
-        "world_normal": _mix_of("VECTOR", "Normal", "block"),
-        "uv": _mix_of("VECTOR", "0..1 coordinate", "block"),
-        "pixel": _mix_of("VECTOR", "Pixel (noise)", "block"),
+        **{name: Node("ShaderNodeMix", label=label, frame="block", props={"data_type": kind.upper()})
+           for name, label, kind, _full, _block in BLOCK_CHOICES},
         # The sum and what URP does to it.
         "norm": math_node("DIVIDE", "Radius × Intensity / N", "result"),
         "ri": math_node("MULTIPLY", "Radius × Intensity", "result"),
@@ -675,12 +676,9 @@ def screen_space_ao() -> GroupSpec:
         ("in:Depth", "block_z:Image"), ("block_read:Vector", "block_z:UV"), ("block_z:Image", "block_zr:Image"),
         ("in:Normal", "block_n:Image"), ("block_read:Vector", "block_n:UV"), ("block_n:Image", "block_nc:Image"),
         ("block_nc:Red", "block_nv:X"), ("block_nc:Green", "block_nv:Y"), ("block_nc:Blue", "block_nv:Z"),
-        ("in:Downsample", "depth:Factor_Float"), ("in:Depth", "depth:A_Float"), ("block_zr:Red", "depth:B_Float"),
-        ("in:Downsample", "world_normal:Factor_Float"), ("in:Normal", "world_normal:A_Vector"),
-        ("block_nv:Vector", "world_normal:B_Vector"),
-        ("in:Downsample", "uv:Factor_Float"), ("coords:Normalized", "uv:A_Vector"),
-        ("block_uv:Vector", "uv:B_Vector"),
-        ("in:Downsample", "pixel:Factor_Float"), ("coords:Pixel", "pixel:A_Vector"), ("block_i:Vector", "pixel:B_Vector"),
+        *((source, f"{name}:{socket}_{kind}" if socket != "Factor" else f"{name}:Factor_Float")
+          for name, _label, kind, full, block in BLOCK_CHOICES
+          for socket, source in (("Factor", "in:Downsample"), ("A", full), ("B", block))),
         ("uv:Result_Vector", "ray:Vector"), ("two_s:Vector", "ray:Vector#2"), ("ray_o:Vector", "ray:Vector#3"),
         ("depth:Result_Float", "m:Value"), ("persp:Value", "m:Value#2"), ("in:Orthographic", "m:Value#3"),
         ("m:Value", "scale_o:X"), ("m:Value", "scale_o:Y"), ("depth:Result_Float", "scale_o:Z"),
