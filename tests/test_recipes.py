@@ -68,13 +68,27 @@ class Demos:
                                    stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, text=True)
         self.pending = process, log, []
 
+    def hand_over(self, recipe_id):
+        """Give the process a saved demo to render. One that has died takes nothing (its output and exit status
+        fail that demo's test when it is finished), and the builds go on."""
+        process, _log, batch = self.pending
+        batch.append(recipe_id)
+        try:
+            process.stdin.write(f"{self.blends[recipe_id]}={','.join(self.engines[recipe_id])}\n")
+            process.stdin.flush()
+        except (BrokenPipeError, OSError):
+            pass
+
     def finish(self):
         """Wait for the process to render what it was handed; its result becomes those recipes' run."""
         if self.pending is None:
             return
         process, log, batch = self.pending
         self.pending = None
-        process.stdin.close()
+        try:
+            process.stdin.close()
+        except (BrokenPipeError, OSError):
+            pass
         try:
             returncode = process.wait(timeout=1200)
         except subprocess.TimeoutExpired:
@@ -108,9 +122,7 @@ class Demos:
         blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's backup
         self.blends[recipe.id] = blend
         if self.pending is not None:
-            self.pending[0].stdin.write(f"{blend}={','.join(engines)}\n")
-            self.pending[0].stdin.flush()
-            self.pending[2].append(recipe.id)
+            self.hand_over(recipe.id)
         for engine in engines:
             scene.render.engine = helpers.ENGINES[engine]
             scene.render.filepath = str(self.out / f"{recipe.id}_{engine}.png")
@@ -135,8 +147,7 @@ class Demos:
         if recipe_id not in self.runs:
             self.start()
             for i in [i for i in self.blends if i not in self.runs]:
-                self.pending[0].stdin.write(f"{self.blends[i]}={','.join(self.engines[i])}\n")
-                self.pending[2].append(i)
+                self.hand_over(i)
             self.finish()
         return self.runs[recipe_id], self.out / f"reopened_{recipe_id}_{engine}.png"
 
