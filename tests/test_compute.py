@@ -269,14 +269,20 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying,
             scene.render.image_settings.color_depth = "32"
             blend = tmp_path / f"{recipe_id}.blend"
             bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-            process.stdin.write(f"{blend}=cycles,eevee\n")
-            process.stdin.flush()
+            try:
+                process.stdin.write(f"{blend}=cycles,eevee\n")
+                process.stdin.flush()
+            except (BrokenPipeError, OSError):  # it died: its output fails the test below
+                pass
             for engine in ("cycles", "eevee"):
                 image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
                 assert np.abs(image[..., :3] - 0.5).max() > 0.3, (recipe_id, engine)  # the system shows on grey
                 before[recipe_id, engine] = image
     finally:
-        process.stdin.close()
+        try:
+            process.stdin.close()
+        except (BrokenPipeError, OSError):  # it died: its output says why, below
+            pass
         returncode = process.wait(timeout=600)
         log.seek(0)
         output = log.read()
