@@ -13,13 +13,9 @@ def peak_mb() -> float | None:
     the parent's peak over fork and exec (Linux keeps the old memory map's high-water mark), so a simulation
     process Blender starts reported Blender's own peak, 3.7 GB from its first frame in the gallery, where it held
     about 160 MB. Elsewhere getrusage's ru_maxrss (bytes on macOS)."""
-    try:
-        with open("/proc/self/status", encoding="ascii") as status:
-            for line in status:
-                if line.startswith("VmHWM:"):
-                    return int(line.split()[1]) / 2**10  # kB
-    except OSError:
-        pass
+    peak = _status_mb("VmHWM")
+    if peak is not None:
+        return peak
     try:
         import resource
     except ImportError:
@@ -30,11 +26,16 @@ def peak_mb() -> float | None:
 
 def resident_mb() -> float | None:
     """This process's resident memory now in MB: /proc/self/status's VmRSS on Linux (None elsewhere)."""
+    return _status_mb("VmRSS")
+
+
+def _status_mb(field: str) -> float | None:
+    """A field of /proc/self/status (given there in kB) in MB; None where there is no such file (not Linux)."""
     try:
         with open("/proc/self/status", encoding="ascii") as status:
             for line in status:
-                if line.startswith("VmRSS:"):
-                    return int(line.split()[1]) / 2**10  # kB
+                if line.startswith(field + ":"):
+                    return int(line.split()[1]) / 2**10
     except OSError:
         pass
     return None
