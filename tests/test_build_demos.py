@@ -83,6 +83,11 @@ def test_gallery_picture_is_the_engines_side_by_side(tmp_path):
     (["--gallery-size", "640"], "--gallery-size must be WxH"),
     (["--resolution=-1x5"], "--resolution must be WxH"),
     (["--columns", "0"], "--columns must be at least 1"),
+    (["--process-memory", "0"], "--process-memory must be at least 1"),
+    (["--process-memory", "-5"], "--process-memory must be at least 1"),
+    (["--process-memory", "nan"], "invalid int value"),
+    (["--process-memory", "inf"], "invalid int value"),
+    (["--process-memory", "1.5"], "invalid int value"),
     (["--columns", "two"], "invalid int value"),
     (["--recipes", "nope"], "unknown recipe 'nope'"),
 ])
