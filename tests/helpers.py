@@ -209,3 +209,43 @@ def write_exr(path, rgb):
     out.open(str(path), oiio.ImageSpec(width, height, 4, oiio.FLOAT))
     out.write_image(rgba)
     out.close()
+
+
+class Reopener:
+    """tests/render_saved_file.py in a fresh process without the add-on, taking saved files as they are handed
+    over (``add``), so it renders one while the test builds the next. ``finish`` waits for it and returns its
+    CompletedProcess (output in stdout). A process that has died takes nothing more; its output and exit status
+    tell the test why."""
+
+    def __init__(self, out_dir, timeout=1200):
+        import subprocess
+
+        self.timeout = timeout
+        self.log = tempfile.TemporaryFile("w+", encoding="utf-8")
+        self.process = subprocess.Popen(
+            [sys.executable, str(pathlib.Path(__file__).with_name("render_saved_file.py")), str(out_dir), "-"],
+            stdin=subprocess.PIPE, stdout=self.log, stderr=subprocess.STDOUT, text=True)
+
+    def add(self, blend, engines):
+        try:
+            self.process.stdin.write(f"{blend}={','.join(engines)}\n")
+            self.process.stdin.flush()
+        except (BrokenPipeError, OSError):
+            pass
+
+    def finish(self):
+        import subprocess
+
+        try:
+            self.process.stdin.close()
+        except (BrokenPipeError, OSError):
+            pass
+        try:
+            returncode = self.process.wait(timeout=self.timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            returncode = self.process.wait()
+        self.log.seek(0)
+        output = self.log.read()
+        self.log.close()
+        return subprocess.CompletedProcess(self.process.args, returncode, output, "")

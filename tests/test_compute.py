@@ -8,7 +8,6 @@ import importlib.util
 import math
 import os
 import re
-import subprocess
 import sys
 import tempfile
 
@@ -17,7 +16,6 @@ import numpy as np
 import pytest
 
 import helpers
-from conftest import ROOT
 
 
 @pytest.fixture
@@ -242,9 +240,7 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying,
     add-on installed (one process for the three files, each handed to it when saved: it renders one system while
     this process bakes the next)."""
     before = {}
-    log = open(tmp_path / "reopened.log", "w+", encoding="utf-8")
-    process = subprocess.Popen([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(tmp_path), "-"],
-                               stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, text=True)
+    reopener = helpers.Reopener(tmp_path, timeout=600)
     try:
         for recipe_id, values, height in SAVED:
             bpy.ops.wm.read_homefile(use_empty=True)
@@ -269,25 +265,14 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying,
             scene.render.image_settings.color_depth = "32"
             blend = tmp_path / f"{recipe_id}.blend"
             bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-            try:
-                process.stdin.write(f"{blend}=cycles,eevee\n")
-                process.stdin.flush()
-            except (BrokenPipeError, OSError):  # it died: its output fails the test below
-                pass
+            reopener.add(blend, ("cycles", "eevee"))
             for engine in ("cycles", "eevee"):
                 image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
                 assert np.abs(image[..., :3] - 0.5).max() > 0.3, (recipe_id, engine)  # the system shows on grey
                 before[recipe_id, engine] = image
     finally:
-        try:
-            process.stdin.close()
-        except (BrokenPipeError, OSError):  # it died: its output says why, below
-            pass
-        returncode = process.wait(timeout=600)
-        log.seek(0)
-        output = log.read()
-        log.close()
-    assert returncode == 0, output[-2000:]
+        run = reopener.finish()
+    assert run.returncode == 0, run.stdout[-2000:]
     for (recipe_id, engine), image in before.items():
         after = helpers.read(tmp_path / f"reopened_{recipe_id}_{engine}.exr")
         assert np.abs(after - image).max() < 1e-5, (recipe_id, engine)

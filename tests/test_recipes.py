@@ -23,8 +23,6 @@ current release's does not match, and removes one that is no longer needed.
 
 import os
 import pathlib
-import subprocess
-import sys
 
 import bpy
 import numpy as np
@@ -33,7 +31,7 @@ import pytest
 
 import build_demos
 import helpers
-from conftest import RECIPE_ENGINES, RECIPE_IDS, ROOT
+from conftest import RECIPE_ENGINES, RECIPE_IDS
 
 REFERENCE = pathlib.Path(__file__).parent / "reference"
 REFERENCE_VERSION = "5.3"  # the release the shared references are rendered on (the README's test platform)
@@ -59,45 +57,25 @@ class Demos:
         self.blends = {}  # recipe id -> saved .blend
         self.runs = {}  # recipe id -> the add-on-free process that re-rendered its saved file
         self.engines = {}  # recipe id -> the engines its tests ask for
-        self.pending = None  # (process, its log, recipe ids handed to it) while it takes files
+        self.pending = None  # (helpers.Reopener, recipe ids handed to it) while it takes files
 
     def start(self):
         """Start the add-on-free process that re-renders each saved file handed to it."""
-        log = open(self.out / f"reopened{len(self.runs)}.log", "w+", encoding="utf-8")
-        process = subprocess.Popen([sys.executable, str(ROOT / "tests" / "render_saved_file.py"), str(self.out), "-"],
-                                   stdin=subprocess.PIPE, stdout=log, stderr=subprocess.STDOUT, text=True)
-        self.pending = process, log, []
+        self.pending = helpers.Reopener(self.out), []
 
     def hand_over(self, recipe_id):
-        """Give the process a saved demo to render. One that has died takes nothing (its output and exit status
-        fail that demo's test when it is finished), and the builds go on."""
-        process, _log, batch = self.pending
+        """Give the process a saved demo to render (one that has died fails that demo's test when finished)."""
+        reopener, batch = self.pending
         batch.append(recipe_id)
-        try:
-            process.stdin.write(f"{self.blends[recipe_id]}={','.join(self.engines[recipe_id])}\n")
-            process.stdin.flush()
-        except (BrokenPipeError, OSError):
-            pass
+        reopener.add(self.blends[recipe_id], self.engines[recipe_id])
 
     def finish(self):
         """Wait for the process to render what it was handed; its result becomes those recipes' run."""
         if self.pending is None:
             return
-        process, log, batch = self.pending
+        reopener, batch = self.pending
         self.pending = None
-        try:
-            process.stdin.close()
-        except (BrokenPipeError, OSError):
-            pass
-        try:
-            returncode = process.wait(timeout=1200)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            returncode = process.wait()
-        log.seek(0)
-        run = subprocess.CompletedProcess(process.args, returncode, log.read(), "")
-        log.close()
-        self.runs.update(dict.fromkeys(batch, run))
+        self.runs.update(dict.fromkeys(batch, reopener.finish()))
 
     def build(self, recipe_id):
         if recipe_id in self.blends:
