@@ -277,6 +277,8 @@ class Recipe:
     description: str
     engines: tuple[str, ...]  # keys of ENGINES
     _: KW_ONLY
+    # The Blender technique in one line of at most 120 characters: the README's recipe table (scripts/docs.py).
+    technique: str = ""
     # The module under addon/impl doing the recipe's work in Blender (its HOOKS[id]), imported when first needed;
     # a script's own recipe (a test, a studio's one-off) may give its Hooks here instead.
     impl: str | Hooks = field(compare=False)
@@ -396,6 +398,7 @@ class Recipe:
             "title": self.title,
             "chapter": self.chapter,
             "description": self.description,
+            "technique": self.technique,
             "engines": list(self.engines),
             "target": self.target.lower(),
             "parameters": [p.describe() for p in self.params],

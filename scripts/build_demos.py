@@ -11,11 +11,12 @@ renders/ and demo_blend/ stay out of git; docs/gallery/ is committed (JPEG quali
 Each demo's .blend is saved before its demo is built, so a simulation's bake goes into demo_blend/urp_bake/ next
 to it instead of into the file. This process only starts Blender processes (this script again, one after another)
 and makes the contact sheet: a process builds demos until it holds --process-memory MB, then a fresh one takes the
-next, so the gallery's memory is one demo's and not what twenty left behind; a demo that crashes its process is
+next, so the gallery's memory is one demo's and not what all of them left behind; a demo that crashes its process is
 reported and the others are still built (the exit status is then 1). The log gives each demo's build and render
 times, the process's memory (its peak so far and what it holds after the demo) and the largest simulation
 process's peak, what the picture checks found (flat, clipped, cut by the frame) and the EEVEE/Cycles difference,
-and ends with a table of them and the largest process's peak.
+and ends with a table of them and the largest process's peak. With a gallery, it then rewrites the README's
+generated blocks (scripts/docs.py).
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from importlib import import_module
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
+import docs  # noqa: E402
 
 LABEL_HEIGHT = 28  # the contact sheet's label strip under each tile
 BACKGROUND = (0.08, 0.08, 0.09)
@@ -319,6 +321,8 @@ def main(argv=None) -> int:
     if args.gallery:
         print(f"gallery: {len(table)} pictures in {args.gallery}, "
               f"{sum(row[5] for row in table) / 1024:.0f} KB in all")
+        for line in docs.update(registry=registry):  # the README's gallery and tables, from the registry
+            print(f"docs: {line}")
     print((f"memory: {processes} Blender processes one after another, the largest {largest:.0f} MB at its peak"
            if processes != 1 else f"memory: 1 Blender process, {largest:.0f} MB at its peak")
           + (f"; the largest simulation process {simulation:.0f} MB" if simulation else ""))

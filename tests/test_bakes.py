@@ -1,4 +1,4 @@
-"""Bakes as a user gets them (issue 17): Bake bakes what was applied (a script's or the redo panel's values, not
+"""Bakes as a user gets them: Bake bakes what was applied (a script's or the redo panel's values, not
 the sidebar's), the sidebar says what was applied, a bake's estimate is the bytes it writes, a bake over the
 Bake Limit or past the frames a bake holds is refused before anything is made, and staging left by a killed
 bake is removed by the next one."""

@@ -1,4 +1,4 @@
-"""Bad input for every recipe and every parameter type, refused before any change (issue 17, item 12).
+"""Bad input for every recipe and every parameter type, refused before any change.
 
 The cases come from the registry (tests/hostile_cases.py): for each parameter of each recipe, values of its
 type that must be refused: NaN, inf, huge, just past a limit, empty, the wrong type, control characters, too

@@ -1,4 +1,4 @@
-"""The LUT parsers under seeded mutation loops (issue 17, item 5): .cube headers and tables, the number check of
+"""The LUT parsers under seeded mutation loops: .cube headers and tables, the number check of
 the other text formats OpenColorIO reads, and strip images (texels set to NaN, inf or huge values; damaged bytes).
 Every mutant must be read as a finite table or refused with one line naming the file (and the line, or the pixel),
 with no other exception type escaping and no image left behind, quickly. The counts are printed (pytest -s)."""
@@ -123,7 +123,7 @@ def test_mutated_cube_files_pass_the_checker_only_with_finite_32_bit_numbers(lut
     ("LUT_3D_INPUT_RANGE", ["1 1", "1 0", "0 inf", "nan 1", "0", "0 1e39"]),
 ])
 def test_each_hostile_cube_header_is_refused_naming_its_line(lutmod, recipe_module, tmp_path, keyword, values):
-    """The header values of issue 17 (LUT_3D_SIZE inf/nan/huge, empty or inverted domains, beyond float32), each
+    """The hostile header values (LUT_3D_SIZE inf/nan/huge, empty or inverted domains, beyond float32), each
     refused naming the line through the recipe's reader, with no image made."""
     rows = "".join("0 0 0\n" for _ in range(8))
     images = len(bpy.data.images)

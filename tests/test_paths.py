@@ -1,4 +1,4 @@
-"""Files a recipe writes are paths, checked before anything is written or changed (issue 17, items 3, 4 and 6):
+"""Files a recipe writes are paths, checked before anything is written or changed:
 the terrain's ``export`` parameter, Export Heightmap and Export LUT share one rule (addon/paths.py): ``//`` is the
 saved .blend's folder, the folder must exist and take files, the target is no folder, its extension is checked, it
 is never the open .blend file (as resolved paths: links, other extensions), and an OSError (a full disk,

@@ -4,8 +4,8 @@ Its pictures pass the gallery's checks (scripts/build_demos.py: neither flat nor
 whole inside the frame) and its EEVEE and Cycles pictures agree, block by block (where an engine cannot,
 build_demos.DIFFER says why and bounds the difference).
 
-A new recipe gets these tests without editing this file. Budget: about 15 s per recipe on 2 cores (one 128 x 72
-render per engine here, one in the add-on-free process, a group build), so twenty recipes stay near 5 minutes.
+A new recipe gets these tests without editing this file. Each costs one 128 x 72 render per engine here, one in
+the add-on-free process and a group build (docs/performance.md has the suite's times).
 Only the demos the selected tests need are built: `-k toon_simple` builds, renders and re-renders toon_simple's
 alone (`-k toon_simple-cycles` one engine of it).
 

@@ -22,6 +22,8 @@ CLOUD = register_recipe(
         "sample × Density Scale / Step Size; stage 3 lit by the sun with Light Absorb, a Darkness Threshold in "
         "Shadow Color and Transmittance (Unity: the Raymarchv1/v2/v3 Shader Graphs)",
         ("eevee", "cycles"),
+        technique=("Volume group URP Cloud: the chapter's density per unit of length, "
+                   "marched by the engine at Step Size"),
         impl="cloud",
         specs=(specs.cloud,),
         extra_params=(

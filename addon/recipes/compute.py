@@ -72,6 +72,8 @@ PARTICLES = register_recipe(
         "by life; simulated and baked into the file, drawn as points (Unity: the ParticleFun compute shader and "
         "RenderPrimitives)",
         ("eevee", "cycles"),
+        technique=("ParticleFun's kernel (numba or numpy) baked in Blender's bake format, "
+                   "drawn as points coloured by life"),
         impl="compute",
         specs=(specs.particles, specs.particle_color),
         skip=("Material",),
@@ -97,6 +99,7 @@ FLOCKING = register_recipe(
         "baked into the file, drawn as instances of a bird mesh facing their heading (Unity: the "
         "InstancedFlocking compute shader and RenderMeshIndirect)",
         ("eevee", "cycles"),
+        technique="The boid kernel on a neighbour grid, baked, drawn as bird instances turned to their heading",
         impl="compute",
         specs=(specs.boids,),
         skip=("Bird",),
@@ -121,6 +124,7 @@ SKINNED = register_recipe(
         "own frame, which it moves through faster the faster it flies (Unity: SkinnedFlocking and its "
         "vertexAnimation buffer)",
         ("eevee", "cycles"),
+        technique="The flock with the bird's wing flap baked into poses; each boid's vertices take its frame's pose",
         impl="compute",
         specs=(specs.skinned_boids,),
         skip=("Bird", "Poses"),

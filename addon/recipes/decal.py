@@ -33,6 +33,8 @@ DECAL = register_recipe(
         "A box projector (local -Z) mixing an image into the Base Color of every material its box reaches, with "
         "opacity, draw distance and angle fades; click surfaces to add more (Unity: URP Decal Projector, AddDecal)",
         ("eevee", "cycles"),
+        technique=("A projector box; its receivers' Principled materials mix group URP Decal "
+                   "Projection into Base Color and Normal"),
         impl="decal",
         tools="decal_tools",
         specs=(specs.decal_projection,),

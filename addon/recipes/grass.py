@@ -29,6 +29,8 @@ GRASS = register_recipe(
         "instanced (never realised), leaning in a noise wind that moves tips and not bases (Unity: the grass "
         "field drawn with RenderMeshPrimitives and the Grass Wave subgraph)",
         ("eevee", "cycles"),
+        technique=("Geometry-nodes modifier URP Grass: jittered blade instances on any mesh, "
+                   "a density mask, camera culling, wind"),
         impl="grass",
         specs=(specs.grass_field,),
         skip=("Blade", "Camera"),

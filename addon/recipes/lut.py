@@ -28,6 +28,8 @@ LUT_GRADING = register_recipe(
         "The image in display space looked up in a LUT strip (blue picks the block, red along x, green along y), "
         "trilinear, mixed by Contribution (Unity: Volume > Color Lookup with a graded NeutralLUT.png)",
         ("eevee", "cycles"),
+        technique=("Compositor group URP Color Lookup: a Unity strip or any LUT file "
+                   "OpenColorIO reads, trilinear on display values"),
         impl="lut",
         tools="lut_tools",
         specs=(specs.color_lookup,),

@@ -20,6 +20,8 @@ NOISE = register_recipe(
         "Gradient (Perlin), Simple (value) and Voronoi (Worley) noise and fBm as shader groups with frequency, "
         "amplitude, octaves and lacunarity, shown as emission (Unity: Gradient Noise, Simple Noise, Voronoi)",
         ("eevee", "cycles"),
+        technique=("Shader groups for Gradient, Simple (value), Voronoi and fBm noise "
+                   "with Frequency, Amplitude, Octaves"),
         impl="noise_gallery",
         specs=(specs.gradient_noise, specs.simple_noise, specs.voronoi_noise, specs.fbm_noise),
         skip=("Vector",),

@@ -73,6 +73,8 @@ PROBE_VOLUME = register_recipe(
         "APV fixes on EEVEE's settings, Day and Night scenarios baked side by side (Unity: Adaptive Probe "
         "Volumes with Lighting Scenarios)",
         ("eevee", "cycles"),
+        technique=("EEVEE light probe volumes fitted to the scene, local volumes in a "
+                   "room's walls, a baked set per scenario"),
         impl="probe_volume",
         tools="probe_volume_tools",
         extra_params=(

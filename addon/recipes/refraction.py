@@ -18,6 +18,7 @@ REFRACTION = register_recipe(
         "What lies behind, bent by IOR and a normal map at Normal Strength, lerped to a tint by Opacity "
         "(Unity: Scene Color at a Refract-offset screen UV, lerp to Color); EEVEE raytraced, Cycles traced",
         ("eevee", "cycles"),
+        technique="Shader group URP Refraction: a Refraction BSDF bent by a normal map, traced in both engines",
         impl="refraction",
         specs=(specs.refraction,),
         skip=("Normal Map",),

@@ -22,6 +22,8 @@ OUTLINE_SOBEL = register_recipe(
         "differences stepped at their thresholds, added, saturated and lerped to the outline colour "
         "(Unity: the Outline full-screen Shader Graph)",
         ("eevee", "cycles"),
+        technique=("Compositor group URP Sobel Outline on the Normal pass and the image, "
+                   "sampled ± Thickness pixels with Map UV"),
         impl="sobel",
         specs=(specs.sobel_outline,),
         skip=("Image",),

@@ -46,6 +46,8 @@ SSAO = register_recipe(
         "Distance, blurred with depth and normals as the guide, darkening indirect light fully and direct light "
         "by Direct Lighting Strength (Unity: Screen Space Ambient Occlusion renderer feature)",
         ("eevee", "cycles"),
+        technique=("Compositor group URP Ambient Occlusion: URP's SSAO from the Depth and "
+                   "Normal passes, alike in both engines"),
         impl="ssao",
         specs=(specs.ambient_occlusion,),
         skip=SET_BY_APPLY,

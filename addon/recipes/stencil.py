@@ -41,6 +41,8 @@ STENCIL_XRAY = register_recipe(
         "objects and a Cryptomatte mask of the lens, mixed by Compare (Unity: Render Objects Mask and "
         "SeeThrough with stencil reference 1, Compare Not Equal / Equal)",
         ("eevee", "cycles"),
+        technique=("Two more view layers (one without the see-through collection, a Cryptomatte "
+                   "mask of the lens) mixed in the compositor"),
         impl="stencil",
         specs=(specs.stencil,),
         skip=INPUTS,

@@ -25,6 +25,8 @@ TERRAIN = register_recipe(
         "optional fBm octaves, live on every change; heightmaps export as 16-bit PNG or Unity RAW (Unity: the "
         "ProceduralHeight script on a Terrain)",
         ("eevee", "cycles"),
+        technique=("Geometry-nodes modifier URP Terrain: a grid raised by Blender's Perlin "
+                   "noise at the script's coordinates"),
         impl="terrain",
         tools="terrain_tools",
         specs=(specs.perlin_terrain,),

@@ -21,6 +21,7 @@ TOON_SIMPLE = register_recipe(
         "Lambert term of the main light remapped from [-1, 1] to [1, 0] and rounded to Shades steps, "
         "times the base colour or texture (Unity: Main Light Direction, Dot Product, Remap, Round)",
         ("eevee", "cycles"),
+        technique="Shader group URP Toon Simple on an Emission shader, lit by the strongest sun through drivers",
         impl="toon",
         specs=(specs.toon_simple,),
         skip=("Base Color",),
@@ -35,6 +36,8 @@ TOON_RAMP = register_recipe(
         "Base colour × main light colour × a stepped three-band ramp of shadow × clamp(N·L); "
         "cast shadows fall in the darkest band (Unity: Main Light subgraph + Sample Gradient)",
         ("eevee", "cycles"),
+        technique=("Shader group URP Toon Ramp: Shader to RGB in EEVEE, a Toon BSDF per band "
+                   "in Cycles; shadows in the darkest band"),
         impl="toon",
         specs=(specs.toon_ramp,),
         skip=("Base Color", "Light Color"),
@@ -50,6 +53,8 @@ OUTLINE_HULL = register_recipe(
         "A shell pushed out along the vertex normals by Thickness, drawn back faces only in the outline "
         "colour (Unity: VertexOutline second material, Render Face Back); the mesh data is left untouched",
         ("eevee", "cycles"),
+        technique=("Geometry-nodes modifier URP Outline: a flipped shell pushed out along "
+                   "the normals, seen by camera rays only"),
         impl="toon",
         specs=(specs.outline_hull, specs.outline_surface),
     )

@@ -38,6 +38,8 @@ WATER = register_recipe(
         "normal maps scrolling at Wave Speed and -Wave Speed / 2, faded towards the shore; swell from scrolling "
         "noise (Unity: the Water Shader Graph with DepthFade and TextureMovement)",
         ("eevee", "cycles"),
+        technique=("Geometry-nodes URP Water Surface (depth to the bed, moving UVs, swell) "
+                   "read by the shader group URP Water"),
         impl="water",
         specs=(specs.water_surface, specs.water),
         param_groups=2,

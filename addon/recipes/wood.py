@@ -33,6 +33,8 @@ WOOD = register_recipe(
         "Rings from UV: frac(V × Frequency + noise × NoiseScale), contrasted and raised to PatternIntensity, "
         "added to U and lerped between two colours (Unity: the 17-step stylised wood Shader Graph)",
         ("eevee", "cycles"),
+        technique=("Shader group URP Wood Stylised: the chapter's 17-step graph node for "
+                   "node, Perlin noise for Gradient Noise"),
         impl="wood",
         specs=(specs.wood_stylised,),
         extra_params=(
@@ -51,6 +53,7 @@ WOOD_REALISTIC = register_recipe(
         "grain pick between the grain, wood and light colours, then a 0.4545 gamma (Unity: the wood_float "
         "custom function in a Shader Graph)",
         ("eevee", "cycles"),
+        technique="Shader group URP Wood Realistic: the chapter's wood function on Noise, Wave and Map Range nodes",
         impl="wood",
         specs=(specs.wood_realistic,),
     )

@@ -1,5 +1,5 @@
-"""The README's "Adding a recipe" example builds and renders as written: its three files and its import line go
-into a copy of the package, and the copy's registry, builder and demo do the rest."""
+"""The worked example of docs/adding-a-recipe.md builds and renders as written: its three files and its import line
+go into a copy of the package, and the copy's registry, builder and demo do the rest."""
 
 from __future__ import annotations
 
@@ -16,16 +16,16 @@ import pytest
 import helpers
 from conftest import ROOT
 
-SECTION = "## Adding a recipe, end to end"
+PAGE = ROOT / "docs" / "adding-a-recipe.md"
+CHECKLIST = "\n## The checklist of a finished recipe"
 MODULE_LINE = re.compile(r'`"(\w+)"`, at the end of `MODULES` in\s+`addon/recipes/__init__.py`')
 
 
 def _example() -> tuple[dict[str, str], str]:
     """{path: code} of the section's Python blocks that start with their file's path, and the module name the
     section says to add to ``MODULES``."""
-    text = (ROOT / "README.md").read_text()
-    section = text[text.index(SECTION):]
-    section = section[:section.index("\n## ", len(SECTION))]
+    text = PAGE.read_text()
+    section = text[:text.index(CHECKLIST)]
     blocks = {}
     for block in re.findall(r"```python\n(.*?)```", section, re.S):
         code = "\n".join(line[3:] if line.startswith("   ") else line for line in block.splitlines())
@@ -33,16 +33,16 @@ def _example() -> tuple[dict[str, str], str]:
         if first.startswith("# ") and first.endswith(".py"):
             blocks[first[2:]] = code + "\n"
     match = MODULE_LINE.search(section)
-    assert match, "the README no longer says which name a new recipe adds to MODULES"
+    assert match, "docs/adding-a-recipe.md no longer says which name a new recipe adds to MODULES"
     return blocks, match.group(1)
 
 
 @pytest.fixture(scope="module")
 def example(tmp_path_factory):
-    """The package copied under another name, with the README's recipe added to it, imported."""
+    """The package copied under another name, with the page's recipe added to it, imported."""
     blocks, module_name = _example()
     assert sorted(blocks) == ["addon/impl/rim.py", "addon/recipes/rim.py", "node_groups/rim.py"]
-    root = tmp_path_factory.mktemp("readme") / "urp_readme_example"
+    root = tmp_path_factory.mktemp("example") / "urp_worked_example"
     shutil.copytree(ROOT, root, ignore=shutil.ignore_patterns(".*", "tests", "scripts", "requirements", "build",
                                                               "__pycache__", "*.png", "*.blend"))
     for path, code in blocks.items():
@@ -63,13 +63,13 @@ def example(tmp_path_factory):
         del sys.modules[name]
 
 
-def test_the_readme_recipe_takes_its_parameters_from_its_group(example):
+def test_the_example_recipe_takes_its_parameters_from_its_group(example):
     recipe = example.load().get("rim_light")
     assert [p.id for p in recipe.params] == ["rim_color", "rim_strength", "ior"]
     assert recipe.param("rim_strength").default == 4.0 and recipe.param("ior").max == 10.0
 
 
-def test_the_readme_recipe_renders_a_rim_brighter_than_the_middle(example, fresh):
+def test_the_example_recipe_renders_a_rim_brighter_than_the_middle(example, fresh):
     registry = example.load()
     applying = importlib.import_module(f"{example.__name__}.applying")
     recipe = registry.get("rim_light")
