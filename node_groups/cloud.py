@@ -9,7 +9,7 @@ the engines do the marching: EEVEE in its froxel grid with Volume Shadows, Cycle
 from .spec import GroupSpec, Node, Socket, math_node, srgb_to_linear
 
 STAGES = {1: "Sphere", 2: "3D texture", 3: "Lit"}  # the chapter's Raymarchv1, v2 and v3 shaders
-OFFSET = (0.52, 0.5, 0.5)  # REFERENCE.md: moves the 3D texture inside the cube
+OFFSET = (0.52, 0.5, 0.5)  # docs/reference-values.md: moves the 3D texture inside the cube
 SHADOW_COLOR = srgb_to_linear((0.53, 0.61, 0.69)) + (1.0,)
 SPHERE_STEP_DENSITY = 0.1  # the chapter's v1 adds 0.1 per step inside the sphere
 

@@ -13,10 +13,10 @@ from .spec import GroupSpec, Node, Socket, math_node, srgb_to_linear
 DEPTH_ATTRIBUTE = "urp_water_depth"
 UV_A_ATTRIBUTE = "urp_water_uv_a"
 UV_B_ATTRIBUTE = "urp_water_uv_b"
-# The chapter's hard-set TextureMovement scales (REFERENCE.md: normals 50 and 100, swell 50).
+# The chapter's hard-set TextureMovement scales (docs/reference-values.md: normals 50 and 100, swell 50).
 NORMAL_SCALE_A, NORMAL_SCALE_B, SWELL_SCALE = 50.0, 100.0, 50.0
 OPEN_WATER = 10000.0  # the depth where no bed lies below (metres): all deep colour
-# REFERENCE.md colours are the material's (sRGB) values; sockets hold linear ones.
+# docs/reference-values.md's colours are the material's (sRGB) values; sockets hold linear ones.
 DEEP_COLOR = srgb_to_linear((0.177, 0.396, 0.594)) + (1.0,)
 SHALLOW_COLOR = srgb_to_linear((0.776, 0.917, 0.962)) + (1.0,)
 

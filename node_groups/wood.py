@@ -4,7 +4,7 @@ import math
 
 from .spec import GroupSpec, Node, Socket, math_node, srgb_to_linear
 
-# REFERENCE.md: ColorA #7D490B, ColorB #BB905D (sRGB), as linear values for the colour sockets.
+# docs/reference-values.md: ColorA #7D490B, ColorB #BB905D (sRGB), as linear values for the colour sockets.
 
 
 def _linear(hex_color):
@@ -93,8 +93,8 @@ def wood_stylised() -> GroupSpec:
     )
 
 
-# REFERENCE.md: the realistic wood's grain-line and base colours (shader values, linear), and the chapter's
-# third colour, the light late wood the brightest pattern runs to.
+# docs/reference-values.md: the realistic wood's grain-line and base colours (shader values, linear), and the
+# chapter's third colour, the light late wood the brightest pattern runs to.
 GRAIN_COLOR, BASE_COLOR, LIGHT_COLOR = (0.03, 0.012, 0.003, 1.0), (0.25, 0.11, 0.04, 1.0), (0.52, 0.32, 0.19, 1.0)
 
 

@@ -91,6 +91,8 @@ def _value(p) -> str:
         return "(" + ", ".join(f"{v:.4g}" for v in value) + ")"
     if p.type == "FLOAT":
         return f"{value:.4g}"
+    if p.type == "INT":
+        return f"{value:,}"
     if p.type == "BOOL":
         return "on" if value else "off"
     if p.type == "ENUM":
@@ -109,7 +111,13 @@ def _range(p) -> str:
         return "a " + p.type.lower() + (f" ({', '.join(p.object_types)})" if p.object_types else "")
     if p.min is None and p.max is None:
         return ""
-    return f"{p.min:g} – {p.max:g}" if p.min is not None and p.max is not None else f"{p.min} – {p.max}"
+    return f"{_number(p.min)} – {_number(p.max)}"
+
+
+def _number(value) -> str:
+    if value is None:
+        return "…"
+    return f"{int(value):,}" if float(value).is_integer() and abs(value) < 1e15 else f"{value:g}"
 
 
 def parameter_table(recipe, names) -> str:

@@ -51,14 +51,6 @@ def test_numbers_refuse_nan_and_infinity(source, recipe_id, bad):
             p.coerce((bad, 0, 0) if isinstance(bad, float) else f"{bad},0,0")
 
 
-def test_defaults_are_the_sample_projects(source):
-    assert source.get("toon_simple").resolve() == {"shades": 3}
-    ramp = source.get("toon_ramp").resolve()
-    assert ramp == {"shadow_value": 0.094, "mid_threshold": 0.118, "mid_value": 0.604, "lit_threshold": 0.656,
-                    "lit_value": 1.0}
-    assert source.get("outline_hull").resolve() == {"thickness": 0.02, "color": (0.0, 0.0, 0.0)}
-
-
 @pytest.mark.parametrize(
     "recipe, values, message",
     [

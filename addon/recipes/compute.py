@@ -21,12 +21,12 @@ CHAPTER = "Compute shaders"
 STORAGE = (("PACKED", "In .blend", "Pack the bake into the .blend file: one file to move, and a larger one"),
            ("DISK", "Next to .blend", "Write the bake into a urp_bake folder next to the saved .blend file "
             "(move the two together)"))
-PARTICLE_COUNT, FLOCK_COUNT, SKINNED_COUNT = 1_000_000, 1000, 2000  # REFERENCE.md
-ROTATION_SPEED = 4.0  # REFERENCE.md
+PARTICLE_COUNT, FLOCK_COUNT, SKINNED_COUNT = 1_000_000, 1000, 2000  # docs/reference-values.md
+ROTATION_SPEED = 4.0  # docs/reference-values.md
 # Bakes end at frame 100 for ParticleFun (1,000,000 particles: 16 MB a frame) and at Blender's default 250 for
 # the flocks (a few kilobytes a frame; a flock takes seconds to form).
 PARTICLE_FRAMES, FLOCK_FRAMES = 100, 250
-SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # REFERENCE.md
+SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # docs/reference-values.md
 BIRD_COLOR = (0.035, 0.04, 0.05)  # dark, like starlings against the sky
 
 

@@ -6,7 +6,7 @@ from ...node_groups import refraction as specs
 from ..registry import Recipe, register_recipe
 
 CHAPTER = "Screen space refraction"
-# The sample's two objects (REFERENCE.md).
+# The sample's two objects (docs/reference-values.md, Constants: refraction.*).
 SPHERE = {"ior": 1.36, "normal_strength": 0.073}
 CRYSTAL = {"ior": 3.46, "opacity": 0.103, "smoothness": 0.646}
 

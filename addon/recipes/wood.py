@@ -8,7 +8,8 @@ from ...node_groups import wood as specs
 from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "Procedural noise"
-# REFERENCE.md: Frequency / NoiseScale / PatternIntensity / Contrast of the sample's light and dark woods.
+# docs/reference-values.md (wood.light_*, wood.dark_*): Frequency / NoiseScale / PatternIntensity / Contrast of
+# the sample's light and dark woods.
 PRESETS = {
     "LIGHT": {"frequency": 11.5, "noise_scale": 10.7, "pattern_intensity": 0.78, "contrast": 3.1},
     "DARK": {"frequency": 30.0, "noise_scale": 1.0, "pattern_intensity": 0.6, "contrast": 3.21},

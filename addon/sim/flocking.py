@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 BLEND = 0.94  # the share of the current direction kept each step
 MIN_DIST = 1e-6
-# The sample project's flock (REFERENCE.md): boid speed, speed variation, neighbour distance, spawn radius.
+# The sample project's flock (docs/reference-values.md, flock.*): boid speed, speed variation, neighbour
+# distance, spawn radius.
 SPEED, VARIATION, NEIGHBOUR_DISTANCE, SPAWN_RADIUS = 6.0, 0.8, 2.0, 10.0
 
 
