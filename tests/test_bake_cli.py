@@ -1,11 +1,12 @@
 """scripts/bake.py, the farm's bake-only step, and the farm states it and the sidebar read (addon/farm.py), without a
 farm: a file with particles applied, baked next to itself, then its folder lost."""
 
+import importlib
 import json
 import subprocess
 import sys
 
-from conftest import ROOT
+from conftest import ROOT, source_package
 
 BAKE = str(ROOT / "scripts" / "bake.py")
 
@@ -223,3 +224,36 @@ print("[]")
         assert _tree(tmp_path / "urp_bake") == previous, target
         assert sorted(p.name for p in (tmp_path / "urp_bake").iterdir()) == ["URP_Particles"]
         assert blend.read_bytes() == saved
+
+
+# ------------------------------------------------------------------ the rule for a frame range's bake (no bpy)
+
+
+def test_a_frame_range_bake_is_missing_stale_or_current_by_its_record_folder_and_range(tmp_path):
+    farm = importlib.import_module(f"{source_package().__name__}.addon.farm")
+    kept = tmp_path / "URP_Particles"
+    (kept / "meta").mkdir(parents=True)
+    (kept / "meta" / "00001_00000.json").write_text("{}")
+
+    def state(record, path="", applied=None, settings=None):
+        asked = []
+        got = farm.frame_range_state("particles", "URP Particles", record, "//urp_bake/URP_Particles", str(path),
+                                     applied=lambda: asked.append(1) or applied, settings=settings)
+        return got, bool(asked)
+
+    assert state("") == (farm.BakeState("particles", "URP Particles", farm.IN_FILE, "not baked"), False)
+    assert state("1 4 ELSEWHERE")[0].problem == "not baked"
+    packed, asked = state("1 4 PACKED", settings=(1, 4, "PACKED"))
+    assert asked and packed == farm.BakeState("particles", "URP Particles", farm.IN_FILE, "", "", (1, 4))
+    disk, _ = state("1 4 DISK", kept, applied=(1, 4, "DISK"), settings=(1, 9, "PACKED"))  # applied wins
+    assert disk == farm.BakeState("particles", "URP Particles", farm.NEXT_TO_FILE, "", "//urp_bake/URP_Particles",
+                                  (1, 4))
+    assert state("1 4 DISK", kept)[0].problem == ""  # nothing says what it should be: current
+    assert state("1 4 DISK", applied=(1, 4, "DISK"))[0].problem == \
+        "has lost its bake folder //urp_bake/URP_Particles (keep it next to the .blend)"  # an unsaved file
+    (tmp_path / "empty").mkdir()
+    assert "lost its bake folder" in state("1 4 DISK", tmp_path / "empty")[0].problem
+    assert state("1 4 DISK", kept, applied=(1, 6, "DISK"))[0].problem == \
+        "is stale: baked frames 1-4 disk, it was applied with 1-6 disk"
+    assert state("1 4 PACKED", settings=(1, 4, "DISK"))[0].problem == \
+        "is stale: baked frames 1-4 packed, the settings say 1-4 disk"

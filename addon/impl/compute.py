@@ -3,7 +3,8 @@
 Applying makes (or reuses) the system, marked as the recipe's (``ownership``), whose geometry-nodes modifier
 draws a Bake node. The bake hook starts addon/sim/worker.py in a process of its own, turns each frame it writes
 into a progress step, and after the last one puts the staged frames in as the modifier's bake (packed, or in a
-folder next to the .blend). The three recipes share every hook but their apply and demo (``_hooks``).
+folder next to the .blend; the staging folders are addon/sim/staging.py's). The three recipes share every hook but
+their apply and demo (``_hooks``).
 """
 
 from __future__ import annotations
@@ -12,11 +13,9 @@ import json
 import math
 import os
 import shutil
-import socket
 import subprocess
 import sys
 import tempfile
-import time
 
 import bpy
 import numpy as np
@@ -28,7 +27,7 @@ from .. import applying, farm, ownership, preferences, properties, shading, stag
 from ..recipes.compute import BIRD_COLOR, FLOCKING, PARTICLES, SKINNED, STORAGE
 from ..registry import Hooks, RecipeError
 from ..sim import bird as bird_sim
-from ..sim import budget, flocking, stop, worker
+from ..sim import budget, flocking, staging, stop, worker
 
 TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
 BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set when a bake goes in
@@ -223,7 +222,7 @@ def _fresh_modifier(ob, mod):
     return new
 
 
-def _commit(ob, mod, staging, params):
+def _commit(ob, mod, staged, params):
     """Put the staged frames in as the system's bake (replacing the previous one)."""
     previous = mod.bakes[0].directory if mod.bakes[0].bake_target == "DISK" else ""
     mod = _fresh_modifier(ob, mod)
@@ -234,22 +233,16 @@ def _commit(ob, mod, staging, params):
     bake.use_custom_path = True
     bake.bake_target = "DISK"
     if params["storage"] == "DISK":
-        final = bpy.path.abspath(_folder(ob))
-        old = final + ".previous"
-        shutil.rmtree(old, ignore_errors=True)
-        if os.path.isdir(final):
-            os.replace(final, old)
-        os.replace(staging, final)
-        shutil.rmtree(old, ignore_errors=True)
+        staging.move_in(staged, bpy.path.abspath(_folder(ob)))
         bake.directory = _folder(ob)
         _drop_folder(previous, keep=_folder(ob))
     else:
         _drop_folder(previous, keep="")
-        bake.directory = staging
+        bake.directory = staged
         with bpy.context.temp_override(object=ob, active_object=ob):
             bpy.ops.object.geometry_node_bake_pack_single(session_uid=ob.session_uid, modifier_name=mod.name,
                                                            bake_id=bake.bake_id)
-        shutil.rmtree(staging, ignore_errors=True)
+        shutil.rmtree(staged, ignore_errors=True)
         bake.use_custom_path = False
     ob[BAKED_KEY] = f"{params['frame_start']} {params['frame_end']} {params['storage']}"
 
@@ -262,70 +255,16 @@ def _drop_folder(directory: str, keep: str) -> None:
     shutil.rmtree(bpy.path.abspath(directory), ignore_errors=True)
 
 
-# A staging folder's name says whose it is: "<prefix><host>-<pid>-<random>". Staging left by a bake that was
-# killed (its process gone) is removed by the next bake; another machine's (a farm's shared folder) once it has
-# not changed for STALE_AFTER seconds.
-STAGING_PREFIX = {"DISK": ".staging-", "TEMP": "urp_bake_staging-"}
-STALE_AFTER = 24 * 3600
-
-
 def _staging_parent(params):
     """Where the bake's frames are staged, and the prefix of staging folders there: beside the bake's folder
     (urp_bake/ next to the .blend), also for a bake that is then packed into a saved file; an unsaved file's
     packed bake has only the temporary folder."""
     if bpy.data.filepath:
-        return bpy.path.abspath(f"//{BAKE_FOLDER}"), STAGING_PREFIX["DISK"]
+        return bpy.path.abspath(f"//{BAKE_FOLDER}"), staging.PREFIX["DISK"]
     if params["storage"] == "DISK":
         raise RecipeError("Save the .blend file first: a bake next to it needs its folder (or choose "
                           "Storage: In .blend)")
-    return tempfile.gettempdir(), STAGING_PREFIX["TEMP"]
-
-
-def _alive(host: str, pid: int, path: str) -> bool:
-    """Whether the bake that made a staging folder may still run: its process on this machine, else the folder
-    changed in the last STALE_AFTER seconds."""
-    if host == socket.gethostname() and os.name != "nt":  # Windows' os.kill(pid, 0) would end the process
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except OSError:  # another user's process: alive
-            return True
-        return True
-    try:
-        changed = max(os.stat(os.path.join(path, d)).st_mtime for d in ("", "meta") if os.path.isdir(os.path.join(path, d)))
-    except (OSError, ValueError):
-        return False
-    return time.time() - changed < STALE_AFTER
-
-
-def _remove_stale(parent: str, prefix: str) -> list:
-    """Remove what killed bakes left in ``parent``: their staging folders, and a bake folder's ".previous" copy
-    (the bake it replaces, kept during the swap: put back where the swap did not finish). Returns what went."""
-    removed = []
-    try:
-        names = os.listdir(parent)
-    except OSError:
-        return removed
-    for name in names:
-        path = os.path.join(parent, name)
-        if name.startswith(prefix) and os.path.isdir(path):
-            host, _, rest = name[len(prefix):].rpartition("-")[0].rpartition("-")
-            try:
-                pid = int(rest)
-            except ValueError:
-                continue
-            if not _alive(host, pid, path):
-                shutil.rmtree(path, ignore_errors=True)
-                removed.append(name)
-        elif prefix == STAGING_PREFIX["DISK"] and name.endswith(".previous") and os.path.isdir(path):
-            final = path[: -len(".previous")]
-            if os.path.isdir(final):
-                shutil.rmtree(path, ignore_errors=True)
-            else:
-                os.replace(path, final)
-            removed.append(name)
-    return removed
+    return tempfile.gettempdir(), staging.PREFIX["TEMP"]
 
 
 def _staging(params) -> str:
@@ -333,19 +272,9 @@ def _staging(params) -> str:
     a killed bake's staging is found and removed by the next one)."""
     parent, prefix = _staging_parent(params)
     try:
-        os.makedirs(parent, exist_ok=True)
-        _remove_stale(parent, prefix)
-        return tempfile.mkdtemp(prefix=f"{prefix}{socket.gethostname()}-{os.getpid()}-", dir=parent)
+        return staging.make(parent, prefix)
     except OSError as exc:
         raise RecipeError(f"Cannot write the bake next to the .blend file: {exc}") from None
-
-
-def _drop_empty(parent: str) -> None:
-    """Remove urp_bake/ next to the .blend when a packed bake leaves it empty."""
-    try:
-        os.rmdir(parent)
-    except OSError:
-        pass
 
 
 def _targets(scene, ob, target, frames) -> list:
@@ -430,7 +359,7 @@ def _baker(recipe):
 
 def _steps(ob, mod, params, frames, job):
     """The bake's steps (``_baker``), its job checked."""
-    staging = job["staging"] = _staging(params)
+    staged = job["staging"] = _staging(params)
     committed, process, errors = False, None, None
     try:
         process, errors = _worker(job)
@@ -446,7 +375,7 @@ def _steps(ob, mod, params, frames, job):
             last = (errors.read().strip().splitlines() or ["no message"])[-1]
             raise RecipeError(f"The simulation stopped (exit {process.returncode}): {last}")
         with stop.critical():  # a SIGTERM now stops the run once the bake is in place, not half way
-            _commit(ob, mod, staging, params)
+            _commit(ob, mod, staged, params)
             committed = True
     finally:
         if process is not None and process.poll() is None:
@@ -457,9 +386,9 @@ def _steps(ob, mod, params, frames, job):
         if errors is not None:
             errors.close()
         if not committed:
-            shutil.rmtree(staging, ignore_errors=True)
+            shutil.rmtree(staged, ignore_errors=True)
         if bpy.data.filepath and params["storage"] == "PACKED":
-            _drop_empty(os.path.dirname(staging))
+            staging.drop_empty(os.path.dirname(staged))
 
 
 def _clear(recipe):
@@ -498,45 +427,31 @@ def _status(recipe):
 
 
 def _bake_states(recipe):
+    """The ``bake_states`` hook: what a farm needs of the system's bake, by the rule of ``farm.frame_range_state``
+    (the sidebar's values where the system keeps no record of what it was applied with)."""
+
     def bake_states(scene):
-        return _system_bake_states(scene, recipe)
+        try:
+            ob, mod = _require_system(scene, recipe)
+        except RecipeError:  # nothing baked: no system
+            return []
+        folder = mod.bakes[0].directory
+        settings = getattr(getattr(scene, "urp", None), recipe.id, None)
+        return [farm.frame_range_state(
+            recipe.id, ob.name, ob.get(BAKED_KEY, ""), folder, bpy.path.abspath(folder) if bpy.data.filepath else "",
+            applied=lambda: _applied_range(recipe, scene),
+            settings=None if settings is None else (settings.frame_start, settings.frame_end, settings.storage))]
 
     return bake_states
 
 
-def _system_bake_states(scene, recipe):
-    """What a farm needs of the system's bake (addon/farm.py): where it is stored and whether it is missing (never
-    baked, its folder next to the .blend gone) or stale (applied since with another frame range or storage: the
-    sidebar's values where the system keeps no record of what it was applied with)."""
-    ob = system(scene, recipe.id)
-    mod = shading.find_group_modifier(ob, builder.find(recipe.groups()[0])) if ob is not None else None
-    if mod is None or not mod.bakes:
-        return []
-    baked = ob.get(BAKED_KEY, "").split()
-    if len(baked) != 3 or baked[2] not in ("PACKED", "DISK"):
-        return [farm.BakeState(recipe.id, ob.name, farm.IN_FILE, "not baked")]
-    frames, storage = (int(baked[0]), int(baked[1])), baked[2]
-    where = farm.NEXT_TO_FILE if storage == "DISK" else farm.IN_FILE
-    folder = mod.bakes[0].directory if storage == "DISK" else ""
-    problem = ""
-    if storage == "DISK":
-        path = bpy.path.abspath(folder) if bpy.data.filepath else ""
-        if not path or not os.path.isdir(path) or not os.listdir(path):
-            problem = f"has lost its bake folder {folder} (keep it next to the .blend)"
-    settings = getattr(getattr(scene, "urp", None), recipe.id, None)
+def _applied_range(recipe, scene):
+    """(frame_start, frame_end, storage) the system was last applied with, or None where it keeps no record."""
     try:
         applied = _applied(recipe)(scene)
     except (ValueError, KeyError):
-        applied = None
-    if applied is not None:
-        wanted, said = (applied["frame_start"], applied["frame_end"], applied["storage"]), "it was applied with"
-    elif settings is not None:
-        wanted, said = (settings.frame_start, settings.frame_end, settings.storage), "the settings say"
-    if not problem and (applied is not None or settings is not None):
-        if wanted != (*frames, storage):
-            problem = (f"is stale: baked frames {frames[0]}-{frames[1]} {storage.lower()}, {said} "
-                       f"{wanted[0]}-{wanted[1]} {wanted[2].lower()}")
-    return [farm.BakeState(recipe.id, ob.name, where, problem, folder, frames)]
+        return None
+    return None if applied is None else (applied["frame_start"], applied["frame_end"], applied["storage"])
 
 
 # ------------------------------------------------------------------------------------------------ demos
