@@ -149,7 +149,7 @@ def occlusion_only(scene, name, engine="cycles"):
 def test_urp_ssao_darkens_the_crease_not_the_open_floor_as_the_algorithm_says(ssao, urp, method):
     import importlib
 
-    post = importlib.import_module(urp.__name__ + ".node_groups.post")
+    post = importlib.import_module(urp.__name__ + ".node_groups.ssao")
     layers, dark = ssao("cycles", f"crease_{method}", method=method)
     near, far = crease(layers, dark)
     print(f"\ncycles, {method}: darkening at the crease {near:.3f}, open floor {far:.3f}")
@@ -181,7 +181,7 @@ def test_downsampled_the_occlusion_is_urps_at_half_resolution(ssao, urp):
     it out, and the blur reaches twice as far; the crease still darkens and the open floor does not."""
     import importlib
 
-    post = importlib.import_module(urp.__name__ + ".node_groups.post")
+    post = importlib.import_module(urp.__name__ + ".node_groups.ssao")
     full_near, _ = crease(*ssao("cycles", "full"))
     layers, dark = ssao("cycles", "half", downsample=True)
     near, far = crease(layers, dark)

@@ -9,7 +9,7 @@ import bpy
 import numpy as np
 
 from ... import compat
-from ...node_groups import post as specs
+from ...node_groups import ssao as specs
 from .. import applying, kinds, shading, stage
 from ..registry import RecipeError
 from ..recipes.ssao import BLUR, PASSES, SAMPLES, SSAO, STAGE

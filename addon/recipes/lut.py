@@ -8,7 +8,7 @@ without the add-on and without the LUT file (addon/impl/lut.py; the Export LUT o
 
 from __future__ import annotations
 
-from ...node_groups import post as specs
+from ...node_groups import lut as specs
 from .. import color
 from ..registry import Param, Recipe, register_recipe
 

@@ -6,7 +6,7 @@ the e-book's Outline scene in miniature, the simple toon look with the lines ove
 
 from __future__ import annotations
 
-from ...node_groups import post as specs
+from ...node_groups import sobel as specs
 from ..registry import Recipe, register_recipe
 
 STAGE = "outline"

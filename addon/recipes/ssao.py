@@ -9,7 +9,7 @@ Distance, Direct Lighting Strength, a depth-guided blur and optional half resolu
 
 from __future__ import annotations
 
-from ...node_groups import post as specs
+from ...node_groups import ssao as specs
 from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "Ambient occlusion"

@@ -14,7 +14,7 @@ addon/impl/stencil.py.
 
 from __future__ import annotations
 
-from ...node_groups import post as specs
+from ...node_groups import stencil as specs
 from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "Stencils"

@@ -133,16 +133,18 @@ def run(ctx: Context) -> list[Figure]:
         warnings.simplefilter("ignore")
         import colour
 
-    builder, post, lut = ctx.source("node_groups.builder"), ctx.source("node_groups.post"), ctx.source("addon.color.lut")
+    builder, lut = ctx.source("node_groups.builder"), ctx.source("addon.color.lut")
+    ssao, sobel, lut_group, stencil = (ctx.source(f"node_groups.{name}")
+                                       for name in ("ssao", "sobel", "lut", "stencil"))
     lut_recipe = ctx.source("addon.impl.lut")
     folder = pathlib.Path(tempfile.mkdtemp(prefix="urp_bench_post_"))  # removed at the end
     paths = _passes_frame(ctx, folder)
     sizes = {"width": POST_SIZE[0], "height": POST_SIZE[1]}
     cases = {
-        "ssao": (post.ambient_occlusion, dict(post.AO_PASSES), {}),
-        "outline_sobel": (post.sobel_outline, {"Normal": "Normal"}, {}),
-        "lut_grading": (post.color_lookup, {}, {"Contribution": 1.0}),
-        "stencil_xray": (post.stencil, {"Without See-Through": "Combined", "Mask": "Ambient Occlusion"}, {}),
+        "ssao": (ssao.ambient_occlusion, dict(ssao.AO_PASSES), {}),
+        "outline_sobel": (sobel.sobel_outline, {"Normal": "Normal"}, {}),
+        "lut_grading": (lut_group.color_lookup, {}, {"Contribution": 1.0}),
+        "stencil_xray": (stencil.stencil, {"Without See-Through": "Combined", "Mask": "Ambient Occlusion"}, {}),
     }
     assert tuple(cases) == RECIPES, "RECIPES names the cases' recipes"
     figures = []
