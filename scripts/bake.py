@@ -26,6 +26,7 @@ import argparse
 import pathlib
 import sys
 from importlib import import_module
+from types import SimpleNamespace
 
 PROG = "bake.py"
 
@@ -91,105 +92,151 @@ _REGISTERED = []  # the checkout's package when this registered it: unregistered
 # hangs at exit with classes of ours still registered)
 
 
+def fail(message, code: int):
+    """Say what stopped the run in one line on stderr and exit with ``code`` (``run`` unregisters on the way)."""
+    print(f"{PROG}: error: {message}", file=sys.stderr, flush=True)
+    raise SystemExit(code)
+
+
 def main(argv=None) -> int:
-    argv = sys.argv if argv is None else argv
+    args = _arguments(sys.argv if argv is None else argv)
+    import bpy  # after the arguments: a wrong one is said before Blender loads
+
+    ours = _modules()
+    ours.stop.on_sigterm()
+    recipes = _checked(args, ours)
+    scene = bpy.context.scene
+    recipes = recipes or _held(scene, ours)
+    if not recipes:
+        print(f"nothing to bake in {bpy.data.filepath}", flush=True)
+        return 0
+    _bake(recipes, scene, ours)
+    _report(scene, ours.farm)
+    if not args.no_save:
+        _save()
+    return 0
+
+
+def _arguments(argv):
+    """The arguments, checked as far as they can be without Blender (exit 2)."""
     try:
-        args = parse(_script_args(argv))
+        return parse(_script_args(argv))
     except ArgumentError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr, flush=True)
-        return 2
+        fail(exc, 2)
+
+
+def _modules():
+    """The package's modules the bake uses, by their last names (exit 1 where Blender has no URP Cookbook)."""
     import bpy
 
     package = find_package()
     if package is None:
-        print(f"{PROG}: error: the URP Cookbook extension is not enabled in this Blender ({bpy.app.version_string}): "
-              "install it on the workers that bake", file=sys.stderr, flush=True)
-        return 1
-    registry = import_module(f"{package.__name__}.addon.registry")
-    preferences = import_module(f"{package.__name__}.addon.preferences")
-    operators = import_module(f"{package.__name__}.addon.operators")
-    budget = import_module(f"{package.__name__}.addon.sim.budget")
-    stop = import_module(f"{package.__name__}.addon.sim.stop")
-    farm = import_module(f"{package.__name__}.addon.farm")
-    stop.on_sigterm()
+        fail(f"the URP Cookbook extension is not enabled in this Blender ({bpy.app.version_string}): install it on "
+             "the workers that bake", 1)
+    names = ("registry", "preferences", "operators", "sim.budget", "sim.stop", "farm")
+    return SimpleNamespace(**{n.rpartition(".")[2]: import_module(f"{package.__name__}.addon.{n}") for n in names})
+
+
+def _checked(args, ours) -> list:
+    """What only the package and Blender can check (exit 2): --bake-limit, each --recipe (it must have a bake) and
+    the file (--blend opened, or the one Blender opened). Returns the --recipe recipes."""
+    import bpy
+
     try:
         if args.bake_limit is not None:
             try:
-                preferences.set_bake_limit(args.bake_limit)
+                ours.preferences.set_bake_limit(args.bake_limit)
             except ValueError as exc:
                 raise ArgumentError(str(exc)) from None
-        recipes = []
-        for rid in args.recipe:
-            try:
-                recipe = registry.get(rid)
-            except KeyError as exc:
-                raise ArgumentError(exc.args[0]) from None
-            if recipe.hook("bake") is None:
-                raise ArgumentError(f"recipe {rid} has no bake; recipes with one: "
-                                    + ", ".join(r.id for r in registry.recipes() if r.hook("bake")))
-            recipes.append(recipe)
+        recipes = [_recipe(rid, ours.registry) for rid in args.recipe]
         if args.blend:
             bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(args.blend).resolve()))
         if not bpy.data.filepath:
             raise ArgumentError("no .blend file is open: give --blend FILE, or run blender -b FILE --python bake.py")
     except ArgumentError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr, flush=True)
-        return 2
+        fail(exc, 2)
     except RuntimeError as exc:  # open_mainfile on a file Blender cannot read: the argument's fault, exit 2
-        print(f"{PROG}: error: --blend: cannot open {args.blend}: {str(exc).strip().splitlines()[-1]}",
-              file=sys.stderr, flush=True)
-        return 2
-    scene = bpy.context.scene
-    held = farm.states(scene)
-    if not recipes:
-        recipes = [registry.get(rid) for rid in dict.fromkeys(s.recipe for s in held)]
-    if not recipes:
-        print(f"nothing to bake in {bpy.data.filepath}", flush=True)
-        return 0
-    # Every bake's checks first (the bake hooks check when called, and start work on their first step), so a bake
-    # over the limit is refused before any other runs.
+        fail(f"--blend: cannot open {args.blend}: {str(exc).strip().splitlines()[-1]}", 2)
+    return recipes
+
+
+def _recipe(rid, registry):
+    """The recipe --recipe names, or ArgumentError: unknown, or without a bake."""
+    try:
+        recipe = registry.get(rid)
+    except KeyError as exc:
+        raise ArgumentError(exc.args[0]) from None
+    if recipe.hook("bake") is None:
+        raise ArgumentError(f"recipe {rid} has no bake; recipes with one: "
+                            + ", ".join(r.id for r in registry.recipes() if r.hook("bake")))
+    return recipe
+
+
+def _held(scene, ours) -> list:
+    """The recipes the file holds something to bake for (what a farm reads: ``farm.states``)."""
+    return [ours.registry.get(rid) for rid in dict.fromkeys(s.recipe for s in ours.farm.states(scene))]
+
+
+def _bake(recipes, scene, ours) -> None:
+    """Check every bake, then run each; SIGTERM stops them (exit 143), and whatever happens every started bake is
+    closed (its staging removed where it did not finish)."""
+    import bpy
+
     baking = []
     try:
-        for recipe in recipes:
-            try:
-                baking.append((recipe, recipe.hooks.bake(scene, operators.bake_params(bpy.context, recipe))))
-            except budget.BakeTooLarge as exc:
-                print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
-                return 2
-            except (registry.RecipeError, ValueError, KeyError) as exc:
-                print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
-                return 1
-        for n, (recipe, steps) in enumerate(baking, 1):
-            print(f"[{n}/{len(recipes)}] baking {recipe.id} in the scene {scene.name!r}", flush=True)
-            try:
-                for done, total, text in steps:
-                    print(f"       [{done}/{total}] {text}", flush=True)
-            except (registry.RecipeError, ValueError, KeyError) as exc:
-                print(f"{PROG}: error: {recipe.id}: {exc}", file=sys.stderr, flush=True)
-                return 1
-            except Exception as exc:  # a farm needs a status and the reason, not a traceback
-                print(f"{PROG}: error: {recipe.id}: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-                return 1
-    except stop.Terminated:
-        print(f"{PROG}: error: stopped by SIGTERM: the bake's staging is removed, the previous bake kept, "
-              f"{bpy.data.filepath} not saved", file=sys.stderr, flush=True)
-        return stop.EXIT_CODE
+        _start(recipes, scene, ours, baking)
+        _run(baking, scene, ours.registry)
+    except ours.stop.Terminated:
+        fail(f"stopped by SIGTERM: the bake's staging is removed, the previous bake kept, {bpy.data.filepath} not "
+             "saved", ours.stop.EXIT_CODE)
     finally:
-        for _recipe, steps in baking:
+        for _, steps in baking:
             steps.close()
+
+
+def _start(recipes, scene, ours, baking: list) -> None:
+    """Every bake's checks first, into ``baking`` as (recipe, its steps): the bake hooks check when called and start
+    work on their first step, so a bake over the limit (exit 2) is refused before any other runs."""
+    import bpy
+
+    for recipe in recipes:
+        try:
+            baking.append((recipe, recipe.hooks.bake(scene, ours.operators.bake_params(bpy.context, recipe))))
+        except ours.budget.BakeTooLarge as exc:
+            fail(f"{recipe.id}: {exc}", 2)
+        except (ours.registry.RecipeError, ValueError, KeyError) as exc:
+            fail(f"{recipe.id}: {exc}", 1)
+
+
+def _run(baking, scene, registry) -> None:
+    """Each bake's steps, a progress line each (exit 1 on the first that fails)."""
+    for n, (recipe, steps) in enumerate(baking, 1):
+        print(f"[{n}/{len(baking)}] baking {recipe.id} in the scene {scene.name!r}", flush=True)
+        try:
+            for done, total, text in steps:
+                print(f"       [{done}/{total}] {text}", flush=True)
+        except (registry.RecipeError, ValueError, KeyError) as exc:
+            fail(f"{recipe.id}: {exc}", 1)
+        except Exception as exc:  # a farm needs a status and the reason, not a traceback
+            fail(f"{recipe.id}: {type(exc).__name__}: {exc}", 1)
+
+
+def _report(scene, farm) -> None:
+    """Where each bake is now, as a farm sees it."""
     for state in farm.states(scene):
         where = f" ({state.folder})" if state.folder else ""
         print(f"       {state.recipe}: {state.name} baked {state.where}{where}"
               + (f"; {state.problem}" if state.problem else ""), flush=True)
-    if args.no_save:
-        return 0
+
+
+def _save() -> None:
+    import bpy
+
     try:
         bpy.ops.wm.save_mainfile()
     except RuntimeError as exc:
-        print(f"{PROG}: error: cannot save {bpy.data.filepath}: {exc}", file=sys.stderr, flush=True)
-        return 1
+        fail(f"cannot save {bpy.data.filepath}: {exc}", 1)
     print(f"saved {bpy.data.filepath}", flush=True)
-    return 0
 
 
 def run(argv=None) -> int:

@@ -63,6 +63,23 @@ def _bake_arguments(args):
 
 
 def parse(argv, registry, opened=""):
+    args = _parser(registry).parse_args(argv)
+    if args.list:
+        return args
+    _recipe_and_engine(args, registry)
+    values = set_values(args.set, args.recipe)
+    blend = _file(args, values, opened)
+    # PATH parameters written Blender's way (//lut.cube) are relative to the .blend the recipe acts on.
+    base_dir = str(pathlib.Path(blend).resolve().parent) if blend else None
+    args.params = _params(args.recipe, values, base_dir)
+    _render_settings(args)
+    _frame_in_bake(args, values, base_dir)
+    _bake_arguments(args)
+    args.out = _out(args.out, args.blend, opened)
+    return args
+
+
+def _parser(registry):
     parser = Parser(
         prog="render.py",
         description="Render a URP Cookbook recipe headless.",
@@ -84,9 +101,11 @@ def parse(argv, registry, opened=""):
                         help="the meshes of the file an object recipe acts on (the decal: goes on), instead of the "
                         "selection")
     parser.add_argument("--out", help="output image path (.png, .exr, .jpg, .tif)")
-    args = parser.parse_args(argv)
-    if args.list:
-        return args
+    return parser
+
+
+def _recipe_and_engine(args, registry) -> None:
+    """--recipe as the recipe, --engine one it supports (default: its first)."""
     if not args.recipe:
         raise ArgumentError("--recipe is required; choices: " + ", ".join(r.id for r in registry.recipes()))
     try:
@@ -98,7 +117,11 @@ def parse(argv, registry, opened=""):
     elif args.engine not in args.recipe.engines:
         raise ArgumentError(f"recipe {args.recipe.id} does not support --engine {args.engine}; "
                             f"choices: {', '.join(args.recipe.engines)}")
-    values = set_values(args.set, args.recipe)
+
+
+def _file(args, values, opened) -> str:
+    """The .blend the recipe acts on (--blend, else the open file; "" for the demo scene), --blend and --objects
+    checked against it, and no --set value that the demo would not use."""
     if args.blend:
         check_blend(args.blend)
     blend = args.blend or opened
@@ -108,14 +131,20 @@ def parse(argv, registry, opened=""):
         if fixed:
             raise ArgumentError(f"the {args.recipe.id} demo sets {', '.join(fixed)} itself, so --set "
                                 f"{fixed[0]}=... would not be used: give --blend FILE to apply it to your scene")
-    # PATH parameters written Blender's way (//lut.cube) are relative to the .blend the recipe acts on.
-    base_dir = str(pathlib.Path(blend).resolve().parent) if blend else None
+    return blend
+
+
+def _params(recipe, values, base_dir) -> dict:
     try:
-        args.params = args.recipe.resolve(values, base_dir)
+        return recipe.resolve(values, base_dir)
     except KeyError as exc:
         raise ArgumentError(exc.args[0]) from None
     except ValueError as exc:
         raise ArgumentError(str(exc)) from None
+
+
+def _render_settings(args) -> None:
+    """--resolution (as (w, h)), --samples and --frame within what Blender accepts for the engine."""
     limits = _limits(args.engine)
     if args.resolution is not None:
         low, high = limits["resolution"]
@@ -133,24 +162,28 @@ def parse(argv, registry, opened=""):
     if args.frame is not None and not (limits["frame"][0] <= args.frame <= limits["frame"][1]):
         raise ArgumentError(f"--frame must be between {limits['frame'][0]} and {limits['frame'][1]}, "
                             f"not {args.frame}")
-    if args.frame is not None and any(p.id == "frame_end" for p in args.recipe.params):
-        # A baked simulation: bake at least up to the frame rendered.
-        if args.frame < args.params["frame_start"]:
-            raise ArgumentError(f"--frame {args.frame} is before the bake's first frame "
-                                f"(frame_start {args.params['frame_start']})")
-        end = max(args.frame, args.params["frame_end"]) if "frame_end" in values else args.frame
-        args.params = args.recipe.resolve({**values, "frame_end": end}, base_dir)
-    _bake_arguments(args)
-    if not args.out:
+
+
+def _frame_in_bake(args, values, base_dir) -> None:
+    """A baked simulation rendered at --frame: bake at least up to the frame rendered."""
+    if args.frame is None or not any(p.id == "frame_end" for p in args.recipe.params):
+        return
+    if args.frame < args.params["frame_start"]:
+        raise ArgumentError(f"--frame {args.frame} is before the bake's first frame "
+                            f"(frame_start {args.params['frame_start']})")
+    end = max(args.frame, args.params["frame_end"]) if "frame_end" in values else args.frame
+    args.params = args.recipe.resolve({**values, "frame_end": end}, base_dir)
+
+
+def _out(out, blend, opened) -> pathlib.Path:
+    if not out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
     paths = _paths()
     try:  # the one rule for files written: the folder, the format, and never the file read (--blend, the open one)
-        args.out = pathlib.Path(paths.output_file(args.out, "--out", extensions=tuple(FORMATS),
-                                                  protect=[(args.blend, "the --blend file"),
-                                                           (opened, paths.OPEN_BLEND)]))
+        return pathlib.Path(paths.output_file(out, "--out", extensions=tuple(FORMATS),
+                                              protect=[(blend, "the --blend file"), (opened, paths.OPEN_BLEND)]))
     except paths.PathError as exc:
         raise ArgumentError(str(exc)) from None
-    return args
 
 
 def _limits(engine):
@@ -179,47 +212,77 @@ def run(args, registry):
     import bpy
 
     applying = _applying(registry)
-    recipe = args.recipe
     opened = bpy.data.filepath  # "blender -b FILE --python render.py": the open file counts as --blend
     # A demo bakes itself; a recipe applied to a file is baked after applying.
-    bake = recipe.hooks.bake if (args.blend or opened) else None
+    bake = args.recipe.hooks.bake if (args.blend or opened) else None
     total = 5 if bake else 4
-    unseen = None
-    if args.blend:
-        step(1, total, f"opening {args.blend}")
-        try:
-            bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(args.blend).resolve()))
-        except RuntimeError as exc:  # a damaged file that starts as a .blend: still the argument's fault
-            raise ArgumentError(f"--blend {args.blend!r}: Blender cannot open it ({last_line(exc)})") from None
     if args.blend or opened:
-        scene = bpy.context.scene
-        view_layer = bpy.context.view_layer
-        try:  # an OBJECT parameter can only be checked once the file is open: still an argument error
-            applying.require_objects(recipe, args.params)
-        except registry.RecipeError as exc:
-            raise ArgumentError(str(exc)) from None
-        if args.objects is not None:
-            targets = pick_objects(args.objects, recipe, view_layer, applying, registry)
-        else:
-            targets = applying.file_targets(recipe, view_layer)
-        if not args.blend:
-            step(1, total, f"using the open file {opened}")
-        names = ", ".join(ob.name for ob in targets[:6]) + (", ..." if len(targets) > 6 else "")
-        step(2, total, f"applying {recipe.id} to the scene {scene.name!r}" if recipe.target == "SCENE"
-             and not targets else f"applying {recipe.id} to {len(targets)} mesh(es): {names}")
-        print("       " + applying.apply_recipe(recipe, scene, targets, args.params), flush=True)
-        if recipe.hooks.unseen is not None:
-            unseen = recipe.hooks.unseen(scene, targets, args.params)
+        _open(args.blend, total)
+        scene, unseen = _apply_to_file(args, registry, applying, opened, total)
     else:
-        step(1, total, f"building the {recipe.id} demo scene")
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        scene = bpy.context.scene
-        step(2, total, f"applying {recipe.id}")
-        applying.build_demo(recipe, scene, args.params)
+        scene, unseen = _build_demo(args, applying, total), None
     if bake:
-        step(3, total, f"baking {recipe.id}")
-        applying.run_bake(recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
+        step(3, total, f"baking {args.recipe.id}")
+        applying.run_bake(args.recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
+    _set_up_render(scene, args)
+    _render(scene, args, total)
+    if unseen:
+        print(f"warning: {unseen}", flush=True)  # the last line: what the image does not show
 
+
+def _open(blend, total) -> None:
+    """--blend opened (the open file is used as it is)."""
+    import bpy
+
+    if not blend:
+        return
+    step(1, total, f"opening {blend}")
+    try:
+        bpy.ops.wm.open_mainfile(filepath=str(pathlib.Path(blend).resolve()))
+    except RuntimeError as exc:  # a damaged file that starts as a .blend: still the argument's fault
+        raise ArgumentError(f"--blend {blend!r}: Blender cannot open it ({last_line(exc)})") from None
+
+
+def _apply_to_file(args, registry, applying, opened, total):
+    """The recipe applied to the file's meshes (--objects, else its selection) or its scene. Returns the scene and
+    what the render will not show (None: all of it)."""
+    import bpy
+
+    recipe = args.recipe
+    scene = bpy.context.scene
+    view_layer = bpy.context.view_layer
+    try:  # an OBJECT parameter can only be checked once the file is open: still an argument error
+        applying.require_objects(recipe, args.params)
+    except registry.RecipeError as exc:
+        raise ArgumentError(str(exc)) from None
+    if args.objects is not None:
+        targets = pick_objects(args.objects, recipe, view_layer, applying, registry)
+    else:
+        targets = applying.file_targets(recipe, view_layer)
+    if not args.blend:
+        step(1, total, f"using the open file {opened}")
+    names = ", ".join(ob.name for ob in targets[:6]) + (", ..." if len(targets) > 6 else "")
+    step(2, total, f"applying {recipe.id} to the scene {scene.name!r}" if recipe.target == "SCENE"
+         and not targets else f"applying {recipe.id} to {len(targets)} mesh(es): {names}")
+    print("       " + applying.apply_recipe(recipe, scene, targets, args.params), flush=True)
+    unseen = recipe.hooks.unseen(scene, targets, args.params) if recipe.hooks.unseen is not None else None
+    return scene, unseen
+
+
+def _build_demo(args, applying, total):
+    """The recipe's demo scene, in a new empty file. Returns its scene."""
+    import bpy
+
+    step(1, total, f"building the {args.recipe.id} demo scene")
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    scene = bpy.context.scene
+    step(2, total, f"applying {args.recipe.id}")
+    applying.build_demo(args.recipe, scene, args.params)
+    return scene
+
+
+def _set_up_render(scene, args) -> None:
+    """The engine, --samples, --resolution, --frame and the output file (its format from --out's suffix)."""
     render = scene.render
     render.engine = _compat().ENGINES[args.engine]
     if args.samples:
@@ -236,14 +299,18 @@ def run(args, registry):
     args.out.parent.mkdir(parents=True, exist_ok=True)
     render.filepath = str(args.out)
     render.use_file_extension = False
+
+
+def _render(scene, args, total) -> None:
+    import bpy
+
+    render = scene.render
     step(total - 1, total, f"rendering with {args.engine} at {render.resolution_x}x{render.resolution_y}")
     start = time.perf_counter()
     bpy.ops.render.render(write_still=True)
     if not args.out.is_file():
         raise RuntimeError(f"the render wrote no file at {args.out}")
     step(total, total, f"wrote {args.out} in {time.perf_counter() - start:.1f} s")
-    if unseen:
-        print(f"warning: {unseen}", flush=True)  # the last line: what the image does not show
 
 
 def _compat():
@@ -284,8 +351,7 @@ def main(argv=None) -> int:
             opened = bpy.data.filepath
         args = parse(given, registry, opened=opened)
     except ArgumentError as exc:
-        print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
-        return 2
+        return _fail(exc, 2)
     if args.list:
         described = [r.describe() for r in registry.recipes()]
         if args.json:
@@ -296,22 +362,23 @@ def main(argv=None) -> int:
     try:
         run(args, registry)
     except stop.Terminated:
-        print("render.py: error: stopped by SIGTERM (a bake's staging is removed, the previous bake kept)",
-              file=sys.stderr, flush=True)
-        return stop.EXIT_CODE
+        return _fail("stopped by SIGTERM (a bake's staging is removed, the previous bake kept)", stop.EXIT_CODE)
     except budget.BakeTooLarge as exc:  # refused by the bake's estimate before it started
-        print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
-        return 2
+        return _fail(exc, 2)
     except (ArgumentError, registry.ParamError) as exc:  # ParamError: a value the file cannot take (before changes)
-        print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
-        return 2
+        return _fail(exc, 2)
     except registry.RecipeError as exc:
-        print(f"render.py: error: {exc}", file=sys.stderr, flush=True)
-        return 1
+        return _fail(exc, 1)
     except Exception as exc:  # a render farm needs a status, not a hang or a 0
-        print(f"render.py: error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
-        return 1
+        return _fail(f"{type(exc).__name__}: {exc}", 1)
     return 0
+
+
+def _fail(message, code: int) -> int:
+    """Say what stopped the run in one line on stderr; returns ``code``, the exit status: main returns it rather than
+    exits, for callers that run it in their own process (the tests, once per case)."""
+    print(f"render.py: error: {message}", file=sys.stderr, flush=True)
+    return code
 
 
 if __name__ == "__main__":
