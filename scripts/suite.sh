@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Run the test suite on one supported Blender: scripts/suite.sh [5.3|5.2|4.5] [pytest arguments...]
-# (no version: 5.3). Its environment comes from scripts/venv.sh, made or updated first, so the same suite runs
-# unchanged on each version.
+# Run the test suite on one supported Blender: scripts/suite.sh [5.3|5.2|4.5] [--fast] [pytest arguments...]
+# (no version: 5.3; --fast: the fast tier of tests/conftest.py, the edit loop). Its environment comes from
+# scripts/venv.sh, made or updated first, so the same suite runs unchanged on each version.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 version=5.3

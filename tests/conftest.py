@@ -149,5 +149,22 @@ def spec(urp):
 FIRST, LAST = ("test_probe_volume.py",), ("test_sim.py",)
 
 
+# The fast tier (scripts/suite.sh --fast), the edit loop: the registry, docs, layout, paths, parsers, node building
+# and the UI's drawing, no EEVEE. The whole suite still runs before a commit.
+FAST = ("test_registry.py", "test_reference_values.py", "test_docs.py", "test_layout.py", "test_staging.py",
+        "test_paths.py", "test_lut_fuzz.py", "test_builder.py", "test_ui.py", "test_bad_input.py")
+
+
+def pytest_addoption(parser):
+    parser.addoption("--fast", action="store_true", help="run only the fast tier (FAST in tests/conftest.py)")
+
+
+def pytest_ignore_collect(collection_path, config):
+    if (config.getoption("--fast") and collection_path.name.startswith("test_") and collection_path.suffix == ".py"
+            and collection_path.name not in FAST):
+        return True
+    return None
+
+
 def pytest_collection_modifyitems(session, config, items):
     items.sort(key=lambda item: -1 if item.path.name in FIRST else 1 if item.path.name in LAST else 0)
