@@ -10,4 +10,10 @@ if [[ "${1:-}" =~ ^[0-9]+\.[0-9]+$ ]]; then
   shift
 fi
 venv="$(scripts/venv.sh "$version")"
-exec "$venv/bin/python" -m pytest "$@"
+# Two processes (pytest-xdist, a test file each at a time): most of a test's time is one core's work, so two share
+# the machine's cores. URP_TEST_WORKERS=0 (or -n 0) runs in this process; the fast tier always does.
+workers=("-n" "${URP_TEST_WORKERS:-2}" "--dist" "loadfile")
+for arg in "$@"; do
+  case "$arg" in --fast|-n|-n[0-9]*|--numprocesses*) workers=() ;; esac
+done
+exec "$venv/bin/python" -m pytest "${workers[@]}" "$@"

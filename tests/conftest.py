@@ -60,14 +60,26 @@ def blender_ext_cli() -> pathlib.Path:
 
 @pytest.fixture(scope="session")
 def extension_zip(tmp_path_factory) -> pathlib.Path:
-    """The zip a user of this platform downloads: built by scripts/build_extension.py with its numba wheels."""
-    out = tmp_path_factory.mktemp("dist")
-    run = subprocess.run([sys.executable, str(blender_ext_cli()), "validate", str(ROOT)], capture_output=True,
-                         text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
-    run = subprocess.run([sys.executable, str(ROOT / "scripts" / "build_extension.py"), "--platforms", "current",
-                          "--output-dir", str(out)], capture_output=True, text=True)
-    assert run.returncode == 0, run.stdout + run.stderr
+    """The zip a user of this platform downloads: built by scripts/build_extension.py with its numba wheels, once
+    per run: the suite's processes (pytest-xdist's workers, scripts/suite.sh) share the folder above their own
+    temporary folders, and the first to get there builds it while the others wait on the lock."""
+    import fcntl
+
+    shared = tmp_path_factory.getbasetemp()
+    shared = shared.parent if os.environ.get("PYTEST_XDIST_WORKER") else shared
+    out = shared / "dist"
+    with open(shared / "dist.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes, also if the build fails
+        if not (out / "built").exists():
+            shutil.rmtree(out, ignore_errors=True)
+            out.mkdir()
+            run = subprocess.run([sys.executable, str(blender_ext_cli()), "validate", str(ROOT)],
+                                 capture_output=True, text=True)
+            assert run.returncode == 0, run.stdout + run.stderr
+            run = subprocess.run([sys.executable, str(ROOT / "scripts" / "build_extension.py"), "--platforms",
+                                  "current", "--output-dir", str(out)], capture_output=True, text=True)
+            assert run.returncode == 0, run.stdout + run.stderr
+            (out / "built").touch()
     (zip_path,) = out.glob(f"{PKG_ID}-*.zip")
     return zip_path
 

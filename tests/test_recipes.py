@@ -4,8 +4,8 @@ Its pictures pass the gallery's checks (scripts/build_demos.py: neither flat nor
 whole inside the frame) and its EEVEE and Cycles pictures agree, block by block (where an engine cannot,
 build_demos.DIFFER says why and bounds the difference).
 
-A new recipe gets these tests without editing this file. Each costs one 128 x 72 render per engine here, one in
-the add-on-free process and a group build (docs/performance.md has the suite's times).
+A new recipe gets these tests without editing this file. Each costs a group build, one 128 x 72 render per engine
+in the add-on-free process and one Cycles render here (docs/performance.md has the suite's times).
 Only the demos the selected tests need are built: `-k toon_simple` builds, renders and re-renders toon_simple's
 alone (`-k toon_simple-cycles` one engine of it).
 
@@ -44,19 +44,30 @@ FAIL = 0.06  # per channel, display values
 FAIL_PERCENT = 1.5
 
 
+# The engine each demo also renders here, with the add-on, so that "renders the same without the add-on" is checked
+# in it: Cycles where the recipe lists it (a whole Cycles demo render costs a fraction of an EEVEE one on llvmpipe).
+WITNESS = "cycles"
+
+
 class Demos:
-    """Demos built on demand, once per recipe (cached by id): built, rendered here in the engines asked for, saved,
-    and re-rendered without the add-on. The saved files are re-rendered in one fresh process for every demo built
-    (EEVEE compiles its shaders once there; a process per recipe would add 10-30 s each), started before the first
-    build: each file goes to it as soon as it is saved, so it renders one demo while this process builds the next
-    (on 2 cores the two overlap: EEVEE's shader compiles are mostly one thread)."""
+    """Demos built on demand, once per recipe (cached by id): built here and saved, then rendered in a fresh process
+    without the add-on in every engine the tests ask for (the pictures a farm or a colleague gets from the saved
+    file, which the references, the picture checks and the engine agreement read), and rendered here, with the
+    add-on, in one engine only (``WITNESS``) to check that the two agree: what a file needs of the add-on (its node
+    groups, drivers, packed images, handlers) is the same for both engines, and each engine's own look is checked
+    against the references. Rendering every engine in both processes cost 20 EEVEE renders more.
+
+    The add-on-free process is one for every demo (EEVEE compiles its shaders once there), started before the first
+    build: each file goes to it as soon as it is saved, so it renders one while this process builds the next. Without
+    a re-render test selected (`-k toon_simple-eevee`) no such process starts and every engine renders here."""
 
     def __init__(self, registry, applying, out):
         self.registry, self.applying, self.out = registry, applying, out
-        self.rendered = {}  # (recipe id, engine) -> image rendered with the add-on
+        self.rendered = {}  # (recipe id, engine) -> image rendered here, with the add-on
         self.blends = {}  # recipe id -> saved .blend
         self.runs = {}  # recipe id -> the add-on-free process that re-rendered its saved file
         self.engines = {}  # recipe id -> the engines its tests ask for
+        self.away = {}  # recipe id -> the engines the add-on-free process renders and this one does not
         self.pending = None  # (helpers.Reopener, recipe ids handed to it) while it takes files
 
     def start(self):
@@ -99,9 +110,12 @@ class Demos:
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # as it will render: handed over before rendering here
         blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's backup
         self.blends[recipe.id] = blend
+        here = engines
         if self.pending is not None:
             self.hand_over(recipe.id)
-        for engine in engines:
+            here = [WITNESS] if WITNESS in engines else engines[:1]
+            self.away[recipe.id] = [e for e in engines if e not in here]
+        for engine in here:
             scene.render.engine = helpers.ENGINES[engine]
             scene.render.filepath = str(self.out / f"{recipe.id}_{engine}.png")
             bpy.ops.render.render(write_still=True)
@@ -109,17 +123,26 @@ class Demos:
         bpy.ops.wm.read_homefile(use_empty=True)
 
     def image(self, recipe_id, engine):
+        """The demo's picture in ``engine``: rendered here, or by the add-on-free process (waited for)."""
+        if engine in self.away.get(recipe_id, ()):
+            run, image = self.reopened(recipe_id, engine)
+            if not image.exists():
+                pytest.fail(f"the add-on-free process rendered no {engine} picture of {recipe_id} (exit status "
+                            f"{run.returncode}):\n{run.stdout[-3000:]}", pytrace=False)
+            return image
         if (recipe_id, engine) not in self.rendered:  # a test the fixture did not see coming: build it now
             self.engines[recipe_id] = [*self.engines.get(recipe_id, []), engine]
             self.blends.pop(recipe_id, None)
             self.runs.pop(recipe_id, None)
+            self.away.pop(recipe_id, None)
             self.build(recipe_id)
         return self.rendered[recipe_id, engine]
 
     def reopened(self, recipe_id, engine):
         """(the add-on-free process, its image of the saved demo): waits for the process the files went to, or
         re-renders in a new one every saved demo that none rendered yet (a demo built after it finished)."""
-        self.image(recipe_id, engine)
+        if recipe_id not in self.blends:
+            self.image(recipe_id, engine)
         if recipe_id not in self.runs:
             self.finish()
         if recipe_id not in self.runs:
@@ -199,11 +222,19 @@ def test_demo_renders_and_matches_reference(demos, recipe_id, engine):
     )
 
 
-@pytest.mark.parametrize("recipe_id, engine", RECIPE_ENGINES)
-def test_saved_demo_renders_the_same_without_the_addon(demos, recipe_id, engine):
+@pytest.mark.parametrize("recipe_id", RECIPE_IDS)
+def test_saved_demo_renders_the_same_without_the_addon(demos, registry, recipe_id):
+    """The saved demo, reopened in a process without the add-on, renders every engine the recipe lists, and in the
+    witness engine (rendered here too, with the add-on) the same picture."""
+    engines = registry.get(recipe_id).engines
+    engine = WITNESS if WITNESS in engines else engines[0]
+    here = demos.image(recipe_id, engine)
     run, reopened = demos.reopened(recipe_id, engine)
-    assert run.returncode == 0 and "RENDERED" in run.stdout, run.stdout[-2000:] + run.stderr[-2000:]
-    result = _compare(reopened, demos.image(recipe_id, engine), 0.02)
+    line = next((line for line in run.stdout.splitlines()
+                 if line.startswith(f"RENDERED {demos.blends[recipe_id]} ")), "")
+    assert run.returncode == 0 and line.split()[2].split(",") == demos.engines[recipe_id], \
+        run.stdout[-2000:] + run.stderr[-2000:]
+    result = _compare(reopened, here, 0.02)
     # Blender's render tests: per-pixel threshold, and at most 1 % of the pixels over it.
     assert result.nfail <= 0.01 * SIZE[0] * SIZE[1], (result.nfail, result.maxerror)
 
