@@ -144,9 +144,9 @@ def test_cancelled_bake_keeps_the_previous_one(corridor, applying, module):
     assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_after"), before)
 
 
-# EEVEE's samples of the room's renders: each costs about 1.5 s at 96 x 54 here (8 samples: 14 s a render, seven
-# of them). The GI errors below move by under 0.002 between 4 and 8.
-ROOM_SAMPLES = 4
+# EEVEE's samples of the room's renders: they cost seconds each on llvmpipe, and the GI errors below move by under
+# 0.002 between 2 and 8 samples (docs/performance.md, Accuracy).
+ROOM_SAMPLES = 2
 
 
 @pytest.fixture(scope="module")
