@@ -259,7 +259,10 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying,
             applying.apply_recipe(recipe, scene, [], params)
             applying.run_bake(recipe, scene, params, report=lambda line: None)
             scene.frame_set(20)
-            scene.cycles.samples = scene.eevee.taa_render_samples = 4  # as helpers.render sets them below
+            # As helpers.render sets them below. Both processes render the same settings and must agree exactly,
+            # so EEVEE's one sample proves as much as more would (each costs seconds on llvmpipe).
+            samples = {"cycles": 4, "eevee": 1}
+            scene.cycles.samples, scene.eevee.taa_render_samples = samples["cycles"], samples["eevee"]
             scene.cycles.use_denoising = False
             scene.render.image_settings.file_format = "OPEN_EXR"
             scene.render.image_settings.color_depth = "32"
@@ -267,7 +270,7 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying,
             bpy.ops.wm.save_as_mainfile(filepath=str(blend))
             reopener.add(blend, ("cycles", "eevee"))
             for engine in ("cycles", "eevee"):
-                image = helpers.render(scene, engine, samples=4, name=f"{recipe_id}_saved")
+                image = helpers.render(scene, engine, samples=samples[engine], name=f"{recipe_id}_saved")
                 assert np.abs(image[..., :3] - 0.5).max() > 0.3, (recipe_id, engine)  # the system shows on grey
                 before[recipe_id, engine] = image
     finally:
