@@ -228,6 +228,10 @@ def test_stencil_lens_reveals_inside_and_follows_the_lens(desk, applying, regist
     assert near(image[inside], red).mean() > 0.95  # the hidden block shows through the lens, no desk
     assert near(image[outside], green).mean() > 0.95  # elsewhere the desk covers it
     assert not near(image, [1, 1, 1]).any()  # the lens itself never shows
+    if engine == "eevee":
+        # What is EEVEE's own (its mask layer's Cryptomatte, its view layers) shows above; Equal and a moved lens are
+        # the compositor's and the scene's, the same for both engines, and each look costs three EEVEE renders.
+        return
 
     image = look("stencil_eq", compare="equal")
     assert near(image[inside], green).mean() > 0.95  # Equal: the desk only inside the lens
