@@ -71,7 +71,8 @@ def apply_operator_class(entry):
     def execute(self, context):
         recipe = catalogue.recipe(entry)
         try:
-            params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir())
+            # given=(): the redo panel holds every value, and a preset chosen there replaces the ones it sets
+            params = recipe.resolve(properties.values_of(self, recipe), properties.base_dir(), given=())
             targets = _selected_meshes(context)
             message = _applying().apply_recipe(recipe, context.scene, targets, params)
         except ERRORS as exc:

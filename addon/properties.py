@@ -146,7 +146,7 @@ def base_dir():
 def scene_params(context, recipe: registry.Recipe) -> dict:
     """The recipe's checked parameters from the scene's sidebar settings (defaults where it has none)."""
     settings = getattr(context.scene.urp, recipe.id, None) if hasattr(context.scene, "urp") else None
-    return recipe.resolve(values_of(settings, recipe) if settings else None, base_dir())
+    return recipe.resolve(values_of(settings, recipe) if settings else None, base_dir(), given=())  # a panel's
 
 
 def set_values(target, settings, recipe: registry.Recipe, only_unset: bool = False) -> None:

@@ -74,6 +74,12 @@ class Hooks:
     # Parameters the demo scene sets itself (the cloud's three stages side by side): a value given for one of
     # them cannot be honoured on the demo, so the CLI refuses it there.
     demo_fixed: tuple[str, ...] = ()
+    # The values the demo builds (and bakes) with, from those given (the particles demo's own count and frames
+    # where they are left at their defaults): what the CLI checks a demo's bake by before building it.
+    demo_values: Callable[[Params], Params] | None = None
+    # What baking these values writes and takes (an addon/sim/budget.py Estimate; no bpy): the CLI refuses a bake
+    # over the limit from its parameters, before anything is built or applied.
+    estimate: Callable[[Params], Any] | None = None
     # A scene recipe that goes on the objects it is given (the decal: on their visible surface, facing the
     # camera); other scene recipes ignore them, so the CLI refuses --objects for them.
     uses_objects: bool = False
@@ -292,6 +298,9 @@ class Recipe:
     target: str = "OBJECTS"  # one of TARGETS
     # A rule across parameters (checked with the arguments, before Blender does anything): raise ValueError.
     validate: Callable[[Params], None] | None = field(compare=False, default=None)
+    # ENUM parameters whose choices set other parameters (a preset): {enum id: {choice: {param id: value}}}.
+    # ``resolve`` refuses a value given for one of them that the choice replaces (the apply puts the choice's in).
+    presets: Mapping[str, Mapping[str, Mapping[str, Any]]] = field(compare=False, default_factory=dict)
     tools: str | Tools | None = field(compare=False, default=None)  # the module under addon/impl with its TOOLS
 
     def __post_init__(self):
@@ -368,8 +377,14 @@ class Recipe:
                 return p
         raise KeyError(pid)
 
-    def resolve(self, values: dict | None = None, base_dir: str | None = None) -> dict:
-        """Defaults overlaid with ``values``, each checked, then the rules across parameters.
+    def resolve(self, values: dict | None = None, base_dir: str | None = None, given=None) -> dict:
+        """Defaults overlaid with ``values``, each checked, then the rules across parameters: a value that a preset
+        chosen would replace (``presets``), and the recipe's ``validate``. The preset's values go in when it is
+        applied (its ``prepare``), so a demo showing each preset starts from the values given.
+
+        ``given``: the parameters the caller chose itself (default: every one in ``values``, as the CLI's --set);
+        one that a preset chosen would replace with another value is refused. The sidebar and the redo panel pass
+        none: there the panel shows every value, and choosing a preset is choosing its values.
 
         Unknown names raise KeyError naming the choices; bad values ValueError naming the rule.
         """
@@ -379,8 +394,22 @@ class Recipe:
                 choices = ", ".join(out) or "none"
                 raise KeyError(f"unknown parameter {key!r} for recipe {self.id}; choices: {choices}")
             out[key] = self.param(key).coerce(value, base_dir)
+        given = set(values or {}) if given is None else set(given)
+        for key, value in self.preset_sets(out).items():
+            if key in given and out[key] != value:
+                chooser = next(pid for pid, choices in self.presets.items() if key in choices.get(out[pid], {}))
+                raise ValueError(f"{chooser} {out[chooser]} sets {key} to {_shown(value)}, so {key}="
+                                 f"{_shown(out[key])} would not be used: give one of them")
         if self.validate is not None:
             self.validate(out)
+        return out
+
+    def preset_sets(self, values: Mapping) -> dict:
+        """The parameters the presets chosen in ``values`` set, and their values: what applying puts in (the sidebar
+        greys them)."""
+        out = {}
+        for pid, choices in self.presets.items():
+            out.update(choices.get(values.get(pid), {}))
         return out
 
     def socket_values(self, params: dict) -> dict:
@@ -403,6 +432,10 @@ class Recipe:
             "target": self.target.lower(),
             "parameters": [p.describe() for p in self.params],
         }
+
+
+def _shown(value) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
 
 
 def ordered(low: str, high: str, *, strict: bool = False) -> Callable[[Params], None]:

@@ -109,8 +109,14 @@ def draw_recipe(layout, context, recipe, settings):
     layout.use_property_split = True
     layout.use_property_decorate = False
     col = layout.column()
+    replaced = recipe.preset_sets({pid: getattr(settings, pid) for pid in recipe.presets})
     for p in recipe.params:
-        col.prop(settings, p.id)
+        if p.id in replaced:  # the preset chosen replaces it: greyed, as Blender greys what another setting overrides
+            row = col.row()
+            row.active = False
+            row.prop(settings, p.id)
+        else:
+            col.prop(settings, p.id)
     row = layout.row(align=True)
     text = "Apply to Scene" if recipe.target == "SCENE" else "Apply to Selected"
     op = row.operator("urp.apply_" + recipe.id, text=text, icon="CHECKMARK")

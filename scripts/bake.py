@@ -13,11 +13,11 @@ checkout's package.
 
 Every bake is checked before the first starts: one over ``--bake-limit`` GB (default: the add-on's Bake Limit
 preference) or past the frames a bake can hold is refused with its estimated size and time. SIGTERM (a
-farm cancelling the task, a timeout) stops the bake: its staging is removed, the previous bake is kept, the file
-is not saved.
+farm cancelling the task, a timeout) or Ctrl-C stops the bake: its staging is removed, the previous bake is kept,
+the file is not saved.
 
 Exit status: 0 done (or nothing to bake), 1 the bake failed (the recipe's error on stderr, one line), 2 bad
-arguments or a bake over the limit, 143 stopped by SIGTERM.
+arguments (an option given twice among them) or a bake over the limit, 130 stopped by Ctrl-C, 143 by SIGTERM.
 """
 
 from __future__ import annotations
@@ -36,8 +36,33 @@ class ArgumentError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit 2
+    """scripts/_cli.py's Parser rule in this script's own lines (it runs alone next to a job's .blend, where there
+    is no _cli.py: docs/farm.md): an error is one line, exit 2; an option given twice is refused naming both values,
+    a list option's item given twice too. tests/test_cli_strict.py holds both to the same cases."""
+
+    def error(self, message):
         raise ArgumentError(message)
+
+    def parse_known_args(self, args=None, namespace=None):
+        for action in self._actions:
+            if not isinstance(action, argparse._HelpAction) and not isinstance(action, _Once):
+                action.__class__ = type(type(action).__name__, (_Once, type(action)), {})
+        return super().parse_known_args(args, namespace)
+
+
+class _Once:
+    def __call__(self, parser, namespace, values, option_string=None):
+        name, seen = max(self.option_strings, key=len), namespace.__dict__.setdefault("_given", {})
+        if isinstance(self, argparse._AppendAction):
+            if values in seen.get(name, []):
+                raise ArgumentError(f"{name} {values!r} is given twice: give it once")
+            seen[name] = [*seen.get(name, []), values]
+        elif name in seen:
+            both = f" ({seen[name]!r} and {values!r})" if self.nargs != 0 else ""
+            raise ArgumentError(f"{name} is given twice{both}: give it once")
+        else:
+            seen[name] = values
+        super().__call__(parser, namespace, values, option_string)
 
 
 def _script_args(argv):
@@ -46,14 +71,18 @@ def _script_args(argv):
     return argv[1:] if argv and argv[0].endswith(".py") else []
 
 
-def parse(argv):
+def _parser():
     parser = _Parser(prog=PROG, description="Bake a .blend file's URP bakes and save it.")
     parser.add_argument("--blend", help="the file to bake (default: the file Blender opened)")
     parser.add_argument("--recipe", action="append", default=[], help="bake only this recipe (repeatable)")
     parser.add_argument("--no-save", action="store_true", help="bake without saving the file (a check)")
     parser.add_argument("--bake-limit", type=float, metavar="GB",
                         help="refuse a bake that would write more than this (default: the Bake Limit preference)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def parse(argv):
+    args = _parser().parse_args(argv)
     if args.blend and not pathlib.Path(args.blend).is_file():
         raise ArgumentError(f"--blend {args.blend!r} is not a file")
     return args
@@ -77,15 +106,17 @@ def find_package():
     return None
 
 
-def _on_sigterm():
-    """SIGTERM raises the package's ``Terminated`` wherever the bake is, so it cleans up (addon/sim/stop.py). Set
-    before the package loads: the handler is the package's own once it is found."""
+def _on_signals():
+    """SIGTERM and Ctrl-C (SIGINT) raise the package's ``Terminated`` wherever the bake is, so it cleans up
+    (addon/sim/stop.py). Set before the package loads: the handlers are the package's own once it is found."""
     import signal
 
     def early(signum, frame):  # before the package is loaded: nothing of ours to clean up yet
-        raise SystemExit(128 + 15)
+        name = signal.Signals(signum).name + (" (Ctrl-C)" if signum == signal.SIGINT else "")
+        fail(f"stopped by {name} before any bake started", 128 + signum)
 
-    signal.signal(signal.SIGTERM, early)
+    for signum in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(signum, early)
 
 
 _REGISTERED = []  # the checkout's package when this registered it: unregistered at the end (4.5's bpy module
@@ -103,17 +134,25 @@ def main(argv=None) -> int:
     import bpy  # after the arguments: a wrong one is said before Blender loads
 
     ours = _modules()
-    ours.stop.on_sigterm()
-    recipes = _checked(args, ours)
-    scene = bpy.context.scene
-    recipes = recipes or _held(scene, ours)
-    if not recipes:
-        print(f"nothing to bake in {bpy.data.filepath}", flush=True)
-        return 0
-    _bake(recipes, scene, ours)
-    _report(scene, ours.farm)
-    if not args.no_save:
-        _save()
+    ours.stop.on_signals()
+    saved = []
+    try:
+        recipes = _checked(args, ours)
+        scene = bpy.context.scene
+        recipes = recipes or _held(scene, ours)
+        if not recipes:
+            print(f"nothing to bake in {bpy.data.filepath}", flush=True)
+            return 0
+        _bake(recipes, scene, ours)
+        _report(scene, ours.farm)
+        if not args.no_save:
+            with ours.stop.critical():  # a stop during the save takes effect once the file is whole
+                _save()
+                saved.append(bpy.data.filepath)
+    except ours.stop.Terminated as exc:
+        done = (f"{saved[0]} was saved first" if saved else "the bake's staging is removed, the previous bake kept, "
+                f"{bpy.data.filepath or 'the file'} not saved")
+        fail(f"stopped by {exc.name}: {done}", exc.exit_code)
     return 0
 
 
@@ -178,17 +217,12 @@ def _held(scene, ours) -> list:
 
 
 def _bake(recipes, scene, ours) -> None:
-    """Check every bake, then run each; SIGTERM stops them (exit 143), and whatever happens every started bake is
-    closed (its staging removed where it did not finish)."""
-    import bpy
-
+    """Check every bake, then run each; whatever happens (SIGTERM or Ctrl-C: ``Terminated``, for ``main``) every
+    started bake is closed (its staging removed where it did not finish)."""
     baking = []
     try:
         _start(recipes, scene, ours, baking)
         _run(baking, scene, ours.registry)
-    except ours.stop.Terminated:
-        fail(f"stopped by SIGTERM: the bake's staging is removed, the previous bake kept, {bpy.data.filepath} not "
-             "saved", ours.stop.EXIT_CODE)
     finally:
         for _, steps in baking:
             steps.close()
@@ -240,7 +274,7 @@ def _save() -> None:
 
 
 def run(argv=None) -> int:
-    _on_sigterm()
+    _on_signals()
     try:
         return main(argv)
     finally:

@@ -30,4 +30,6 @@ from benches.framework import Context, Figure, timing  # noqa: E402,F401  (for s
 from benches.runner import discover, json_record, main, table_row  # noqa: E402,F401
 
 if __name__ == "__main__":
-    sys.exit(main(description=__doc__))
+    from _cli import run_main
+
+    run_main(lambda: main(description=__doc__), "bench.py")

@@ -37,6 +37,9 @@ from importlib import import_module
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
 import docs  # noqa: E402
+from _cli import (RESOLUTION, SAMPLES, ArgumentError, Parser, comma_list, folder, number, run_main,  # noqa: E402
+                  size, unused)
+
 
 LABEL_HEIGHT = 28  # the contact sheet's label strip under each tile
 BACKGROUND = (0.08, 0.08, 0.09)
@@ -173,17 +176,8 @@ def release_memory():
         pass
 
 
-def _size(text, option, parser):
-    try:
-        size = tuple(int(v) for v in text.lower().split("x"))
-        assert len(size) == 2 and min(size) > 0
-    except (ValueError, AssertionError):
-        parser.error(f"{option} must be WxH, not {text!r}")
-    return size
-
-
-def parse(argv, registry):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _parser():
+    parser = Parser(prog="build_demos.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--recipes", help="comma-separated recipe ids (default: all)")
     parser.add_argument("--resolution", default="640x360", help="WxH of each render")
     parser.add_argument("--samples", type=int, help="render samples (default: the demo scene's)")
@@ -199,19 +193,37 @@ def parse(argv, registry):
                              f"one takes over (default: {PROCESS_MEMORY})")
     parser.add_argument("--part", help=argparse.SUPPRESS)  # a process of build(): its demos' lines go here
     parser.add_argument("--count", default="0/0", help=argparse.SUPPRESS)  # renders done before it / in all
-    args = parser.parse_args(argv)
+    return parser
+
+
+# --samples sets both engines' samples: what both accept (Blender would clamp more to Cycles' most).
+BOTH_SAMPLES = (max(low for low, _ in SAMPLES.values()), min(high for _, high in SAMPLES.values()))
+
+
+def parse(argv, registry):
+    """The arguments, every one checked before any Blender process starts (ArgumentError: one line, exit 2)."""
+    args = _parser().parse_args(argv)
     known = {r.id: r for r in registry.recipes()}
-    wanted = args.recipes.split(",") if args.recipes else list(known)
+    wanted = comma_list(args.recipes, "--recipes", "recipe ids") if args.recipes is not None else list(known)
     unknown = [w for w in wanted if w not in known]
     if unknown:
-        parser.error(f"unknown recipe {unknown[0]!r}; choices: {', '.join(known)}")
+        raise ArgumentError(f"unknown recipe {unknown[0]!r}; choices: {', '.join(known)}")
     args.recipes = [known[w] for w in wanted]
-    args.resolution = _size(args.resolution, "--resolution", parser)
-    args.gallery_size = _size(args.gallery_size, "--gallery-size", parser)
+    args.resolution = size(args.resolution, "--resolution", RESOLUTION)
+    if args.samples is not None:
+        number(args.samples, "--samples", *BOTH_SAMPLES, " (it sets both engines')")
+    if not args.gallery:
+        unused(args, ["--gallery-size"], "does nothing without a gallery (--gallery is empty)")
+    args.gallery_size = size(args.gallery_size, "--gallery-size", RESOLUTION)
     if args.process_memory < 1:
-        parser.error(f"--process-memory must be at least 1, not {args.process_memory}")
+        raise ArgumentError(f"--process-memory must be at least 1, not {args.process_memory}")
     if args.columns is not None and args.columns < 1:
-        parser.error(f"--columns must be at least 1, not {args.columns}")
+        raise ArgumentError(f"--columns must be at least 1, not {args.columns}")
+    if args.part is None:
+        unused(args, ["--count"], "does nothing without --part (both are for the gallery's own processes)")
+    for option, path in (("--renders", args.renders), ("--blends", args.blends), ("--gallery", args.gallery)):
+        if path or option != "--gallery":  # an empty --gallery: no gallery
+            folder(path, option)
     return args
 
 
@@ -308,7 +320,11 @@ def summary(table) -> str:
 def main(argv=None) -> int:
     pkg = _package.load()
     registry = import_module(f"{pkg.__name__}.addon").load()  # the catalogue only: no bpy in this process
-    args = parse(sys.argv[1:] if argv is None else argv, registry)
+    try:
+        args = parse(sys.argv[1:] if argv is None else argv, registry)
+    except ArgumentError as exc:
+        print(f"build_demos.py: error: {exc}", file=sys.stderr, flush=True)
+        return 2
     if args.part:
         return build_part(args, pkg)
     began = time.perf_counter()
@@ -337,8 +353,10 @@ def _part_command(args, recipes, part, done, total):
     """The command line of a Blender process that builds ``recipes`` in turn, as far as PROCESS_MEMORY lets it."""
     command = [sys.executable, str(pathlib.Path(__file__).resolve()), "--recipes", ",".join(r.id for r in recipes),
                "--resolution", "{}x{}".format(*args.resolution), "--renders", args.renders, "--blends", args.blends,
-               "--gallery", args.gallery, "--gallery-size", "{}x{}".format(*args.gallery_size),
-               "--process-memory", str(args.process_memory), "--part", str(part), "--count", f"{done}/{total}"]
+               "--gallery", args.gallery, "--process-memory", str(args.process_memory), "--part", str(part),
+               "--count", f"{done}/{total}"]
+    if args.gallery:  # without one, --gallery-size would do nothing (refused)
+        command += ["--gallery-size", "{}x{}".format(*args.gallery_size)]
     return command + (["--samples", str(args.samples)] if args.samples else [])
 
 
@@ -476,4 +494,4 @@ def build_part(args, pkg) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_main(main, "build_demos.py")

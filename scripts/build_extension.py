@@ -20,7 +20,6 @@ a zip for every platform.
 
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import json
 import pathlib
@@ -29,6 +28,9 @@ import shutil
 import subprocess
 import sys
 import tempfile
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from _cli import ArgumentError, Parser, comma_list, folder, run_main  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CACHE = ROOT / "build" / "wheels"
@@ -172,30 +174,44 @@ def _build(output_dir: pathlib.Path, platforms: list[str], wheels: list[pathlib.
             raise BuildError(f"extension build failed:\n{run.stdout[-2000:]}{run.stderr[-2000:]}")
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _parser():
+    parser = Parser(prog="build_extension.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--output-dir", default=str(ROOT / "dist"), help="where the zips go (default: dist/)")
     parser.add_argument("--platforms", default="all",
                         help="all, current, or a comma-separated list of: " + ", ".join(PLATFORMS))
-    args = parser.parse_args(argv)
+    return parser
+
+
+def parse(argv):
+    """The arguments, checked before any download or build (ArgumentError: one line, exit 2): ``platforms`` as a
+    list, the output folder one this user can write."""
+    args = _parser().parse_args(argv)
     if args.platforms == "all":
-        platforms = list(PLATFORMS)
+        args.platforms = list(PLATFORMS)
     elif args.platforms == "current":
-        platforms = [current_platform()]
-    else:
-        platforms = [p.strip() for p in args.platforms.split(",") if p.strip()]
-    unknown = [p for p in platforms if p not in PLATFORMS]
+        args.platforms = [current_platform()]
+    else:  # an empty list is a slip, not "build nothing and succeed"
+        args.platforms = comma_list(args.platforms, "--platforms", "platforms (or all, current)")
+    unknown = [p for p in args.platforms if p not in PLATFORMS]
     if unknown:
-        print(f"error: unknown platform(s) {', '.join(unknown)}; platforms: {', '.join(PLATFORMS)}",
-              file=sys.stderr)
+        raise ArgumentError(f"unknown platform(s) {', '.join(unknown)}; platforms: {', '.join(PLATFORMS)}")
+    args.output_dir = folder(args.output_dir, "--output-dir").resolve()
+    return args
+
+
+def main(argv=None) -> int:
+    try:
+        args = parse(argv)
+    except ArgumentError as exc:
+        print(f"build_extension.py: error: {exc}", file=sys.stderr)
         return 2
     try:
-        build(pathlib.Path(args.output_dir).resolve(), platforms)
+        build(args.output_dir, args.platforms)
     except BuildError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"build_extension.py: error: {exc}", file=sys.stderr)
         return 1
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_main(main, "build_extension.py")

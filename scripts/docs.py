@@ -13,13 +13,13 @@ with no section in docs/recipes.md gets one appended, to be written. No bpy: the
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 import re
 import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
+from _cli import ArgumentError, Parser, run_main  # noqa: E402
 
 ROOT = _package.ROOT
 README = ROOT / "README.md"
@@ -197,10 +197,18 @@ def update(check: bool = False, registry=None) -> list[str]:
     return problems
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _parser():
+    parser = Parser(prog="docs.py", description=__doc__.split("\n\n")[0])
     parser.add_argument("--check", action="store_true", help="change nothing; exit 1 if a block is out of date")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    try:
+        args = _parser().parse_args(argv)
+    except ArgumentError as exc:
+        print(f"docs.py: error: {exc}", file=sys.stderr)
+        return 2
     problems = update(check=args.check)
     for line in problems:
         print(("docs.py: error: " if args.check else "docs.py: updated: ") + line,
@@ -212,4 +220,4 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_main(main, "docs.py")

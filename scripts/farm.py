@@ -13,8 +13,9 @@ setting over the Manager's REST API, and follows it: one line per task state cha
 its failing task's log. Ctrl-C or SIGTERM cancels the job.
 
 Exit status: 0 the job completed, 1 it failed or was cancelled (or the recipe refused the file), 2 bad arguments or
-an unreachable Manager (one line naming the problem). HTTP goes through urllib only, so this runs in Blender's
-Python as well as with the bpy module.
+an unreachable Manager (one line naming the problem), 130 stopped by Ctrl-C and 143 by SIGTERM (the job cancelled
+once submitted, nothing left on the shared storage before). HTTP goes through urllib only, so this runs in
+Blender's Python as well as with the bpy module.
 """
 
 from __future__ import annotations
@@ -30,7 +31,6 @@ import signal
 import sys
 import time
 import urllib.error
-import urllib.parse
 import urllib.request
 import uuid
 from importlib import import_module
@@ -38,8 +38,8 @@ from importlib import import_module
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _package  # noqa: E402
-from _cli import (ArgumentError, Parser, check_blend, check_objects, last_line, pick_objects,  # noqa: E402
-                  script_args, set_values)
+from _cli import (FRAMES as BLENDER_FRAMES, ArgumentError, Parser, check_blend, check_objects,  # noqa: E402
+                  last_line, number, pick_objects, run_main, script_args, set_values, url)
 
 PROG = "farm.py"
 JOB_TYPE_FILE = HERE.parent / "farm" / "urp_cookbook.js"
@@ -49,6 +49,9 @@ FORMATS = ("PNG", "JPEG", "OPEN_EXR", "OPEN_EXR_MULTILAYER", "TIFF")
 FRAMES = re.compile(r"^\s*\d+(\s*-\s*\d+)?(\s*,\s*\d+(\s*-\s*\d+)?)*\s*$")
 JOBS_FOLDER = "urp-cookbook-jobs"  # on the shared storage: one folder per job
 FINAL = {"completed", "failed", "canceled"}
+LAST_FRAME = BLENDER_FRAMES[1]  # a scene's frame_end stops there: no job renders past it
+DEFAULT_MANAGER = "http://localhost:8080"
+POLL = (0.01, 3600.0)  # seconds between status checks: at most an hour (time.sleep refuses an infinity)
 
 
 class JobError(Exception):
@@ -56,17 +59,20 @@ class JobError(Exception):
 
 
 class Interrupted(Exception):
-    pass
+    """SIGINT (Ctrl-C) or SIGTERM: the job is cancelled, and the exit status is 128 + the signal's number."""
+
+    def __init__(self, signum):
+        self.signum = int(signum)
+        super().__init__(signal.Signals(signum).name)
 
 
-def parse(argv):
+def _parser():
     parser = Parser(prog=PROG, description="Render a .blend on a Flamenco farm with the URP Cookbook job type.")
     commands = parser.add_subparsers(dest="command", parser_class=Parser)
     install = commands.add_parser("install-job-type", help="copy the job type into a Manager's scripts folder")
     install.add_argument("folder", help="the scripts folder beside the flamenco-manager executable")
     submit = commands.add_parser("submit", help="submit a job and follow it")
-    submit.add_argument("--manager", default=os.environ.get("FLAMENCO_MANAGER", "http://localhost:8080"),
-                        help="the Manager's URL (default: $FLAMENCO_MANAGER or http://localhost:8080)")
+    submit.add_argument("--manager", help=f"the Manager's URL (default: $FLAMENCO_MANAGER or {DEFAULT_MANAGER})")
     submit.add_argument("--blend", required=True, help="the .blend file to render (never changed)")
     submit.add_argument("--frames", help="frames, e.g. 1-120 or 1,5,10-20 (default: the scene's range)")
     submit.add_argument("--chunk-size", type=int, default=1, help="frames per render task (default 1)")
@@ -84,23 +90,30 @@ def parse(argv):
     submit.add_argument("--priority", type=int, default=50, help="job priority, 0-100 (default 50)")
     submit.add_argument("--install-job-type", metavar="DIR", help="first copy the job type into this scripts folder")
     submit.add_argument("--poll", type=float, default=1.0, help="seconds between status checks (default 1)")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def parse(argv):
+    args = _parser().parse_args(argv)
     if args.command is None:
         raise ArgumentError("give a command: submit or install-job-type")
     if args.command == "install-job-type":
         return args
+    if args.manager is not None:
+        args.manager = url(args.manager, "--manager")
+    elif "FLAMENCO_MANAGER" in os.environ:  # set but wrong is said as such, not replaced by the default
+        args.manager = url(os.environ["FLAMENCO_MANAGER"], "$FLAMENCO_MANAGER")
+    else:
+        args.manager = DEFAULT_MANAGER
     check_blend(args.blend)
-    if args.frames is not None and not FRAMES.match(args.frames):
-        raise ArgumentError(f"--frames must be like 1-120 or 1,5,10-20, not {args.frames!r}")
-    if args.chunk_size < 1:
-        raise ArgumentError(f"--chunk-size must be 1 or more, not {args.chunk_size}")
+    if args.frames is not None:
+        frame_ranges(args.frames)
+    number(args.chunk_size, "--chunk-size", 1, LAST_FRAME)
     args.format = args.format.upper()
     if args.format not in FORMATS:
         raise ArgumentError(f"--format must be one of {', '.join(FORMATS)}, not {args.format!r}")
-    if not 0 <= args.priority <= 100:
-        raise ArgumentError(f"--priority must be between 0 and 100, not {args.priority}")
-    if not args.poll > 0:
-        raise ArgumentError(f"--poll must be above 0, not {args.poll}")
+    number(args.priority, "--priority", 0, 100)
+    number(args.poll, "--poll", *POLL, " seconds")
     if args.output is not None and "#" not in args.output:
         raise ArgumentError(f"--output needs #s for the frame number, e.g. {args.output.rstrip('/')}/######")
     if (args.set or args.objects is not None) and not args.recipe:
@@ -123,17 +136,35 @@ def parse(argv):
     return args
 
 
+def frame_ranges(frames: str) -> list[tuple[int, int]]:
+    """--frames as (first, last) ranges, checked: each range upwards, within Blender's frames, and no frame twice
+    (it would be rendered twice). Never a list of every frame: 1-99999999999 is refused, not counted out."""
+    if not FRAMES.match(frames):
+        raise ArgumentError(f"--frames must be like 1-120 or 1,5,10-20, not {frames!r}")
+    ranges = []
+    for part in frames.split(","):
+        low, _sep, high = part.strip().partition("-")
+        first, last = int(low), int(high or low)
+        if last < first:
+            raise ArgumentError(f"--frames {part.strip()} runs backwards: give {last}-{first}")
+        if last > LAST_FRAME:
+            raise ArgumentError(f"--frames {part.strip()} goes past frame {LAST_FRAME:,}, Blender's last")
+        ranges.append((first, last))
+    ordered = sorted(ranges)
+    for (a, b), (c, d) in zip(ordered, ordered[1:]):
+        if c <= b:
+            raise ArgumentError(f"--frames gives frames {c}-{min(b, d)} twice ({a}-{b} and {c}-{d}): give each once")
+    return ranges
+
+
 # ------------------------------------------------------------------------------------------------ the Manager
 
 
 class Manager:
     """The Manager's REST API (/api/v3), JSON in and out, through urllib."""
 
-    def __init__(self, url: str, timeout: float = 15.0):
-        parsed = urllib.parse.urlparse(url)
-        if parsed.scheme not in ("http", "https") or not parsed.netloc:
-            raise ArgumentError(f"--manager must be a URL such as http://localhost:8080, not {url!r}")
-        self.url, self.timeout = url.rstrip("/"), timeout
+    def __init__(self, address: str, timeout: float = 15.0):
+        self.url, self.timeout = url(address, "--manager"), timeout
 
     def call(self, method: str, path: str, body=None, text=False):
         data = json.dumps(body).encode() if body is not None else None
@@ -249,11 +280,12 @@ def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder
         bpy.ops.wm.save_mainfile()
     frames = args.frames or f"{scene.frame_start}-{scene.frame_end}"
     states = farm.states(scene)
-    wanted = _frame_numbers(frames)
+    ranges = frame_ranges(frames)
+    first, last = min(r[0] for r in ranges), max(r[1] for r in ranges)
     for state in states:
         if state.problem:
             notes.append(f"{state.recipe}: {state.name} {state.problem}")
-        if state.frames and wanted and (min(wanted) < state.frames[0] or max(wanted) > state.frames[1]):
+        if state.frames and (first < state.frames[0] or last > state.frames[1]):
             notes.append(f"{state.recipe}: frames {frames} reach past its bake's frames "
                          f"{state.frames[0]}-{state.frames[1]}")
     bake = {"always": True, "never": False}.get(args.bake, any(s.problem for s in states))
@@ -262,19 +294,11 @@ def _prepare(args, bpy, pkg, registry, farm, source, target, bake_folder, folder
     return {"blend": target, "frames": frames, "bake": bake, "notes": notes}
 
 
-def _frame_numbers(frames: str) -> list[int]:
-    out = []
-    for part in frames.split(","):
-        low, _sep, high = part.strip().partition("-")
-        out.extend(range(int(low), int(high or low) + 1))
-    return out
-
-
 # ------------------------------------------------------------------------------------------------ following
 
 
 def _raise_interrupted(signum, frame):
-    raise Interrupted(signal.Signals(signum).name)
+    raise Interrupted(signum)
 
 
 def follow(manager: Manager, job_id: str, poll: float) -> str:
@@ -354,7 +378,8 @@ def submit(args) -> int:
         manager.call("POST", f"/jobs/{job_id}/setstatus",
                      {"status": "cancel-requested", "reason": f"{PROG} was interrupted ({exc.args[0]})"})
         status = follow(manager, job_id, min(args.poll, 0.5))
-        raise JobError(f"job {name} {status}: interrupted") from None
+        print(f"{PROG}: error: stopped by {exc.args[0]}: job {name} {status}", file=sys.stderr, flush=True)
+        return 128 + exc.signum
     if status == "completed":
         print(f"done: frames {job['frames']} in {os.path.dirname(output)}", flush=True)
         return 0
@@ -384,13 +409,13 @@ def main(argv=None) -> int:
     except JobError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr, flush=True)
         return 1
-    except Interrupted as exc:  # before the job was submitted: nothing to cancel
-        print(f"{PROG}: error: interrupted ({exc.args[0]}) before the job was submitted", file=sys.stderr, flush=True)
-        return 1
+    except Interrupted as exc:  # before the job was submitted: nothing to cancel, nothing left on the shared storage
+        print(f"{PROG}: error: stopped by {exc.args[0]} before the job was submitted", file=sys.stderr, flush=True)
+        return 128 + exc.signum
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_main(main, PROG)

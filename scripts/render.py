@@ -12,8 +12,9 @@ least up to frame N first. A result the render cannot show (a decal on no visibl
 
 Exit status: 0 done; 1 the run failed after it started (the file lacks what the recipe needs, such as a sun; a
 render error); 2 anything wrong with what was given (arguments, --blend, --out, --objects, a parameter's value the
-file cannot take, a value the run would not use), one line naming it. Every argument is checked before any work,
-including values Blender would silently clamp; --out is never --blend or the open file.
+file cannot take, a value the run would not use, an option given twice or one that does nothing here, a bake over
+the limit), one line naming it; 130 stopped by Ctrl-C, 143 by SIGTERM (a bake's staging removed). Every argument is
+checked before any work, including values Blender would silently clamp; --out is never --blend or the open file.
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ import time
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import _package  # noqa: E402
-from _cli import (ArgumentError, Parser, check_blend, check_objects, last_line, pick_objects,  # noqa: E402
-                  script_args, set_values)
+from _cli import (FRAMES, SAMPLES, ArgumentError, Parser, check_blend, check_objects, given,  # noqa: E402
+                  last_line, number, pick_objects, run_main, script_args, set_values, size, unused)
 
 FORMATS = {".png": "PNG", ".exr": "OPEN_EXR", ".jpg": "JPEG", ".jpeg": "JPEG", ".tif": "TIFF", ".tiff": "TIFF"}
 
@@ -47,35 +48,47 @@ def _recipe_help(registry):
     return "\n".join(lines)
 
 
-def _bake_arguments(args):
-    """--bake-limit (this run's Bake Limit) and a bake's frame count, checked before any work (the size is checked
-    by the bake itself, before it starts: addon/sim/budget.py)."""
+def _bake_arguments(args, demo: bool):
+    """--bake-limit (this run's Bake Limit), and the bake's frames and size from its parameters (a demo's: what it
+    bakes with), checked before any work: before a demo is built. The bake checks its size again when it starts
+    (addon/sim/budget.py), with the bake format of this Blender."""
     from importlib import import_module
 
+    hooks = args.recipe.hooks
+    if hooks.bake is None:
+        unused(args, ["--bake-limit"], f"does nothing for {args.recipe.id}, which bakes nothing")
+        return
     pkg = _package.load().__name__
     budget = import_module(f"{pkg}.addon.sim.budget")
+    preferences = import_module(f"{pkg}.addon.preferences")
+    params = hooks.demo_values(args.params) if demo and hooks.demo_values is not None else args.params
     try:
-        import_module(f"{pkg}.addon.preferences").set_bake_limit(args.bake_limit)
-        if args.recipe.hooks.bake and {"frame_start", "frame_end"} <= set(args.params):
-            budget.check_frames(args.params["frame_start"], args.params["frame_end"])
-    except ValueError as exc:
+        preferences.set_bake_limit(args.bake_limit)
+        if {"frame_start", "frame_end"} <= set(params):
+            budget.check_frames(params["frame_start"], params["frame_end"])
+        if hooks.estimate is not None:
+            budget.check(hooks.estimate(params), *preferences.bake_limit(), first=params["frame_start"])
+    except ValueError as exc:  # BakeTooLarge too
         raise ArgumentError(str(exc)) from None
 
 
 def parse(argv, registry, opened=""):
     args = _parser(registry).parse_args(argv)
     if args.list:
+        unused(args, [name for name in given(args) if name not in ("--list", "--json")],
+               "does nothing with --list (it lists the recipes and renders nothing)")
         return args
+    unused(args, ["--json"], "is for --list (it prints the list as JSON)")
     _recipe_and_engine(args, registry)
     values = set_values(args.set, args.recipe)
     blend = _file(args, values, opened)
-    # PATH parameters written Blender's way (//lut.cube) are relative to the .blend the recipe acts on.
+    # PATH parameters written Blender's way (//lut.cube), and --out, are relative to the .blend the recipe acts on.
     base_dir = str(pathlib.Path(blend).resolve().parent) if blend else None
     args.params = _params(args.recipe, values, base_dir)
     _render_settings(args)
     _frame_in_bake(args, values, base_dir)
-    _bake_arguments(args)
-    args.out = _out(args.out, args.blend, opened)
+    _bake_arguments(args, demo=not blend)
+    args.out = _out(args.out, args.blend, opened, base_dir)
     return args
 
 
@@ -144,24 +157,14 @@ def _params(recipe, values, base_dir) -> dict:
 
 
 def _render_settings(args) -> None:
-    """--resolution (as (w, h)), --samples and --frame within what Blender accepts for the engine."""
-    limits = _limits(args.engine)
+    """--resolution (as (w, h)), --samples and --frame within what Blender accepts for the engine (it would clamp
+    others silently: _cli's limits)."""
     if args.resolution is not None:
-        low, high = limits["resolution"]
-        try:
-            w, h = (int(v) for v in args.resolution.lower().split("x"))
-            if not (low <= w <= high and low <= h <= high):
-                raise ValueError
-        except ValueError:
-            raise ArgumentError(f"--resolution must be WxH with sizes {low}..{high}, e.g. 320x180, "
-                                f"not {args.resolution!r}") from None
-        args.resolution = (w, h)
-    if args.samples is not None and not (limits["samples"][0] <= args.samples <= limits["samples"][1]):
-        raise ArgumentError(f"--samples must be between {limits['samples'][0]} and {limits['samples'][1]} for "
-                            f"{args.engine}, not {args.samples}")
-    if args.frame is not None and not (limits["frame"][0] <= args.frame <= limits["frame"][1]):
-        raise ArgumentError(f"--frame must be between {limits['frame'][0]} and {limits['frame'][1]}, "
-                            f"not {args.frame}")
+        args.resolution = size(args.resolution, "--resolution")
+    if args.samples is not None:
+        number(args.samples, "--samples", *SAMPLES[args.engine], f" for {args.engine}")
+    if args.frame is not None:
+        number(args.frame, "--frame", *FRAMES)
 
 
 def _frame_in_bake(args, values, base_dir) -> None:
@@ -175,33 +178,17 @@ def _frame_in_bake(args, values, base_dir) -> None:
     args.params = args.recipe.resolve({**values, "frame_end": end}, base_dir)
 
 
-def _out(out, blend, opened) -> pathlib.Path:
+def _out(out, blend, opened, base_dir) -> pathlib.Path:
+    """--out checked for writing; ``//`` is relative to the folder of the .blend the recipe acts on (``base_dir``),
+    as in Blender."""
     if not out:
         raise ArgumentError("--out PATH is required; formats: " + ", ".join(FORMATS))
     paths = _paths()
     try:  # the one rule for files written: the folder, the format, and never the file read (--blend, the open one)
-        return pathlib.Path(paths.output_file(out, "--out", extensions=tuple(FORMATS),
+        return pathlib.Path(paths.output_file(out, "--out", extensions=tuple(FORMATS), base_dir=base_dir,
                                               protect=[(blend, "the --blend file"), (opened, paths.OPEN_BLEND)]))
     except paths.PathError as exc:
         raise ArgumentError(str(exc)) from None
-
-
-def _limits(engine):
-    """What Blender accepts, from its own property definitions, so nothing is silently clamped."""
-    import bpy
-
-    render = bpy.types.RenderSettings.bl_rna.properties
-    scene = bpy.types.Scene.bl_rna.properties
-    if engine == "cycles":
-        samples = bpy.context.scene.cycles.bl_rna.properties["samples"]
-    else:
-        samples = bpy.types.SceneEEVEE.bl_rna.properties["taa_render_samples"]
-    return {
-        "resolution": (max(render["resolution_x"].hard_min, render["resolution_y"].hard_min),
-                       min(render["resolution_x"].hard_max, render["resolution_y"].hard_max)),
-        "samples": (max(1, samples.hard_min), samples.hard_max),
-        "frame": (scene["frame_current"].hard_min, scene["frame_current"].hard_max),
-    }
 
 
 def step(n, total, text):
@@ -339,17 +326,27 @@ def main(argv=None) -> int:
 
     registry = import_module(f"{pkg.__name__}.addon").load()  # the declarations only: no bpy yet
     budget, stop = (import_module(f"{pkg.__name__}.addon.sim.{name}") for name in ("budget", "stop"))
-    stop.on_sigterm()  # a farm's or timeout's SIGTERM stops a bake cleanly (its staging removed): exit 143
-    argv = sys.argv if argv is None else argv
-    given = script_args(argv)
+    # A farm's or timeout's SIGTERM, or Ctrl-C, stops a bake cleanly (its staging removed): exit 143 or 130. Put
+    # back on return, for callers that run main in their own process.
+    previous = stop.on_signals()
     try:
-        if "--list" in given:  # no Blender needed: nothing but the listing reaches stdout (5.3 may log there)
+        return _main(sys.argv if argv is None else argv, registry, budget)
+    except stop.Terminated as exc:
+        return _fail(f"stopped by {exc.name}: a bake's staging is removed, the previous bake kept", exc.exit_code)
+    finally:
+        stop.restore(previous)
+
+
+def _main(argv, registry, budget) -> int:
+    arguments = script_args(argv)
+    try:
+        if "--list" in arguments:  # no Blender needed: nothing but the listing reaches stdout (5.3 may log there)
             opened = ""
         else:
             import bpy
 
             opened = bpy.data.filepath
-        args = parse(given, registry, opened=opened)
+        args = parse(arguments, registry, opened=opened)
     except ArgumentError as exc:
         return _fail(exc, 2)
     if args.list:
@@ -361,8 +358,6 @@ def main(argv=None) -> int:
         return 0
     try:
         run(args, registry)
-    except stop.Terminated:
-        return _fail("stopped by SIGTERM (a bake's staging is removed, the previous bake kept)", stop.EXIT_CODE)
     except budget.BakeTooLarge as exc:  # refused by the bake's estimate before it started
         return _fail(exc, 2)
     except (ArgumentError, registry.ParamError) as exc:  # ParamError: a value the file cannot take (before changes)
@@ -382,4 +377,4 @@ def _fail(message, code: int) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    run_main(main, "render.py")

@@ -91,11 +91,10 @@ def test_gallery_picture_is_the_engines_side_by_side(tmp_path):
     (["--columns", "two"], "invalid int value"),
     (["--recipes", "nope"], "unknown recipe 'nope'"),
 ])
-def test_bad_options_are_refused_with_a_message_before_anything_is_built(registry, capsys, args, message):
-    with pytest.raises(SystemExit) as stopped:
+def test_bad_options_are_refused_with_a_message_before_anything_is_built(registry, args, message):
+    with pytest.raises(build_demos.ArgumentError) as refused:  # main says it in one line, exit 2
         build_demos.parse(args, registry)
-    assert stopped.value.code == 2
-    assert message in capsys.readouterr().err
+    assert message in str(refused.value)
 
 
 def _picture(value=0.3, h=72, w=128):

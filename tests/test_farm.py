@@ -361,7 +361,7 @@ def test_bake_then_chunked_renders_a_broken_bake_fails_and_a_cancel_stops(farm, 
         except AssertionError:
             pass
     cancel.send_signal(signal.SIGINT)
-    assert cancel.wait(60) == 1
+    assert cancel.wait(60) == 130  # 128 + SIGINT, after the cancel
     cancel_text = cancel_out.rest(1)
     assert "SIGINT: cancelling job" in cancel_text and ": canceled" in cancel_text, cancel_text
     assert farm.api(f"/jobs/{cancel_id}")["status"] == "canceled"

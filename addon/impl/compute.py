@@ -315,7 +315,9 @@ def _job(recipe, scene, ob, params, frames) -> dict:
 
 
 def _estimate(recipe, params, layout=None) -> budget.Estimate:
-    """What baking ``params`` writes (``budget``: exactly the bytes addon/sim/bakefile.py writes) and takes."""
+    """What baking ``params`` writes (``budget``: exactly the bytes addon/sim/bakefile.py writes for ``layout``,
+    this Blender's bake format; without it the default's, whose meta files differ by a few bytes a frame) and
+    takes."""
     names = {"life": specs.LIFE, "heading": specs.HEADING, "frame": specs.FRAME}
     return budget.estimate("particles" if recipe is PARTICLES else "flock", params["count"], params["frame_start"],
                            params["frame_end"], names, skinned=recipe is SKINNED, layout=layout)
@@ -465,13 +467,19 @@ def _demo_storage(params):
     return params
 
 
-def _demo_particles(scene, params):
-    """The e-book's view: particles swirling about a target moving in a circle over the XY plane (Unity's
-    mouse), seen from above on black, the circle in the middle of the frame."""
+def _demo_particle_values(params):
+    """The values the particles demo builds with: its own count and last frame where they are left at their
+    defaults (a million particles would be a bake of minutes for a picture)."""
     for key, value in (("count", DEMO_PARTICLES), ("frame_end", DEMO_FRAME["particles"])):
         if params[key] == PARTICLES.param(key).default:  # left at their defaults: the demo's own
             params = {**params, key: value}
-    params = _demo_storage(params)
+    return params
+
+
+def _demo_particles(scene, params):
+    """The e-book's view: particles swirling about a target moving in a circle over the XY plane (Unity's
+    mouse), seen from above on black, the circle in the middle of the frame."""
+    params = _demo_storage(_demo_particle_values(params))
     target = _particle_target(scene)
     radius, turn = DEMO_ORBIT
     for frame in range(params["frame_start"], params["frame_end"] + 4, 2):
@@ -506,15 +514,17 @@ def _progress(line):
 # ------------------------------------------------------------------------------------------------ hooks
 
 
-def _hooks(recipe, apply, build_demo) -> Hooks:
-    """What every simulation has besides its apply and demo: bake, clear, the sidebar's status line and what a
-    farm needs of the bake (the frame range's rule is the declaration's ``validate``)."""
+def _hooks(recipe, apply, build_demo, demo_values=None) -> Hooks:
+    """What every simulation has besides its apply and demo: bake, clear, the sidebar's status line, what a farm
+    needs of the bake and its estimate from the parameters (the frame range's rule is the declaration's
+    ``validate``)."""
     return Hooks(apply, build_demo, bake=_baker(recipe), clear=_clear(recipe), status=_status(recipe),
-                 bake_states=_bake_states(recipe), applied=_applied(recipe))
+                 bake_states=_bake_states(recipe), applied=_applied(recipe), demo_values=demo_values,
+                 estimate=lambda params: _estimate(recipe, params))
 
 
 HOOKS = {
-    PARTICLES.id: _hooks(PARTICLES, _apply_particles, _demo_particles),
+    PARTICLES.id: _hooks(PARTICLES, _apply_particles, _demo_particles, _demo_particle_values),
     FLOCKING.id: _hooks(FLOCKING, _apply_flock(FLOCKING), _demo_flock(FLOCKING)),
     SKINNED.id: _hooks(SKINNED, _apply_flock(SKINNED), _demo_flock(SKINNED)),
 }

@@ -22,8 +22,8 @@ PRESET_CHOICES = (
 
 
 def with_preset(params):
-    """The parameters with the preset's four values in place (Custom keeps them)."""
-    return {**params, **PRESETS.get(params["preset"], {})}
+    """The parameters with the preset's four values in place (Custom keeps them): the apply's ``prepare``."""
+    return {**params, **WOOD.preset_sets(params)}
 
 
 WOOD = register_recipe(
@@ -42,6 +42,7 @@ WOOD = register_recipe(
             Param("preset", "Preset", "ENUM", "CUSTOM", choices=PRESET_CHOICES,
                   description="The sample's light or dark wood, replacing the four pattern values"),
         ),
+        presets={"preset": PRESETS},  # a pattern value given with Light or Dark Wood is refused: it would be replaced
     )
 )
 

@@ -106,7 +106,7 @@ def main() -> int:
         peak = peak_mb()
         print(f"FRAME {done} {total} {text}" + (f", {peak:.0f} MB peak" if peak else ""), flush=True)
 
-    stop.on_sigterm()
+    stop.on_signals()  # a Ctrl-C reaches this process too (it is in the terminal's process group)
     job = {}
     try:
         job = json.load(sys.stdin)
@@ -114,7 +114,7 @@ def main() -> int:
     except (stop.Terminated, BrokenPipeError) as exc:  # killed, or the add-on's end is gone: leave nothing behind
         if job.get("staging"):
             shutil.rmtree(job["staging"], ignore_errors=True)
-        return stop.EXIT_CODE if isinstance(exc, stop.Terminated) else 1
+        return exc.exit_code if isinstance(exc, stop.Terminated) else 1
     except Exception as exc:  # the add-on shows this line to the user
         print(f"ERROR {type(exc).__name__}: {exc}", flush=True)
         return 1

@@ -17,6 +17,7 @@ from typing import Callable
 
 from . import groups as _groups
 from .framework import Context, Figure, recipe_ids
+from _cli import ArgumentError, Parser, given, unused  # isort: skip  (scripts/ is on sys.path once framework loads)
 
 
 @dataclass(frozen=True)
@@ -100,55 +101,78 @@ def _plural(items) -> str:
     return "s" if len(items) > 1 else ""
 
 
-def main(argv=None, description: str = "URP Cookbook benchmarks") -> int:
-    groups = discover()
-    parser = argparse.ArgumentParser(description=description, epilog=describe(groups),
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+def _parser(groups: dict[str, Group], description: str):
+    """The command line, and the options each group adds (its name -> their long names)."""
+    parser = Parser(prog="bench.py", description=description, epilog=describe(groups),
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--repeat", type=int, default=5, help="runs per figure (the median is printed)")
     parser.add_argument("--list", action="store_true", help="print the group names, one a line, and stop")
-    parser.add_argument("--only", nargs="+", metavar="GROUP", help="run just these groups")
-    parser.add_argument("--recipe", nargs="+", metavar="ID",
+    # "extend": --only a --only b runs both (a list option: a name given twice is refused, as any repeat)
+    parser.add_argument("--only", nargs="+", action="extend", metavar="GROUP", help="run just these groups")
+    parser.add_argument("--recipe", nargs="+", action="extend", metavar="ID",
                         help="limit the per-recipe figures to these recipes (ids from the add-on's registry)")
     parser.add_argument("--json", action="store_true", help="print one JSON object per figure and line")
+    owned = {}
     for g in groups.values():
         if g.options is not None:
-            g.options(parser.add_argument_group(f"{g.name} group"))
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+            section = parser.add_argument_group(f"{g.name} group")
+            g.options(section)
+            owned[g.name] = [max(a.option_strings, key=len) for a in section._group_actions]
+    return parser, owned
 
+
+def parse(argv, groups: dict[str, Group], description: str = "URP Cookbook benchmarks"):
+    """The arguments, checked before Blender starts (ArgumentError: one line, exit 2). Returns them, the groups
+    that run, in the defined order, and the recipes wanted (None: all)."""
+    parser, owned = _parser(groups, description)
+    args = parser.parse_args(argv)
     if args.list:
-        for name in groups:
-            print(name)
-        return 0
+        unused(args, [name for name in given(args) if name != "--list"],
+               "does nothing with --list (it prints the group names and runs none)")
+        return args, [], None
     if args.repeat < 1:
-        print(f"bench.py: --repeat must be at least 1, not {args.repeat}", file=sys.stderr)
-        return 2
+        raise ArgumentError(f"--repeat must be at least 1, not {args.repeat}")
     if args.only:
         unknown = [name for name in args.only if name not in groups]
         if unknown:
-            print(f"bench.py: unknown group{_plural(unknown)} {', '.join(map(repr, unknown))}; "
-                  f"choices: {', '.join(groups)}", file=sys.stderr)
-            return 2
+            raise ArgumentError(f"unknown group{_plural(unknown)} {', '.join(map(repr, unknown))}; "
+                                f"choices: {', '.join(groups)}")
     selected = [g for g in groups.values() if not args.only or g.name in args.only]  # always in the defined order
     wanted = None
     if args.recipe:  # the registry is bpy-free: read before Blender starts
         ids = recipe_ids()
         unknown = [rid for rid in args.recipe if rid not in ids]
         if unknown:
-            print(f"bench.py: unknown recipe{_plural(unknown)} {', '.join(map(repr, unknown))}; "
-                  f"choices: {', '.join(ids)}", file=sys.stderr)
-            return 2
+            raise ArgumentError(f"unknown recipe{_plural(unknown)} {', '.join(map(repr, unknown))}; "
+                                f"choices: {', '.join(ids)}")
         for g in selected:
             stale = [rid for rid in g.recipes if rid not in ids]
             if stale:
-                print(f"bench.py: group {g.name!r} names recipe{_plural(stale)} {', '.join(map(repr, stale))}, "
-                      f"not in the registry", file=sys.stderr)
-                return 2
+                raise ArgumentError(f"group {g.name!r} names recipe{_plural(stale)} {', '.join(map(repr, stale))}, "
+                                    "not in the registry")
         wanted = set(args.recipe)
+    running = {g.name for g in selected if wanted is None or not g.recipes or wanted.intersection(g.recipes)}
+    for name, options in owned.items():
+        if name not in running:  # its options would do nothing
+            unused(args, options, f"is an option of the {name} group, which does not run here")
     for g in selected:
         problem = g.check(args) if g.check is not None else None
         if problem:
-            print(f"bench.py: {problem}", file=sys.stderr)
-            return 2
+            raise ArgumentError(problem)
+    return args, selected, wanted
+
+
+def main(argv=None, description: str = "URP Cookbook benchmarks") -> int:
+    groups = discover()
+    try:
+        args, selected, wanted = parse(sys.argv[1:] if argv is None else argv, groups, description)
+    except ArgumentError as exc:
+        print(f"bench.py: error: {exc}", file=sys.stderr)
+        return 2
+    if args.list:
+        for name in groups:
+            print(name)
+        return 0
 
     # Before bpy is imported: install into a throwaway user folder, never the user's own.
     if "BLENDER_USER_RESOURCES" not in os.environ:
