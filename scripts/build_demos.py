@@ -401,86 +401,31 @@ def build(args, command=_part_command):
 def build_part(args, pkg) -> int:
     """Build and render ``args.recipes`` in this process, one after another, until one leaves it holding more
     than ``args.process_memory`` MB; write each finished demo's line to ``args.part`` (JSON lines) for ``build``."""
-    import bpy
-
     applying = import_module(f"{pkg.__name__}.addon.applying")
     compat = import_module(f"{pkg.__name__}.compat")
-
     renders, blends = pathlib.Path(args.renders), pathlib.Path(args.blends)
     renders.mkdir(parents=True, exist_ok=True)
     blends.mkdir(parents=True, exist_ok=True)
     done, total = (int(v) for v in args.count.split("/"))
     peaks = SimulationPeaks(sys.stdout)
     for index, recipe in enumerate(args.recipes):
-        bpy.ops.wm.read_factory_settings(use_empty=True)
-        release_memory()  # what the last demo's file and renders left in the heap
-        scene = bpy.context.scene
-        blend = blends / f"{recipe.id}.blend"
-        bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # a bake built into the demo goes next to it
-        start = time.perf_counter()
-        with contextlib.redirect_stdout(peaks):
-            applying.build_demo(recipe, scene, recipe.resolve())
-        built = time.perf_counter() - start
-        scene.render.resolution_x, scene.render.resolution_y = args.resolution
-        bpy.ops.wm.save_as_mainfile(filepath=str(blend))
-        blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's, kept as a backup by Blender
-        print(f"saved {blend} ({blend.stat().st_size / 1e6:.1f} MB), built in {built:.1f} s", flush=True)
-        scene.eevee.shadow_pool_size = shadow_pool(scene, args.resolution)  # the renders', not the saved file's
+        scene, built = _build_one(recipe, blends, args, applying, peaks)
         times, images, found, tiles = {}, {}, [], []
         for engine in recipe.engines:
             done += 1
-            scene.render.engine = compat.ENGINES[engine]
-            if args.samples:
-                scene.cycles.samples = args.samples
-                scene.eevee.taa_render_samples = args.samples
-            out = renders / f"{recipe.id}_{engine}.png"
-            scene.render.image_settings.file_format = "PNG"
-            scene.render.filepath = str(out)
-            scene.render.use_file_extension = False
-            start = time.perf_counter()
             print(f"[{done}/{total}] rendering {recipe.id} with {engine}", flush=True)
-            bpy.ops.render.render(write_still=True)
-            if not out.is_file():
-                print(f"build_demos.py: error: {recipe.id} ({engine}) wrote no image", file=sys.stderr)
+            out = _render_one(scene, recipe, engine, renders, args, compat, times)
+            if out is None:
                 return 1
-            times[engine] = time.perf_counter() - start
             images[engine] = pixels(out)
             found += [f"{ENGINE_NAMES.get(engine, engine)}: {p}" for p in problems(images[engine], recipe.id)]
-            print(f"        wrote {out} in {times[engine]:.1f} s", flush=True)
             tiles.append((ENGINE_NAMES.get(engine, engine), out))
-        views = recipe.hooks.views
-        for label, engine, prepare in views(scene) if views else ():
-            restore = prepare()
-            scene.render.engine = compat.ENGINES[engine]
-            out = renders / f"{recipe.id}_{bpy.path.clean_name(label).lower()}.png"
-            scene.render.filepath = str(out)
-            start = time.perf_counter()
-            bpy.ops.render.render(write_still=True)
-            restore()
-            times[label] = time.perf_counter() - start
-            print(f"        wrote {out} ({label}) in {times[label]:.1f} s", flush=True)
-            tiles.append((f"{ENGINE_NAMES.get(engine, engine)}, {label}", out))
-        difference = engine_difference(images["eevee"], images["cycles"]) if len(images) == 2 else None
-        if difference:
-            verdict = "agree" if engines_agree(difference) else "DIFFER (more than the gallery allows)"
-            if recipe.id in DIFFER:
-                verdict = (f"differ, as they can only ({DIFFER[recipe.id][0]})" if engines_agree(difference, recipe.id)
-                           else f"DIFFER, more than {DIFFER[recipe.id][1]}: {DIFFER[recipe.id][0]}")
-            print(f"        EEVEE/Cycles: mean |difference| {difference[0]:.3f}, largest {difference[1]:.3f} "
-                  f"(16 x 9 blocks; agree within {AGREE[0]}, {AGREE[1]}): {verdict}", flush=True)
+        tiles += _render_views(scene, recipe, renders, compat, times)
+        difference = _compare_engines(recipe, images)
         for problem in found:
             print(f"        check: {problem}", flush=True)
-        release_memory()
-        peak, now = memory_mb()
-        print(f"        memory: peak so far {peak:.0f} MB, now {now:.0f} MB (this process)" if now else
-              f"        memory: peak so far {peak:.0f} MB (this process)", flush=True)
-        if peaks.peak:
-            print(f"        largest simulation process so far: {peaks.peak:.0f} MB peak", flush=True)
-        size = 0
-        if args.gallery:
-            picture = pathlib.Path(args.gallery) / f"{recipe.id}.jpg"
-            size = gallery_picture([(recipe, caption, out) for caption, out in tiles], picture, args.gallery_size)
-            print(f"        wrote {picture} ({size / 1024:.0f} KB)", flush=True)
+        peak, now = _memory_line(peaks)
+        size = _gallery_picture(recipe, tiles, args)
         with open(args.part, "a", encoding="utf-8") as part:
             part.write(json.dumps({"recipe": recipe.id, "built": built, "times": times, "difference": difference,
                                    "found": found, "tiles": [(c, str(o)) for c, o in tiles], "bytes": size,
@@ -491,6 +436,106 @@ def build_part(args, pkg) -> int:
                   "a new one takes the next demo", flush=True)
             return 0
     return 0
+
+
+def _build_one(recipe, blends, args, applying, peaks):
+    """A fresh file, saved first (a bake built into the demo goes next to it), the demo built and saved again:
+    (the scene, the build's seconds). The shadow pool is set after the save: the renders', not the file's."""
+    import bpy
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+    release_memory()  # what the last demo's file and renders left in the heap
+    scene = bpy.context.scene
+    blend = blends / f"{recipe.id}.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    start = time.perf_counter()
+    with contextlib.redirect_stdout(peaks):
+        applying.build_demo(recipe, scene, recipe.resolve())
+    built = time.perf_counter() - start
+    scene.render.resolution_x, scene.render.resolution_y = args.resolution
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    blend.with_suffix(".blend1").unlink(missing_ok=True)  # the first save's, kept as a backup by Blender
+    print(f"saved {blend} ({blend.stat().st_size / 1e6:.1f} MB), built in {built:.1f} s", flush=True)
+    scene.eevee.shadow_pool_size = shadow_pool(scene, args.resolution)
+    return scene, built
+
+
+def _render_one(scene, recipe, engine, renders, args, compat, times):
+    """The demo rendered in ``engine`` to renders/<recipe>_<engine>.png (its seconds into ``times``), or None
+    with the error said when the render wrote no image."""
+    import bpy
+
+    scene.render.engine = compat.ENGINES[engine]
+    if args.samples:
+        scene.cycles.samples = args.samples
+        scene.eevee.taa_render_samples = args.samples
+    out = renders / f"{recipe.id}_{engine}.png"
+    scene.render.image_settings.file_format = "PNG"
+    scene.render.filepath = str(out)
+    scene.render.use_file_extension = False
+    start = time.perf_counter()
+    bpy.ops.render.render(write_still=True)
+    if not out.is_file():
+        print(f"build_demos.py: error: {recipe.id} ({engine}) wrote no image", file=sys.stderr)
+        return None
+    times[engine] = time.perf_counter() - start
+    print(f"        wrote {out} in {times[engine]:.1f} s", flush=True)
+    return out
+
+
+def _render_views(scene, recipe, renders, compat, times) -> list:
+    """The recipe's comparison views (its ``views`` hook), each rendered and put back: their tiles."""
+    import bpy
+
+    tiles = []
+    views = recipe.hooks.views
+    for label, engine, prepare in views(scene) if views else ():
+        restore = prepare()
+        scene.render.engine = compat.ENGINES[engine]
+        out = renders / f"{recipe.id}_{bpy.path.clean_name(label).lower()}.png"
+        scene.render.filepath = str(out)
+        start = time.perf_counter()
+        bpy.ops.render.render(write_still=True)
+        restore()
+        times[label] = time.perf_counter() - start
+        print(f"        wrote {out} ({label}) in {times[label]:.1f} s", flush=True)
+        tiles.append((f"{ENGINE_NAMES.get(engine, engine)}, {label}", out))
+    return tiles
+
+
+def _compare_engines(recipe, images):
+    """EEVEE's and Cycles' pictures compared block by block, with the verdict said: the difference, or None."""
+    difference = engine_difference(images["eevee"], images["cycles"]) if len(images) == 2 else None
+    if difference:
+        verdict = "agree" if engines_agree(difference) else "DIFFER (more than the gallery allows)"
+        if recipe.id in DIFFER:
+            verdict = (f"differ, as they can only ({DIFFER[recipe.id][0]})" if engines_agree(difference, recipe.id)
+                       else f"DIFFER, more than {DIFFER[recipe.id][1]}: {DIFFER[recipe.id][0]}")
+        print(f"        EEVEE/Cycles: mean |difference| {difference[0]:.3f}, largest {difference[1]:.3f} "
+              f"(16 x 9 blocks; agree within {AGREE[0]}, {AGREE[1]}): {verdict}", flush=True)
+    return difference
+
+
+def _memory_line(peaks):
+    """This process's peak and what it holds now in MB (after giving back the heap), said; the largest
+    simulation process's peak too."""
+    release_memory()
+    peak, now = memory_mb()
+    print(f"        memory: peak so far {peak:.0f} MB, now {now:.0f} MB (this process)" if now else
+          f"        memory: peak so far {peak:.0f} MB (this process)", flush=True)
+    if peaks.peak:
+        print(f"        largest simulation process so far: {peaks.peak:.0f} MB peak", flush=True)
+    return peak, now
+
+
+def _gallery_picture(recipe, tiles, args) -> int:
+    """The recipe's gallery picture from its tiles (its bytes), or 0 without a gallery."""
+    if not args.gallery:
+        return 0
+    picture = pathlib.Path(args.gallery) / f"{recipe.id}.jpg"
+    size = gallery_picture([(recipe, caption, out) for caption, out in tiles], picture, args.gallery_size)
+    print(f"        wrote {picture} ({size / 1024:.0f} KB)", flush=True)
+    return size
 
 
 if __name__ == "__main__":
