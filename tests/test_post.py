@@ -260,6 +260,46 @@ def test_stencil_clear_restores_the_scene(desk, applying, registry):
     assert np.abs(after - before).max() < 1e-5
 
 
+def test_stencil_leaves_the_users_view_layers_of_its_names_alone(desk, applying, registry):
+    """View layers of the user's named as ours ("URP Stencil Mask", "URP See-Through Hidden") are neither taken over
+    by Apply nor removed by Clear: the recipe knows its own by their marker, and makes them beside the user's."""
+    scene, lens = desk
+    recipe = registry.get("stencil_xray")
+    names = [recipe.implementation.HIDDEN_LAYER, recipe.implementation.MASK_LAYER]
+    for name in names:
+        layer = scene.view_layers.new(name)
+        layer.use, layer.samples, layer["mine"] = False, 7, name
+
+    def users():
+        return [(layer.name, layer.use, layer.samples, layer.get("mine"), layer.material_override,
+                 layer.use_pass_cryptomatte_object) for layer in scene.view_layers if "mine" in layer]
+
+    before = users()
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
+    assert users() == before and len(scene.view_layers) == 5
+    image = helpers.render(scene, "cycles", samples=1, name="stencil_beside_users")[::-1, :, :3]
+    inside, outside = _regions(-0.8)
+    assert (np.abs(image[inside] - [0.9, 0, 0]).max(axis=-1) < 0.05).mean() > 0.95  # the lens still reveals
+    assert bpy.ops.urp.clear(recipe="stencil_xray") == {"FINISHED"}
+    assert users() == before and len(scene.view_layers) == 3
+
+
+def test_stencil_clears_the_unmarked_layers_of_an_older_file(desk, applying, registry):
+    """A file from a version that marked no view layer: Clear finds them through the recipe's marked compositor
+    nodes that name them, and removes them."""
+    scene, lens = desk
+    recipe = registry.get("stencil_xray")
+    names = [layer.name for layer in scene.view_layers]
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Desk"}))
+    for layer in scene.view_layers:
+        for key in ("urp_recipe", recipe.implementation.ROLE_KEY):
+            if key in layer:
+                del layer[key]
+    assert len(scene.view_layers) == 3
+    assert bpy.ops.urp.clear(recipe="stencil_xray") == {"FINISHED"}
+    assert [layer.name for layer in scene.view_layers] == names
+
+
 def test_stencil_refuses_a_lens_inside_what_it_sees_through(desk, applying, registry):
     scene, lens = desk
     bpy.data.collections["Room"].objects.unlink(lens)

@@ -14,14 +14,32 @@ from ..recipes.stencil import (HIDDEN_LAYER, HOME_KEY, INPUTS, MASK_COLLECTION, 
                                MASK_SAMPLES, STAGE, STENCIL_XRAY)
 from ..registry import ParamError, RecipeError
 
+LENS_MATTE = "Lens Matte"  # the Cryptomatte helper node's key
+CRYPTO_SUFFIX = ".CryptoObject"  # a view layer's Cryptomatte object layer is named <view layer><suffix>
 
-def _recipe_layer(layer) -> bool:
-    """One of the view layers the recipe adds (known by name: a user's layer of that name is reused)."""
-    return layer.name in (HIDDEN_LAYER, MASK_LAYER)
+
+ROLE_KEY = "urp_layer"  # on the recipe's view layers: which of them it is (HIDDEN_LAYER or MASK_LAYER)
+
+
+def _recipe_layers(scene) -> dict:
+    """The view layers the recipe added, by role (HIDDEN_LAYER, MASK_LAYER), known by their marker: a user's layer
+    of the same name is never ours. A file from a version that marked none has them named in our marked compositor
+    nodes (the Render Layers node of the layer without the see-through, the Cryptomatte node of the mask's)."""
+    layers = {layer[ROLE_KEY]: layer for layer in ownership.find_all(scene.view_layers, STENCIL_XRAY.id)
+              if layer.get(ROLE_KEY) in (HIDDEN_LAYER, MASK_LAYER)}
+    tree = compat.compositor_tree(scene)
+    for node in (tree.nodes if tree is not None and tree.library is None else ()):
+        tag = node.get(compositor.HELPER_KEY)
+        if tag == f"{STENCIL_XRAY.id}:{HIDDEN_LAYER}" and node.bl_idname == "CompositorNodeRLayers":
+            layers.setdefault(HIDDEN_LAYER, scene.view_layers.get(node.layer))
+        elif tag == f"{STENCIL_XRAY.id}:{LENS_MATTE}" and node.bl_idname == "CompositorNodeCryptomatteV2":
+            layers.setdefault(MASK_LAYER, scene.view_layers.get(node.layer_name.removesuffix(CRYPTO_SUFFIX)))
+    return {role: layer for role, layer in layers.items() if layer is not None}
 
 
 def _main_layers(scene):
-    return [layer for layer in scene.view_layers if layer.use and not _recipe_layer(layer)]
+    ours = {layer.as_pointer() for layer in _recipe_layers(scene).values()}
+    return [layer for layer in scene.view_layers if layer.use and layer.as_pointer() not in ours]
 
 
 def _layer_collection(layer, collection):
@@ -47,8 +65,11 @@ def _copy_visibility(source, target):
             pairs.append((ca, cb))
 
 
-def _view_layer(scene, name, like):
-    layer = scene.view_layers.get(name) or scene.view_layers.new(name)
+def _view_layer(scene, role, like):
+    """The recipe's view layer ``role`` (made when missing, named for it: Blender numbers the name where a layer of
+    the user's has it), marked, its visibility copied from ``like``."""
+    layer = _recipe_layers(scene).get(role) or scene.view_layers.new(role)
+    ownership.mark(layer, STENCIL_XRAY.id, **{ROLE_KEY: role})
     _copy_visibility(like, layer)
     layer.use = True
     return layer
@@ -79,7 +100,7 @@ def _check(scene, params):
         raise ParamError(f"Lens: {lens.name!r} is linked from a library: make it local first")
     if lens.name not in scene.objects:
         raise ParamError(f"Lens: {lens.name!r} is not in the scene {scene.name!r}")
-    if see.name == MASK_COLLECTION:
+    if ownership.is_ours(see, STENCIL_XRAY.id):
         raise ParamError(f"See-Through: {see.name!r} is the recipe's own mask collection")
     if lens.name in see.all_objects:
         raise ParamError(f"Lens: {lens.name!r} is in the see-through collection {see.name!r}: the lens must be "
@@ -137,23 +158,24 @@ def _apply(scene, objects, params):
     node = compositor.place(scene, STENCIL_XRAY.id, group, compositor.STAGES[STAGE])
     tree = compat.compositor_tree(scene)
     without = compositor.helper(tree, STENCIL_XRAY.id, HIDDEN_LAYER, "CompositorNodeRLayers", node, 0)
-    without.scene, without.layer = scene, HIDDEN_LAYER
-    matte = compositor.helper(tree, STENCIL_XRAY.id, "Lens Matte", "CompositorNodeCryptomatteV2", node, 1)
+    without.scene, without.layer = scene, hidden.name
+    matte = compositor.helper(tree, STENCIL_XRAY.id, LENS_MATTE, "CompositorNodeCryptomatteV2", node, 1)
     matte.source, matte.scene = "RENDER", scene
-    matte.layer_name = f"{MASK_LAYER}.CryptoObject"
+    matte.layer_name = f"{mask.name}{CRYPTO_SUFFIX}"
     matte.matte_id = lens.name
     tree.links.new(without.outputs["Image"], node.inputs["Without See-Through"])
     tree.links.new(matte.outputs["Matte"], node.inputs["Mask"])
     node.inputs["Equal"].default_value = params["compare"] == "EQUAL"
     return (f"Stencil: {lens.name!r} sees through {see.name!r} (Compare {params['compare'].replace('_', ' ').title()});"
-            f" view layers {HIDDEN_LAYER!r} and {MASK_LAYER!r}")
+            f" view layers {hidden.name!r} and {mask.name!r}")
 
 
 def _clear(scene):
+    layers = list(_recipe_layers(scene).values())  # before the compositor nodes that name an older file's go
     compositor.remove(scene, STENCIL_XRAY.id)
-    for name in (HIDDEN_LAYER, MASK_LAYER):
-        if name in scene.view_layers and len(scene.view_layers) > 1:
-            scene.view_layers.remove(scene.view_layers[name])
+    for layer in layers:
+        if len(scene.view_layers) > 1:
+            scene.view_layers.remove(layer)
     coll = ownership.find(bpy.data.collections, STENCIL_XRAY.id)
     if coll is None:
         return
