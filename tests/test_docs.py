@@ -98,6 +98,27 @@ def test_commands_name_real_recipes_and_parameters(source, page):
             assert rid in ids | example | {"id"} or rid.startswith("<"), f"{page.name}: {line.strip()!r}"
 
 
+@pytest.fixture(scope="module")
+def known_names(source):
+    """Every name a page may put in backticks as an identifier: the registry's recipes, parameters and choices, and
+    the identifiers of the repository's code and manifest."""
+    names = set()
+    for path in [*ROOT.glob("addon/**/*.py"), *ROOT.glob("node_groups/*.py"), *ROOT.glob("scripts/**/*.py"),
+                 *ROOT.glob("tests/*.py"), ROOT / "compat.py", ROOT / "blender_manifest.toml"]:
+        names |= set(re.findall(r"[A-Za-z_]\w*", path.read_text(encoding="utf-8")))
+    for r in source.recipes():
+        names |= {r.id} | {p.id for p in r.params} | {c[0].lower() for p in r.params for c in p.choices}
+    return names
+
+
+@pytest.mark.parametrize("page", HAND_WRITTEN, ids=lambda p: p.name)
+def test_identifiers_in_prose_name_something_real(known_names, page):
+    """A `snake_case` name in a page's prose is a parameter, recipe, choice or identifier that exists: a renamed or
+    removed parameter cannot linger in the docs."""
+    for name in re.findall(r"`([a-z][a-z0-9]*(?:_[a-z0-9]+)+)`", _prose(page)):
+        assert name in known_names, f"{page.name} names `{name}`, which neither the registry nor the code has"
+
+
 @pytest.mark.parametrize("page", HAND_WRITTEN, ids=lambda p: p.name)
 def test_counts_of_recipes_are_the_registrys(recipes, page):
     words = "|".join(sorted(NUMBERS, key=len, reverse=True))
