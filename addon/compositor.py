@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from .. import compat
 from . import ownership
+from .base import RecipeError
 
 TREE_NAME = "URP Compositing"
 STAGE_KEY = "urp_stage"
@@ -60,12 +61,30 @@ def find(tree, recipe_id: str):
     return next((n for n in tree.nodes if _ours(n, recipe_id)), None)
 
 
+def check(scene) -> None:
+    """Refuse, before any change, a compositor tree the chain cannot edit: one linked from a library (or an
+    override of one), whose nodes Blender would not save, or one where our nodes were linked into a loop, which the
+    chain would follow forever. A RecipeError naming what to do."""
+    tree = compat.compositor_tree(scene)
+    if tree is None:
+        return
+    if tree.library is not None or getattr(tree, "override_library", None) is not None:
+        where = tree.library.filepath if tree.library is not None else "a library override"
+        raise RecipeError(f"The compositor node tree {tree.name!r} comes from {where}: Blender would not save the "
+                          "nodes added to it. Make it local (or give the scene a compositor tree of its own) first")
+    chain(tree)
+
+
 def chain(tree):
-    """(source socket, our nodes from first to last) feeding the Group Output's first input."""
+    """(source socket, our nodes from first to last) feeding the Group Output's first input. Our nodes linked into
+    a loop (the user's link from one's output into another's input) are a RecipeError, not an endless walk."""
     target = _output(tree).inputs[0]
     nodes = []
     source = target.links[0].from_socket if target.is_linked else None
     while source is not None and _ours(source.node):
+        if source.node in nodes:
+            raise RecipeError(f"The compositor's URP nodes are linked in a loop through {source.node.label!r}: "
+                              "remove the link that feeds one of them back into another, then apply again")
         nodes.insert(0, source.node)
         first = source.node.inputs[0]
         source = first.links[0].from_socket if first.is_linked else None

@@ -96,6 +96,7 @@ def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes
     _linked_only(recipe, passes, "render pass")
 
     def apply(scene, objects, params):
+        compositor.check(scene)  # a linked tree or a loop of our nodes: refused before anything changes
         sources = images(params) if images else {}  # every check on the recipe's files comes first
         _linked_only(recipe, sources, "image")
         (group,) = builder.build_all(recipe.groups())

@@ -90,6 +90,7 @@ def _mask_material():
 
 
 def _check(scene, params):
+    compositor.check(scene)
     lens_name, see_name = params["lens"], params["see_through"]
     if not lens_name:
         raise ParamError("Lens: pick the object that reveals (Unity: the lens in the Mask layer)")
