@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # the types only: this module runs without Blender
     from bpy.types import Object, Scene
 
 from ..node_groups.spec import srgb_to_linear
-from . import paths
+from . import imagecheck, paths
 from .base import IMPL_PACKAGE, ParamError, RecipeError, Tools, tools_of  # noqa: F401  (the registry's names too)
 
 # The engine names recipes, the CLI and the gallery use, and Blender's ids for them.
@@ -221,6 +221,12 @@ class Param:
             raise ValueError(f"{self.id}: no file at {path}")
         if not os.access(path, os.R_OK):
             raise ValueError(f"{self.id}: {path} cannot be read")
+        try:
+            early = imagecheck.ends_early(path)  # a PNG or JPEG cut short: Blender would load it partly filled
+        except OSError as exc:
+            raise ValueError(f"{self.id}: {path} cannot be read ({exc.strerror or exc})") from None
+        if early:
+            raise ValueError(f"{self.id}: {os.path.basename(path)}: {early} (damaged or copied in part)")
         return path
 
     def describe(self) -> dict:

@@ -10,7 +10,7 @@ import bpy
 
 from .. import compat
 from ..node_groups import builder
-from . import applying, ownership
+from . import applying, imagecheck, ownership
 from .registry import ParamError, RecipeError
 
 GROUP_NODE = "URP"  # the group node of a URP material
@@ -221,6 +221,12 @@ def load_image(path: str, colorspace: str | None = None, check_existing: bool = 
     """An image file as a datablock, or ParamError naming the file. Blender "loads" any file and fails only
     when the pixels are read: a file it cannot decode comes back 0 x 0, and is removed again here."""
     name = os.path.basename(path)
+    try:
+        early = imagecheck.ends_early(path)
+    except OSError as exc:
+        raise ParamError(f"{name}: cannot read it ({exc.strerror or exc})") from None
+    if early:
+        raise ParamError(f"{name}: {early} (damaged or copied in part): use a whole copy")
     known = {im.as_pointer() for im in bpy.data.images}
     try:
         image = bpy.data.images.load(path, check_existing=check_existing)

@@ -12,6 +12,7 @@ flip. Values are display values, read without any colour-space conversion (Unity
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import re
@@ -136,10 +137,17 @@ def check_cube(path: str) -> int:
     """
     name = os.path.basename(path)
     try:
-        with open(path, encoding="utf-8", errors="strict") as fh:
-            lines = fh.read().splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise LUTError(f"{name}: cannot read it ({exc})") from None
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except OSError as exc:
+        raise LUTError(f"{name}: cannot read it ({exc.strerror or exc})") from None
+    # OpenColorIO reads bytes: a UTF-8 byte-order mark and a TITLE in Latin-1 (as older tools write them) are text
+    # it accepts, and the numbers are ASCII in any of them.
+    data = data.removeprefix(codecs.BOM_UTF8)
+    try:
+        lines = data.decode("utf-8").splitlines()
+    except UnicodeDecodeError:
+        lines = data.decode("latin-1").splitlines()
     size3, size1, rows = 0, 0, 0
     domain = {}  # DOMAIN_MIN / DOMAIN_MAX -> (values, line number, line)
     for number, raw in enumerate(lines, 1):
@@ -198,8 +206,9 @@ def check_cube(path: str) -> int:
 
 
 _NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_NON_FINITE = {"nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "+infinity", "-infinity", "1.#inf",
-               "-1.#inf", "1.#qnan", "-1.#qnan", "1.#ind", "-1.#ind"}
+# A word OpenColorIO's number parser reads as NaN or inf: the spelling, and whatever digits follow it ("nan00000",
+# "inf0", "1.#QNAN0"), where the parser stops after the spelling. A word going on in letters ("info") is a word.
+_NON_FINITE_START = re.compile(r"[+-]?(?:nan|inf(?:inity)?|1\.#(?:inf|ind|qnan))(?![a-z])", re.I)
 _SEPARATORS = re.compile(r"[\s,;<>=\"'{}()\[\]]+")
 SCAN_LIMIT = 64 << 20  # bytes of a LUT file scanned for numbers (a 65³ .cube is under 10 MB)
 
@@ -227,7 +236,8 @@ def check_numbers(path: str) -> None:
         numbers = [w for w in words if _NUMBER.fullmatch(w)]
         if any(abs(float(w)) > FLOAT32_MAX for w in numbers):
             raise LUTError(f"{name}, line {number}: not a finite 32-bit number in {line.strip()[:80]!r}")
-        if any(w in _NON_FINITE for w in lowered) and all(_NUMBER.fullmatch(w) or w in _NON_FINITE for w in lowered):
+        non_finite = [bool(_NON_FINITE_START.match(w)) for w in lowered]
+        if any(non_finite) and all(_NUMBER.fullmatch(w) or bad for w, bad in zip(lowered, non_finite)):
             raise LUTError(f"{name}, line {number}: not a finite number in {line.strip()[:80]!r}")
         if spi1d and lowered[0] == "from" and len(numbers) == 2 and not float(numbers[0]) < float(numbers[1]):
             # an empty input range: OpenColorIO divides by it and grades every colour to 0 without a word
