@@ -14,6 +14,10 @@ import tempfile
 from typing import Iterable
 
 OPEN_BLEND = "the open .blend file"  # the label of bpy.data.filepath in ``protect``
+# Blender keeps a path in FILE_MAX (1024) bytes with its terminator, and a render's output path loses more to the
+# frame number and extension it may add: a longer --out was found cut at 1,013 characters, landing on another
+# file. 1000 bytes leaves that room; a file name is at most NAME_MAX bytes on the file systems Blender runs on.
+PATH_MAX_BYTES, NAME_MAX_BYTES = 1000, 255
 
 
 class PathError(ValueError):
@@ -63,6 +67,14 @@ def output_file(value, what: str, *, extensions: Iterable[str] = (), base_dir: s
                             "first or give a full path")
         text = os.path.join(base_dir, text[2:])
     path = os.path.abspath(os.path.expanduser(text))
+    length = len(os.fsencode(path))
+    if length > PATH_MAX_BYTES:
+        raise PathError(f"{what}: the path is {length} bytes long, and Blender would cut it at its limit and write "
+                        f"another file: give one of at most {PATH_MAX_BYTES} bytes")
+    long_name = next((part for part in path.split(os.sep) if len(os.fsencode(part)) > NAME_MAX_BYTES), None)
+    if long_name:
+        raise PathError(f"{what}: the name {long_name[:32]}... is {len(os.fsencode(long_name))} bytes long; file "
+                        f"systems take at most {NAME_MAX_BYTES}")
     extensions = tuple(extensions)
     if extensions and not path.lower().endswith(extensions):
         raise PathError(f"{what}: {os.path.basename(path) or path!r} must be a {' or '.join(extensions)} file")

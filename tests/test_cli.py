@@ -369,6 +369,7 @@ def test_a_damaged_blend_exits_2_with_one_line(fresh, tmp_path):
 FILE_CASES = [
     (["--recipe", "water"], "Bed: pick the mesh"),  # a required OBJECT parameter left out
     (["--recipe", "water", "--set", "bed=Sun"], "is a light, not a mesh"),
+    (["--recipe", "water", "--objects", "Left", "--set", "bed=Left"], "is the mesh the water would go on"),
     (["--recipe", "grass_instancing", "--set", "density_mask=Path"], "Density Mask: Left has no vertex group"),
     (["--recipe", "decal", "--set", "image={tmp}/junk.png"], "junk.png: not an image Blender can read"),
     (["--recipe", "toon_simple", "--objects", "Left,Nope"], "--objects: no object named 'Nope'"),

@@ -233,3 +233,20 @@ def test_export_heightmap_refuses_what_is_not_a_terrain(fresh, urp, tmp_path):
         assert "\n" not in str(refused.value) and ("give the terrain object" in str(refused.value)
                                                    or "no URP Terrain modifier" in str(refused.value))
     assert list(tmp_path.iterdir()) == []
+
+
+def test_paths_blender_would_cut_are_refused_before_writing(paths, tmp_path):
+    """A path over Blender's limit would be cut short (an --out of the .blend's path plus a suffix landed on the
+    .blend), and a name over the file systems' 255 bytes fails only after the render: both refused up front."""
+    deep = tmp_path
+    while len(os.fsencode(str(deep))) < paths.PATH_MAX_BYTES - 40:
+        deep = deep / ("d" * 60)
+    deep.mkdir(parents=True)
+    fits = deep / "r.png"
+    assert paths.output_file(str(fits), "--out", extensions=(".png",)) == str(fits)
+    with pytest.raises(paths.PathError, match="bytes long, and Blender would cut it"):
+        paths.output_file(str(deep / ("x" * 60 + ".png")), "--out", extensions=(".png",))
+    with pytest.raises(paths.PathError, match="file systems take at most 255"):
+        paths.output_file(str(tmp_path / ("é" * 130 + ".png")), "--out", extensions=(".png",))  # 260 bytes
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d" * 60]
+

@@ -10,7 +10,7 @@ from ...node_groups import builder
 from ...node_groups import water as specs
 from .. import applying, shading, stage
 from ..recipes.water import IMAGE_KEY, MODIFIER, NORMAL_MAP_SEED, NORMAL_MAP_SIZE, WATER, bed_height
-from ..registry import Hooks, ParamError, RecipeError
+from ..registry import Hooks, ParamError
 
 
 def normal_map(size: int = NORMAL_MAP_SIZE, seed: int = NORMAL_MAP_SEED):
@@ -75,8 +75,9 @@ def _check(scene, objects, params):
     bed = bpy.data.objects[params["bed"]]
     # The bed among the selection (or among all meshes, the CLI's default) is the bed, not water.
     meshes = [ob for ob in applying.require_meshes(objects) if ob != bed]
-    if not meshes:
-        raise RecipeError(f"Select the water mesh: {bed.name!r} is the bed")
+    if not meshes:  # what was given is at fault (exit 2 on the CLI), not the file
+        raise ParamError(f"Bed: {bed.name!r} is the mesh the water would go on: pick the mesh under the water as the "
+                         "bed, and select the water mesh")
     return meshes, bed
 
 
