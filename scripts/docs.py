@@ -66,7 +66,7 @@ def recipe_table(recipes) -> str:
 
 def counts(recipes) -> str:
     engines = sum(len(r.engines) for r in recipes)
-    return f"{len(recipes)} recipes, {engines} demo renders (each recipe in every engine it lists)"
+    return f"{len(recipes)} recipes, {engines} demo renders (each recipe in every engine it lists)."
 
 
 def unity_names(path: pathlib.Path = REFERENCE_PAGE) -> dict[tuple[str, str], str]:
