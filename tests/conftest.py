@@ -164,7 +164,8 @@ FIRST, LAST = ("test_probe_volume.py",), ("test_sim.py",)
 # The fast tier (scripts/suite.sh --fast), the edit loop: the registry, docs, layout, paths, parsers, node building
 # and the UI's drawing, no EEVEE. The whole suite still runs before a commit.
 FAST = ("test_registry.py", "test_reference_values.py", "test_docs.py", "test_layout.py", "test_staging.py",
-        "test_paths.py", "test_lut_fuzz.py", "test_builder.py", "test_ui.py", "test_bad_input.py")
+        "test_paths.py", "test_lut_fuzz.py", "test_builder.py", "test_ui.py", "test_bad_input.py",
+        "test_input_files.py", "test_cli_strict.py")
 
 
 def pytest_addoption(parser):
