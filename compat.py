@@ -405,3 +405,16 @@ def set_append_import(library) -> str:
 # and to alpha 0 on 5.2 and 5.3 (seen with the wheels above), so on 4.5 the texels the bake reached cannot be told
 # from the cleared ones. addon/looks.py fills its images with alpha 0 itself and bakes without clearing, the same
 # on all three; the texels of the bake's margin at an island's edge come premultiplied by their alpha on each.
+
+
+# An evaluated mesh's UV maps: on 4.5 (bpy 4.5.17) a geometry-nodes mesh also lists, as its active UV map, the
+# anonymous attribute of a node's UV field (the Mesh Grid node's UV Map, named ".a_<hash>") beside the UV map a
+# Store Named Attribute node keeps; 5.2 and 5.3 list only the named one. The hidden names start with "." as every
+# internal attribute's does (seen on the wheels above with the URP Perlin Terrain group).
+def named_uv_map(mesh) -> str | None:
+    """The name of ``mesh``'s active UV map if it has a name of its own, else of its first such map, else None."""
+    names = [uv.name for uv in mesh.uv_layers if not uv.name.startswith(".")]
+    active = mesh.uv_layers.active
+    if active is not None and active.name in names:
+        return active.name
+    return names[0] if names else None

@@ -32,6 +32,7 @@ import bpy
 import numpy as np
 
 from .. import compat
+from ..node_groups import builder
 from . import applying, editable, outputs, ownership, paths, registry, shading
 from .base import LOOK_SIZES
 from .registry import ParamError, RecipeError
@@ -80,14 +81,57 @@ def _clean(name: str) -> str:
     return bpy.path.clean_name(name)
 
 
-class _Job:
-    """One object's bake: its URP materials (each with the slots that hold it) and where their textures go."""
+def _modifier_look(ob):
+    """The recipe whose look bakes that one of ``ob``'s geometry-nodes modifiers runs, the modifier making the mesh
+    (the terrain's grid, UV map included: ``GroupSpec.makes_geometry``), else None."""
+    for mod in ob.modifiers:
+        if mod.type != "NODES" or mod.node_group is None:
+            continue
+        for recipe in baked_recipes():
+            spec = recipe.groups()[0] if recipe.specs else None
+            if spec is not None and spec.makes_geometry() and builder.is_ours(mod.node_group, spec):
+                return recipe
+    return None
 
-    def __init__(self, ob):
+
+def _holders(ob):
+    """Where ``ob`` holds a material: ("slot", index) for its material slots, ("input", modifier, identifier)
+    for the Material inputs of its geometry-nodes modifiers (a Set Material node's: what the mesh they make
+    renders with)."""
+    holders = [("slot", i) for i in range(len(ob.material_slots))]
+    for mod in ob.modifiers:
+        if mod.type == "NODES" and mod.node_group is not None:
+            holders += [("input", mod.name, it.identifier) for it in mod.node_group.interface.items_tree
+                        if it.item_type == "SOCKET" and it.in_out == "INPUT" and it.socket_type == "NodeSocketMaterial"]
+    return holders
+
+
+def _held(ob, holder):
+    if holder[0] == "slot":
+        return ob.material_slots[holder[1]].material
+    return compat.modifier_input(ob.modifiers[holder[1]], holder[2])
+
+
+def _hold(ob, holder, material) -> None:
+    if holder[0] == "slot":
+        ob.material_slots[holder[1]].material = material
+    else:
+        compat.set_modifier_input(ob.modifiers[holder[1]], holder[2], material)
+        ob.update_tag()
+
+
+class _Job:
+    """One object's bake: its URP materials (each with the holders that hold it: ``_holders``) and where their
+    textures go. An object whose mesh a URP modifier makes (``modifier``: the terrain) is baked as a temporary copy
+    of its evaluated mesh, on the UV map the modifier makes: Cycles bakes only an object whose own mesh has faces."""
+
+    def __init__(self, ob, modifier=None):
         self.ob = ob
-        self.unwrap = not ob.data.uv_layers
-        self.materials: dict = {}  # URP material -> (recipe, [slot indices])
-        self.old: set = set()  # the baked copies its slots hold now, replaced by the new ones
+        self.modifier = modifier
+        self.unwrap = modifier is None and not ob.data.uv_layers
+        self.uv_map = None  # the evaluated mesh's UV map, for a modifier's mesh
+        self.materials: dict = {}  # URP material -> (recipe, [holders])
+        self.old: set = set()  # the baked copies it holds now, replaced by the new ones
 
     def textures(self):
         """(URP material, recipe, texture name, image name) for each texture to bake."""
@@ -116,28 +160,40 @@ def _jobs(scene, layer, objects) -> list[_Job]:
             raise RecipeError(f"{other.name!r} and {ob.name!r} share the mesh {ob.data.name!r}, and so its UVs "
                               "and materials: bake one of them")
     jobs = []
+    depsgraph = bpy.context.evaluated_depsgraph_get()
     for ob in meshes:
-        if not ob.data.polygons:
+        modifier = _modifier_look(ob)
+        evaluated = ob.evaluated_get(depsgraph).data if modifier is not None else ob.data
+        if not evaluated.polygons:
             raise RecipeError(f"{ob.name!r} has no faces to bake a texture onto")
         if not ob.visible_get(view_layer=layer):
             raise RecipeError(f"{ob.name!r} is hidden: show it to bake its look (the unwrap and the bake need it)")
         if not applying.renders(ob, scene):
             raise RecipeError(f"{ob.name!r} does not render (Disable in Renders, or its collection): Cycles bakes "
                               "only what renders")
-        job = _Job(ob)
-        for index, slot in enumerate(ob.material_slots):
-            mat = _source(slot.material)
+        job = _Job(ob, modifier)
+        if modifier is not None:
+            job.uv_map = compat.named_uv_map(evaluated)
+            if job.uv_map is None:
+                raise RecipeError(f"The {modifier.title} modifier of {ob.name!r} makes no UV map: apply the recipe "
+                                  "again")
+            rendered = {m.original for m in evaluated.materials if m is not None}
+        for holder in _holders(ob):
+            held = _held(ob, holder)
+            mat = _source(held)
             if mat is not None and ownership.RECIPE_KEY in mat:
                 where = editable.problem(mat)
                 if where is not None:
                     raise ParamError(f"The material {mat.name!r} of {ob.name!r} comes from {where}: make it local "
                                      "first")
             recipe = look_recipe(mat)
+            if recipe is None and modifier is not None and held in rendered:
+                recipe = modifier  # the modifier's mesh renders the material: the recipe's look is it
             if recipe is None:
                 continue
-            job.materials.setdefault(mat, (recipe, []))[1].append(index)
-            if slot.material is not mat:
-                job.old.add(slot.material)
+            job.materials.setdefault(mat, (recipe, []))[1].append(holder)
+            if held is not mat:
+                job.old.add(held)
         if not job.materials:
             titles = ", ".join(r.title for r in baked_recipes())
             raise RecipeError(f"{ob.name!r} has no URP material whose look bakes to textures: apply one of {titles} "
@@ -192,11 +248,15 @@ def _output(tree):
 
 def _principled_input(tree, name: str):
     """The Principled BSDF input ``name`` that a URP material's look group feeds its surface from: (the group
-    node, the group's output socket identifier, the Principled BSDF inside the group), or RecipeError."""
+    node, the group's output socket identifier, the Principled BSDF inside the group), or (None, None, the
+    Principled BSDF) for a material whose surface is a Principled BSDF itself (the terrain's); RecipeError else."""
     out = _output(tree)
     surface = out.inputs["Surface"] if out is not None else None
+    if surface is not None and surface.is_linked and surface.links[0].from_node.bl_idname == "ShaderNodeBsdfPrincipled":
+        return None, None, surface.links[0].from_node
     if surface is None or not surface.is_linked or surface.links[0].from_node.bl_idname != "ShaderNodeGroup":
-        raise RecipeError(f"{tree.id_data.name!r}: its surface is no URP look group: apply the recipe again")
+        raise RecipeError(f"{tree.id_data.name!r}: its surface is no URP look group nor a Principled BSDF, so it "
+                          f"has no {name} to bake")
     link = surface.links[0]
     group = link.from_node.node_tree
     group_out = next((n for n in group.nodes if n.bl_idname == "NodeGroupOutput" and n.is_active_output), None)
@@ -209,24 +269,33 @@ def _principled_input(tree, name: str):
 
 def _emit(mat, name: str):
     """Wire the look's Principled BSDF input ``name`` to an Emission shader as the surface, in a copy of the look's
-    group on the temporary material ``mat``; returns the group copy (removed after the bake)."""
-    node, identifier, _bsdf = _principled_input(mat.node_tree, name)
+    group on the temporary material ``mat`` (or in ``mat`` itself, whose surface is a Principled BSDF); returns the
+    group copy (removed after the bake), or None."""
+    node, identifier, bsdf = _principled_input(mat.node_tree, name)
+    if node is None:
+        _wire_emission(mat.node_tree, bsdf.inputs[name], _output(mat.node_tree).inputs["Surface"])
+        return None
     group = node.node_tree.copy()
     for key in [k for k in group.keys() if k.startswith("urp_")]:  # no copy is ever taken for the add-on's group
         del group[key]
     node.node_tree = group
     group_out = next(n for n in group.nodes if n.bl_idname == "NodeGroupOutput" and n.is_active_output)
     bsdf = group_out.inputs[identifier].links[0].from_node
-    emit = group.nodes.new("ShaderNodeEmission")
-    socket = bsdf.inputs[name]
+    _wire_emission(group, bsdf.inputs[name], group_out.inputs[identifier])
+    return group
+
+
+def _wire_emission(tree, socket, surface) -> None:
+    """An Emission shader of strength 1 showing ``socket``'s value (what feeds it, or its own value) into
+    ``surface``, in ``tree``."""
+    emit = tree.nodes.new("ShaderNodeEmission")
     if socket.is_linked:
-        group.links.new(socket.links[0].from_socket, emit.inputs["Color"])
+        tree.links.new(socket.links[0].from_socket, emit.inputs["Color"])
     else:
         value = socket.default_value
         emit.inputs["Color"].default_value = (*value[:3], 1.0) if hasattr(value, "__len__") else (value,) * 3 + (1.0,)
     emit.inputs["Strength"].default_value = 1.0
-    group.links.new(emit.outputs["Emission"], group_out.inputs[identifier])
-    return group
+    tree.links.new(emit.outputs["Emission"], surface)
 
 
 @contextmanager
@@ -248,13 +317,42 @@ def _cycles(scene, samples: int):
             setattr(cycles, key, value)
 
 
+@contextmanager
+def _bake_object(scene, job: _Job):
+    """The object Cycles bakes for ``job``: its own, or for a modifier's mesh a temporary object of its evaluated
+    mesh in its place, its UV map active (the object itself hidden from renders meanwhile)."""
+    if job.modifier is None:
+        yield job.ob
+        return
+    ob = job.ob
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    mesh = bpy.data.meshes.new_from_object(ob.evaluated_get(depsgraph), preserve_all_data_layers=True,
+                                           depsgraph=depsgraph)
+    mesh.uv_layers.active = mesh.uv_layers[job.uv_map]
+    copy = bpy.data.objects.new(f"urp_bake_{ob.name}", mesh)
+    copy.matrix_world = ob.matrix_world
+    scene.collection.objects.link(copy)
+    hidden = ob.hide_render
+    ob.hide_render = True
+    try:
+        yield copy
+    finally:
+        ob.hide_render = hidden
+        bpy.data.objects.remove(copy)
+        bpy.data.meshes.remove(mesh)
+
+
 def _bake_pass(scene, layer, job: _Job, kind: str, wanted: dict, size: int) -> dict:
     """One Cycles bake of ``job``'s object: ``wanted`` maps its URP materials to the Principled BSDF input to read
-    (None: the whole look as light); returns each one's (size, size, 4) linear pixels, rows bottom first.
+    (None: the whole look as light); returns each one's (size, size, 4) linear pixels, rows bottom first."""
+    with _bake_object(scene, job) as ob:
+        return _bake_slots(scene, layer, ob, kind, wanted, size)
 
-    Every slot holds a temporary copy of its material for the bake, with an Image Texture node to bake into (a
-    pixel's image for a slot of no texture): the user's materials, ours and the slots are as they were after."""
-    ob = job.ob
+
+def _bake_slots(scene, layer, ob, kind: str, wanted: dict, size: int) -> dict:
+    """``_bake_pass`` on the object ``ob``. Every slot holds a temporary copy of its material for the bake, with
+    an Image Texture node to bake into (a pixel's image for a slot of no texture): the user's materials, ours and
+    the slots are as they were after."""
     made_images, made_materials, made_groups, targets = [], [], [], {}
     saved = [slot.material for slot in ob.material_slots]
     try:
@@ -263,7 +361,9 @@ def _bake_pass(scene, layer, job: _Job, kind: str, wanted: dict, size: int) -> d
             if mat is not None and mat in wanted:
                 temp = mat.copy()
                 if wanted[mat] is not None:
-                    made_groups.append(_emit(temp, wanted[mat]))
+                    group = _emit(temp, wanted[mat])
+                    if group is not None:
+                        made_groups.append(group)
                 image = targets.get(mat)
                 if image is None:
                     image = targets[mat] = bpy.data.images.new(f"urp_bake_{index}", size, size, alpha=True,
@@ -479,6 +579,18 @@ def _forget(materials) -> None:
             bpy.data.images.remove(image)
 
 
+@contextmanager
+def _put_back_on_failure(held):
+    """``held``: (object, holder, material) each; if the body raises, each holder holds its material again (the
+    transaction puts back slots, not a modifier's Material input)."""
+    try:
+        yield
+    except BaseException:
+        for ob, holder, material in held:
+            _hold(ob, holder, material)
+        raise
+
+
 def bake_look(scene, objects, size: int = SIZE_DEFAULT) -> str:
     """Bake the look of the URP materials on ``objects`` (those of recipes with ``look_textures``) into textures
     ``size`` pixels square on each mesh's UVs, and give each object a copy of those materials made of a
@@ -507,11 +619,12 @@ def bake_look(scene, objects, size: int = SIZE_DEFAULT) -> str:
         written = list(images) if folder is not None else []
         if written:
             paths.write_all([(files[name], _png(name, *images[name]), None) for name in written])
-        with applying.transaction([job.ob for job in jobs]):
+        held = [(job.ob, holder, _held(job.ob, holder)) for job in jobs for holder in _holders(job.ob)]
+        with applying.transaction([job.ob for job in jobs]), _put_back_on_failure(held):
             made = []
             for job in jobs:
-                uv_map = job.ob.data.uv_layers.active.name
-                for mat, (recipe, slots) in job.materials.items():
+                uv_map = job.uv_map or job.ob.data.uv_layers.active.name
+                for mat, (recipe, holders) in job.materials.items():
                     textures = {}
                     for texture, (name, value, strength) in channels[job, mat].items():
                         image = None
@@ -520,8 +633,8 @@ def bake_look(scene, objects, size: int = SIZE_DEFAULT) -> str:
                             made.append(image)
                         textures[texture] = (image, value, strength)
                     copy = _baked_material(mat, recipe, uv_map, textures, size)
-                    for index in slots:
-                        job.ob.material_slots[index].material = copy
+                    for holder in holders:
+                        _hold(job.ob, holder, copy)
             targets = [files[name] for name in written]
             for image in bpy.data.images:  # a file an earlier bake wrote, still shown elsewhere: its new pixels
                 if _ours(image) and image not in made and image.filepath and image.packed_file is None and any(
@@ -552,16 +665,18 @@ def clear_look(objects) -> str:
     meshes = [ob for ob in objects if ob is not None and ob.type == "MESH"]
     editable.require_objects(meshes)
     editable.require_slots(meshes)
-    slots = [(slot, slot.material) for ob in meshes for slot in ob.material_slots
-             if slot.material is not None and slot.material.get(BAKED_KEY) is not None
-             and ownership.is_ours(slot.material)]
+    slots = [(ob, holder, _held(ob, holder)) for ob in meshes for holder in _holders(ob)]
+    slots = [(ob, holder, copy) for ob, holder, copy in slots
+             if copy is not None and copy.get(BAKED_KEY) is not None and ownership.is_ours(copy)]
     if not slots:
         raise RecipeError("No selected mesh holds a baked look (Bake Look to Textures) to clear")
-    lost = sorted({copy.name for _slot, copy in slots if copy.get(ownership.SOURCE_KEY) is None})
+    lost = sorted({copy.name for _ob, _holder, copy in slots if copy.get(ownership.SOURCE_KEY) is None})
     if lost:
         raise RecipeError(f"The URP material that {', '.join(map(repr, lost))} was baked from is gone: nothing to put "
                           "back")
-    for slot, copy in slots:
-        slot.material = copy[ownership.SOURCE_KEY]
-    _forget({copy for _slot, copy in slots})
-    return f"Cleared the baked look of {len(slots)} material slot(s); the texture files stay"
+    for ob, holder, copy in slots:
+        _hold(ob, holder, copy[ownership.SOURCE_KEY])
+    _forget({copy for _ob, _holder, copy in slots})
+    count = sum(holder[0] == "slot" for _ob, holder, _copy in slots)
+    inputs = f" and {len(slots) - count} modifier Material input(s)" if len(slots) > count else ""
+    return f"Cleared the baked look of {count} material slot(s){inputs}; the texture files stay"

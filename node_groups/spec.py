@@ -152,6 +152,12 @@ class GroupSpec:
         chain = self.inputs[:1] if self.tree_type == "CompositorNodeTree" else []
         return [s for s in self.inputs if s.hide_value or any(s is c for c in chain)]
 
+    def makes_geometry(self) -> bool:
+        """A modifier group that makes its geometry rather than changing the object's (the terrain's grid): its
+        Geometry input feeds nothing."""
+        return self.modifier and not any(src.split(":", 1)[0] == "in" and src.split(":", 1)[1] == "Geometry"
+                                         for src, _dst in self.links)
+
     def value_inputs(self) -> list[Socket]:
         """The inputs a value is set on: where a recipe's parameters come from (``linked_inputs`` never)."""
         linked = self.linked_inputs()

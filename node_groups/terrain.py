@@ -4,18 +4,22 @@ from .spec import GroupSpec, Node, Socket, math_node
 
 RESOLUTION = 256  # the e-book's width and height, in samples and in metres
 OFFSET_MAX = 9999.0  # Unity: Random.Range(0f, 9999f)
+UV_MAP = "UVMap"  # the grid's UV map (0..1 over the terrain), by Blender's default name: bakes and exports use it
 
 
 def perlin_terrain() -> GroupSpec:
     """The e-book's GenerateHeights on a Resolution x Resolution grid (sample x at x / width, from the grid's
     positions, so it does not depend on the grid's vertex order): height = Perlin(x / width × Scale + offset
     x, y / height × Scale + offset y) × Depth, the offsets random in 0..9999 from Seed, one octave (Unity's
-    Mathf.PerlinNoise) or more (fBm: each octave at twice the frequency and half the amplitude). Geometry
-    nodes evaluate it again whenever an input changes: the script's Update()."""
+    Mathf.PerlinNoise) or more (fBm: each octave at twice the frequency and half the amplitude). Offset X and Y
+    (metres) move the sampled section, x being the grid's x + Offset X: sections Size apart with offsets Size
+    apart share their edge heights, the e-book's endless terrain in sections ("Benefits of procedural noise").
+    The grid's UV map is kept as UV_MAP, for baked textures and exports. Geometry nodes evaluate it again
+    whenever an input changes: the script's Update()."""
     return GroupSpec(
         name="URP Perlin Terrain",
         tree_type="GeometryNodeTree",
-        version=1,
+        version=2,
         modifier=True,
         description="A Perlin-noise heightmap terrain (the e-book's ProceduralHeight script)",
         inputs=[
@@ -32,6 +36,12 @@ def perlin_terrain() -> GroupSpec:
                    description="Side of the terrain in metres (Unity: terrainData.size x and z)"),
             Socket("Resolution", "INT", default=RESOLUTION, min=2, max=4096,
                    description="Height samples along each side (Unity: width and height)"),
+            Socket("Offset X", "FLOAT", default=0.0, min=-1e6, max=1e6, subtype="DISTANCE",
+                   description="Where this section of an endless terrain lies along X, in metres: a section of "
+                   "the same Seed, Size and Scale placed Size further with Offset X larger by Size meets this "
+                   "one without a seam"),
+            Socket("Offset Y", "FLOAT", default=0.0, min=-1e6, max=1e6, subtype="DISTANCE",
+                   description="Where this section of an endless terrain lies along Y, in metres (as Offset X)"),
             Socket("Material", "MATERIAL", description="Material of the terrain (the recipe sets the object's "
                    "first material); it can read the stored 0..1 'height' attribute"),
         ],
@@ -41,6 +51,8 @@ def perlin_terrain() -> GroupSpec:
             "grid": Node("GeometryNodeMeshGrid", frame="grid"),
             "position": Node("GeometryNodeInputPosition", frame="coords"),
             "xy": Node("ShaderNodeSeparateXYZ", frame="coords"),
+            "section_x": math_node("ADD", "x + offset x", "coords"),
+            "section_y": math_node("ADD", "y + offset y", "coords"),
             "per_metre": math_node("DIVIDE", "1 / size", "coords", Value=1.0),
             "last": math_node("SUBTRACT", "width - 1", "coords", Value_001=1.0),
             "ratio": math_node("DIVIDE", "(width - 1) / width", "coords"),
@@ -69,6 +81,8 @@ def perlin_terrain() -> GroupSpec:
             "material": Node("GeometryNodeSetMaterial", frame="height"),
             "store": Node("GeometryNodeStoreNamedAttribute", label="height (0..1)", frame="height",
                           props={"data_type": "FLOAT", "domain": "POINT"}, inputs={"Name": "height"}),
+            "uv": Node("GeometryNodeStoreNamedAttribute", label="UV map", frame="grid",
+                       props={"data_type": "FLOAT2", "domain": "CORNER"}, inputs={"Name": UV_MAP}),
         },
         links=[
             ("in:Size", "grid:Size X"),
@@ -80,9 +94,13 @@ def perlin_terrain() -> GroupSpec:
             ("in:Resolution", "last:Value"),
             ("last:Value", "ratio:Value"),
             ("in:Resolution", "ratio:Value_001"),
-            ("xy:X", "x01:Value"),
+            ("xy:X", "section_x:Value"),
+            ("in:Offset X", "section_x:Value_001"),
+            ("section_x:Value", "x01:Value"),
             ("per_metre:Value", "x01:Value_001"),
-            ("xy:Y", "y01:Value"),
+            ("xy:Y", "section_y:Value"),
+            ("in:Offset Y", "section_y:Value_001"),
+            ("section_y:Value", "y01:Value"),
             ("per_metre:Value", "y01:Value_001"),
             ("x01:Value", "u:Value"),
             ("ratio:Value", "u:Value_001"),
@@ -107,7 +125,9 @@ def perlin_terrain() -> GroupSpec:
             ("unit:Value", "height:Value"),
             ("in:Depth", "height:Value_001"),
             ("height:Value", "lift:Z"),
-            ("grid:Mesh", "set:Geometry"),
+            ("grid:Mesh", "uv:Geometry"),
+            ("grid:UV Map", "uv:Value"),
+            ("uv:Geometry", "set:Geometry"),
             ("lift:Vector", "set:Offset"),
             ("set:Geometry", "store:Geometry"),
             ("unit:Value", "store:Value"),

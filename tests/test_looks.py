@@ -20,8 +20,11 @@ import fingerprint
 import helpers
 from conftest import source_package
 
-BAKED = [r.id for r in importlib.import_module(f"{source_package().__name__}.addon.registry").recipes()
-         if r.look_textures]
+_LOOKS = [r for r in importlib.import_module(f"{source_package().__name__}.addon.registry").recipes()
+          if r.look_textures]
+# The material recipes (a URP material on the user's mesh); the terrain, whose modifier makes the mesh and its
+# UV map (GroupSpec.makes_geometry), has a test of its own.
+BAKED = [r.id for r in _LOOKS if not r.groups()[0].makes_geometry()]
 SIZE = 256  # the textures' size in these tests: the look at 64 x 64 pixels needs no more
 
 
@@ -131,6 +134,78 @@ def test_a_baked_look_survives_gltf_and_shows_the_look(recipe_id, fresh, registr
           "(not compared)" if shown is None else f"{shown:.2f}/255")
     assert round_trip <= 2.0
     assert shown is None or shown <= 4.0
+
+
+def _terrain(scene, registry, applying):
+    """A 2 m Perlin terrain, seen from above, on a mesh of the user's with a material of theirs: grass to snow
+    by the stored height (an Attribute node and a Color Ramp, which no exporter carries)."""
+    helpers.black_world(scene)
+    scene.world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0.3
+    helpers.sun(scene, (math.radians(30), 0, math.radians(30)), strength=3.0)
+    helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 2.2)
+    helpers.setup(scene, 64, 64)
+    scene.cycles.seed = 0
+    mat = helpers.compat.new_material("Hills")
+    tree = mat.node_tree
+    attr, ramp = tree.nodes.new("ShaderNodeAttribute"), tree.nodes.new("ShaderNodeValToRGB")
+    attr.attribute_name = "height"
+    ramp.color_ramp.elements[0].color = (0.05, 0.3, 0.05, 1.0)
+    ramp.color_ramp.elements[1].color = (0.9, 0.9, 0.95, 1.0)
+    tree.links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
+    tree.links.new(ramp.outputs["Color"], tree.nodes["Principled BSDF"].inputs["Base Color"])
+    tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.7
+    mesh = bpy.data.meshes.new("Hills")
+    mesh.materials.append(mat)
+    ob = bpy.data.objects.new("Hills", mesh)
+    scene.collection.objects.link(ob)
+    recipe = registry.get("terrain_heightmap")
+    applying.apply_recipe(recipe, scene, [ob], recipe.resolve({"size": 2.0, "resolution": 48, "depth": 0.4,
+                                                                  "scale": 3.0}))
+    return ob, mat
+
+
+def test_a_terrain_bakes_on_the_uv_map_its_modifier_makes_and_survives_gltf(fresh, registry, applying, looks, gltf,
+                                                                           tmp_path):
+    """The terrain's own mesh is empty (its modifier makes the grid): the look is baked on the grid's UV map, the
+    copy goes where the mesh takes its material (the modifier's Material input) and the slot, and the glTF of
+    the evaluated terrain looks as it did; Clear puts the user's material back in both."""
+    ob, mat = _terrain(fresh, registry, applying)
+    look = helpers.render(fresh, "cycles", samples=8, name="look_terrain")
+    # The user's material, its nodes and links (not its line of settings: its users, now the copy's slot, differ).
+    mine = lambda: {k: v for k, v in _materials([mat.name]).items() if k != f"materials[{mat.name!r}]"}  # noqa: E731
+    kept = mine()
+    bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "terrain.blend"))
+    ob, mat = bpy.data.objects["Hills"], bpy.data.materials["Hills"]
+    message = looks.bake_look(bpy.context.scene, [ob], SIZE)
+    assert "unwrapped" not in message and not ob.data.uv_layers  # the modifier's UV map, the mesh untouched
+    copy = ob.active_material
+    mod = ob.modifiers[0]
+    identifier = next(it.identifier for it in mod.node_group.interface.items_tree if it.name == "Material")
+    assert copy["urp_source"] == mat and helpers.compat.modifier_input(mod, identifier) == copy
+    assert len(kept) > 10 and mine() == kept
+    (image,) = [n.image for n in copy.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage"]  # roughness: a value
+    assert image.filepath == f"//textures/Hills_Hills_base_color.png" and os.path.isfile(bpy.path.abspath(image.filepath))
+    assert not [o for o in bpy.data.objects if o.name.startswith("urp_bake")]  # the bake's copy of the mesh
+    baked = helpers.render(bpy.context.scene, "cycles", samples=8, name="baked_terrain")
+    glb = tmp_path / "terrain.glb"
+    bpy.ops.object.select_all(action="DESELECT")
+    ob.select_set(True)
+    bpy.ops.export_scene.gltf(filepath=str(glb), export_format="GLB", use_selection=True, export_apply=True)
+    assert "Cleared the baked look of 1 material slot(s) and 1 modifier Material input(s)" in looks.clear_look([ob])
+    assert ob.active_material == mat and helpers.compat.modifier_input(mod, identifier) == mat
+    assert not [m for m in bpy.data.materials if m.get("urp_baked")]
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = bpy.context.scene
+    _terrain(scene, registry, applying)  # the same light and camera
+    for other in [o for o in scene.objects if o.type == "MESH"]:
+        bpy.data.objects.remove(other)
+    bpy.ops.import_scene.gltf(filepath=str(glb))
+    (imported,) = [o for o in scene.objects if o.type == "MESH"]
+    assert any(n.bl_idname == "ShaderNodeTexImage" for n in imported.active_material.node_tree.nodes)
+    again = helpers.render(scene, "cycles", samples=8, name="gltf_terrain")
+    round_trip, shown = _difference(baked, again), _difference(baked, look)
+    print(f"terrain_heightmap: glTF round trip {round_trip:.2g}/255, look vs baked {shown:.2f}/255")
+    assert round_trip <= 2.0 and shown <= 4.0
 
 
 def test_an_unsaved_file_packs_them_after_an_unwrap_and_clear_puts_the_look_back(fresh, registry, applying, looks):

@@ -47,6 +47,25 @@ def test_grid_heights_seeds_and_live_changes(terrain):
     assert curvature(fractal) > 2 * curvature(first)
 
 
+def test_sections_of_an_endless_terrain_meet_without_a_seam(terrain):
+    """Offset X and Y (metres) move the sampled section: a section Size further with an offset larger by Size
+    shares its edge heights with the first within 1e-6 m, and its inside is other terrain, not a copy."""
+    ob, apply, module = terrain
+    size, res = 50.0, 33
+    home = apply(size=size, resolution=res, scale=4.0, seed=3)
+    east = apply(size=size, resolution=res, scale=4.0, seed=3, offset_x=size)
+    north = apply(size=size, resolution=res, scale=4.0, seed=3, offset_y=size)
+    far = apply(size=size, resolution=res, scale=4.0, seed=3, offset_x=-2 * size, offset_y=size)
+    west = apply(size=size, resolution=res, scale=4.0, seed=3, offset_x=-3 * size, offset_y=size)
+    assert home.std() > 0.5 and np.abs(east - home).mean() > 1.0  # another section, not the same heights
+    # Rows run along +Y (row 0 at -Y), columns along +X (column 0 at -X).
+    seams = {"east": np.abs(home[:, -1] - east[:, 0]).max(), "north": np.abs(home[-1, :] - north[0, :]).max(),
+             "far west": np.abs(west[:, -1] - far[:, 0]).max()}
+    print("seam differences (m):", seams)
+    assert max(seams.values()) <= 1e-6
+    assert np.abs(home[:, -2] - east[:, 1]).mean() > 1e-3  # the edge is shared, the columns beside it are not
+
+
 def test_exported_png_and_raw_read_back_as_the_mesh_heights(terrain, tmp_path):
     ob, apply, module = terrain
     png, raw = tmp_path / "heights.png", tmp_path / "heights.raw"

@@ -22,15 +22,15 @@ TERRAIN = register_recipe(
         "Perlin Terrain",
         f"{CHAPTER} > Procedural heightmap example",
         "A Resolution² grid raised by Perlin noise (x / width x Scale + offset) x Depth, offsets from Seed, "
-        "optional fBm octaves, live on every change; heightmaps export as 16-bit PNG, Unity RAW or 32-bit float EXR "
-        "(Unity: the "
-        "ProceduralHeight script on a Terrain)",
+        "optional fBm octaves, live on every change, in sections that tile (Offset X, Y); heightmaps export as "
+        "16-bit PNG, Unity RAW or 32-bit float EXR (Unity: the ProceduralHeight script on a Terrain)",
         ("eevee", "cycles"),
         technique=("Geometry-nodes modifier URP Terrain: a grid raised by Blender's Perlin "
                    "noise at the script's coordinates"),
         impl="terrain",
         tools="terrain_tools",
         specs=(specs.perlin_terrain,),
+        look_textures=("base_color", "roughness"),  # its material's, on the UV map the group makes
         extra_params=(
             Param("export", "Export", "PATH", "", output=True, extensions=EXPORT_EXTENSIONS,
                   description="Also write the heightmap here after applying: a .png (16-bit), .raw (Unity) or .exr "
