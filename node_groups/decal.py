@@ -15,6 +15,9 @@ def decal_projection() -> GroupSpec:
     Coordinates are the point in the projector's space (Texture Coordinate > Object with the projector). The
     box is Width x Height x Projection Depth around the pivot, projecting along the projector's local -Z (URP's
     +Z forward is Blender's -Z), so Pivot (0, 0, 0.5) puts the box from the projector to Depth in front of it.
+    Coordinates are first multiplied by Projector Scale: the projector's world scale under URP's Scale Invariant
+    (driven, so the transform's scale cancels out and only Width, Height and Projection Depth size the box), and
+    (1, 1, 1) under Inherit from Hierarchy (the transform's scale multiplies the box, Pivot included).
     UV = the point across the box's width and height, × Tiling + Offset. Mask = inside the box × angle fade
     (the angle between the projector's backward axis and the surface normal, from Angle Fade Start to End, in
     degrees) × distance fade (from Start Fade × Draw Distance to Draw Distance from the camera) × Opacity.
@@ -22,7 +25,7 @@ def decal_projection() -> GroupSpec:
     return GroupSpec(
         name="URP Decal Projection",
         tree_type="ShaderNodeTree",
-        version=1,
+        version=2,
         description="URP Decal Projector: the box a decal covers, its UV and fades",
         inputs=[
             Socket("Coordinates", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
@@ -30,16 +33,24 @@ def decal_projection() -> GroupSpec:
             Socket("Projector Axis", "VECTOR", default=(0.0, 0.0, 1.0), subtype="DIRECTION",
                    description="The projector's local +Z in world space (away from what it projects on); "
                    "driven by the projector"),
+            Socket("Projector Scale", "VECTOR", default=(1.0, 1.0, 1.0), subtype="XYZ",
+                   description="Multiplies Coordinates: the projector's world scale under Scale Invariant (driven "
+                   "by the projector, so its scale does not size the box), (1, 1, 1) under Inherit from Hierarchy"),
             Socket("Width", "FLOAT", default=2.38, min=0.001, max=1000.0, subtype="DISTANCE",
                    description="Size of the decal along the projector's X (Unity: Width)"),
             Socket("Height", "FLOAT", default=1.15, min=0.001, max=1000.0, subtype="DISTANCE",
                    description="Size of the decal along the projector's Y (Unity: Height)"),
             Socket("Projection Depth", "FLOAT", default=1.0, min=0.001, max=1000.0, subtype="DISTANCE",
                    description="Depth of the box along the projection (Unity: Projection Depth)"),
-            Socket("Pivot", "VECTOR", default=(0.0, 0.0, 0.5), subtype="TRANSLATION",
-                   description="Centre of the box from the projector, Unity's axes: +Z is forward (Unity: Pivot)"),
-            Socket("Tiling", "VECTOR", default=(1.0, 1.0, 0.0), description="UV tiling (Unity: Tiling)"),
-            Socket("Offset", "VECTOR", default=(0.0, 0.0, 0.0), description="UV offset (Unity: Offset)"),
+            Socket("Pivot", "VECTOR", default=(0.0, 0.0, 0.5), min=-1000.0, max=1000.0, subtype="TRANSLATION",
+                   description="Centre of the box from the projector's origin, Unity's axes: +Z is forward, along "
+                   "the projection (Unity: Pivot)"),
+            Socket("Tiling", "VECTOR", default=(1.0, 1.0, 0.0), min=-100.0, max=100.0, subtype="XYZ",
+                   description="How many times the image repeats across the box's width (X) and height (Y); Z is "
+                   "unused (Unity: Tiling)"),
+            Socket("Offset", "VECTOR", default=(0.0, 0.0, 0.0), min=-100.0, max=100.0, subtype="XYZ",
+                   description="Added to the image coordinates after Tiling, in images: +X moves the image towards "
+                   "the box's -X, +Y towards its -Y; Z is unused (Unity: Offset)"),
             Socket("Opacity", "FLOAT", default=1.0, min=0.0, max=1.0, subtype="FACTOR",
                    description="0: transparent, 1: as opaque as the image (Unity: Opacity)"),
             Socket("Draw Distance", "FLOAT", default=1000.0, min=0.0, max=100000.0, subtype="DISTANCE",
@@ -61,6 +72,7 @@ def decal_projection() -> GroupSpec:
             "forward": math_node("MULTIPLY", "Unity +Z is Blender -Z", "box", Value_001=-1.0),
             "centre": Node("ShaderNodeCombineXYZ", label="Box centre", frame="box"),
             "size": Node("ShaderNodeCombineXYZ", label="Box size", frame="box"),
+            "scaled": _vec("MULTIPLY", "× Projector Scale", "box"),
             "local": _vec("SUBTRACT", "From the centre", "box"),
             "unit": _vec("DIVIDE", "In box units (-½..½)", "box"),
             "abs": _vec("ABSOLUTE", "|p|", "box"),
@@ -101,7 +113,9 @@ def decal_projection() -> GroupSpec:
             ("in:Width", "size:X"),
             ("in:Height", "size:Y"),
             ("in:Projection Depth", "size:Z"),
-            ("in:Coordinates", "local:Vector"),
+            ("in:Coordinates", "scaled:Vector"),
+            ("in:Projector Scale", "scaled:Vector_001"),
+            ("scaled:Vector", "local:Vector"),
             ("centre:Vector", "local:Vector_001"),
             ("local:Vector", "unit:Vector"),
             ("size:Vector", "unit:Vector_001"),
@@ -148,4 +162,36 @@ def decal_projection() -> GroupSpec:
             ("in:Opacity", "mask:Value_001"),
             ("mask:Value", "out:Mask"),
         ],
+    )
+
+
+def decal_box() -> GroupSpec:
+    """The projector's wire box under URP's Scale Invariant: its mesh divided by the projector's world scale, which
+    the projector's transform multiplies back, so the box shows Width x Height x Projection Depth whatever the
+    scale, as the projection does (``decal_projection``'s Projector Scale). The scale is the length of each axis
+    of the world matrix, as a driver's Scale variable reads it (a mirrored projector's too)."""
+    return GroupSpec(
+        name="URP Decal Box",
+        tree_type="GeometryNodeTree",
+        version=1,
+        description="URP Decal Projector, Scale Invariant: the projector's box kept at its size whatever its scale",
+        inputs=[Socket("Geometry", "GEOMETRY")],
+        outputs=[Socket("Geometry", "GEOMETRY")],
+        nodes={
+            "self": Node("GeometryNodeSelfObject"),
+            "self_info": Node("GeometryNodeObjectInfo", label="Projector transform",
+                              props={"transform_space": "ORIGINAL"}),
+            "size": _vec("ABSOLUTE", "|scale|"),
+            "inverse": _vec("DIVIDE", "1 / scale", Vector=(1.0, 1.0, 1.0)),
+            "unscale": Node("GeometryNodeTransform", label="Unscaled"),
+        },
+        links=[
+            ("self:Self Object", "self_info:Object"),
+            ("self_info:Scale", "size:Vector"),
+            ("size:Vector", "inverse:Vector_001"),
+            ("in:Geometry", "unscale:Geometry"),
+            ("inverse:Vector", "unscale:Scale"),
+            ("unscale:Geometry", "out:Geometry"),
+        ],
+        modifier=True,
     )

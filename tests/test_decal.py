@@ -1,6 +1,7 @@
 """Decal projectors measured in renders from straight above: the decal only inside the box, opacity, angle fade,
-several receivers, a moved projector; the e-book's AddDecal placement, the click tool driven by a simulated
-event in a 3D View, and removal leaving the receivers as they were."""
+several receivers, a moved projector, Scale Mode, Pivot, Tiling and Offset (the box's evaluated bounds against the
+decal's pixels); the e-book's AddDecal placement, the click tool driven by a simulated event in a 3D View, and
+removal leaving the receivers as they were."""
 
 import math
 from types import SimpleNamespace
@@ -16,6 +17,7 @@ import helpers
 
 PX = 16  # pixels per metre: the view spans x, y in [-2, 2] over 64 x 64 pixels
 RED = np.array([1.0, 0.0, 0.0])
+GREEN = np.array([0.0, 1.0, 0.0])
 
 
 @pytest.fixture(scope="module")
@@ -24,6 +26,20 @@ def red_png(tmp_path_factory):
     out = oiio.ImageOutput.create(str(path))
     out.open(str(path), oiio.ImageSpec(8, 8, 4, oiio.UINT8))
     out.write_image(np.tile(np.array([255, 0, 0, 255], np.uint8), (8, 8, 1)))
+    out.close()
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def red_green_png(tmp_path_factory):
+    """32 x 32: the left half red, the right half green (opaque)."""
+    path = tmp_path_factory.mktemp("decal") / "red_green.png"
+    pixels = np.zeros((32, 32, 4), np.uint8)
+    pixels[:, :16] = (255, 0, 0, 255)
+    pixels[:, 16:] = (0, 255, 0, 255)
+    out = oiio.ImageOutput.create(str(path))
+    out.open(str(path), oiio.ImageSpec(32, 32, 4, oiio.UINT8))
+    out.write_image(pixels)
     out.close()
     return str(path)
 
@@ -82,7 +98,8 @@ def _params(registry, red_png, **values):
 
 
 def _shot(scene, name, engine="cycles"):
-    return helpers.render(scene, engine, samples=4, name=name)[::-1, :, :3]
+    """RGB, rows top first (+y up, as ``_region`` reads them): helpers.render gives them so."""
+    return helpers.render(scene, engine, samples=4, name=name)[..., :3]
 
 
 @pytest.mark.parametrize("engine", ["eevee", "cycles"])
@@ -263,3 +280,100 @@ def test_the_sidebar_apply_warns_when_the_decal_will_not_show(floor, capfd):
     out = capfd.readouterr()
     text = out.out + out.err
     assert "1 material(s) receive it" in text and "visible surface" not in text and "outside" not in text
+
+
+def _red(image):
+    """Pixels (rows top first) the red decal covers: red, not the grey floor."""
+    return (image[..., 0] - image[..., 1] > 0.4) & (image[..., 0] - image[..., 2] > 0.4)
+
+
+def _box_bounds(projector):
+    """The world x, y extent of the projector's evaluated wire box (its modifiers applied): ((x0, x1), (y0, y1))."""
+    bpy.context.view_layer.update()
+    evaluated = projector.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    corners = [evaluated.matrix_world @ Vector(c) for c in evaluated.bound_box]
+    return tuple((min(c[a] for c in corners), max(c[a] for c in corners)) for a in range(2))
+
+
+def _covers(image, x0, x1, y0, y1, margin=1.5 / PX):
+    """The red covers the rectangle (less a pixel and a half at its edges) and nothing past it (that margin out)."""
+    red = _red(image)
+    inside = _region(x0 + margin, x1 - margin, y0 + margin, y1 - margin)
+    return bool(red[inside].all()) and not red[~_region(x0 - margin, x1 + margin, y0 - margin, y1 + margin)].any()
+
+
+@pytest.mark.parametrize("scale_mode, grows", [("SCALE_INVARIANT", (1.0, 1.0)), ("INHERIT", (2.0, 3.0))])
+def test_scale_mode_decides_whether_the_projectors_scale_sizes_the_decal_and_its_box(
+        floor, decal_module, registry, red_png, scale_mode, grows):
+    """Unity's Scale Modes: a projector scaled (2, 3, 1.5), by its own scale and a parent's, covers what it covered
+    unscaled under Scale Invariant, and under Inherit from Hierarchy twice the width and three times the height,
+    with the Pivot's x offset scaled too; the wire box's evaluated bounds are where the decal is, before and
+    after. The scale is set after the decal is added: the drivers and the box modifier follow it."""
+    projector = decal_module.add_decal(floor, _down(), _params(registry, red_png, width=1.0, height=0.5,
+                                                               pivot=(0.25, 0.0, 0.5), scale_mode=scale_mode))
+    assert _covers(_shot(floor, f"decal_{scale_mode}_unscaled"), -0.25, 0.75, -0.25, 0.25)
+    assert _box_bounds(projector) == (pytest.approx((-0.25, 0.75), abs=1e-5), pytest.approx((-0.25, 0.25), abs=1e-5))
+    parent = bpy.data.objects.new("Parent", None)
+    floor.collection.objects.link(parent)
+    parent.scale = (1.0, 1.5, 1.0)
+    projector.parent = parent  # the parent at the origin: the projector stays where it is
+    projector.scale = (2.0, 2.0, 1.5)
+    sx, sy = grows
+    x0, x1, y0, y1 = 0.25 * sx - 0.5 * sx, 0.25 * sx + 0.5 * sx, -0.25 * sy, 0.25 * sy
+    assert _covers(_shot(floor, f"decal_{scale_mode}_scaled"), x0, x1, y0, y1)
+    assert _box_bounds(projector) == (pytest.approx((x0, x1), abs=1e-5), pytest.approx((y0, y1), abs=1e-5))
+    drivers = bpy.data.objects["Floor"].data.materials[0].node_tree.animation_data.drivers
+    assert drivers and all(fc.driver.is_simple_expression for fc in drivers)  # renders without the add-on
+
+
+def test_pivot_moves_the_decal_and_the_box(floor, decal_module, registry, red_png):
+    """Pivot is the box's centre from the projector's origin in Unity's axes (+Z forward, Blender's -Z): x and y
+    move the decal and the wire box alike; z moves the box along the projection."""
+    projector = decal_module.add_decal(floor, _down(), _params(registry, red_png, pivot=(0.75, -0.5, 0.25)))
+    assert _covers(_shot(floor, "decal_pivot"), -0.25, 1.75, -1.0, 0.0)
+    assert _box_bounds(projector) == (pytest.approx((-0.25, 1.75), abs=1e-5), pytest.approx((-1.0, 0.0), abs=1e-5))
+    bpy.context.view_layer.update()
+    evaluated = projector.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    zs = [(evaluated.matrix_world @ Vector(c)).z for c in evaluated.bound_box]
+    assert (min(zs), max(zs)) == (pytest.approx(0.5 - 0.25 - 0.5), pytest.approx(0.5 - 0.25 + 0.5))
+
+
+@pytest.mark.parametrize("tiling, offset, colours", [
+    ((1.0, 1.0, 0.0), (0.0, 0.0, 0.0), (RED, RED, GREEN, GREEN)),  # the defaults: the image once across the box
+    ((2.0, 1.0, 0.0), (0.0, 0.0, 0.0), (RED, GREEN, RED, GREEN)),  # twice
+    ((2.0, 1.0, 0.0), (0.5, 0.0, 0.0), (GREEN, RED, GREEN, RED)),  # twice, moved half an image
+])
+def test_tiling_repeats_the_image_and_offset_moves_it(floor, decal_module, registry, red_green_png, tiling, offset,
+                                                      colours):
+    """The box is 2 m wide: the image (red left, green right) in four quarters of it, x from -1 to 1."""
+    decal_module.add_decal(floor, _down(), _params(registry, red_green_png, tiling=tiling, offset=offset))
+    image = _shot(floor, "decal_tiling")
+    margin = 0.15  # off the colours' edges: a texel's filtering and a pixel
+    for quarter, colour in enumerate(colours):
+        x0 = -1.0 + 0.5 * quarter
+        pixels = image[_region(x0 + margin, x0 + 0.5 - margin, -0.4, 0.4)]
+        assert np.abs(pixels - colour).max() < 0.03, (quarter, pixels.mean(axis=0))
+
+
+def test_the_new_parameters_are_in_the_registry_with_unitys_defaults(registry):
+    decal = registry.get("decal")
+    mode = decal.param("scale_mode")
+    assert mode.type == "ENUM" and mode.default == "SCALE_INVARIANT"
+    assert [c[:2] for c in mode.choices] == [("SCALE_INVARIANT", "Scale Invariant"),
+                                             ("INHERIT", "Inherit from Hierarchy")]
+    assert [(decal.param(p).default, decal.param(p).socket) for p in ("pivot", "tiling", "offset")] == [
+        ((0.0, 0.0, 0.5), "Pivot"), ((1.0, 1.0, 0.0), "Tiling"), ((0.0, 0.0, 0.0), "Offset")]
+    assert all(decal.param(p).description for p in ("scale_mode", "pivot", "tiling", "offset"))
+
+
+@pytest.mark.parametrize("scale_mode, reached", [("SCALE_INVARIANT", []), ("INHERIT", ["Side"])])
+def test_receivers_are_the_meshes_the_box_of_its_scale_mode_meets(floor, decal_module, registry, red_png,
+                                                                 scale_mode, reached):
+    """A projector placed with scale 2 on x: a plate 1.5 m to the side is outside the 2 m wide box under Scale
+    Invariant, inside the 4 m one under Inherit from Hierarchy."""
+    bpy.data.objects["Floor"].location.z = -5.0  # out of every box here
+    _plate(floor, "Side", 0.5, (1.5, 0, 0), (0.2, 0.2, 0.8))
+    bpy.context.view_layer.update()
+    matrix = _down() @ Matrix.Diagonal((2.0, 1.0, 1.0, 1.0))
+    projector = decal_module.add_decal(floor, matrix, _params(registry, red_png, scale_mode=scale_mode))
+    assert list(projector["urp_receivers"]) == reached

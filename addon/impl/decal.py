@@ -15,7 +15,7 @@ from mathutils import Matrix, Vector
 from ...node_groups import builder
 from .. import applying, editable, kinds, ownership, shading, stage
 from ..registry import RecipeError
-from ..recipes.decal import (DECAL, DEFAULT_IMAGE, ID_KEY, LINKED_INPUTS, PIVOT, RECEIVERS_KEY,
+from ..recipes.decal import (DECAL, DEFAULT_IMAGE, ID_KEY, INHERIT, LINKED_INPUTS, RECEIVERS_KEY, SCALE_INVARIANT,
                              SURFACE_OFFSET)
 
 # ---------------------------------------------------------------------------------------------- projectors
@@ -39,9 +39,30 @@ def _box_mesh(name, width, height, depth, pivot):
     return mesh
 
 
-def _new_projector(scene, matrix, params):
-    mesh = _box_mesh("URP Decal", params["width"], params["height"], params["projection_depth"], PIVOT)
+def box_centre(params) -> Vector:
+    """The box's centre in its frame (``box_frame``): Pivot, whose +Z (Unity's forward) is Blender's -Z."""
+    x, y, z = params["pivot"]
+    return Vector((x, y, -z))
+
+
+def box_frame(matrix, scale_mode: str) -> Matrix:
+    """The space in which a projector placed at ``matrix`` has its box, Width x Height x Projection Depth around
+    ``box_centre``: under Inherit from Hierarchy the projector's own (its scale multiplies the box); under Scale
+    Invariant the same with each axis made unit length, the scale dropped as the group's Projector Scale and the
+    URP Decal Box modifier drop it (the e-book's "URP Decal Projection properties", Scale Mode)."""
+    matrix = Matrix(matrix)
+    if scale_mode == INHERIT:
+        return matrix
+    return matrix @ Matrix.Diagonal([1.0 / matrix.col[i].xyz.length for i in range(3)] + [1.0])
+
+
+def _new_projector(scene, matrix, params, box_group=None):
+    """The projector object: its wire box mesh from Width, Height, Projection Depth and Pivot, and under Scale
+    Invariant (``box_group``) the URP Decal Box modifier that keeps the box at that size whatever the scale."""
+    mesh = _box_mesh("URP Decal", params["width"], params["height"], params["projection_depth"], params["pivot"])
     ob = bpy.data.objects.new("URP Decal", mesh)
+    if box_group is not None:
+        ob.modifiers.new(box_group.name, "NODES").node_group = box_group
     ob.matrix_world = matrix
     ob.display_type = "WIRE"
     ob.hide_render = True
@@ -63,13 +84,14 @@ def receivers(scene, matrix, params):
     """Mesh objects whose bounds meet the box of a projector placed at ``matrix`` (their bounding boxes in its
     space overlap it). Linked ones too: their materials are refused (``_materials``), not passed over unseen."""
     half = (params["width"] / 2, params["height"] / 2, params["projection_depth"] / 2)
-    centre = (0.0, 0.0, -PIVOT[2])
+    centre = box_centre(params)
+    frame = box_frame(matrix, params["scale_mode"])
     out = []
     shown = applying.rendered_collections(scene)
     for ob in scene.objects:
         if ob.type != "MESH" or ownership.is_ours(ob, DECAL.id) or not applying.renders(ob, scene, shown):
             continue
-        corners = _box_corners_local(matrix, ob)
+        corners = _box_corners_local(frame, ob)
         if all(min(c[a] for c in corners) <= centre[a] + half[a] and max(c[a] for c in corners) >= centre[a] - half[a]
                for a in range(3)):
             out.append(ob)
@@ -90,7 +112,7 @@ def _tag(node, decal_id):
     return node
 
 
-def _attach(material, projector, group, image, values, normal_image=None):
+def _attach(material, projector, group, image, values, scale_mode, normal_image=None):
     """Add the decal's nodes to ``material`` in front of its Principled BSDF's Base Color (and Normal, with a
     normal map)."""
     tree = material.node_tree
@@ -106,7 +128,7 @@ def _attach(material, projector, group, image, values, normal_image=None):
     node.label = f"URP Decal: {projector.name}"
     texture = _tag(tree.nodes.new("ShaderNodeTexImage"), decal_id)
     texture.image = image
-    texture.extension = "CLIP"
+    texture.extension = "REPEAT"  # Tiling repeats the image; the group's Mask keeps it inside the box
     amount = _tag(tree.nodes.new("ShaderNodeMath"), decal_id)
     amount.operation = "MULTIPLY"
     amount.label = "Mask × alpha"
@@ -130,6 +152,10 @@ def _attach(material, projector, group, image, values, normal_image=None):
     tree.links.new(outs["Result_Color"], base)
     shading.set_inputs(node, values)
     _drive_axis(tree, node, projector)
+    if scale_mode == SCALE_INVARIANT:
+        _drive_scale(tree, node, projector)
+    else:
+        node.inputs["Projector Scale"].default_value = (1.0, 1.0, 1.0)
     if normal_image is not None:
         _attach_normal(tree, bsdf, node, amount, normal_image, decal_id, (x, y - 260))
 
@@ -138,7 +164,7 @@ def _attach_normal(tree, bsdf, node, amount, image, decal_id, location):
     """The decal's normal map, mixed over the surface's normal by the same mask × alpha."""
     texture = _tag(tree.nodes.new("ShaderNodeTexImage"), decal_id)
     texture.image = image
-    texture.extension = "CLIP"
+    texture.extension = "REPEAT"  # tiled as the base colour image
     normal_map = _tag(tree.nodes.new("ShaderNodeNormalMap"), decal_id)
     mix = _tag(tree.nodes.new("ShaderNodeMix"), decal_id)
     mix.data_type = "VECTOR"
@@ -167,6 +193,14 @@ def _drive_axis(tree, node, projector):
     path = shading.socket_path(node, "Projector Axis")
     for axis, expr in enumerate(("2*(x*z+w*y)", "2*(y*z-w*x)", "1-2*(x*x+y*y)")):
         shading.driver(tree, path, axis, expr, quat)
+
+
+def _drive_scale(tree, node, projector):
+    """Scale Invariant: the projector's world scale (the length of each axis of its world matrix) on the group's
+    Projector Scale, with simple expressions, so the projector's scale cancels out of its object coordinates."""
+    path = shading.socket_path(node, "Projector Scale")
+    for axis, name in enumerate("XYZ"):
+        shading.driver(tree, path, axis, "s", [("s", "TRANSFORMS", projector, "SCALE_" + name)])
 
 
 def _detach(material, decal_id):
@@ -258,12 +292,14 @@ def add_decal(scene, matrix, params):
     materials = _materials(receivers(scene, matrix, params))  # checks first: a material it cannot go into
     image = decal_image(params)
     normal_image = _normal_image(params)
-    (group,) = builder.build_all(DECAL.groups())
+    projection, box = DECAL.groups()
+    group = builder.build(projection)
     values = DECAL.socket_values(params)
     applying.require_inputs(group, [*LINKED_INPUTS, *values])
-    projector = _new_projector(scene, matrix, params)
+    invariant = params["scale_mode"] == SCALE_INVARIANT
+    projector = _new_projector(scene, matrix, params, builder.build(box) if invariant else None)
     for mat in materials:
-        _attach(mat, projector, group, image, values, normal_image)
+        _attach(mat, projector, group, image, values, params["scale_mode"], normal_image)
     projector[RECEIVERS_KEY] = sorted(mat.name for mat in materials)
     return projector
 
@@ -417,7 +453,7 @@ def unseen(scene, objects, params):
     camera = scene.camera
     if camera is None:
         return f"the decal {projector.name!r} cannot be seen: the scene has no camera"
-    centre = projector.matrix_world @ Vector((0.0, 0.0, -PIVOT[2]))
+    centre = box_frame(projector.matrix_world, params["scale_mode"]) @ box_centre(params)
     x, y, depth = world_to_camera_view(scene, camera, centre)
     if depth <= 0 or not (0 <= x <= 1 and 0 <= y <= 1):
         return f"the decal {projector.name!r} is outside the camera's view"
