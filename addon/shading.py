@@ -7,6 +7,7 @@ import os
 import tempfile
 
 import bpy
+import numpy as np
 
 from .. import compat
 from ..node_groups import builder
@@ -240,6 +241,29 @@ def load_image(path: str, colorspace: str | None = None, check_existing: bool = 
         raise ParamError(f"{name}: not an image Blender can read (damaged, or not the format its name says)")
     if colorspace:
         image.colorspace_settings.name = colorspace
+    return image
+
+
+def load_texture(path: str, colorspace: str | None = None, what: str = "texture"):
+    """``load_image`` for an image a material samples as a texture: refused (ParamError naming the file, the image
+    removed again when this made it) where it is under 2 x 2 pixels (a 1 x N image is a strip, no texture) or a
+    float image holds a NaN or infinite pixel (a shader would spread it)."""
+    known = {im.as_pointer() for im in bpy.data.images}
+    image = load_image(path, colorspace)
+    name = os.path.basename(path)
+    problem = None
+    width, height = image.size
+    if width < 2 or height < 2:
+        problem = f"{width} x {height} pixels: a {what} needs at least 2 x 2"
+    elif image.is_float:
+        pixels = np.empty(width * height * image.channels, dtype=np.float32)
+        image.pixels.foreach_get(pixels)
+        if not np.isfinite(pixels).all():
+            problem = f"holds NaN or infinite pixels: no {what} can show them"
+    if problem is not None:
+        if image.as_pointer() not in known:
+            bpy.data.images.remove(image)
+        raise ParamError(f"{name}: {problem}")
     return image
 
 

@@ -1,8 +1,9 @@
 """Node groups of the "Water" chapter: the surface (geometry nodes) and its shading (a shader group).
 
-Unity's water reads the scene depth texture behind each water pixel; EEVEE shaders cannot, so the surface
-group measures the depth from geometry instead, a ray cast straight down from each water vertex to the bed,
-and stores it as an attribute both engines' shaders read the same way. It also stores the scrolling
+Unity's water reads the scene depth texture behind each water pixel (DepthFade: the eye depth of the opaque
+scene minus the water's own); EEVEE shaders cannot, so the surface group measures the same from geometry, a ray
+cast from each water vertex along the scene camera's view to the ground beneath, and stores it as an attribute
+both engines' shaders read the same way. It also stores the scrolling
 coordinates of the two normal maps (TextureMovement), computed from the scene time, so the water moves with
 the timeline without a driver, and it raises the vertices by the scrolling swell noise.
 """
@@ -22,21 +23,26 @@ SHALLOW_COLOR = srgb_to_linear((0.776, 0.917, 0.962)) + (1.0,)
 
 
 def water_surface() -> GroupSpec:
-    """On the water mesh: depth = the vertical distance (world metres) from each vertex down to the Bed,
-    0 where the bed rises above it, OPEN_WATER where nothing lies below; the normal maps' coordinates
+    """On the water mesh: depth = the e-book's DepthFade distance (world metres) from each vertex to the ground
+    beneath it (the Bed and the Ground collection's geometry): the ray from the active camera through the vertex
+    (along the camera's axis for an orthographic one) is cast on past the vertex, and the depth is the hit's eye
+    depth minus the vertex's, (hit - vertex) · the camera's forward axis; with Vertical Depth, the distance
+    straight down instead. 0 where the ground rises above the vertex, OPEN_WATER where the ray meets nothing; the normal maps' coordinates
     uv × 50 + time × Wave Speed / 100 and uv × 100 - time × Wave Speed / 200 (TextureMovement), uv being the
     position across the mesh's bounds (a plane's own UVs); then each vertex rises by Gradient Noise(uv × 50 +
     time × Swell Speed / 100) × Displacement (the chapter's vertex Position)."""
     return GroupSpec(
         name="URP Water Surface",
         tree_type="GeometryNodeTree",
-        version=1,
+        version=2,
         modifier=True,
         description="Water depth over a bed, scrolling normal-map coordinates and swell (the e-book's Water)",
         inputs=[
             Socket("Geometry", "GEOMETRY"),
-            Socket("Bed", "OBJECT", description="The mesh under the water: the depth is measured straight down "
-                   "to it (Unity: the opaque scene behind the water, read from the depth texture)"),
+            Socket("Bed", "OBJECT", description="A mesh under the water the depth is measured to (Unity: the "
+                   "opaque scene behind the water, read from the depth texture)"),
+            Socket("Ground", "COLLECTION", description="More geometry under the water the depth is measured to "
+                   "(the recipe fills it with the scene's other meshes that render when no Bed is picked)"),
             Socket("Displacement", "FLOAT", default=0.22, min=0.0, max=100.0, subtype="DISTANCE",
                    description="Height of the swell (Unity: Displacement)"),
             Socket("Swell Speed", "FLOAT", default=10.86, min=-1000.0, max=1000.0,
@@ -44,9 +50,12 @@ def water_surface() -> GroupSpec:
             Socket("Wave Speed", "FLOAT", default=5.32, min=-1000.0, max=1000.0,
                    description="How fast the wavelets move: tiles per 100 seconds; the second normal map moves "
                    "at minus half of it (Unity: Wave Speed)"),
+            Socket("Vertical Depth", "BOOL", default=False,
+                   description="Measure the depth straight down from the surface instead of along the camera's "
+                   "view as the e-book's DepthFade does: the same colour from every view"),
         ],
         outputs=[Socket("Geometry", "GEOMETRY")],
-        frames={"uv": "Coordinates across the surface", "depth": "Depth: ray cast down to the bed",
+        frames={"uv": "Coordinates across the surface", "depth": "Depth: ray cast along the view to the ground",
                 "movement": "TextureMovement: uv × scale + time × speed / 100", "swell": "Swell"},
         nodes={
             "bounds": Node("GeometryNodeBoundBox", frame="uv"),
@@ -65,7 +74,28 @@ def water_surface() -> GroupSpec:
             "up": Node("FunctionNodeTransformDirection", label="World up", frame="depth",
                        inputs={"Direction": (0.0, 0.0, 1.0)}),
             "bed": Node("GeometryNodeObjectInfo", label="Bed", frame="depth", props={"transform_space": "RELATIVE"}),
-            "cast_down": Node("GeometryNodeRaycast", label="Ray cast down", frame="depth",
+            "ground": Node("GeometryNodeCollectionInfo", label="Ground", frame="depth",
+                           props={"transform_space": "RELATIVE"}),
+            "realize": Node("GeometryNodeRealizeInstances", frame="depth"),
+            "target": Node("GeometryNodeJoinGeometry", label="Bed + ground", frame="depth"),
+            # The view: the active camera's position and forward axis (-Z), in the water's space.
+            "camera": Node("GeometryNodeInputActiveCamera", frame="depth"),
+            "camera_info": Node("GeometryNodeObjectInfo", label="Camera transform", frame="depth",
+                                props={"transform_space": "ORIGINAL"}),
+            "lens": Node("GeometryNodeCameraInfo", frame="depth"),
+            "forward_world": Node("FunctionNodeTransformDirection", label="Camera forward", frame="depth",
+                                  inputs={"Direction": (0.0, 0.0, -1.0)}),
+            "forward": Node("ShaderNodeVectorMath", label="Normalize", frame="depth",
+                            props={"operation": "NORMALIZE"}),
+            "forward_local": Node("FunctionNodeTransformDirection", label="in the water's space", frame="depth"),
+            "eye_local": Node("FunctionNodeTransformPoint", label="Camera in the water's space", frame="depth"),
+            "eye_ray": Node("ShaderNodeVectorMath", label="position - camera", frame="depth",
+                            props={"operation": "SUBTRACT"}),
+            "view_ray": Node("GeometryNodeSwitch", label="Orthographic: the camera's axis", frame="depth",
+                             props={"input_type": "VECTOR"}),
+            "ray": Node("GeometryNodeSwitch", label="Vertical Depth: straight down", frame="depth",
+                        props={"input_type": "VECTOR"}),
+            "cast_down": Node("GeometryNodeRaycast", label="Ray cast beyond the surface", frame="depth",
                               inputs={"Ray Length": 1.0e6}),
             "cast_up": Node("GeometryNodeRaycast", label="Ray cast up (bed above: no water)", frame="depth",
                             inputs={"Ray Length": 1.0e6}),
@@ -73,6 +103,10 @@ def water_surface() -> GroupSpec:
                          props={"operation": "SUBTRACT"}),
             "drop_world": Node("FunctionNodeTransformDirection", label="in world metres", frame="depth"),
             "metres": Node("ShaderNodeVectorMath", label="Length", frame="depth", props={"operation": "LENGTH"}),
+            "eye_depth": Node("ShaderNodeVectorMath", label="Eye depth: · forward", frame="depth",
+                              props={"operation": "DOT_PRODUCT"}),
+            "depth": Node("GeometryNodeSwitch", label="Vertical Depth: the length", frame="depth",
+                          props={"input_type": "FLOAT"}),
             "open": Node("GeometryNodeSwitch", label="No bed below: open water", frame="depth",
                          props={"input_type": "FLOAT"}, inputs={"False": OPEN_WATER}),
             "dry": Node("GeometryNodeSwitch", label="Bed above: 0", frame="depth",
@@ -118,10 +152,30 @@ def water_surface() -> GroupSpec:
             ("to_local:Matrix", "down:Transform"),
             ("to_local:Matrix", "up:Transform"),
             ("in:Bed", "bed:Object"),
-            ("bed:Geometry", "cast_down:Target Geometry"),
+            ("in:Ground", "ground:Collection"),
+            ("ground:Instances", "realize:Geometry"),
+            ("bed:Geometry", "target:Geometry"),
+            ("realize:Geometry", "target:Geometry"),
+            ("camera:Active Camera", "camera_info:Object"),
+            ("camera:Active Camera", "lens:Camera"),
+            ("camera_info:Transform", "forward_world:Transform"),
+            ("forward_world:Direction", "forward:Vector"),
+            ("forward:Vector", "forward_local:Direction"),
+            ("to_local:Matrix", "forward_local:Transform"),
+            ("camera_info:Location", "eye_local:Vector"),
+            ("to_local:Matrix", "eye_local:Transform"),
+            ("position:Position", "eye_ray:Vector"),
+            ("eye_local:Vector", "eye_ray:Vector_001"),
+            ("lens:Is Orthographic", "view_ray:Switch"),
+            ("eye_ray:Vector", "view_ray:False"),
+            ("forward_local:Direction", "view_ray:True"),
+            ("in:Vertical Depth", "ray:Switch"),
+            ("view_ray:Output", "ray:False"),
+            ("down:Direction", "ray:True"),
+            ("target:Geometry", "cast_down:Target Geometry"),
             ("position:Position", "cast_down:Source Position"),
-            ("down:Direction", "cast_down:Ray Direction"),
-            ("bed:Geometry", "cast_up:Target Geometry"),
+            ("ray:Output", "cast_down:Ray Direction"),
+            ("target:Geometry", "cast_up:Target Geometry"),
             ("position:Position", "cast_up:Source Position"),
             ("up:Direction", "cast_up:Ray Direction"),
             ("cast_down:Hit Position", "drop:Vector"),
@@ -129,8 +183,13 @@ def water_surface() -> GroupSpec:
             ("drop:Vector", "drop_world:Direction"),
             ("self_info:Transform", "drop_world:Transform"),
             ("drop_world:Direction", "metres:Vector"),
+            ("drop_world:Direction", "eye_depth:Vector"),
+            ("forward:Vector", "eye_depth:Vector_001"),
+            ("in:Vertical Depth", "depth:Switch"),
+            ("eye_depth:Value", "depth:False"),
+            ("metres:Value", "depth:True"),
             ("cast_down:Is Hit", "open:Switch"),
-            ("metres:Value", "open:True"),
+            ("depth:Output", "open:True"),
             ("cast_up:Is Hit", "dry:Switch"),
             ("open:Output", "dry:False"),
             ("in:Geometry", "store_depth:Geometry"),

@@ -367,7 +367,7 @@ def test_a_damaged_blend_exits_2_with_one_line(fresh, tmp_path):
 # Values the open file cannot take, and --objects: each exits 2 with one line before the file changes; run in one
 # process (render.main once per case) to keep Blender's start-up out of every case.
 FILE_CASES = [
-    (["--recipe", "water"], "Bed: pick the mesh"),  # a required OBJECT parameter left out
+    (["--recipe", "stencil_xray"], "Lens: pick the object"),  # a required OBJECT parameter left out
     (["--recipe", "water", "--set", "bed=Sun"], "is a light, not a mesh"),
     (["--recipe", "water", "--objects", "Left", "--set", "bed=Left"], "is the mesh the water would go on"),
     (["--recipe", "grass_instancing", "--set", "density_mask=Path"], "Density Mask: Left has no vertex group"),

@@ -63,7 +63,7 @@ def _ball(scene, recipe_id, registry, applying, uvs=True):
         bed = helpers.mesh_object(scene, "Bed", "plane", location=(0, 0, -3), size=20)
         bed.hide_render = True  # only the depth is measured to it
         bed.select_set(False)
-        values = {"bed": bed.name, "displacement": 0.0}
+        values = {"bed": bed.name, "displacement": 0.0, "vertical_depth": True}  # the camera looks level
     recipe = registry.get(recipe_id)
     applying.apply_recipe(recipe, scene, [ob], recipe.resolve(values))
     return ob

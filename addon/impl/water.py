@@ -8,9 +8,11 @@ import numpy as np
 
 from ...node_groups import builder
 from ...node_groups import water as specs
-from .. import applying, shading, stage
-from ..recipes.water import IMAGE_KEY, MODIFIER, NORMAL_MAP_SEED, NORMAL_MAP_SIZE, WATER, bed_height
+from .. import applying, ownership, shading, stage
+from ..recipes.water import GROUND_KEY, IMAGE_KEY, MODIFIER, NORMAL_MAP_SEED, NORMAL_MAP_SIZE, WATER, bed_height
 from ..registry import Hooks, ParamError
+
+NORMAL_KEY = "urp_water_normal"  # on the two Image Texture nodes of the normal map: "A" or "B"
 
 
 def normal_map(size: int = NORMAL_MAP_SIZE, seed: int = NORMAL_MAP_SEED):
@@ -35,7 +37,11 @@ def normal_map(size: int = NORMAL_MAP_SIZE, seed: int = NORMAL_MAP_SEED):
     return rgba
 
 
-def _normal_image():
+def _normal_image(params):
+    """The normal map the water samples: the file in ``normal_map`` (checked: a texture of at least 2 x 2 finite
+    pixels), or the add-on's wavelets (packed, made once)."""
+    if params["normal_map"]:
+        return shading.load_texture(bpy.path.abspath(params["normal_map"]), "Non-Color", "normal map")
     for im in bpy.data.images:
         if im.library is None and im.get(IMAGE_KEY) == WATER.id and im.packed_file is not None:
             return im
@@ -62,6 +68,7 @@ def _wire(tree, node, image):
     for i, (socket, attr) in enumerate((("Normal A", specs.UV_A_ATTRIBUTE), ("Normal B", specs.UV_B_ATTRIBUTE))):
         coords = attribute(f"{socket} coordinates", attr, -420 - 200 * i)
         tex = tree.nodes.new("ShaderNodeTexImage")
+        tex[NORMAL_KEY] = socket[-1]
         tex.image, tex.extension, tex.interpolation = image, "REPEAT", "Linear"
         tex.label = f"Normal map ({socket[-1]})"
         tex.location = (node.location.x - 330, coords.location.y)
@@ -69,10 +76,16 @@ def _wire(tree, node, image):
         tree.links.new(tex.outputs["Color"], node.inputs[socket])
 
 
+def _set_normal_images(tree, image) -> None:
+    """The normal map in the water material's two Image Texture nodes (those ``_wire`` made)."""
+    for node in tree.nodes:
+        if node.bl_idname == "ShaderNodeTexImage" and node.get(NORMAL_KEY) in ("A", "B"):
+            node.image = image
+
+
 def _check(scene, objects, params):
-    if not params["bed"]:
-        raise ParamError("Bed: pick the mesh under the water (the depth is measured straight down to it)")
-    bed = bpy.data.objects[params["bed"]]
+    """The water meshes and the bed (None: the ground is the scene's other meshes), or ParamError."""
+    bed = bpy.data.objects[params["bed"]] if params["bed"] else None
     # The bed among the selection (or among all meshes, the CLI's default) is the bed, not water.
     meshes = [ob for ob in applying.require_meshes(objects) if ob != bed]
     if not meshes:  # what was given is at fault (exit 2 on the CLI), not the file
@@ -81,32 +94,64 @@ def _check(scene, objects, params):
     return meshes, bed
 
 
+def _ground(scene, waters):
+    """The collection the depth is measured to when no Bed is picked: every mesh that renders in ``scene`` but a
+    water's (``waters``, and any other object running the water's surface group), refreshed at each apply. It is
+    linked to no scene (its objects render where they are); the modifier's Ground input keeps it in the file."""
+    surface = WATER.groups()[0]
+    water_pointers = {ob.as_pointer() for ob in waters}
+    shown = applying.rendered_collections(scene)
+
+    def is_water(ob):
+        return ob.as_pointer() in water_pointers or any(
+            m.type == "NODES" and m.node_group is not None and builder.is_ours(m.node_group, surface)
+            for m in ob.modifiers)
+
+    ground = [ob for ob in scene.objects
+              if ob.type == "MESH" and applying.renders(ob, scene, shown) and not is_water(ob)]
+    coll = ownership.find(bpy.data.collections, WATER.id, **{GROUND_KEY: scene.name})
+    if coll is None:
+        coll = ownership.mark(bpy.data.collections.new(f"URP Water Ground ({scene.name})"), WATER.id,
+                              **{GROUND_KEY: scene.name})
+    for ob in list(coll.objects):
+        if ob not in ground:
+            coll.objects.unlink(ob)
+    for ob in ground:
+        if ob.name not in coll.objects:
+            coll.objects.link(ob)
+    return coll
+
+
 def _apply(scene, objects, params):
     meshes, bed = _check(scene, objects, params)
     surface, shader = builder.build_all(WATER.groups())
     values = WATER.socket_values(params)
     surface_values, shading_values = _inputs(surface, values), _inputs(shader, values)
-    applying.require_inputs(surface, [*surface_values, "Bed"])
+    applying.require_inputs(surface, [*surface_values, "Bed", "Ground"])
     applying.require_inputs(shader, [*shading_values, "Water Depth", "Normal A", "Normal B"])
-    image = _normal_image()
+    image = _normal_image(params)
 
     def make(source):
         name = shading.material_name("URP Water", source)
         mat, node = shading.group_material(name, shader, WATER.id, {"ALL": "BSDF"}, source)
         if not node.inputs["Water Depth"].is_linked:
             _wire(mat.node_tree, node, image)
+        _set_normal_images(mat.node_tree, image)
         shading.set_inputs(node, shading_values)
         mat.surface_render_method = "BLENDED"  # Unity's Transparent surface: one alpha-blended layer, no noise
         return mat
 
     made = shading.replace_materials(meshes, make)
+    ground = _ground(scene, meshes) if bed is None else None
     for ob in meshes:
-        shading.group_modifier(ob, surface, MODIFIER, {**surface_values, "Bed": bed})
+        shading.group_modifier(ob, surface, MODIFIER, {**surface_values, "Bed": bed, "Ground": ground})
         # The water lets the sun through to the bed in both engines (EEVEE's stochastic transparent shadows
         # would double its render time).
         ob.visible_shadow = False
-    return (f"URP Water on {len(meshes)} object(s) over {bed.name!r}, {len(made)} material(s): depth "
-            f"{params['depth']:.3g} m, swell {params['displacement']:.3g} m")
+    over = repr(bed.name) if bed is not None else f"{len(ground.objects)} other mesh(es) of the scene"
+    along = "straight down" if params["vertical_depth"] else "along the camera's view"
+    return (f"URP Water on {len(meshes)} object(s) over {over}, {len(made)} material(s): depth "
+            f"{params['depth']:.3g} m {along}, swell {params['displacement']:.3g} m")
 
 
 def _bed_mesh(size, n):
