@@ -1,9 +1,10 @@
-"""Node groups of the "Toon and outline shading" chapter: simple toon, toon ramp, inverted-hull outline."""
+"""Node groups of the "Toon and outline shading" chapter: simple toon, toon ramp and bands, inverted-hull outline."""
 
-from .spec import GroupSpec, Node, Socket
+import re
+
+from .spec import GroupSpec, Node, Socket, srgb_to_linear
 
 LUMA = (0.2126, 0.7152, 0.0722)
-HALF_PI = 1.5707963267948966
 
 
 def toon_simple() -> GroupSpec:
@@ -67,64 +68,105 @@ def toon_simple() -> GroupSpec:
     )
 
 
-RAMP_INPUTS = [
-    Socket(
-        "Shadow Value",
-        "FLOAT",
-        default=0.094,
-        min=0.0,
-        max=1.0,
-        subtype="FACTOR",
-        description="Ramp value below Mid Threshold (and in shadow)",
-    ),
-    Socket(
-        "Mid Threshold",
-        "FLOAT",
-        default=0.118,
-        min=0.0,
-        max=1.0,
-        subtype="FACTOR",
-        description="Light level where the middle band starts",
-    ),
-    Socket(
-        "Mid Value",
-        "FLOAT",
-        default=0.604,
-        min=0.0,
-        max=1.0,
-        subtype="FACTOR",
-        description="Ramp value of the middle band",
-    ),
-    Socket(
-        "Lit Threshold",
-        "FLOAT",
-        default=0.656,
-        min=0.0,
-        max=1.0,
-        subtype="FACTOR",
-        description="Light level where the lit band starts",
-    ),
-    Socket(
-        "Lit Value", "FLOAT", default=1.0, min=0.0, max=1.0, subtype="FACTOR", description="Ramp value of the lit band"
-    ),
-]
+# The toon ramp's bands (docs/recipes.md#toon_ramp): the stops of a Color Ramp in Constant mode, written as the CLI's
+# --set and the sidebar take them, POSITION:#RRGGBB separated by commas, positions increasing in 0..1, colours as
+# Blender's hex field shows them (sRGB). Unity's Gradient, which the e-book's Sample Gradient reads ("Toon
+# shading"), holds at most 8 keys.
+MAX_BANDS = 8
+BANDS_FORMAT = "POSITION:#RRGGBB stops separated by commas, such as 0:#202030,0.45:#808080,0.8:#ffffff"
+# The sample project's Sample Gradient (docs/reference-values.md#toon_ramp): the ramp values 0.094, 0.604 and 1.0
+# from the light levels 0, 0.118 and 0.656, each as its nearest sRGB hex (#565656 is 0.0931, #cccccc 0.6038).
+DEFAULT_BANDS = "0:#565656,0.118:#cccccc,0.656:#ffffff"
+_HEX = re.compile(r"#[0-9a-fA-F]{6}")
+_CHANNELS = ("red", "green", "blue")
+
+
+def _rgb255(hex_color: str) -> tuple[int, int, int]:
+    return tuple(int(hex_color[i:i + 2], 16) for i in (1, 3, 5))
+
+
+def parse_bands(text) -> list[tuple[float, str]]:
+    """'0:#202030,0.45:#808080' -> [(0.0, '#202030'), (0.45, '#808080')], or a ValueError that names ``bands`` and
+    says what is wrong. The first band is the one shadows fall in, so no other band may be darker than it in any
+    channel: Cycles builds each band by adding the sun's light to the first (toon_ramp below)."""
+    if not isinstance(text, str):
+        raise ValueError(f"bands must be text, {BANDS_FORMAT}, not {text!r}")
+    if not text.strip():
+        raise ValueError(f"bands is empty: give 1 to {MAX_BANDS} {BANDS_FORMAT}")
+    items = text.split(",")
+    if len(items) > MAX_BANDS:
+        raise ValueError(f"bands has {len(items)} stops: a ramp takes 1 to {MAX_BANDS} (as Unity's Gradient)")
+    stops: list[tuple[float, str]] = []
+    for number, item in enumerate(items, 1):
+        where = f"bands: stop {number} ({item.strip()!r})"
+        position, colon, color = (part.strip() for part in item.partition(":"))
+        if not colon or not position or not color:
+            raise ValueError(f"{where} is no POSITION:#RRGGBB pair: give {BANDS_FORMAT}")
+        try:
+            value = float(position)
+        except ValueError:
+            raise ValueError(f"{where}: the position {position!r} is no number in 0..1") from None
+        if not 0.0 <= value <= 1.0:  # NaN fails the comparison too
+            raise ValueError(f"{where}: the position must be a finite number in 0..1, not {position}")
+        if not _HEX.fullmatch(color):
+            raise ValueError(f"{where}: the colour must be #RRGGBB, sRGB hex as Blender's colour picker shows it, "
+                             f"not {color!r}")
+        if stops and value <= stops[-1][0]:
+            raise ValueError(f"{where}: positions must increase, and {value:g} is not after {stops[-1][0]:g}")
+        stops.append((value, color.lower()))
+    first = _rgb255(stops[0][1])
+    for number, (value, color) in enumerate(stops[1:], 2):
+        darker = [name for name, low, own in zip(_CHANNELS, first, _rgb255(color)) if own < low]
+        if darker:
+            raise ValueError(f"bands: the first band ({stops[0][1]}) is the one shadows fall in, so no band may be "
+                             f"darker: stop {number} ({color} at {value:g}) is darker in {', '.join(darker)}")
+    return stops
+
+
+def band_stops(text: str) -> list[tuple[float, tuple]]:
+    """The Color Ramp's stops for ``bands`` text: (position, linear RGBA), as a ramp element holds its colour."""
+    return [(position, (*srgb_to_linear(c / 255.0 for c in _rgb255(color)), 1.0))
+            for position, color in parse_bands(text)]
+
+
+def toon_bands() -> GroupSpec:
+    """The bands: a Color Ramp in Constant mode (Unity: Sample Gradient of a Fixed gradient), in a group of its
+    own, so URP Toon Ramp reads the one ramp at each light level it needs and a user edits it in one place."""
+    return GroupSpec(
+        name="URP Toon Bands",
+        tree_type="ShaderNodeTree",
+        version=1,
+        description="The toon bands: the colour of the band a light level falls in (a Color Ramp in Constant "
+        "mode). Every URP Toon Ramp material reads this one ramp; applying Toon Ramp writes it from Bands",
+        inputs=[
+            Socket("Level", "FLOAT", default=0.0, min=0.0, max=1.0, subtype="FACTOR",
+                   description="Light level: the main light's shadow × clamp(N·L)"),
+        ],
+        outputs=[Socket("Color", "COLOR", description="The colour of the band Level falls in")],
+        nodes={"ramp": Node("ShaderNodeValToRGB", label="Bands", ramp=band_stops(DEFAULT_BANDS),
+                            ramp_interpolation="CONSTANT")},
+        links=[("in:Level", "ramp:Fac"), ("ramp:Color", "out:Color")],
+    )
 
 
 def toon_ramp() -> GroupSpec:
-    """Base × light colour × stepped ramp(shadow × clamp(N·L)), with one output per engine.
+    """Base × light colour × the band (URP Toon Bands) of shadow × clamp(N·L), with one output per engine.
 
-    EEVEE reads the shadowed light with Shader to RGB and steps it. Cycles has no Shader to RGB, so the same
-    ramp is built from light itself: an emission for the shadow band plus one Toon BSDF per step. A Toon BSDF
-    returns a constant where the angle to the light is under its Size, and nothing in shadow, so the sum is
-    exactly the stepped ramp of shadow × N·L. Its band radiance is 1 / (2 (1 - cos angle)) of a diffuse
-    surface facing the light, which the colour weights undo.
+    EEVEE reads the shadowed light with Shader to RGB and looks its band up. Cycles has no Shader to RGB, so it
+    builds the same colour from light itself: an emission of the first band (the one shadows fall in) plus a
+    Toon BSDF of Size 1 and Smooth 0, coloured by the band of the unshadowed N·L (from the driven Light
+    Direction) less the first band. A Toon BSDF returns a constant wherever the light reaches the lit side and
+    nothing in shadow, so the sum is the first band in shadow and the band of N·L in the light: the ramp of
+    shadow × N·L. Its radiance at Size 1 is half a diffuse surface's facing the light, which the weight 2 undoes.
+    Light only adds, so a band darker than the first would show the first there: parse_bands refuses such bands,
+    and EEVEE takes the same floor, so a ramp edited by hand renders alike in both engines.
     """
     return GroupSpec(
         name="URP Toon Ramp",
         tree_type="ShaderNodeTree",
-        version=1,
-        description="Toon with main light colour and cast shadows stepped through a three-band ramp. "
-        "Connect EEVEE to an EEVEE Material Output and Cycles to a Cycles one",
+        version=2,
+        description="Toon with main light colour and cast shadows stepped through the bands of URP Toon Bands; "
+        "shadows fall in the first band. Connect EEVEE to an EEVEE Material Output and Cycles to a Cycles one",
         inputs=[
             Socket("Base Color", "COLOR", default=(1.0, 1.0, 1.0, 1.0), description="Colour or texture to shade"),
             Socket(
@@ -134,18 +176,22 @@ def toon_ramp() -> GroupSpec:
                 description="Main light colour × strength / π (the light a white diffuse surface facing it "
                 "reflects); driven by the sun the recipe was applied with",
             ),
-            *RAMP_INPUTS,
+            Socket(
+                "Light Direction",
+                "VECTOR",
+                default=(0.0, 0.0, -1.0),
+                subtype="DIRECTION",
+                description="World-space direction the main light travels (Unity's Main Light Direction), for "
+                "Cycles' bands; driven by the sun the recipe was applied with",
+            ),
         ],
         outputs=[Socket("EEVEE", "SHADER"), Socket("Cycles", "SHADER")],
         frames={
-            "ramp": "Ramp steps (shared)",
-            "eevee": "EEVEE: shadowed light through Shader to RGB",
-            "cycles": "Cycles: emission + one Toon BSDF per step",
+            "ramp": "The first band, where shadows fall (shared)",
+            "eevee": "EEVEE: the band of the shadowed light, through Shader to RGB",
+            "cycles": "Cycles: first band + a Toon BSDF adding the band of N·L",
         },
         nodes={
-            # Ramp deltas, used by both engines.
-            "mid_delta": Node("ShaderNodeMath", label="Mid − Shadow", frame="ramp", props={"operation": "SUBTRACT"}),
-            "lit_delta": Node("ShaderNodeMath", label="Lit − Mid", frame="ramp", props={"operation": "SUBTRACT"}),
             "base_light": Node(
                 "ShaderNodeMix",
                 label="Base × Light",
@@ -153,6 +199,8 @@ def toon_ramp() -> GroupSpec:
                 props={"data_type": "RGBA", "blend_type": "MULTIPLY"},
                 inputs={"Factor": 1.0},
             ),
+            "shadow_band": Node("ShaderNodeGroup", label="First band", frame="ramp", group=toon_bands,
+                                inputs={"Level": 0.0}),
             # EEVEE.
             "diffuse": Node("ShaderNodeBsdfDiffuse", frame="eevee", inputs={"Color": (1.0, 1.0, 1.0, 1.0)}),
             "to_rgb": Node("ShaderNodeShaderToRGB", frame="eevee"),
@@ -173,86 +221,51 @@ def toon_ramp() -> GroupSpec:
             "level": Node(
                 "ShaderNodeMath", label="Shadow × N·L", frame="eevee", props={"operation": "DIVIDE", "use_clamp": True}
             ),
-            "step_mid": Node("ShaderNodeMath", label="≥ Mid", frame="eevee", props={"operation": "GREATER_THAN"}),
-            "step_lit": Node("ShaderNodeMath", label="≥ Lit", frame="eevee", props={"operation": "GREATER_THAN"}),
-            "ramp_mid": Node(
-                "ShaderNodeMath", label="Add mid step", frame="eevee", props={"operation": "MULTIPLY_ADD"}
-            ),
-            "ramp_lit": Node(
-                "ShaderNodeMath", label="Add lit step", frame="eevee", props={"operation": "MULTIPLY_ADD"}
+            "eevee_band": Node("ShaderNodeGroup", label="Band of shadow × N·L", frame="eevee", group=toon_bands),
+            "eevee_floor": Node(
+                "ShaderNodeVectorMath", label="No darker than the first", frame="eevee", props={"operation": "MAXIMUM"}
             ),
             "eevee_color": Node(
-                "ShaderNodeVectorMath", label="Colour × Ramp", frame="eevee", props={"operation": "SCALE"}
+                "ShaderNodeVectorMath", label="Base × Light × Band", frame="eevee", props={"operation": "MULTIPLY"}
             ),
             "eevee_emit": Node("ShaderNodeEmission", frame="eevee"),
             # Cycles.
             "shadow_color": Node(
-                "ShaderNodeVectorMath", label="× Shadow Value", frame="cycles", props={"operation": "SCALE"}
+                "ShaderNodeVectorMath", label="Base × Light × First", frame="cycles", props={"operation": "MULTIPLY"}
             ),
-            "shadow_emit": Node("ShaderNodeEmission", label="Shadow band", frame="cycles"),
-            "mid_angle": Node("ShaderNodeMath", label="acos", frame="cycles", props={"operation": "ARCCOSINE"}),
-            "mid_size": Node(
-                "ShaderNodeMath",
-                label="Angle → Size",
+            "shadow_emit": Node("ShaderNodeEmission", label="First band", frame="cycles"),
+            "geometry": Node("ShaderNodeNewGeometry", frame="cycles", hide_unused=True),
+            "n_dot_l": Node("ShaderNodeVectorMath", label="N · direction", frame="cycles",
+                            props={"operation": "DOT_PRODUCT"}),
+            "toward": Node("ShaderNodeMath", label="clamp(N·L)", frame="cycles",
+                           props={"operation": "MULTIPLY", "use_clamp": True}, inputs={"Value#2": -1.0}),
+            "cycles_band": Node("ShaderNodeGroup", label="Band of N·L", frame="cycles", group=toon_bands),
+            "lift": Node(
+                "ShaderNodeVectorMath", label="Band − First", frame="cycles", props={"operation": "SUBTRACT"}
+            ),
+            "lift_color": Node(
+                "ShaderNodeVectorMath", label="Base × (Band − 1st)", frame="cycles", props={"operation": "MULTIPLY"}
+            ),
+            "lift_gain": Node(
+                "ShaderNodeVectorMath",
+                label="× 2 (Toon BSDF at Size 1)",
                 frame="cycles",
-                props={"operation": "DIVIDE"},
-                inputs={"Value#2": HALF_PI},
+                props={"operation": "SCALE"},
+                inputs={"Scale": 2.0},
             ),
-            "lit_angle": Node("ShaderNodeMath", label="acos", frame="cycles", props={"operation": "ARCCOSINE"}),
-            "lit_size": Node(
-                "ShaderNodeMath",
-                label="Angle → Size",
-                frame="cycles",
-                props={"operation": "DIVIDE"},
-                inputs={"Value#2": HALF_PI},
-            ),
-            "mid_gain": Node(
-                "ShaderNodeMath",
-                label="2 (1 − t)",
-                frame="cycles",
-                props={"operation": "MULTIPLY_ADD"},
-                inputs={"Value#2": -2.0, "Value#3": 2.0},
-            ),
-            "lit_gain": Node(
-                "ShaderNodeMath",
-                label="2 (1 − t)",
-                frame="cycles",
-                props={"operation": "MULTIPLY_ADD"},
-                inputs={"Value#2": -2.0, "Value#3": 2.0},
-            ),
-            "mid_weight": Node("ShaderNodeMath", label="Step weight", frame="cycles", props={"operation": "MULTIPLY"}),
-            "lit_weight": Node("ShaderNodeMath", label="Step weight", frame="cycles", props={"operation": "MULTIPLY"}),
-            "mid_color": Node(
-                "ShaderNodeVectorMath", label="Base × weight", frame="cycles", props={"operation": "SCALE"}
-            ),
-            "lit_color": Node(
-                "ShaderNodeVectorMath", label="Base × weight", frame="cycles", props={"operation": "SCALE"}
-            ),
-            "mid_toon": Node(
+            "toon": Node(
                 "ShaderNodeBsdfToon",
-                label="Mid band",
+                label="Bands where light arrives",
                 frame="cycles",
                 props={"component": "DIFFUSE"},
-                inputs={"Smooth": 0.0},
+                inputs={"Size": 1.0, "Smooth": 0.0},
             ),
-            "lit_toon": Node(
-                "ShaderNodeBsdfToon",
-                label="Lit band",
-                frame="cycles",
-                props={"component": "DIFFUSE"},
-                inputs={"Smooth": 0.0},
-            ),
-            "add_mid": Node("ShaderNodeAddShader", frame="cycles"),
-            "add_lit": Node("ShaderNodeAddShader", frame="cycles"),
+            "add": Node("ShaderNodeAddShader", frame="cycles"),
             # Unity's toon takes only the main light: toon surfaces bounce no light onto diffuse surfaces.
             "light_path": Node("ShaderNodeLightPath", frame="cycles", hide_unused=True),
             "no_bounce": Node("ShaderNodeMixShader", label="Black to diffuse rays", frame="cycles"),
         },
         links=[
-            ("in:Mid Value", "mid_delta:Value"),
-            ("in:Shadow Value", "mid_delta:Value#2"),
-            ("in:Lit Value", "lit_delta:Value"),
-            ("in:Mid Value", "lit_delta:Value#2"),
             ("in:Base Color", "base_light:A_Color"),
             ("in:Light Color", "base_light:B_Color"),
             # EEVEE
@@ -261,47 +274,30 @@ def toon_ramp() -> GroupSpec:
             ("in:Light Color", "source_luma:Vector"),
             ("light_luma:Value", "level:Value"),
             ("source_luma:Value", "level:Value#2"),
-            ("level:Value", "step_mid:Value"),
-            ("in:Mid Threshold", "step_mid:Value#2"),
-            ("level:Value", "step_lit:Value"),
-            ("in:Lit Threshold", "step_lit:Value#2"),
-            ("step_mid:Value", "ramp_mid:Value"),
-            ("mid_delta:Value", "ramp_mid:Value#2"),
-            ("in:Shadow Value", "ramp_mid:Value#3"),
-            ("step_lit:Value", "ramp_lit:Value"),
-            ("lit_delta:Value", "ramp_lit:Value#2"),
-            ("ramp_mid:Value", "ramp_lit:Value#3"),
+            ("level:Value", "eevee_band:Level"),
+            ("eevee_band:Color", "eevee_floor:Vector"),
+            ("shadow_band:Color", "eevee_floor:Vector#2"),
             ("base_light:Result_Color", "eevee_color:Vector"),
-            ("ramp_lit:Value", "eevee_color:Scale"),
+            ("eevee_floor:Vector", "eevee_color:Vector#2"),
             ("eevee_color:Vector", "eevee_emit:Color"),
             ("eevee_emit:Emission", "out:EEVEE"),
             # Cycles
             ("base_light:Result_Color", "shadow_color:Vector"),
-            ("in:Shadow Value", "shadow_color:Scale"),
+            ("shadow_band:Color", "shadow_color:Vector#2"),
             ("shadow_color:Vector", "shadow_emit:Color"),
-            ("in:Mid Threshold", "mid_angle:Value"),
-            ("mid_angle:Value", "mid_size:Value"),
-            ("in:Lit Threshold", "lit_angle:Value"),
-            ("lit_angle:Value", "lit_size:Value"),
-            ("in:Mid Threshold", "mid_gain:Value"),
-            ("in:Lit Threshold", "lit_gain:Value"),
-            ("mid_gain:Value", "mid_weight:Value"),
-            ("mid_delta:Value", "mid_weight:Value#2"),
-            ("lit_gain:Value", "lit_weight:Value"),
-            ("lit_delta:Value", "lit_weight:Value#2"),
-            ("in:Base Color", "mid_color:Vector"),
-            ("mid_weight:Value", "mid_color:Scale"),
-            ("in:Base Color", "lit_color:Vector"),
-            ("lit_weight:Value", "lit_color:Scale"),
-            ("mid_color:Vector", "mid_toon:Color"),
-            ("mid_size:Value", "mid_toon:Size"),
-            ("lit_color:Vector", "lit_toon:Color"),
-            ("lit_size:Value", "lit_toon:Size"),
-            ("shadow_emit:Emission", "add_mid:Shader"),
-            ("mid_toon:BSDF", "add_mid:Shader#2"),
-            ("add_mid:Shader", "add_lit:Shader"),
-            ("lit_toon:BSDF", "add_lit:Shader#2"),
-            ("add_lit:Shader", "no_bounce:Shader"),
+            ("geometry:Normal", "n_dot_l:Vector"),
+            ("in:Light Direction", "n_dot_l:Vector#2"),
+            ("n_dot_l:Value", "toward:Value"),
+            ("toward:Value", "cycles_band:Level"),
+            ("cycles_band:Color", "lift:Vector"),
+            ("shadow_band:Color", "lift:Vector#2"),
+            ("in:Base Color", "lift_color:Vector"),
+            ("lift:Vector", "lift_color:Vector#2"),
+            ("lift_color:Vector", "lift_gain:Vector"),
+            ("lift_gain:Vector", "toon:Color"),
+            ("shadow_emit:Emission", "add:Shader"),
+            ("toon:BSDF", "add:Shader#2"),
+            ("add:Shader", "no_bounce:Shader"),
             ("light_path:Is Diffuse Ray", "no_bounce:Fac"),
             ("no_bounce:Shader", "out:Cycles"),
         ],
@@ -412,4 +408,4 @@ def outline_surface() -> GroupSpec:
 
 
 def all_specs():
-    return [toon_simple(), toon_ramp(), outline_hull(), outline_surface()]
+    return [toon_simple(), toon_bands(), toon_ramp(), outline_hull(), outline_surface()]

@@ -100,8 +100,8 @@ def test_bad_ramp_thresholds_report_and_change_nothing(fresh):
     helpers.sun(scene, (0.5, 0, 0))
     ob = helpers.mesh_object(scene, "Ball", "sphere", color=(1, 0, 0))
     ob.select_set(True)
-    with pytest.raises(RuntimeError, match="must be below lit_threshold"):
-        bpy.ops.urp.apply_toon_ramp(mid_threshold=0.9, lit_threshold=0.5)
+    with pytest.raises(RuntimeError, match="positions must increase"):
+        bpy.ops.urp.apply_toon_ramp(bands="0:#202030,0.8:#808080,0.45:#ffffff")
     assert ob.active_material.name == "Ball" and not bpy.data.node_groups
 
 
@@ -204,7 +204,7 @@ def _refusal(recipe, pid, value):
 
 
 @pytest.mark.parametrize("recipe_id, pid, value", [("toon_simple", "shades", 1000), ("toon_simple", "shades", 0),
-                                                   ("toon_ramp", "mid_threshold", 1.5), ("particles", "count", 0)])
+                                                   ("outline_hull", "thickness", 11.0), ("particles", "count", 0)])
 def test_operator_values_out_of_range_are_refused_not_clamped(fresh, registry, recipe_id, pid, value):
     ob = _ball_with_sun(fresh)
     recipe = registry.get(recipe_id)

@@ -18,7 +18,7 @@ def _ball(scene, name="Ball"):
     return ob
 
 
-@pytest.mark.parametrize("op, values", [("apply_toon_ramp", {"shadow_value": math.nan}),
+@pytest.mark.parametrize("op, values", [("apply_toon_ramp", {"bands": "nan:#000000"}),
                                         ("apply_outline_hull", {"thickness": math.inf}),
                                         ("apply_outline_hull", {"thickness": math.nan})])
 def test_operators_refuse_non_finite_numbers(fresh, op, values):

@@ -75,10 +75,10 @@ def test_rebuild_keeps_values_set_on_group_nodes(fresh, builder, specs):
     mat = helpers.compat.new_material("M")
     node = mat.node_tree.nodes.new("ShaderNodeGroup")
     node.node_tree = group
-    node.inputs["Mid Value"].default_value = 0.42
+    node.inputs["Light Color"].default_value = (0.42, 0.42, 0.42, 1.0)
     group["urp_version"] = 0
     builder.build(spec)
-    assert node.inputs["Mid Value"].default_value == pytest.approx(0.42)
+    assert tuple(node.inputs["Light Color"].default_value) == pytest.approx((0.42, 0.42, 0.42, 1.0))
 
 
 def test_group_from_a_newer_addon_is_left_alone(fresh, builder, specs):

@@ -55,9 +55,10 @@ def test_list_plain_names_recipes_and_parameters():
         (["--recipe", "toon_simple", "--out", "x.gif"], [".png"]),
         (["--recipe", "toon_simple"], ["--out"]),
         (["--recipe", "toon_simple", "--blend", "/no/such.blend", "--out", "x.png"], ["not a file"]),
-        (["--recipe", "toon_ramp", "--set", "shadow_value=nan", "--out", "x.png"], ["finite"]),
+        (["--recipe", "toon_ramp", "--set", "bands=nan:#000000", "--out", "x.png"], ["finite"]),
         (["--recipe", "outline_hull", "--set", "thickness=inf", "--out", "x.png"], ["finite"]),
-        (["--recipe", "toon_ramp", "--set", "mid_threshold=0.8", "--out", "x.png"], ["below lit_threshold"]),
+        (["--recipe", "toon_ramp", "--set", "bands=0:#ffffff,0.5:#000000", "--out", "x.png"],
+         ["no band may be darker"]),
         (["--recipe", "toon_simple", "--engine", "cycles", "--samples", "99999999", "--out", "x.png"],
          ["--samples", "16777216"]),
         (["--recipe", "toon_simple", "--resolution", "2x3", "--out", "x.png"], ["4..65536"]),
@@ -114,7 +115,7 @@ def test_frame_bakes_the_simulation_up_to_it_with_progress_lines(tmp_path):
 def test_render_demo_writes_the_image(tmp_path):
     out = tmp_path / "ramp.png"
     run = cli("--recipe", "toon_ramp", "--engine", "cycles", "--samples", "2", "--resolution", "64x36",
-              "--set", "mid_value=0.5", "--out", str(out))
+              "--set", "bands=0:#202030,0.5:#808080", "--out", str(out))
     assert run.returncode == 0, run.stderr
     assert "[1/4]" in run.stdout and "[4/4]" in run.stdout
     spec = oiio.ImageBuf(str(out)).spec()

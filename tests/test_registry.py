@@ -60,7 +60,7 @@ def test_numbers_refuse_nan_and_infinity(source, recipe_id, bad):
         ("outline_hull", {"thickness": -1}, "between"),
         ("outline_hull", {"color": "1,0"}, "three values"),
         ("outline_hull", {"color": "#zz0000"}, "R,G,B"),
-        ("toon_ramp", {"mid_threshold": 0.7}, "must be below lit_threshold"),
+        ("toon_ramp", {"bands": "0:#202030,0.8:#808080,0.45:#ffffff"}, "positions must increase"),
     ],
 )
 def test_bad_values_are_refused_with_the_reason(source, recipe, values, message):

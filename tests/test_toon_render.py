@@ -1,5 +1,8 @@
-"""What a user sees: toon bands, cast shadows in the darkest band, an outline rim, in EEVEE and Cycles."""
+"""What a user sees: toon bands, cast shadows in the darkest band, an outline rim, in EEVEE and Cycles.
 
+The toon ramp's own bands (a ramp the user gives): tests/test_toon_bands.py."""
+
+import importlib
 import math
 
 import bpy
@@ -7,6 +10,7 @@ import numpy as np
 import pytest
 
 import helpers
+from conftest import MODULE
 
 ENGINES = ["cycles", "eevee"]
 
@@ -35,29 +39,44 @@ def test_toon_simple_shows_shades_levels_and_no_gradient(fresh, registry, engine
     assert counts == {3: 3, 5: 5}
 
 
+def _band_colors(spec, bands):
+    """The linear RGB of each band of ``bands`` text (node_groups/toon.py)."""
+    return [np.array(color[:3]) for _position, color in spec.band_stops(bands)]
+
+
+# The default, and a tinted ramp: shadows fall in the first, darkest band whatever the ramp.
+RAMPS = {"default": None, "tinted": "0:#3a2850,0.3:#8a6a9a,0.7:#f0e0d0"}
+
+
+@pytest.mark.parametrize("ramp", RAMPS)
 @pytest.mark.parametrize("engine", ENGINES)
-def test_toon_ramp_cast_shadow_in_darkest_band(fresh, registry, engine):
+def test_toon_ramp_cast_shadow_in_darkest_band(fresh, registry, engine, ramp):
     scene = fresh
     ground, ball = helpers.ball_over_ground(scene, sun_color=(1.0, 0.9, 0.8))
     recipe = registry.get("toon_ramp")
-    params = recipe.resolve()
+    params = recipe.resolve({"bands": RAMPS[ramp]} if RAMPS[ramp] else {})
     recipe.hooks.apply(scene, [ground, ball], params)
-    px = helpers.render(scene, engine, samples=16, name="ramp")
+    samples = 16 if engine == "cycles" else 4  # EEVEE's samples cost seconds each here; its jitter repeats
+    px = helpers.render(scene, engine, samples=samples, name=f"ramp_{ramp}")
+    spec = importlib.import_module(f"{MODULE}.node_groups.toon")
+    colors = _band_colors(spec, params["bands"])
+    first, last = colors[0], colors[-1]
+    assert all((c >= first).all() for c in colors) and not np.allclose(first, last)
 
     def at(x, y):  # world x, y on the ground -> pixel (the camera sees x, y in [-3, 3])
         return px[int((3 - y) / 6 * 96), int((x + 3) / 6 * 96), :3]
 
     light = np.array([1.0, 0.9, 0.8])  # colour x strength / pi
     base = np.array([0.8, 0.8, 0.8])
-    # Ground N·L = cos 30° = 0.87: the lit band. The ball's shadow falls 1.5 tan 30° = 0.87 along +y.
+    # Ground N·L = cos 30° = 0.87: the last band. The ball's shadow falls 1.5 tan 30° = 0.87 along +y.
     lit = at(2.0, -2.0)
     shadow = at(0.0, 1.1)
-    assert np.allclose(lit, base * light * params["lit_value"], atol=0.03), lit
-    assert np.allclose(shadow, base * light * params["shadow_value"], atol=0.015), shadow
+    assert np.allclose(lit, base * light * last, atol=0.03), lit
+    assert np.allclose(shadow, base * light * first, atol=0.015), shadow
     # Around the ball the ground shows the lit band and the shadow band only: no gradient, no middle band.
     yy, xx = np.mgrid[0:96, 0:96] + 0.5
     ground_px = px[..., 1][np.hypot(xx - 48, yy - 48) > 9]
-    bands = base[1] * light[1] * np.array([params["shadow_value"], params["lit_value"]])
+    bands = base[1] * light[1] * np.array([first[1], last[1]])
     assert helpers.share_near(ground_px, bands) > 0.97
     assert helpers.share_near(ground_px, bands[:1]) > 0.01, "no shadow on the ground"
 

@@ -1,5 +1,7 @@
 """The sidebar, the Add menus and the node-editor operator, driven the way Blender's UI drives them."""
 
+import importlib
+
 import bpy
 import pytest
 
@@ -93,12 +95,13 @@ def node_editor(fresh):
         yield tree
 
 
-def test_add_node_group_adds_a_built_group_node(node_editor):
+def test_add_node_group_adds_a_built_group_node(node_editor, urp):
+    toon = importlib.import_module(urp.__name__ + ".node_groups.toon")
     tree = node_editor
     assert bpy.ops.urp.add_node_group(group="URP Toon Ramp") == {"FINISHED"}
     added = tree.nodes.active
     assert added.bl_idname == "ShaderNodeGroup" and added.node_tree.name == "URP Toon Ramp"
-    assert added.node_tree.get("urp_version") == 1
+    assert added.node_tree.get("urp_version") == next(s for s in toon.all_specs() if s.name == "URP Toon Ramp").version
     # Adding it again reuses the group.
     bpy.ops.urp.add_node_group(group="URP Toon Ramp")
     assert "URP Toon Ramp.001" not in bpy.data.node_groups
