@@ -244,22 +244,27 @@ def load_image(path: str, colorspace: str | None = None, check_existing: bool = 
     return image
 
 
+TEXTURE_MIN_SIZE = 2  # pixels each way
+
+
 def load_texture(path: str, colorspace: str | None = None, what: str = "texture"):
     """``load_image`` for an image a material samples as a texture: refused (ParamError naming the file, the image
-    removed again when this made it) where it is under 2 x 2 pixels (a 1 x N image is a strip, no texture) or a
-    float image holds a NaN or infinite pixel (a shader would spread it)."""
+    removed again when this made it) where it is under TEXTURE_MIN_SIZE pixels either way (a 1 x N image is a
+    strip, no texture) or a float image holds a pixel that is not a finite number (8-bit images cannot)."""
     known = {im.as_pointer() for im in bpy.data.images}
     image = load_image(path, colorspace)
     name = os.path.basename(path)
     problem = None
     width, height = image.size
-    if width < 2 or height < 2:
-        problem = f"{width} x {height} pixels: a {what} needs at least 2 x 2"
+    if min(width, height) < TEXTURE_MIN_SIZE:
+        problem = f"{width} x {height} pixels: a {what} needs at least {TEXTURE_MIN_SIZE} x {TEXTURE_MIN_SIZE}"
     elif image.is_float:
         pixels = np.empty(width * height * image.channels, dtype=np.float32)
         image.pixels.foreach_get(pixels)
-        if not np.isfinite(pixels).all():
-            problem = f"holds NaN or infinite pixels: no {what} can show them"
+        bad = np.flatnonzero(~np.isfinite(pixels.reshape(-1, image.channels)).all(axis=1))
+        if len(bad):
+            problem = (f"{len(bad):,} pixel(s) hold a value that is not a finite number (NaN or inf), the first at "
+                       f"({bad[0] % width}, {bad[0] // width}) from the bottom left: no {what} can show them")
     if problem is not None:
         if image.as_pointer() not in known:
             bpy.data.images.remove(image)

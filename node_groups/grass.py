@@ -16,9 +16,13 @@ def grass_field() -> GroupSpec:
     A ray cast straight down onto the modified mesh puts it on the surface (any terrain; rays that miss drop the
     blade), where the Density Mask attribute (a vertex group) is sampled: a blade stays with that probability.
     With Cull Outside Camera, blades whose base projects outside the camera's view are dropped. The blade object
-    is instanced (never realised) with a random yaw and height, and leans in the wind: the chapter's Grass Wave
-    moves the tip along X by Wind Strength x noise(position x Wind Shift Strength, time x Wind Speed) and the base
-    not at all (lerp by V); here that is a rotation about the blade's base putting the tip at that offset.
+    is instanced (never realised) with a random yaw and height, and bends in the wind as the e-book's Grass Wave
+    subgraph (Instancing > SRP Batcher): each vertex moves along X by the tip's offset, Wind Strength x
+    (2 noise(position x Wind Shift Strength, time x Wind Speed) - 1), lerped by V, so the base (V = 0) stays and
+    the tip (V = 1) moves the whole offset. V is the vertex's height over the blade's (the add-on's blade has
+    V = z / height exactly). That lerp is linear in height, so it is a shear of the blade about its base: each
+    instance's transform gets it (Set Instance Transform), and every blade bends with its own phase while staying
+    one instance of the one mesh. Set Material gives every blade Material (the recipe's Texture).
 
     Blades are dropped before they are moved onto the surface: a ray field evaluated again after Set Position
     would start on the surface itself and miss.
@@ -26,7 +30,7 @@ def grass_field() -> GroupSpec:
     return GroupSpec(
         name="URP Grass Field",
         tree_type="GeometryNodeTree",
-        version=1,
+        version=2,
         modifier=True,
         description="A field of grass blades as instances on the mesh, with wind, camera culling and a density "
         "mask (Unity: Instancing, RenderMeshPrimitives)",
@@ -56,10 +60,16 @@ def grass_field() -> GroupSpec:
                    description="Vertex group (or float attribute) of the mesh: the chance a blade grows there; "
                    "empty grows everywhere"),
             Socket("Seed", "INT", default=0, min=0, max=1000000, description="Random seed of jitter, yaw and height"),
+            Socket("Set Material", "BOOL", default=False,
+                   description="Give every blade Material instead of the blade's own (the recipe sets it with "
+                   "Texture)"),
+            Socket("Material", "MATERIAL", description="The material every blade gets with Set Material (the "
+                   "recipe's: Texture by the blade's UV)"),
         ],
         outputs=[Socket("Geometry", "GEOMETRY")],
         frames={"grid": "One point per cell, jittered", "surface": "Onto the mesh, density mask",
-                "cull": "Camera culling", "blade": "Blade: yaw, height, wind", "out": "Output"},
+                "cull": "Camera culling", "blade": "Blade: yaw, height, material",
+                "wind": "Wind: the Grass Wave, a shear about each blade's base", "out": "Output"},
         nodes={
             # Grid of Density² cells.
             "count": _int_math("MULTIPLY", "Density²", "grid"),
@@ -146,19 +156,29 @@ def grass_field() -> GroupSpec:
             "height": Node("FunctionNodeRandomValue", label="Height scale", frame="blade",
                            props={"data_type": "FLOAT"}),
             "scale": Node("ShaderNodeCombineXYZ", label="Scale (1, 1, h)", frame="blade", inputs={"X": 1.0, "Y": 1.0}),
-            "time": Node("GeometryNodeInputSceneTime", frame="blade"),
-            "wind_time": math_node("MULTIPLY", "Time × Wind Speed", "blade"),
-            "wind_noise": Node("ShaderNodeTexNoise", label="Grass Wave noise", frame="blade",
-                               props={"noise_dimensions": "4D"}, inputs={"Detail": 0.0}),
-            "offset": math_node("MULTIPLY_ADD", "2 noise - 1", "blade", Value_001=2.0, Value_002=-1.0),
-            "tip": math_node("MULTIPLY", "× Wind Strength", "blade"),
-            "tall": math_node("MULTIPLY", "Blade height × scale", "blade"),
-            "lean": math_node("ARCTAN2", "Lean to put the tip there", "blade"),
-            "lean_rotation": Node("FunctionNodeAxisAngleToRotation", label="About Y", frame="blade",
-                                  inputs={"Axis": (0.0, 1.0, 0.0)}),
-            "rotation": Node("FunctionNodeRotateRotation", label="Yaw, then lean (world)", frame="blade",
-                             props={"rotation_space": "GLOBAL"}),
+            "set_material": Node("GeometryNodeSetMaterial", frame="blade"),
+            "material_switch": Node("GeometryNodeSwitch", label="Set Material?", frame="blade",
+                                    props={"input_type": "GEOMETRY"}),
             "instances": Node("GeometryNodeInstanceOnPoints", frame="blade"),
+            # The wind, on each instance: its position is the blade's base, as the points' was.
+            "time": Node("GeometryNodeInputSceneTime", frame="wind"),
+            "wind_time": math_node("MULTIPLY", "Time × Wind Speed", "wind"),
+            "wind_noise": Node("ShaderNodeTexNoise", label="Grass Wave noise", frame="wind",
+                               props={"noise_dimensions": "4D"}, inputs={"Detail": 0.0}),
+            "offset": math_node("MULTIPLY_ADD", "2 noise - 1", "wind", Value_001=2.0, Value_002=-1.0),
+            "tip": math_node("MULTIPLY", "Tip offset = × Wind Strength", "wind"),
+            "instance_scale": Node("GeometryNodeInputInstanceScale", frame="wind"),
+            "instance_scale_xyz": Node("ShaderNodeSeparateXYZ", label="Height scale", frame="wind"),
+            "tall": math_node("MULTIPLY", "Blade height × scale", "wind"),
+            "shear": math_node("DIVIDE", "Offset per metre up (0 for a flat blade)", "wind"),
+            "base": Node("GeometryNodeInputPosition", label="Base", frame="wind"),
+            "base_xyz": Node("ShaderNodeSeparateXYZ", label="Base", frame="wind"),
+            "shear_base": math_node("MULTIPLY", "Shear × base z", "wind"),
+            "shift": math_node("MULTIPLY", "-(shear × base z)", "wind", Value_001=-1.0),
+            "shear_matrix": Node("FunctionNodeCombineMatrix", label="x += shear × (z - base z)", frame="wind"),
+            "instance_transform": Node("GeometryNodeInstanceTransform", frame="wind"),
+            "bent": Node("FunctionNodeMatrixMultiply", label="Shear × instance", frame="wind"),
+            "set_transform": Node("GeometryNodeSetInstanceTransform", label="Bend", frame="wind"),
             "join": Node("GeometryNodeJoinGeometry", label="Ground + grass", frame="out"),
         },
         links=[
@@ -252,6 +272,15 @@ def grass_field() -> GroupSpec:
             ("in:Seed", "seed_height:Value"),
             ("seed_height:Value", "height:Seed"),
             ("height:Value", "scale:Z"),
+            ("blade_info:Geometry", "set_material:Geometry"),
+            ("in:Material", "set_material:Material"),
+            ("in:Set Material", "material_switch:Switch"),
+            ("blade_info:Geometry", "material_switch:False"),
+            ("set_material:Geometry", "material_switch:True"),
+            ("culled:Geometry", "instances:Points"),
+            ("material_switch:Output", "instances:Instance"),
+            ("yaw_rotation:Rotation", "instances:Rotation"),
+            ("scale:Vector", "instances:Scale"),
             ("time:Seconds", "wind_time:Value"),
             ("in:Wind Speed", "wind_time:Value_001"),
             ("wind_time:Value", "wind_noise:W"),
@@ -259,19 +288,23 @@ def grass_field() -> GroupSpec:
             ("wind_noise:Fac", "offset:Value"),
             ("offset:Value", "tip:Value"),
             ("in:Wind Strength", "tip:Value_001"),
+            ("instance_scale:Scale", "instance_scale_xyz:Vector"),
             ("blade_top:Z", "tall:Value"),
-            ("height:Value", "tall:Value_001"),
-            ("tip:Value", "lean:Value"),
-            ("tall:Value", "lean:Value_001"),
-            ("lean:Value", "lean_rotation:Angle"),
-            ("yaw_rotation:Rotation", "rotation:Rotation"),
-            ("lean_rotation:Rotation", "rotation:Rotate By"),
-            ("culled:Geometry", "instances:Points"),
-            ("blade_info:Geometry", "instances:Instance"),
-            ("rotation:Rotation", "instances:Rotation"),
-            ("scale:Vector", "instances:Scale"),
+            ("instance_scale_xyz:Z", "tall:Value_001"),
+            ("tip:Value", "shear:Value"),
+            ("tall:Value", "shear:Value_001"),
+            ("base:Position", "base_xyz:Vector"),
+            ("shear:Value", "shear_base:Value"),
+            ("base_xyz:Z", "shear_base:Value_001"),
+            ("shear_base:Value", "shift:Value"),
+            ("shear:Value", "shear_matrix:Column 3 Row 1"),
+            ("shift:Value", "shear_matrix:Column 4 Row 1"),
+            ("shear_matrix:Matrix", "bent:Matrix"),
+            ("instance_transform:Transform", "bent:Matrix#2"),
+            ("instances:Instances", "set_transform:Instances"),
+            ("bent:Matrix", "set_transform:Transform"),
             ("in:Geometry", "join:Geometry"),
-            ("instances:Instances", "join:Geometry"),
+            ("set_transform:Instances", "join:Geometry"),
             ("join:Geometry", "out:Geometry"),
         ],
     )

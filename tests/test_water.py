@@ -284,7 +284,7 @@ def test_a_normal_map_that_is_no_texture_is_refused_and_nothing_changes(pond, ap
     before = (len(bpy.data.images), [s.material for s in water.material_slots],
               [n.image for n in water.active_material.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage"])
     with pytest.raises(registry.ParamError, match="1 x 16 pixels: a normal map needs at least 2 x 2"
-                       if case == "1 x N" else "holds NaN or infinite pixels"):
+                       if case == "1 x N" else r"1 pixel\(s\) hold a value that is not a finite number"):
         applying.apply_recipe(recipe, scene, [water], recipe.resolve({"bed": "Bed", "normal_map": str(path)}))
     assert before == (len(bpy.data.images), [s.material for s in water.material_slots],
                       [n.image for n in water.active_material.node_tree.nodes if n.bl_idname == "ShaderNodeTexImage"])

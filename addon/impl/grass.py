@@ -7,7 +7,7 @@ import math
 import bpy
 
 from ... import compat
-from .. import applying, kinds, ownership, stage
+from .. import applying, kinds, ownership, shading, stage
 from ..recipes.grass import (BASE_COLOR, BLADE, BLADE_FACES, BLADE_HEIGHT, BLADE_VERTS, BLADE_WIDTH, GRASS,
                              MODIFIER, TIP_COLOR)
 from ..registry import ParamError
@@ -49,6 +49,39 @@ def _blade_material():
     return mat
 
 
+def texture_image(params):
+    """The Texture parameter's image, or None when it is empty; ``shading.load_texture`` refuses, with nothing
+    kept, a file Blender cannot read, an image under 2 x 2 pixels and a float image with a NaN or inf pixel."""
+    path = params["texture"]
+    if not path:
+        return None
+    try:
+        return shading.load_texture(path, what="blade texture")
+    except ParamError as exc:
+        raise ParamError(f"Texture: {exc}") from None
+
+
+def _texture_material(image):
+    """The add-on's blade material showing ``image`` (made once per image): an Image Texture by the blade's active
+    UV map into the Principled BSDF's Base Color, clamped at the edges (Extend), so the tip's row never blends
+    with the base's."""
+    for mat in bpy.data.materials:
+        if ownership.is_ours(mat, GRASS.id) and mat.node_tree is not None and any(
+                node.bl_idname == "ShaderNodeTexImage" and node.image == image for node in mat.node_tree.nodes):
+            return mat
+    mat = ownership.mark(compat.new_material(f"{BLADE} {image.name}"), GRASS.id)
+    tree = mat.node_tree
+    bsdf = tree.nodes["Principled BSDF"]
+    bsdf.inputs["Roughness"].default_value = 0.6
+    texture = tree.nodes.new("ShaderNodeTexImage")  # no Vector link: the active (render) UV map
+    texture.image = image
+    texture.extension = "EXTEND"
+    texture.location = (-500, 300)
+    tree.links.new(texture.outputs["Color"], bsdf.inputs["Base Color"])
+    mat.diffuse_color = (*TIP_COLOR, 1.0)
+    return mat
+
+
 def _camera(scene, params):
     return bpy.data.objects[params["camera"]] if params["camera"] else scene.camera
 
@@ -62,11 +95,15 @@ def _check(scene, objects, params):
                    if mask not in ob.vertex_groups and mask not in ob.data.attributes]
         if missing:
             raise ParamError(f"Density Mask: {', '.join(missing)} has no vertex group or attribute {mask!r}")
+    texture_image(params)  # last: the image it loads is used (a refusal removes what it loaded)
 
 
 def _inputs(scene, ob, params):
     blade = bpy.data.objects[params["blade"]] if params["blade"] else blade_object()
-    return {"Blade": blade, "Camera": _camera(scene, params)}
+    image = shading.load_image(params["texture"]) if params["texture"] else None  # the one _check loaded
+    material = _texture_material(image) if image is not None else None
+    return {"Blade": blade, "Camera": _camera(scene, params), "Set Material": material is not None,
+            "Material": material}
 
 
 def _summary(params):
