@@ -1,41 +1,66 @@
-"""Node groups of the "Procedural noise" chapter's comparison: Shader Graph's Gradient, Simple and Voronoi noise
-and fBm, each with Frequency, Amplitude, Octaves and Lacunarity.
+"""Node groups of the "Procedural noise" chapter's comparison (e-book, Types of procedural noise): Gradient
+(Perlin), Simplex and Voronoi noise and fBm, each with Frequency, Amplitude, Octaves, Lacunarity and Gain, each in
+3D and 2D (Blender's Noise Texture's Dimensions: 2D reads the vector's X and Y and ignores Z).
 
-Octaves are summed with half the amplitude each time (roughness 0.5) at Lacunarity times the frequency, and the
-sum is normalised back to the first octave's range, as Blender's own fractal noise does.
+Octaves are summed at Lacunarity times the frequency and Gain times the amplitude of the octave before (Blender's
+Roughness; the e-book's musgraveFbm multiplies its amplitude by Lacunarity^-dimension, which is this gain), and
+the sum is divided by the amplitudes summed, back to the first octave's range, as Blender's normalised fractal
+noise does.
+
+Simplex noise is built from math nodes, as Stefan Gustavson's "Simplex noise demystified" (2005) describes Ken
+Perlin's: skew to the simplex grid, find the simplex (a triangle, a tetrahedron), sum its corners' contributions
+(r0² - |d|²)^4 (g · d), r0² = 0.5 in 2D and 0.6 in 3D, scaled by 70 (2D) and 32 (3D) to about -1..1. The corner
+gradients are the paper's twelve, (±1, ±1, 0), (±1, 0, ±1), (0, ±1, ±1), picked by a hash of the corner's
+integer coordinates made of the permutation polynomial (34x² + x) mod 289 (a permutation of 0..288), nested per
+axis as the paper nests its permutation table, so every step is an integer below 2^24: exact in the float32
+arithmetic shader nodes evaluate in.
 """
 
 from .spec import GroupSpec, Node, Socket, math_node
 
-SIMPLE_OCTAVES = 4  # octaves the value noise can sum (shader nodes have no loops): Unity's Simple Noise uses 3
+DIMENSIONS = ("2D", "3D")  # Blender's Noise Texture's names; 3D is the default
+SIMPLEX_OCTAVES = 4  # octaves the simplex noise can sum (shader nodes have no loops; each octave is a group node)
+# The paper's skew and unskew factors: F = (sqrt(n + 1) - 1) / n, G = (n + 1 - sqrt(n + 1)) / (n (n + 1)).
+F2, G2 = 0.5 * (3.0 ** 0.5 - 1.0), (3.0 - 3.0 ** 0.5) / 6.0
+F3, G3 = 1.0 / 3.0, 1.0 / 6.0
+HASH_MODULUS = 289  # 17²: (34x² + x) mod 289 permutes 0..288
 
 
-def _inputs(octaves=1, frequency=5.0):
+def _inputs(octaves=1, frequency=5.0, max_octaves=16):
     return [
         Socket("Vector", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
                description="Where to sample the noise (e.g. Texture Coordinate > Object)"),
         Socket("Frequency", "FLOAT", default=frequency, min=0.0, max=1000.0,
                description="Features per unit (Shader Graph: Scale)"),
         Socket("Amplitude", "FLOAT", default=1.0, min=0.0, max=100.0, description="Multiplies the result"),
-        Socket("Octaves", "INT", default=octaves, min=1, max=16,
-               description="Layers of detail, each at Lacunarity times the frequency and half the amplitude"),
+        Socket("Octaves", "INT", default=octaves, min=1, max=max_octaves,
+               description="Layers of detail, each at Lacunarity times the frequency and Gain times the amplitude"
+                           + ("" if max_octaves == 16 else f" (up to {max_octaves})")),
         Socket("Lacunarity", "FLOAT", default=2.0, min=1.0, max=8.0,
                description="Frequency ratio between octaves"),
+        Socket("Gain", "FLOAT", default=0.5, min=0.0, max=1.0,
+               description="Amplitude ratio between octaves (Blender's Roughness; the e-book's dimension d gives "
+                           "Lacunarity^-d): lower, smoother; higher, rougher"),
     ]
 
 
+def _suffix(dimensions):
+    return "" if dimensions == "3D" else f" {dimensions}"
+
+
 def _blender_fractal(name, description, texture, output, octaves, props):
-    """A group around one of Blender's fractal textures (Noise or Voronoi), which take octaves as Detail."""
+    """A group around one of Blender's fractal textures (Noise or Voronoi), which take octaves as Detail and the
+    gain as Roughness."""
     return GroupSpec(
         name=name,
         tree_type="ShaderNodeTree",
-        version=1,
+        version=2,
         description=description,
         inputs=_inputs(octaves),
         outputs=[Socket("Value", "FLOAT")],
         nodes={
             "detail": math_node("SUBTRACT", "Octaves - 1", Value_001=1.0),
-            "noise": Node(texture, props=props, inputs={"Roughness": 0.5}),
+            "noise": Node(texture, props=props),
             "amplitude": math_node("MULTIPLY", "× Amplitude"),
         },
         links=[
@@ -44,6 +69,7 @@ def _blender_fractal(name, description, texture, output, octaves, props):
             ("in:Octaves", "detail:Value"),
             ("detail:Value", "noise:Detail"),
             ("in:Lacunarity", "noise:Lacunarity"),
+            ("in:Gain", "noise:Roughness"),
             (f"noise:{output}", "amplitude:Value"),
             ("in:Amplitude", "amplitude:Value_001"),
             ("amplitude:Value", "out:Value"),
@@ -51,125 +77,362 @@ def _blender_fractal(name, description, texture, output, octaves, props):
     )
 
 
-def gradient_noise() -> GroupSpec:
+def gradient_noise(dimensions="3D") -> GroupSpec:
     """Gradient (Perlin) noise, 0..1 (Shader Graph: Gradient Noise)."""
-    return _blender_fractal("URP Gradient Noise", "Gradient (Perlin) noise, 0..1 (Shader Graph: Gradient Noise)",
+    return _blender_fractal(f"URP Gradient Noise{_suffix(dimensions)}",
+                            f"{dimensions} gradient (Perlin) noise, 0..1 (Shader Graph: Gradient Noise)",
                             "ShaderNodeTexNoise", "Fac", 1,
-                            {"noise_dimensions": "3D", "noise_type": "FBM", "normalize": True})
+                            {"noise_dimensions": dimensions, "noise_type": "FBM", "normalize": True})
 
 
-def fbm_noise() -> GroupSpec:
+def fbm_noise(dimensions="3D") -> GroupSpec:
     """Fractal Brownian motion: six octaves of gradient noise by default."""
-    spec = _blender_fractal("URP fBm Noise", "Fractal Brownian motion: octaves of gradient noise, 0..1",
+    return _blender_fractal(f"URP fBm Noise{_suffix(dimensions)}",
+                            f"Fractal Brownian motion: octaves of {dimensions} gradient noise, 0..1",
                             "ShaderNodeTexNoise", "Fac", 6,
-                            {"noise_dimensions": "3D", "noise_type": "FBM", "normalize": True})
+                            {"noise_dimensions": dimensions, "noise_type": "FBM", "normalize": True})
+
+
+def voronoi_noise(dimensions="3D") -> GroupSpec:
+    """Voronoi / Worley noise: distance to the nearest cell point (Shader Graph: Voronoi, Out)."""
+    return _blender_fractal(f"URP Voronoi Noise{_suffix(dimensions)}",
+                            f"{dimensions} Voronoi (Worley) noise: the distance to the nearest cell point",
+                            "ShaderNodeTexVoronoi", "Distance", 1,
+                            {"voronoi_dimensions": dimensions, "feature": "F1", "distance": "EUCLIDEAN",
+                             "normalize": True})
+
+
+# ------------------------------------------------------------------------------------------------ simplex
+
+
+def _vmath(op, label="", **inputs) -> Node:
+    """A Vector Math node; ``inputs`` by socket identifier (``Vector_001=(1, 1, 0)``)."""
+    return Node("ShaderNodeVectorMath", label=label, props={"operation": op}, inputs=inputs)
+
+
+def _modulo(nodes, links, key, source, modulus, vector=False) -> str:
+    """``source`` mod ``modulus`` for an integer-valued ``source`` (negative too), as source - modulus ×
+    floor((source + 0.5) / modulus): the quotient comes from a multiply by the rounded 1/modulus, whose error
+    (a few ulps) stays far from the half a step that + 0.5 leaves to the nearest integer, so the result is the
+    exact integer in 0..modulus - 1 with any float32 arithmetic (Cycles', a GPU's) while |source| < 2^20.
+    Returns the result's socket reference."""
+    scale = 1.0 / modulus
+    if vector:
+        nodes[f"{key}_q"] = _vmath("MULTIPLY_ADD", f"(x + ½) / {modulus}", Vector_001=(scale,) * 3,
+                                   Vector_002=(0.5 * scale,) * 3)
+        nodes[f"{key}_floor"] = _vmath("FLOOR", "quotient")
+        nodes[key] = _vmath("MULTIPLY_ADD", f"x mod {modulus}", Vector_001=(-float(modulus),) * 3)
+        links += [(source, f"{key}_q:Vector"), (f"{key}_q:Vector", f"{key}_floor:Vector"),
+                  (f"{key}_floor:Vector", f"{key}:Vector"), (source, f"{key}:Vector_002")]
+        return f"{key}:Vector"
+    nodes[f"{key}_q"] = math_node("MULTIPLY_ADD", f"(x + ½) / {modulus}", Value_001=scale, Value_002=0.5 * scale)
+    nodes[f"{key}_floor"] = math_node("FLOOR", "quotient")
+    nodes[key] = math_node("MULTIPLY_ADD", f"x mod {modulus}", Value_001=-float(modulus))
+    links += [(source, f"{key}_q:Value"), (f"{key}_q:Value", f"{key}_floor:Value"),
+              (f"{key}_floor:Value", f"{key}:Value"), (source, f"{key}:Value_002")]
+    return f"{key}:Value"
+
+
+def _permute(nodes, links, key, source) -> str:
+    """(34x² + x) mod 289 of an integer 0 <= x <= 578, as ((34x + 1) mod 289) × x mod 289: no step exceeds
+    289 × 578, exact in float32."""
+    nodes[f"{key}_lin"] = math_node("MULTIPLY_ADD", "34x + 1", Value_001=34.0, Value_002=1.0)
+    links.append((source, f"{key}_lin:Value"))
+    first = _modulo(nodes, links, f"{key}_m1", f"{key}_lin:Value", HASH_MODULUS)
+    nodes[f"{key}_sq"] = math_node("MULTIPLY", "× x")
+    links += [(first, f"{key}_sq:Value"), (source, f"{key}_sq:Value_001")]
+    return _modulo(nodes, links, f"{key}_m2", f"{key}_sq:Value", HASH_MODULUS)
+
+
+def simplex_corner() -> GroupSpec:
+    """One corner's contribution to simplex noise: max(r0² - |d|², 0)^4 (g · d), g the corner's gradient."""
+    nodes = {
+        "cell": Node("ShaderNodeSeparateXYZ", label="Corner"),
+        "add_y": math_node("ADD", "perm(z) + y"),
+        "add_x": math_node("ADD", "perm(perm(z) + y) + x"),
+        # The gradient: index 0..11 = 4q + r; q picks the zero component (z, y, x), r's bits the two signs.
+        "quarter": math_node("MULTIPLY", "index / 4", Value_001=0.25),
+        "q": math_node("FLOOR", "q: which component is 0"),
+        "r": math_node("MULTIPLY_ADD", "r = index - 4q", Value_001=-4.0),
+        "half": math_node("MULTIPLY", "r / 2", Value_001=0.5),
+        "bit1": math_node("FLOOR", "r's second bit"),
+        "bit0": math_node("MULTIPLY_ADD", "r's first bit", Value_001=-2.0),
+        "sign_a": math_node("MULTIPLY_ADD", "first sign", Value_001=-2.0, Value_002=1.0),
+        "sign_b": math_node("MULTIPLY_ADD", "second sign", Value_001=-2.0, Value_002=1.0),
+        "x_on": math_node("LESS_THAN", "x is not 0 (q < 2)", Value_001=1.5),
+        "y_first": math_node("GREATER_THAN", "y is first (q = 2)", Value_001=1.5),
+        "y_second": math_node("LESS_THAN", "y is second (q = 0)", Value_001=0.5),
+        "z_on": math_node("GREATER_THAN", "z is not 0 (q > 0)", Value_001=0.5),
+        "gx": math_node("MULTIPLY", "g.x"),
+        "gy_first": math_node("MULTIPLY", "g.y if first"),
+        "gy": math_node("MULTIPLY_ADD", "g.y"),
+        "gz": math_node("MULTIPLY", "g.z"),
+        "gradient": Node("ShaderNodeCombineXYZ", label="Gradient"),
+        "g_dot_d": _vmath("DOT_PRODUCT", "g · d"),
+        "dd": _vmath("DOT_PRODUCT", "|d|²"),
+        "t": math_node("SUBTRACT", "r0² - |d|²"),
+        "t_pos": math_node("MAXIMUM", "max(t, 0)", Value_001=0.0),
+        "t2": math_node("MULTIPLY", "t²"),
+        "t4": math_node("MULTIPLY", "t⁴"),
+        "value": math_node("MULTIPLY", "t⁴ (g · d)"),
+    }
+    links = [("in:Cell", "cell:Vector")]
+    # The paper's gradient index perm[x + perm[y + perm[z]]] mod 12, with perm the polynomial's values.
+    hz = _permute(nodes, links, "perm_z", "cell:Z")
+    links += [(hz, "add_y:Value"), ("cell:Y", "add_y:Value_001")]
+    hy = _permute(nodes, links, "perm_y", "add_y:Value")
+    links += [(hy, "add_x:Value"), ("cell:X", "add_x:Value_001")]
+    hx = _permute(nodes, links, "perm_x", "add_x:Value")
+    index = _modulo(nodes, links, "index", hx, 12)
+    links += [
+        (index, "quarter:Value"), ("quarter:Value", "q:Value"),
+        ("q:Value", "r:Value"), (index, "r:Value_002"),
+        ("r:Value", "half:Value"), ("half:Value", "bit1:Value"),
+        ("bit1:Value", "bit0:Value"), ("r:Value", "bit0:Value_002"),
+        ("bit0:Value", "sign_a:Value"), ("bit1:Value", "sign_b:Value"),
+        ("q:Value", "x_on:Value"), ("q:Value", "y_first:Value"), ("q:Value", "y_second:Value"),
+        ("q:Value", "z_on:Value"),
+        ("sign_a:Value", "gx:Value"), ("x_on:Value", "gx:Value_001"),
+        ("sign_a:Value", "gy_first:Value"), ("y_first:Value", "gy_first:Value_001"),
+        ("sign_b:Value", "gy:Value"), ("y_second:Value", "gy:Value_001"), ("gy_first:Value", "gy:Value_002"),
+        ("sign_b:Value", "gz:Value"), ("z_on:Value", "gz:Value_001"),
+        ("gx:Value", "gradient:X"), ("gy:Value", "gradient:Y"), ("gz:Value", "gradient:Z"),
+        ("gradient:Vector", "g_dot_d:Vector"), ("in:Offset", "g_dot_d:Vector_001"),
+        ("in:Offset", "dd:Vector"), ("in:Offset", "dd:Vector_001"),
+        ("in:Radius Squared", "t:Value"), ("dd:Value", "t:Value_001"), ("t:Value", "t_pos:Value"),
+        ("t_pos:Value", "t2:Value"), ("t_pos:Value", "t2:Value_001"),
+        ("t2:Value", "t4:Value"), ("t2:Value", "t4:Value_001"),
+        ("t4:Value", "value:Value"), ("g_dot_d:Value", "value:Value_001"),
+        ("value:Value", "out:Value"),
+    ]
+    return GroupSpec(
+        name="URP Simplex Corner",
+        tree_type="ShaderNodeTree",
+        version=1,
+        description="One simplex corner's contribution: max(r0² - |d|², 0)^4 times its hashed gradient · d",
+        inputs=[Socket("Cell", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
+                       description="The corner's integer coordinates, each 0..289 (the cell's, mod 289, plus "
+                                   "0 or 1); Z 0 in 2D"),
+                Socket("Offset", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
+                       description="The sample's position less the corner's, unskewed; Z 0 in 2D"),
+                Socket("Radius Squared", "FLOAT", default=0.6, min=0.0, max=1.0,
+                       description="r0²: where the corner's contribution falls to 0 (0.5 in 2D, 0.6 in 3D)")],
+        outputs=[Socket("Value", "FLOAT")],
+        nodes=nodes,
+        links=links,
+    )
+
+
+def _corners(nodes, links, corners, radius_squared, scale):
+    """The corner groups of one simplex, summed and scaled: ``corners`` is [(cell ref, offset ref)]."""
+    previous = None
+    for n, (cell, offset) in enumerate(corners):
+        nodes[f"corner{n}"] = Node("ShaderNodeGroup", label=f"Corner {n}", group=simplex_corner,
+                                   inputs={"Radius Squared": radius_squared})
+        links += [(cell, f"corner{n}:Cell"), (offset, f"corner{n}:Offset")]
+        if previous is None:
+            previous = f"corner{n}:Value"
+            continue
+        nodes[f"sum{n}"] = math_node("ADD", f"corners 0..{n}")
+        links += [(previous, f"sum{n}:Value"), (f"corner{n}:Value", f"sum{n}:Value_001")]
+        previous = f"sum{n}:Value"
+    nodes["scaled"] = math_node("MULTIPLY", f"× {scale}", Value_001=float(scale))
+    links += [(previous, "scaled:Value"), ("scaled:Value", "out:Value")]
+
+
+def _octave_spec(name, description, nodes, links) -> GroupSpec:
+    return GroupSpec(
+        name=name,
+        tree_type="ShaderNodeTree",
+        version=1,
+        description=description,
+        inputs=[Socket("Vector", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
+                       description="Where to sample the noise, in noise units")],
+        outputs=[Socket("Value", "FLOAT")],
+        nodes=nodes,
+        links=links,
+    )
+
+
+def simplex_octave_2d() -> GroupSpec:
+    """One octave of 2D simplex noise (the paper's noise(xin, yin)), about -1..1: the vector's Z is ignored."""
+    nodes = {
+        "flat": _vmath("MULTIPLY", "(x, y, 0)", Vector_001=(1.0, 1.0, 0.0)),
+        "xy": Node("ShaderNodeSeparateXYZ", label="x, y"),
+        "x_plus_y": math_node("ADD", "x + y"),
+        "skew": math_node("MULTIPLY", "s = (x + y) F2", Value_001=F2),
+        "skew_v": Node("ShaderNodeCombineXYZ", label="(s, s, 0)"),
+        "skewed": _vmath("ADD", "(x + s, y + s)"),
+        "cell": _vmath("FLOOR", "(i, j)"),
+        "ij": Node("ShaderNodeSeparateXYZ", label="i, j"),
+        "i_plus_j": math_node("ADD", "i + j"),
+        "unskew": math_node("MULTIPLY", "t = (i + j) G2", Value_001=G2),
+        "unskew_v": Node("ShaderNodeCombineXYZ", label="(t, t, 0)"),
+        "origin": _vmath("SUBTRACT", "cell origin (i - t, j - t)"),
+        "d0": _vmath("SUBTRACT", "d0 = (x, y) - origin"),
+        "d0_xy": Node("ShaderNodeSeparateXYZ", label="x0, y0"),
+        "i1": math_node("GREATER_THAN", "i1 = x0 > y0"),
+        "j1": math_node("SUBTRACT", "j1 = 1 - i1", Value=1.0),
+        "step": Node("ShaderNodeCombineXYZ", label="(i1, j1, 0): the middle corner"),
+        "d1_step": _vmath("SUBTRACT", "d0 - (i1, j1)"),
+        "d1": _vmath("ADD", "d1 = d0 - (i1, j1) + G2", Vector_001=(G2, G2, 0.0)),
+        "d2": _vmath("ADD", "d2 = d0 - 1 + 2 G2", Vector_001=(2.0 * G2 - 1.0, 2.0 * G2 - 1.0, 0.0)),
+        "cell1": _vmath("ADD", "middle corner"),
+        "cell2": _vmath("ADD", "far corner", Vector_001=(1.0, 1.0, 0.0)),
+    }
+    links = [
+        ("in:Vector", "flat:Vector"), ("flat:Vector", "xy:Vector"),
+        ("xy:X", "x_plus_y:Value"), ("xy:Y", "x_plus_y:Value_001"), ("x_plus_y:Value", "skew:Value"),
+        ("skew:Value", "skew_v:X"), ("skew:Value", "skew_v:Y"),
+        ("flat:Vector", "skewed:Vector"), ("skew_v:Vector", "skewed:Vector_001"), ("skewed:Vector", "cell:Vector"),
+        ("cell:Vector", "ij:Vector"), ("ij:X", "i_plus_j:Value"), ("ij:Y", "i_plus_j:Value_001"),
+        ("i_plus_j:Value", "unskew:Value"), ("unskew:Value", "unskew_v:X"), ("unskew:Value", "unskew_v:Y"),
+        ("cell:Vector", "origin:Vector"), ("unskew_v:Vector", "origin:Vector_001"),
+        ("flat:Vector", "d0:Vector"), ("origin:Vector", "d0:Vector_001"),
+        ("d0:Vector", "d0_xy:Vector"), ("d0_xy:X", "i1:Value"), ("d0_xy:Y", "i1:Value_001"),
+        ("i1:Value", "j1:Value_001"), ("i1:Value", "step:X"), ("j1:Value", "step:Y"),
+        ("d0:Vector", "d1_step:Vector"), ("step:Vector", "d1_step:Vector_001"), ("d1_step:Vector", "d1:Vector"),
+        ("d0:Vector", "d2:Vector"),
+    ]
+    cell = _modulo(nodes, links, "cell_mod", "cell:Vector", HASH_MODULUS, vector=True)
+    links += [(cell, "cell1:Vector"), ("step:Vector", "cell1:Vector_001"), (cell, "cell2:Vector")]
+    _corners(nodes, links, [(cell, "d0:Vector"), ("cell1:Vector", "d1:Vector"), ("cell2:Vector", "d2:Vector")],
+             0.5, 70)
+    return _octave_spec("URP Simplex Octave 2D", "One octave of 2D simplex noise (Gustavson 2005), about -1..1",
+                        nodes, links)
+
+
+def simplex_octave_3d() -> GroupSpec:
+    """One octave of 3D simplex noise (the paper's noise(xin, yin, zin)), about -1..1."""
+    nodes = {
+        "sum": _vmath("DOT_PRODUCT", "x + y + z", Vector_001=(1.0, 1.0, 1.0)),
+        "skew": math_node("MULTIPLY", "s = (x + y + z) F3", Value_001=F3),
+        "skew_v": Node("ShaderNodeCombineXYZ", label="(s, s, s)"),
+        "skewed": _vmath("ADD", "(x, y, z) + s"),
+        "cell": _vmath("FLOOR", "(i, j, k)"),
+        "cell_sum": _vmath("DOT_PRODUCT", "i + j + k", Vector_001=(1.0, 1.0, 1.0)),
+        "unskew": math_node("MULTIPLY", "t = (i + j + k) G3", Value_001=G3),
+        "unskew_v": Node("ShaderNodeCombineXYZ", label="(t, t, t)"),
+        "origin": _vmath("SUBTRACT", "cell origin (i, j, k) - t"),
+        "d0": _vmath("SUBTRACT", "d0 = (x, y, z) - origin"),
+        "d0_xyz": Node("ShaderNodeSeparateXYZ", label="x0, y0, z0"),
+        # The paper's ranking of x0, y0, z0 (its six branches), ties going to the earlier axis: x beats y when
+        # x0 >= y0, y beats z when y0 >= z0, x beats z when x0 >= z0. The largest beats both others (the
+        # product of its two results), the two largest beat at least one (their maximum).
+        "y_over_x": math_node("LESS_THAN", "x0 < y0"),
+        "z_over_y": math_node("LESS_THAN", "y0 < z0"),
+        "z_over_x": math_node("LESS_THAN", "x0 < z0"),
+        "x_over_y": math_node("SUBTRACT", "x0 >= y0", Value=1.0),
+        "y_over_z": math_node("SUBTRACT", "y0 >= z0", Value=1.0),
+        "x_over_z": math_node("SUBTRACT", "x0 >= z0", Value=1.0),
+        "beats_first": Node("ShaderNodeCombineXYZ", label="x over y, y over x, z over x"),
+        "beats_second": Node("ShaderNodeCombineXYZ", label="x over z, y over z, z over y"),
+        "step1": _vmath("MULTIPLY", "(i1, j1, k1): the largest"),
+        "step2": _vmath("MAXIMUM", "(i2, j2, k2): the two largest"),
+        "d1_step": _vmath("SUBTRACT", "d0 - (i1, j1, k1)"),
+        "d1": _vmath("ADD", "d1 = d0 - (i1, j1, k1) + G3", Vector_001=(G3,) * 3),
+        "d2_step": _vmath("SUBTRACT", "d0 - (i2, j2, k2)"),
+        "d2": _vmath("ADD", "d2 = d0 - (i2, j2, k2) + 2 G3", Vector_001=(2.0 * G3,) * 3),
+        "d3": _vmath("ADD", "d3 = d0 - 1 + 3 G3", Vector_001=(3.0 * G3 - 1.0,) * 3),
+        "cell1": _vmath("ADD", "second corner"),
+        "cell2": _vmath("ADD", "third corner"),
+        "cell3": _vmath("ADD", "far corner", Vector_001=(1.0, 1.0, 1.0)),
+    }
+    links = [
+        ("in:Vector", "sum:Vector"), ("sum:Value", "skew:Value"),
+        ("skew:Value", "skew_v:X"), ("skew:Value", "skew_v:Y"), ("skew:Value", "skew_v:Z"),
+        ("in:Vector", "skewed:Vector"), ("skew_v:Vector", "skewed:Vector_001"), ("skewed:Vector", "cell:Vector"),
+        ("cell:Vector", "cell_sum:Vector"), ("cell_sum:Value", "unskew:Value"),
+        ("unskew:Value", "unskew_v:X"), ("unskew:Value", "unskew_v:Y"), ("unskew:Value", "unskew_v:Z"),
+        ("cell:Vector", "origin:Vector"), ("unskew_v:Vector", "origin:Vector_001"),
+        ("in:Vector", "d0:Vector"), ("origin:Vector", "d0:Vector_001"), ("d0:Vector", "d0_xyz:Vector"),
+        ("d0_xyz:X", "y_over_x:Value"), ("d0_xyz:Y", "y_over_x:Value_001"),
+        ("d0_xyz:Y", "z_over_y:Value"), ("d0_xyz:Z", "z_over_y:Value_001"),
+        ("d0_xyz:X", "z_over_x:Value"), ("d0_xyz:Z", "z_over_x:Value_001"),
+        ("y_over_x:Value", "x_over_y:Value_001"), ("z_over_y:Value", "y_over_z:Value_001"),
+        ("z_over_x:Value", "x_over_z:Value_001"),
+        ("x_over_y:Value", "beats_first:X"), ("y_over_x:Value", "beats_first:Y"), ("z_over_x:Value", "beats_first:Z"),
+        ("x_over_z:Value", "beats_second:X"), ("y_over_z:Value", "beats_second:Y"),
+        ("z_over_y:Value", "beats_second:Z"),
+        ("beats_first:Vector", "step1:Vector"), ("beats_second:Vector", "step1:Vector_001"),
+        ("beats_first:Vector", "step2:Vector"), ("beats_second:Vector", "step2:Vector_001"),
+        ("d0:Vector", "d1_step:Vector"), ("step1:Vector", "d1_step:Vector_001"), ("d1_step:Vector", "d1:Vector"),
+        ("d0:Vector", "d2_step:Vector"), ("step2:Vector", "d2_step:Vector_001"), ("d2_step:Vector", "d2:Vector"),
+        ("d0:Vector", "d3:Vector"),
+    ]
+    cell = _modulo(nodes, links, "cell_mod", "cell:Vector", HASH_MODULUS, vector=True)
+    links += [(cell, "cell1:Vector"), ("step1:Vector", "cell1:Vector_001"),
+              (cell, "cell2:Vector"), ("step2:Vector", "cell2:Vector_001"), (cell, "cell3:Vector")]
+    _corners(nodes, links, [(cell, "d0:Vector"), ("cell1:Vector", "d1:Vector"), ("cell2:Vector", "d2:Vector"),
+                            ("cell3:Vector", "d3:Vector")], 0.6, 32)
+    return _octave_spec("URP Simplex Octave", "One octave of 3D simplex noise (Gustavson 2005), about -1..1",
+                        nodes, links)
+
+
+def simplex_noise(dimensions="3D") -> GroupSpec:
+    """Simplex noise, 0..1, up to SIMPLEX_OCTAVES octaves: octave k at Frequency × Lacunarity^k with weight
+    Gain^k while k < Octaves, the sum divided by the weights used, then 0.5 + 0.5 × that, × Amplitude."""
+    octave = simplex_octave_3d if dimensions == "3D" else simplex_octave_2d
+    nodes = {"total": math_node("DIVIDE", "÷ weights"),
+             "unsigned": math_node("MULTIPLY_ADD", "0.5 + 0.5 ×", Value_001=0.5, Value_002=0.5),
+             "amplitude": math_node("MULTIPLY", "× Amplitude")}
+    links = [("total:Value", "unsigned:Value"), ("unsigned:Value", "amplitude:Value"),
+             ("in:Amplitude", "amplitude:Value_001"), ("amplitude:Value", "out:Value")]
+    frequency, weight, total, weights = "in:Frequency", None, None, None
+    for k in range(SIMPLEX_OCTAVES):
+        if k:  # as Blender's fractal noise: the frequency × Lacunarity and the amplitude × Gain per octave
+            nodes[f"freq{k}"] = math_node("MULTIPLY", f"Frequency × Lacunarity^{k}")
+            links += [(frequency, f"freq{k}:Value"), ("in:Lacunarity", f"freq{k}:Value_001")]
+            frequency = f"freq{k}:Value"
+            if weight is None:
+                weight = "in:Gain"
+            else:
+                nodes[f"gain{k}"] = math_node("MULTIPLY", f"Gain^{k}")
+                links += [(weight, f"gain{k}:Value"), ("in:Gain", f"gain{k}:Value_001")]
+                weight = f"gain{k}:Value"
+        nodes[f"p{k}"] = _vmath("SCALE", f"Octave {k} position")
+        nodes[f"oct{k}"] = Node("ShaderNodeGroup", label=f"Octave {k}", group=octave)
+        links += [("in:Vector", f"p{k}:Vector"), (frequency, f"p{k}:Scale"), (f"p{k}:Vector", f"oct{k}:Vector")]
+        if not k:
+            total = f"oct{k}:Value"
+            continue
+        nodes[f"on{k}"] = math_node("GREATER_THAN", f"Octaves > {k}", Value_001=float(k))
+        nodes[f"w{k}"] = math_node("MULTIPLY", f"weight of octave {k}")
+        nodes[f"wv{k}"] = math_node("MULTIPLY", f"octave {k} × weight")
+        nodes[f"sum{k}"] = math_node("ADD", f"sum to octave {k}")
+        nodes[f"wsum{k}"] = math_node("ADD", f"weights to octave {k}", **({} if weights else {"Value": 1.0}))
+        links += [("in:Octaves", f"on{k}:Value"), (f"on{k}:Value", f"w{k}:Value"), (weight, f"w{k}:Value_001"),
+                  (f"oct{k}:Value", f"wv{k}:Value"), (f"w{k}:Value", f"wv{k}:Value_001"),
+                  (total, f"sum{k}:Value"), (f"wv{k}:Value", f"sum{k}:Value_001"),
+                  (f"w{k}:Value", f"wsum{k}:Value_001")]
+        if weights:
+            links.append((weights, f"wsum{k}:Value"))
+        total, weights = f"sum{k}:Value", f"wsum{k}:Value"
+    links += [(total, "total:Value"), (weights, "total:Value_001")]
+    return GroupSpec(
+        name=f"URP Simplex Noise{_suffix(dimensions)}",
+        tree_type="ShaderNodeTree",
+        version=1,
+        description=f"{dimensions} simplex noise (Gustavson 2005), 0..1, up to {SIMPLEX_OCTAVES} octaves",
+        inputs=_inputs(1, max_octaves=SIMPLEX_OCTAVES),
+        outputs=[Socket("Value", "FLOAT")],
+        nodes=nodes,
+        links=links,
+    )
+
+
+def _each(factory, dimensions):
+    def spec() -> GroupSpec:
+        return factory(dimensions)
+    spec.__name__ = f"{factory.__name__}_{dimensions.lower()}"
     return spec
 
 
-def voronoi_noise() -> GroupSpec:
-    """Voronoi / Worley noise: distance to the nearest cell point (Shader Graph: Voronoi, Out)."""
-    return _blender_fractal("URP Voronoi Noise", "Voronoi (Worley) noise: the distance to the nearest cell point",
-                            "ShaderNodeTexVoronoi", "Distance", 1,
-                            {"voronoi_dimensions": "3D", "feature": "F1", "distance": "EUCLIDEAN", "normalize": True})
-
-
-def value_noise_octave() -> GroupSpec:
-    """One octave of value noise: random values at the integer lattice, smoothstep-interpolated (Shader Graph's
-    Simple Noise builds on the same)."""
-    nodes = {
-        "cell": Node("ShaderNodeVectorMath", label="floor", props={"operation": "FLOOR"}),
-        "frac": Node("ShaderNodeVectorMath", label="fract", props={"operation": "FRACTION"}),
-        "edge": Node("ShaderNodeVectorMath", label="3 - 2f", props={"operation": "MULTIPLY_ADD"},
-                     inputs={"Vector_001": (-2.0, -2.0, -2.0), "Vector_002": (3.0, 3.0, 3.0)}),
-        "ff": Node("ShaderNodeVectorMath", label="f²", props={"operation": "MULTIPLY"}),
-        "smooth": Node("ShaderNodeVectorMath", label="f² (3 - 2f)", props={"operation": "MULTIPLY"}),
-        "t": Node("ShaderNodeSeparateXYZ", label="Blend"),
-        "bottom": Node("ShaderNodeMix", label="Bottom edge", props={"data_type": "FLOAT"}),
-        "top": Node("ShaderNodeMix", label="Top edge", props={"data_type": "FLOAT"}),
-        "value": Node("ShaderNodeMix", label="Between edges", props={"data_type": "FLOAT"}),
-    }
-    links = [
-        ("in:Vector", "cell:Vector"),
-        ("in:Vector", "frac:Vector"),
-        ("frac:Vector", "edge:Vector"),
-        ("frac:Vector", "ff:Vector"),
-        ("frac:Vector", "ff:Vector_001"),
-        ("ff:Vector", "smooth:Vector"),
-        ("edge:Vector", "smooth:Vector_001"),
-        ("smooth:Vector", "t:Vector"),
-        ("t:X", "bottom:Factor_Float"),
-        ("t:X", "top:Factor_Float"),
-        ("t:Y", "value:Factor_Float"),
-        ("bottom:Result_Float", "value:A_Float"),
-        ("top:Result_Float", "value:B_Float"),
-        ("value:Result_Float", "out:Value"),
-    ]
-    for key, offset, target in (("c00", (0, 0, 0), "bottom:A_Float"), ("c10", (1, 0, 0), "bottom:B_Float"),
-                                ("c01", (0, 1, 0), "top:A_Float"), ("c11", (1, 1, 0), "top:B_Float")):
-        nodes[f"{key}_at"] = Node("ShaderNodeVectorMath", label=f"cell + {offset[:2]}", props={"operation": "ADD"},
-                                  inputs={"Vector_001": tuple(float(v) for v in offset)})
-        nodes[key] = Node("ShaderNodeTexWhiteNoise", label=f"Random at {offset[:2]}",
-                          props={"noise_dimensions": "3D"})
-        links += [("cell:Vector", f"{key}_at:Vector"), (f"{key}_at:Vector", f"{key}:Vector"),
-                  (f"{key}:Value", target)]
-    return GroupSpec(
-        name="URP Value Noise Octave",
-        tree_type="ShaderNodeTree",
-        version=1,
-        description="One octave of value noise on the XY plane, 0..1",
-        inputs=[Socket("Vector", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True)],
-        outputs=[Socket("Value", "FLOAT")],
-        nodes=nodes,
-        links=links,
-    )
-
-
-def simple_noise() -> GroupSpec:
-    """Value noise with up to SIMPLE_OCTAVES octaves (Shader Graph: Simple Noise): octave k at Frequency ×
-    Lacunarity^k with weight 0.5^k while k < Octaves, the sum divided by the weights used."""
-    nodes = {"amplitude": math_node("MULTIPLY", "× Amplitude"), "total": math_node("DIVIDE", "Normalise")}
-    links = [("in:Amplitude", "amplitude:Value_001"), ("total:Value", "amplitude:Value"),
-             ("amplitude:Value", "out:Value")]
-    previous_sum = previous_weight = None
-    for k in range(SIMPLE_OCTAVES):
-        nodes[f"freq{k}"] = math_node("MULTIPLY", f"Frequency × Lacunarity^{k}")
-        nodes[f"lac{k}"] = math_node("POWER", f"Lacunarity^{k}", Value_001=float(k))
-        nodes[f"p{k}"] = Node("ShaderNodeVectorMath", label=f"Octave {k} position", props={"operation": "SCALE"})
-        nodes[f"oct{k}"] = Node("ShaderNodeGroup", label=f"Octave {k}", group=value_noise_octave)
-        nodes[f"on{k}"] = math_node("GREATER_THAN", f"Octaves > {k}", Value_001=float(k))
-        nodes[f"w{k}"] = math_node("MULTIPLY", f"weight 0.5^{k}", Value_001=0.5**k)
-        nodes[f"wv{k}"] = math_node("MULTIPLY", f"value × weight {k}")
-        links += [("in:Lacunarity", f"lac{k}:Value"), ("in:Frequency", f"freq{k}:Value"),
-                  (f"lac{k}:Value", f"freq{k}:Value_001"), ("in:Vector", f"p{k}:Vector"),
-                  (f"freq{k}:Value", f"p{k}:Scale"), (f"p{k}:Vector", f"oct{k}:Vector"),
-                  ("in:Octaves", f"on{k}:Value"), (f"on{k}:Value", f"w{k}:Value"),
-                  (f"oct{k}:Value", f"wv{k}:Value"), (f"w{k}:Value", f"wv{k}:Value_001")]
-        if previous_sum is None:
-            previous_sum, previous_weight = f"wv{k}:Value", f"w{k}:Value"
-        else:
-            nodes[f"sum{k}"] = math_node("ADD", f"sum to {k}")
-            nodes[f"wsum{k}"] = math_node("ADD", f"weights to {k}")
-            links += [(previous_sum, f"sum{k}:Value"), (f"wv{k}:Value", f"sum{k}:Value_001"),
-                      (previous_weight, f"wsum{k}:Value"), (f"w{k}:Value", f"wsum{k}:Value_001")]
-            previous_sum, previous_weight = f"sum{k}:Value", f"wsum{k}:Value"
-    links += [(previous_sum, "total:Value"), (previous_weight, "total:Value_001")]
-    return GroupSpec(
-        name="URP Simple Noise",
-        tree_type="ShaderNodeTree",
-        version=1,
-        description=f"Value noise, 0..1, up to {SIMPLE_OCTAVES} octaves (Shader Graph: Simple Noise)",
-        inputs=_inputs(3)[:3] + [Socket("Octaves", "INT", default=3, min=1, max=SIMPLE_OCTAVES,
-                                        description=f"Layers of detail, up to {SIMPLE_OCTAVES}"),
-                                 _inputs()[4]],
-        outputs=[Socket("Value", "FLOAT")],
-        nodes=nodes,
-        links=links,
-    )
-
-
-KINDS = {  # the recipe's choice -> (label, spec factory)
-    "GRADIENT": ("Gradient", gradient_noise),
-    "SIMPLE": ("Simple (value)", simple_noise),
-    "VORONOI": ("Voronoi", voronoi_noise),
-    "FBM": ("fBm", fbm_noise),
+KINDS = {  # the recipe's choice -> (label, {dimensions: spec factory})
+    "GRADIENT": ("Gradient", {d: _each(gradient_noise, d) for d in DIMENSIONS}),
+    "SIMPLEX": ("Simplex", {d: _each(simplex_noise, d) for d in DIMENSIONS}),
+    "VORONOI": ("Voronoi", {d: _each(voronoi_noise, d) for d in DIMENSIONS}),
+    "FBM": ("fBm", {d: _each(fbm_noise, d) for d in DIMENSIONS}),
 }
+# Every group the recipe builds, the 3D gradient noise first (its inputs are the recipe's parameters).
+SPECS = tuple(KINDS[k][1][d] for d in ("3D", "2D") for k in KINDS)

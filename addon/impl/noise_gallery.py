@@ -1,4 +1,5 @@
-"""The noise gallery in Blender: an emission material per noise kind, and four labelled tiles."""
+"""The noise gallery in Blender: an emission material per noise kind (its group of the dimensions chosen), and
+four labelled tiles."""
 
 from __future__ import annotations
 
@@ -41,7 +42,7 @@ def _material(group, kind, source):
 def _apply(scene, objects, params):
     kind = params["noise"]
     groups = {s.name: g for s, g in zip(NOISE.groups(), builder.build_all(NOISE.groups()))}
-    spec = specs.KINDS[kind][1]()
+    spec = specs.KINDS[kind][1][params["dimensions"]]()
     group = groups[spec.name]
     values = NOISE.socket_values(params)
     values["Octaves"] = min(values["Octaves"], int(spec.input("Octaves").max))
@@ -49,7 +50,9 @@ def _apply(scene, objects, params):
 
     def make(source):
         mat = _material(group, kind, source)
-        shading.set_inputs(mat.node_tree.nodes[shading.GROUP_NODE], values)
+        node = mat.node_tree.nodes[shading.GROUP_NODE]
+        node.node_tree = group  # the material of this kind made before may show the other dimensions' group
+        shading.set_inputs(node, values)
         return mat
 
     made = shading.replace_materials(objects, make)
@@ -59,7 +62,7 @@ def _apply(scene, objects, params):
 # The demo tiles' values from their 1st to their 99th percentile (Cycles, 640 x 360, the demo's octaves): each
 # tile's material stretches them to 0..1 for the picture, as Shader Graph's previews fill their swatch, and the
 # scene shows them as they are (view transform Raw: a value of 0.5 is a display value of 0.5, not sRGB's 0.74).
-DEMO_RANGE = {"GRADIENT": (0.25, 0.77), "SIMPLE": (0.18, 0.78), "VORONOI": (0.085, 0.51), "FBM": (0.35, 0.66)}
+DEMO_RANGE = {"GRADIENT": (0.25, 0.77), "SIMPLEX": (0.08, 0.94), "VORONOI": (0.085, 0.51), "FBM": (0.35, 0.66)}
 
 
 def _stretch(mat, kind):
@@ -76,7 +79,7 @@ def _stretch(mat, kind):
 
 
 def _demo(scene, params):
-    """Four tiles side by side, left to right Gradient, Simple, Voronoi and fBm, each labelled, each stretched
+    """Four tiles side by side, left to right Gradient, Simplex, Voronoi and fBm, each labelled, each stretched
     over the display's 0..1."""
     label_mat = compat.new_material("URP Label")
     label_mat.node_tree.nodes.clear()
