@@ -15,6 +15,11 @@ from typing import Callable, Mapping
 IMPL_PACKAGE = __name__.rpartition(".")[0] + ".impl"
 
 
+# The image files an image parameter takes (a decal's image, a normal map, a texture, a LUT strip): the formats
+# Blender reads that image editors write.
+IMAGE_EXTENSIONS = (".png", ".exr", ".tif", ".tiff", ".tga", ".bmp", ".jpg", ".jpeg", ".webp")
+
+
 # Bake Look to Textures (addon/looks.py, docs/export.md): the textures a material recipe's look can be baked into
 # (``Recipe.look_textures``), and the textures' size in pixels: smallest, default, largest.
 LOOK_TEXTURES = ("base_color", "roughness", "emission", "radiance")

@@ -18,12 +18,12 @@ addon/impl/decal_tools.py.
 from __future__ import annotations
 
 from ...node_groups import decal as specs
+from ..base import IMAGE_EXTENSIONS
 from ..registry import Param, Recipe, ordered, param_from_socket, register_recipe
 
 CHAPTER = "Decals"
 ID_KEY = "urp_decal"  # on projectors: their id; on the nodes they added to receivers: the same id
 RECEIVERS_KEY = "urp_receivers"  # on projectors: the names of the materials they changed
-IMAGE_EXTENSIONS = (".png", ".exr", ".tif", ".tiff", ".tga", ".jpg", ".jpeg", ".webp")
 SURFACE_OFFSET = 0.5  # the e-book's AddDecal: the hit point moved this far along the normal
 DEFAULT_IMAGE = "URP Decal Splat"
 _PROJECTION = specs.decal_projection()

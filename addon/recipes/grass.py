@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from ...node_groups import grass as specs
 from ..registry import Param, Recipe, register_recipe
-from .decal import IMAGE_EXTENSIONS  # the image formats every image parameter takes
+from ..base import IMAGE_EXTENSIONS
 
 CHAPTER = "Instancing"
 MODIFIER = "URP Grass"

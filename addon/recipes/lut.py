@@ -10,11 +10,11 @@ from __future__ import annotations
 
 from ...node_groups import lut as specs
 from .. import color
+from ..base import IMAGE_EXTENSIONS
 from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "LUT for color grading"
 STAGE = "color_grading"
-IMAGE_EXTENSIONS = (".png", ".exr", ".tif", ".tiff", ".tga", ".bmp", ".jpg", ".jpeg")
 # The grade is applied to display values: Standard is the view transform that leaves them as they are.
 VIEW_TRANSFORM = "Standard"
 LUT_FILE_EXTENSIONS = tuple("." + ext for ext in color.LUT_FILE_FORMATS)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 from ...node_groups import water as specs
+from ..base import IMAGE_EXTENSIONS
 from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "Water"
@@ -19,7 +20,6 @@ IMAGE_KEY = "urp_water_normal_map"  # on the generated normal map: its recipe, s
 NORMAL_MAP_SIZE = 256
 NORMAL_MAP_SEED = 7
 GROUND_KEY = "urp_water_ground"  # on the collection of the scene's meshes the depth is measured to: the scene
-IMAGE_EXTENSIONS = (".png", ".exr", ".tif", ".tiff", ".tga", ".jpg", ".jpeg", ".webp")
 
 
 def bed_height(x, y):
