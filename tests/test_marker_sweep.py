@@ -28,6 +28,7 @@ no edit here; ``pytest -s`` prints what was tried.
 from __future__ import annotations
 
 import time
+from importlib import import_module
 
 import bpy
 import pytest
@@ -35,7 +36,9 @@ import pytest
 import fingerprint
 import helpers
 import hostile_cases as H
-from conftest import RECIPE_IDS
+from conftest import RECIPE_IDS, source_package
+
+GROUND_KEY = import_module(f"{source_package().__name__}.addon.recipes.water").GROUND_KEY
 
 compat = helpers.compat
 
@@ -435,7 +438,16 @@ class Print:
                            for attr, name in look.blocks if attr == "node_groups"
                            for tree in [bpy.data.node_groups.get(name)] if tree is not None
                            for node in tree.nodes if node.bl_idname == "CompositorNodeRLayers")
-        taken = fingerprint.take()
+        # The water's ground (addon/impl/water.py: every other mesh that renders, gathered into a collection linked to
+        # no scene) holds the user's meshes by design, whatever their names: counted out of their users here.
+        held = [(coll, ob) for coll in bpy.data.collections if coll.get(GROUND_KEY) is not None for ob in coll.objects]
+        for coll, ob in held:
+            coll.objects.unlink(ob)
+        try:
+            taken = fingerprint.take()
+        finally:
+            for coll, ob in held:
+                coll.objects.link(ob)
         self.blocks = fingerprint.Fingerprint()  # the look-alikes' part of it, with the names of its values
         self.blocks.update((k, v) for k, v in taken.items()
                            if any(k == p or k.startswith((p + ".", p + "[")) for p in prefixes)
