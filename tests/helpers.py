@@ -253,7 +253,8 @@ class Reopener:
 
 def hostile_scene(collection: str, materials: bool = False):
     """The scene the registry-driven tiers apply every recipe to (tests/hostile_cases.py's SCENE), in an empty file:
-    the selected, active mesh Ball, Blade under it (a water bed, a blade, a lens, a bird), Wall in ``collection``,
+    the selected, active mesh Ball, Blade under it (a water bed, a blade, a lens, a bird: a shape key animates it),
+    Wall in ``collection``,
     a camera and a sun; with ``materials``, each mesh has a Principled BSDF material (a decal receiver). Returns
     (scene, Ball)."""
     bpy.ops.wm.read_homefile(use_empty=True)
@@ -276,7 +277,13 @@ def hostile_scene(collection: str, materials: bool = False):
         return ob
 
     ball = mesh("Ball", *box(1.0), root, (0, 0, 0.5))
-    mesh("Blade", [(-4, -4, 0), (4, -4, 0), (4, 4, 0), (-4, 4, 0)], [(0, 1, 2, 3)], root, (0, 0, -1.0))
+    blade = mesh("Blade", [(-4, -4, 0), (4, -4, 0), (4, 4, 0), (-4, 4, 0)], [(0, 1, 2, 3)], root, (0, 0, -1.0))
+    blade.shape_key_add(name="Basis")  # a corner that lifts over frames 1 to 9: an animation a bird's poses sample
+    lift = blade.shape_key_add(name="Lift")
+    lift.data[0].co.z += 1.0
+    for frame, value in ((1, 0.0), (9, 1.0)):
+        lift.value = value
+        lift.keyframe_insert("value", frame=frame)
     props = bpy.data.collections.new(collection)
     root.children.link(props)
     mesh("Wall", *box(0.5), props, (0, 3, 0.5))

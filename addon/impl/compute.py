@@ -4,7 +4,8 @@ Applying makes (or reuses) the system, marked as the recipe's (``ownership``), w
 draws a Bake node. The bake hook starts addon/sim/worker.py in a process of its own, turns each frame it writes
 into a progress step, and after the last one puts the staged frames in as the modifier's bake (packed, or in a
 folder next to the .blend; the staging folders are addon/sim/staging.py's). The three recipes share every hook but
-their apply and demo (``_hooks``).
+their apply and demo (``_hooks``). Skinned Flocking's own bird (its Bird parameter) is sampled into poses by
+addon/impl/compute_bird.py and drawn through the same Bird and Poses inputs as the add-on's bird.
 """
 
 from __future__ import annotations
@@ -28,11 +29,13 @@ from ..recipes.compute import BIRD_COLOR, FLOCKING, PARTICLES, SKINNED, STORAGE
 from ..registry import Hooks, RecipeError
 from ..sim import bird as bird_sim
 from ..sim import bakefile, budget, flocking, staging, stop, worker
+from . import compute_bird
 
 TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
 BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set when a bake goes in
 APPLIED_KEY = "urp_applied"  # on a system: JSON of the parameters it was last applied with (what Bake bakes)
-ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", or "poses <count>"
+ROLE_KEY = "urp_role"  # on the objects a system draws: "bird", "poses <count>"; "bird: <name>", "poses: <name>"
+# for the user's bird of that name (its copy and its sampled poses)
 BAKE_FOLDER = "urp_bake"  # next to the .blend: one folder per system
 # The gallery's ParticleFun: a tenth of the default count, baked to frame 96 (4 s at 24 fps: every particle of the
 # start sphere has fallen through the target, most have respawned by it and swirl after it), 1.6 MB a frame.
@@ -116,12 +119,20 @@ def _hidden_object(name, data, recipe_id, role):
     return ob
 
 
+def _vertex_index(mesh):
+    """Each vertex's index as the VERTEX attribute, which the skinned drawing keeps through Realize Instances."""
+    if mesh.attributes.get(specs.VERTEX) is not None:
+        mesh.attributes.remove(mesh.attributes[specs.VERTEX])
+    index = mesh.attributes.new(specs.VERTEX, "INT", "POINT")
+    index.data.foreach_set("value", np.arange(len(mesh.vertices), dtype=np.int32))
+    return mesh
+
+
 def _bird_mesh(name="URP Bird"):
     verts, faces = bird_sim.rest()
     mesh = bpy.data.meshes.new(name)
     mesh.from_pydata(verts, [], faces)
-    index = mesh.attributes.new(specs.VERTEX, "INT", "POINT")
-    index.data.foreach_set("value", np.arange(len(verts), dtype=np.int32))
+    _vertex_index(mesh)
     mat = stage.principled_material(name, BIRD_COLOR)
     mat.node_tree.nodes["Principled BSDF"].inputs["Roughness"].default_value = 0.6
     mesh.materials.append(mat)
@@ -130,11 +141,46 @@ def _bird_mesh(name="URP Bird"):
 
 def _pose_mesh(count: int):
     """The flap clip baked into ``count`` poses: a mesh of points only, pose p's vertex v at p × V + v."""
-    positions = bird_sim.poses(count)
-    mesh = bpy.data.meshes.new(f"URP Bird Poses ({count})")
+    return _points_mesh(f"URP Bird Poses ({count})", bird_sim.poses(count))
+
+
+def _points_mesh(name, positions):
+    """A mesh of points only at ``positions`` ((N, 3), or (poses, V, 3): pose p's vertex v at p × V + v)."""
+    positions = np.ascontiguousarray(positions, np.float32).reshape(-1, 3)
+    mesh = bpy.data.meshes.new(name)
     mesh.vertices.add(len(positions))
     mesh.attributes["position"].data.foreach_set("vector", positions.ravel())
     return mesh
+
+
+def _own_bird(scene, recipe, source):
+    """The user's bird for the skinned flock (docs/simulations.md, "Your own bird"): its animation sampled into
+    poses (addon/impl/compute_bird.py, every refusal before anything is made), drawn as the add-on's bird is, by a
+    copy of its mesh at the clip's start (with the VERTEX index) and a mesh of the poses, both outside every scene,
+    made once per bird and given the new meshes at each apply. Returns (bird, poses, their pose count, what was
+    sampled, the meshes they held before, which ``_drop_meshes`` removes once the system draws the new ones)."""
+    view_layer = bpy.context.view_layer if scene == bpy.context.scene else scene.view_layers[0]
+    rest, positions, what = compute_bird.sample(scene, view_layer, source)
+    count = len(positions)
+    rest.name = f"URP Bird ({source.name})"
+    meshes = {"bird": _vertex_index(rest),
+              "poses": _points_mesh(f"URP Bird Poses ({source.name}, {count})", positions)}
+    made = {role: _hidden_object(mesh.name, lambda mesh=mesh: mesh, recipe.id, f"{role}: {source.name}")
+            for role, mesh in meshes.items()}
+    before = {role: ob.data for role, ob in made.items()}
+    for role, ob in made.items():
+        ob.data = meshes[role]
+    return made["bird"], made["poses"], count, what, before
+
+
+def _drop_meshes(before, objects) -> None:
+    """Remove the meshes the own bird's objects held before this apply, now that nothing uses them, and give the
+    new ones the names they took (made while those held them: "URP Bird (Bird).001")."""
+    for ob, mesh in zip(objects, before.values()):
+        if mesh is not None and mesh != ob.data and mesh.users == 0:
+            name = mesh.name
+            bpy.data.meshes.remove(mesh)
+            ob.data.name = name
 
 
 def _particle_target(scene):
@@ -173,16 +219,31 @@ def _apply_flock(recipe):
 
     def apply(scene, objects, params):
         given = params.get("bird")
-        bird = bpy.data.objects[given] if given else _hidden_object("URP Bird", _bird_mesh, recipe.id, "bird")
+        own, before = skinned and bool(given), {}
+        if own:  # sampled first: a refusal leaves everything as it was
+            bird, poses, count, what, before = _own_bird(scene, recipe, bpy.data.objects[given])
+        else:
+            bird = bpy.data.objects[given] if given else _hidden_object("URP Bird", _bird_mesh, recipe.id, "bird")
         (draw,) = builder.build_all(recipe.groups())
         values = {**recipe.socket_values(params), "Bird": bird}
-        if skinned:
+        if skinned and not own:
             count = _pose_count(scene, params)
-            values["Poses"] = _hidden_object(f"URP Bird Poses ({count})", lambda: _pose_mesh(count), recipe.id,
-                                             f"poses {count}")
-        _record(_make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values),
-                params)
+            poses = _hidden_object(f"URP Bird Poses ({count})", lambda: _pose_mesh(count), recipe.id,
+                                   f"poses {count}")
+        if skinned:
+            values["Poses"] = poses
+        try:
+            ob = _make_system(scene, recipe, "URP Flock" if not skinned else "URP Skinned Flock", draw, values)
+        except BaseException:
+            if own:  # the own bird's objects hold their meshes of before again (the new ones are removed)
+                bird.data, poses.data = before["bird"], before["poses"]
+            raise
+        _record(ob, params)
+        if own:
+            _drop_meshes(before, (bird, poses))
         flap = f", the flap baked into {count} poses" if skinned else ""
+        if own:
+            flap = f", {given}'s animation ({what}) sampled into {count} poses"
         return (f"{recipe.title}: {params['count']:,} boids{flap}; Bake simulates frames "
                 f"{params['frame_start']}-{params['frame_end']}")
 
@@ -318,8 +379,22 @@ def _job(recipe, scene, ob, params, frames) -> dict:
                variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"],
                rotation_speed=params["rotation_speed"])
     if recipe is SKINNED:
-        job.update(poses=_pose_count(scene, params), frame_speed=params["frame_speed"])
+        job.update(poses=_drawn_pose_count(ob) or _pose_count(scene, params), frame_speed=params["frame_speed"])
     return job
+
+
+def _drawn_pose_count(ob):
+    """How many poses the skinned system draws: its Poses object's points over its Bird's vertices (the user's
+    bird's sampled clip, or the flap as applied), or None where it draws none."""
+    mod = shading.find_group_modifier(ob, builder.find(SKINNED.groups()[0]))
+    if mod is None:
+        return None
+    ids = builder.socket_identifiers(mod.node_group)
+    poses, bird = (compat.modifier_input(mod, ids[name]) for name in ("Poses", "Bird"))
+    if poses is None or bird is None or poses.type != "MESH" or bird.type != "MESH" or not len(bird.data.vertices):
+        return None
+    count, rest = divmod(len(poses.data.vertices), len(bird.data.vertices))
+    return count if count and not rest else None
 
 
 def _estimate(recipe, params, layout=None) -> budget.Estimate:

@@ -138,7 +138,13 @@ SKINNED = register_recipe(
                   description="Animation frames per metre flown (Unity: Boid Frame Speed)"),
             Param("clip_length", "Clip Length", "FLOAT", 1.0, min=0.01, max=60.0, subtype="TIME_ABSOLUTE",
                   description="Length of the wing-flap clip in seconds: the poses baked are the power of two "
-                  "nearest to the scene's fps × this (Unity: the FlapWings clip)"),
+                  "nearest to the scene's fps × this (Unity: the FlapWings clip); your own Bird's clip is its "
+                  "action's"),
+            Param("bird", "Bird", "OBJECT", "", object_types=("MESH",),
+                  description="Your own bird, facing +Y with +Z up: a mesh animated by an armature's action, "
+                  "shape keys or any modifier; Apply samples its action's frame range into the power of two "
+                  "nearest to its frames of poses, each the evaluated mesh (Unity: the boid prefab and its "
+                  "FlapWings clip, baked by GenerateVertexAnimationBuffer); empty: the add-on's flapping bird"),
             *_bake_params(FLOCK_FRAMES),
         ),
         target="SCENE",

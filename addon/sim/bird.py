@@ -4,7 +4,8 @@ The bird faces +Y with +Z up, SIZE (1 m) across the wings: a diamond body, a tai
 and an outer segment. The flap (Unity: the FlapWings clip) raises and lowers each wing about the body's axis
 by FLAP × sin(2π phase), its tip by half as much again. ``poses(count)`` samples the clip at
 ``count`` evenly spaced phases, every pose's vertices one after another, as the sample's
-GenerateVertexAnimationBuffer does with Animator.Play and BakeMesh.
+GenerateVertexAnimationBuffer does with Animator.Play and BakeMesh. ``clip_samples`` is the same rule for the
+user's own bird (docs/simulations.md, "Your own bird"): the scene frames its animation is sampled at.
 """
 
 from __future__ import annotations
@@ -68,3 +69,18 @@ def poses(count: int):
     import numpy as np
 
     return np.concatenate([pose(k / count) for k in range(count)])
+
+
+def clip_samples(start: float, end: float) -> list:
+    """The scene frames a clip of frames ``start``..``end`` is sampled at for its poses, as the e-book's
+    GenerateVertexAnimationBuffer samples FlapWings (Compute shaders > Skinned flocking): numOfFrames =
+    ClosestPowerOfTwo((int)(frameRate × length)) poses, frameRate × length being the clip's frames here
+    (``flocking.frame_count``), one every length / numOfFrames from the clip's start (its sampleTime += perFrameTime),
+    so the clip's end, a loop's start again, is not sampled. Empty for a clip shorter than a frame."""
+    from . import flocking
+
+    frames = end - start
+    if not frames >= 1.0:  # NaN too
+        return []
+    count = flocking.frame_count(1.0, float(int(frames + 1e-6)))  # (int): whole frames, a key's float error kept
+    return [start + k * frames / count for k in range(count)]

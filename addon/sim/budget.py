@@ -29,6 +29,13 @@ SECONDS_PER_FRAME = {"particles": 0.002, "flock": 0.12}
 SECONDS_TO_START = 8.0
 
 
+# The most the poses of a skinned flock's own bird may hold (docs/simulations.md, "Your own bird"): 12 bytes of
+# position per vertex per pose, sampled into a mesh of points the .blend keeps, and each boid's bird reads two
+# poses of it a frame. A bird of 50,000 vertices takes 128 poses (a clip of 5.3 s at 24 fps), 76.8 MB.
+POSE_LIMIT = (50_000, 128)
+POSE_BYTES = 12
+
+
 class BakeTooLarge(ValueError):
     """A bake beyond the limit or past MAX_FRAMES: refused before anything is made (the message says why)."""
 
@@ -112,3 +119,19 @@ def check(est: Estimate, limit_gb: float, how_to_raise: str, first: int = 1) -> 
         raise BakeTooLarge(f"The bake would write {size(est.bytes)} ({est.describe()}), over the bake limit of "
                            f"{size(limit_gb * 1e9)}: bake fewer frames or points, or raise the limit "
                            f"({how_to_raise})")
+
+
+def pose_bytes(vertices: int, poses: int) -> int:
+    """The bytes of a bird's poses: a position per vertex per pose."""
+    return int(vertices) * int(poses) * POSE_BYTES
+
+
+def check_poses(vertices: int, poses: int) -> None:
+    """Refuse poses past POSE_LIMIT's bytes (before any is sampled), the estimate in the message."""
+    limit = pose_bytes(*POSE_LIMIT)
+    need = pose_bytes(vertices, poses)
+    if need > limit:
+        raise BakeTooLarge(f"its poses would take {size(need)} ({vertices:,} vertices x {poses:,} poses x "
+                           f"{POSE_BYTES} bytes), over the {size(limit)} a bird's poses may hold "
+                           f"({POSE_LIMIT[0]:,} vertices x {POSE_LIMIT[1]} poses): use a mesh of fewer vertices "
+                           f"or a shorter clip")
