@@ -14,11 +14,17 @@ def color_lookup() -> GroupSpec:
     either side of b (N - 1), each bilinearly, and mixes the two by the fraction. One clamped vector Map Range
     makes all three coordinates; values of N alone are worked out once, not per pixel. The upper block is always
     the lower one + 1: at b = 1 it lies past the strip, with weight exactly 0.
+
+    A LUT file's per-channel part (its 1D LUTs, shapers, CDL slope/offset/power, gammas, logs: ``ocio.read_parts``)
+    comes first, on the clamped display colour: each channel c raised to Shaper Power and read at u = (c^p (W - 1)
+    + ½) / W in the W x 1 Shaper image, linearly; the 3D lookup then spans Domain Min to Domain Max (its lattice
+    over what the 1D part gives, or [0, 1] for a 3D LUT's own texels). A strip or a look feeds the 2 x 1 identity
+    shaper (0 and 1), which changes nothing.
     """
     return GroupSpec(
         name="URP Color Lookup",
         tree_type="CompositorNodeTree",
-        version=2,
+        version=3,
         description="Colour grading through a LUT strip (Unity's Color Lookup), in display space: expects the "
         "Standard view transform",
         inputs=[
@@ -28,11 +34,23 @@ def color_lookup() -> GroupSpec:
                    "along x, green along y from the bottom"),
             Socket("LUT Size", "INT", default=32, min=2, max=256,
                    description="Blocks in the strip (its height): 32 or 16 for Unity strips"),
+            Socket("Shaper", "COLOR", default=(0.0, 0.0, 0.0, 1.0), hide_value=True,
+                   description="The LUT's 1D part (Image node, Non-Color): W x 1, texel i the red, green and blue "
+                   "outputs at (i / (W - 1)) ^ (1 / Shaper Power)"),
+            Socket("Shaper Size", "INT", default=2, min=2, max=65536, description="Texels in the Shaper (its width)"),
+            Socket("Shaper Power", "FLOAT", default=1.0, min=0.01, max=1.0,
+                   description="The Shaper's spacing: each channel is raised to it before the lookup (below 1: "
+                   "more texels near black)"),
+            Socket("Domain Min", "VECTOR", default=(0.0, 0.0, 0.0), min=-1e6, max=1e6,
+                   description="What the strip's first texels stand for, per channel (after the Shaper)"),
+            Socket("Domain Max", "VECTOR", default=(1.0, 1.0, 1.0), min=-1e6, max=1e6,
+                   description="What the strip's last texels stand for, per channel (after the Shaper)"),
             Socket("Contribution", "FLOAT", default=0.743, min=0.0, max=1.0, subtype="FACTOR",
                    description="How much of the graded colour replaces the original (Unity: Contribution)"),
         ],
         outputs=[Socket("Image", "COLOR")],
-        frames={"size": "From the LUT size (once)", "display": "To display values", "coords": "Strip coordinates",
+        frames={"size": "From the LUT size (once)", "display": "To display values", "shaper": "1D part (Shaper)",
+                "coords": "Strip coordinates",
                 "lookup": "Trilinear lookup", "back": "Back to scene linear"},
         nodes={
             "squared": math_node("MULTIPLY", "N²", "size"),
@@ -47,6 +65,23 @@ def color_lookup() -> GroupSpec:
             "to_max": Node("ShaderNodeCombineXYZ", label="To max", frame="size"),
             "to_display": Node("CompositorNodeConvertColorSpace", label="Linear → sRGB display", frame="display",
                                props={"from_color_space": "scene_linear", "to_color_space": "sRGB"}),
+            "shaper_clamp": Node("ShaderNodeMapRange", label="Clamp to [0, 1]", frame="shaper",
+                                 props={"data_type": "FLOAT_VECTOR", "clamp": True}),
+            "shaper_split": Node("ShaderNodeSeparateXYZ", label="r, g, b", frame="shaper"),
+            **{f"power_{c}": math_node("POWER", f"{c} ^ Shaper Power", "shaper") for c in "rgb"},
+            "shaper_join": Node("ShaderNodeCombineXYZ", label="Spaced", frame="shaper"),
+            "shaper_top": math_node("SUBTRACT", "W - ½", "shaper", Value_001=0.5),
+            "shaper_min": math_node("DIVIDE", "½ / W", "shaper", Value=0.5),
+            "shaper_max": math_node("DIVIDE", "(W - ½) / W", "shaper"),
+            "shaper_coords": Node("ShaderNodeMapRange", label="To texel centres", frame="shaper",
+                                  props={"data_type": "FLOAT_VECTOR", "clamp": True}),
+            "shaper_u": Node("ShaderNodeSeparateXYZ", label="u of r, g, b", frame="shaper"),
+            **{f"shaper_uv_{c}": Node("ShaderNodeCombineXYZ", label=f"UV of {c}", frame="shaper",
+                                      inputs={"Y": 0.5, "Z": 1.0}) for c in "rgb"},
+            **{f"shape_{c}": lookup(f"Shaper at {c}", "shaper") for c in "rgb"},
+            **{f"shape_{c}_of": Node("CompositorNodeSeparateColor", label=f"Channel {c}", frame="shaper",
+                                     hide_unused=True) for c in "rgb"},
+            "shaped": Node("ShaderNodeCombineXYZ", label="Shaped colour", frame="shaper"),
             "coords": Node("ShaderNodeMapRange", label="Clamp, to texel centres", frame="coords",
                            props={"data_type": "FLOAT_VECTOR", "clamp": True}),
             "split": Node("ShaderNodeSeparateXYZ", label="u in block, v, slice", frame="coords"),
@@ -84,7 +119,29 @@ def color_lookup() -> GroupSpec:
             ("v_max:Value", "to_max:Y"),
             ("last:Value", "to_max:Z"),
             ("in:Image", "to_display:Image"),
-            ("to_display:Image", "coords:Vector"),
+            ("to_display:Image", "shaper_clamp:Vector"),
+            ("shaper_clamp:Vector", "shaper_split:Vector"),
+            *((f"shaper_split:{a}", f"power_{c}:Value") for a, c in zip("XYZ", "rgb")),
+            *(("in:Shaper Power", f"power_{c}:Value#2") for c in "rgb"),
+            *((f"power_{c}:Value", f"shaper_join:{a}") for a, c in zip("XYZ", "rgb")),
+            ("in:Shaper Size", "shaper_top:Value"),
+            ("in:Shaper Size", "shaper_min:Value#2"),
+            ("shaper_top:Value", "shaper_max:Value"),
+            ("in:Shaper Size", "shaper_max:Value#2"),
+            ("shaper_join:Vector", "shaper_coords:Vector"),
+            ("shaper_min:Value", "shaper_coords:To_Min_FLOAT3"),
+            ("shaper_max:Value", "shaper_coords:To_Max_FLOAT3"),
+            ("shaper_coords:Vector", "shaper_u:Vector"),
+            *((f"shaper_u:{a}", f"shaper_uv_{c}:X") for a, c in zip("XYZ", "rgb")),
+            *(("in:Shaper", f"shape_{c}:Image") for c in "rgb"),
+            *((f"shaper_uv_{c}:Vector", f"shape_{c}:UV") for c in "rgb"),
+            *((f"shape_{c}:Image", f"shape_{c}_of:Image") for c in "rgb"),
+            ("shape_r_of:Red", "shaped:X"),
+            ("shape_g_of:Green", "shaped:Y"),
+            ("shape_b_of:Blue", "shaped:Z"),
+            ("shaped:Vector", "coords:Vector"),
+            ("in:Domain Min", "coords:From_Min_FLOAT3"),
+            ("in:Domain Max", "coords:From_Max_FLOAT3"),
             ("to_min:Vector", "coords:To_Min_FLOAT3"),
             ("to_max:Vector", "coords:To_Max_FLOAT3"),
             ("coords:Vector", "split:Vector"),

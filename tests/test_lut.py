@@ -202,7 +202,8 @@ def test_lut_is_packed_so_the_file_stands_alone(fresh, applying, registry, recip
     os.remove(strip)  # the strip file is gone: the packed copy in the .blend is what renders
     bpy.ops.wm.open_mainfile(filepath=str(blend))
     scene = bpy.context.scene
-    assert [im.packed_file is not None for im in bpy.data.images if im.get("urp_lut")] == [True]
+    # the strip and the Shaper (here the 2 x 1 identity) both packed
+    assert [im.packed_file is not None for im in bpy.data.images if im.get("urp_lut")] == [True, True]
     after = _linear_to_display(helpers.render(scene, "cycles", samples=1, name="pack1")[::-1, :, :3])
     assert np.abs(after - before).max() < 1e-6
 
@@ -363,3 +364,130 @@ def test_a_table_with_nan_or_the_wrong_shape_is_not_baked(ociomod, lutmod, tmp_p
     with pytest.raises(lutmod.LUTError, match=r"shape \(N, N, N, 3\)"):
         ociomod.write(str(tmp_path / "flat.cube"), np.zeros((5, 5, 3)))
     assert list(tmp_path.iterdir()) == []
+
+
+# --------------------------------------------------------------- a file's 1D and 3D parts, as OpenColorIO applies it
+
+def _rows(table):
+    """(N, N, N, 3) table -> .cube rows (red fastest)."""
+    return "".join("%.7f %.7f %.7f\n" % tuple(r) for r in table.transpose(2, 1, 0, 3).reshape(-1, 3))
+
+
+def _mixing_table(size, low=0.0, high=1.0):
+    axis = np.linspace(low, high, size)
+    r, g, b = np.meshgrid(axis, axis, axis, indexing="ij")
+    return np.clip(np.stack([0.6 * r + 0.3 * g + 0.1 * b, 0.2 * r + 0.7 * g + 0.1 * b + 0.05 * np.sin(6 * b),
+                             0.1 * r + 0.2 * g + 0.7 * b], axis=-1), 0.0, 1.0)
+
+
+def _half_values(curve):
+    """Every half float in bit order, through ``curve`` where finite (NaN and inf entries stay as they are)."""
+    halves = np.arange(65536, dtype=np.uint16).view(np.float16).astype(np.float64)
+    out = halves.copy()
+    finite = np.isfinite(halves)
+    out[finite] = curve(halves[finite])
+    return out
+
+
+def _half_clf(curve):
+    words = ["nan" if np.isnan(v) else ("inf" if v > 0 else "-inf") if np.isinf(v) else repr(float(v))
+             for v in _half_values(curve)]
+    body = "\n".join(f"{w} {w} {w}" for w in words)
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<ProcessList id="half" compCLFversion="3.0">\n'
+            '<LUT1D inBitDepth="16f" outBitDepth="16f" halfDomain="true">\n'
+            f'<Array dim="65536 3">\n{body}\n</Array>\n</LUT1D>\n</ProcessList>\n')
+
+
+def _clf(*ops):
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n<ProcessList id="p" compCLFversion="3.0">\n' + "".join(ops)
+            + '</ProcessList>\n')
+
+
+_LOG = ('<Log inBitDepth="32f" outBitDepth="32f" style="linToLog"><LogParams base="2" linSideSlope="1" '
+        'linSideOffset="{offset}" logSideSlope="0.1" logSideOffset="0.8"/></Log>\n')
+_MATRIX = ('<Matrix inBitDepth="32f" outBitDepth="32f"><Array dim="3 3">0.8 0.1 0.1 0.1 0.8 0.1 0.05 0.05 0.9'
+           '</Array></Matrix>\n')
+_SHAPER = np.linspace(0.0, 1.0, 64) ** 0.45
+LUT_KINDS = {
+    # a 1D .cube on a domain beyond [0, 1] (Iridas, TITLE): a matrix and a 1D LUT in OpenColorIO
+    "1d_domain.cube": 'TITLE "1D on a domain"\nLUT_1D_SIZE 5\nDOMAIN_MIN -0.1 -0.1 -0.1\nDOMAIN_MAX 1.2 1.2 1.2\n'
+                      + "".join(f"{v:.7f} {v * v:.7f} {v ** 0.5:.7f}\n" for v in np.linspace(0, 1, 5)),
+    "gamma.spi1d": "Version 1\nFrom 0.0 1.0\nLength 1024\nComponents 1\n{\n"
+                   + "".join(f" {v:.8f}\n" for v in np.linspace(0, 1, 1024) ** (1 / 2.2)) + "}\n",
+    "grade.cc": '<ColorCorrection id="grade"><SOPNode><Slope>1.3 1 0.8</Slope><Offset>0.0 0.02 0.01</Offset>'
+                '<Power>0.6 1.4 2.2</Power></SOPNode><SatNode><Saturation>1.4</Saturation></SatNode>'
+                '</ColorCorrection>',
+    # DaVinci Resolve's layout: a TITLE, a 1D shaper and a 3D table in one file
+    "resolve.cube": 'TITLE "Resolve shaper"\nLUT_1D_SIZE 64\nLUT_1D_INPUT_RANGE 0 1\nLUT_3D_SIZE 9\n'
+                    'LUT_3D_INPUT_RANGE 0 1\n' + "".join(f"{v:.7f} {v:.7f} {v:.7f}\n" for v in _SHAPER)
+                    + _rows(_mixing_table(9)),
+    "domain.cube": 'LUT_3D_SIZE 8\nDOMAIN_MIN -0.25 -0.25 -0.25\nDOMAIN_MAX 1.5 1.5 1.5\n'
+                   + _rows(_mixing_table(8, -0.25, 1.5)),
+    "half_identity.clf": _half_clf(lambda x: x),
+    "half_gamma.clf": _half_clf(lambda x: np.abs(x) ** (1 / 2.2) * np.sign(x)),
+    "log_matrix.clf": _clf(_LOG.format(offset=0.01), _MATRIX),
+}
+
+
+def _ocio_apply(ociomod, path, rgb):
+    ocio = ociomod.module()
+    cpu = ocio.Config.CreateRaw().getProcessor(ocio.FileTransform(src=str(path), interpolation=ocio.INTERP_LINEAR))
+    out = np.ascontiguousarray(rgb, dtype=np.float32).reshape(-1, 3).copy()
+    cpu.getDefaultCPUProcessor().applyRGB(out)
+    return out.reshape(np.shape(rgb)).astype(np.float64)
+
+
+def _test_image():
+    """64 x 64 display colours: a grey ramp, a ramp near black, each channel alone, and random colours."""
+    display = RNG.random((64, 64, 3))
+    display[0] = np.linspace(0.0, 1.0, 64)[:, None]
+    display[1] = np.geomspace(1e-4, 0.05, 64)[:, None]
+    for c in range(3):
+        display[2 + c] = 0.5
+        display[2 + c, :, c] = np.linspace(0.0, 1.0, 64)
+    return display
+
+
+@pytest.mark.parametrize("name", list(LUT_KINDS))
+def test_each_lut_file_kind_grades_as_opencolorio_applies_it(fresh, applying, registry, recipe_module, ociomod,
+                                                            tmp_path, name):
+    """Each kind of file through the compositor group (its 1D part as the Shaper, its 3D part on its own lattice)
+    matches OpenColorIO applying the file itself to the same display colours within 1/1023."""
+    path = tmp_path / name
+    path.write_text(LUT_KINDS[name])
+    parts = recipe_module.read_parts(str(path))
+    display = _test_image()
+    if name != "resolve.cube":  # OpenColorIO's Resolve reader refuses the TITLE Resolve writes
+        expected = _ocio_apply(ociomod, path, display)
+        assert np.abs(parts.apply(display) - expected).max() <= 1 / 1023
+    else:
+        plain = tmp_path / "plain.cube"
+        plain.write_text("".join(line for line in LUT_KINDS[name].splitlines(True) if not line.startswith("TITLE")))
+        expected = _ocio_apply(ociomod, plain, display)
+    _image_scene(fresh, display, tmp_path)
+    graded = _grade(fresh, applying, registry, {"lut": str(path), "contribution": 1.0})
+    expected = np.clip(expected, 0.0, None)  # _linear_to_display reads negative display values back as 0
+    error = np.abs(graded - expected).max()
+    print(f"{name}: ops {parts.ops}, shaper {parts.shaper.shape[0]} (power {parts.power:g}), lattice "
+          f"{parts.table.shape[0]}³; read {parts.error * 1023:.3f}/1023, compositor {error * 1023:.3f}/1023")
+    assert error <= 1 / 1023
+    assert np.abs(expected - display).max() > 0.01 or name == "half_identity.clf"
+
+
+@pytest.mark.parametrize("name, body, fault", [
+    ("steep.clf", _clf(_MATRIX, _LOG.format(offset=1e-5), _MATRIX),
+     r"^steep\.clf: its Matrix, LogAffine op\(s\) cannot be applied here within 1/1023 of OpenColorIO"),
+    ("inf_inside.clf", _half_clf(lambda x: np.where((x > 0.4) & (x < 0.6), np.inf, x)),
+     r"^inf_inside\.clf: the LUT gives a value that is not a finite number over \[0, 1\]"),
+])
+def test_a_file_no_lookup_applies_exactly_is_refused_naming_it_and_nothing_changes(fresh, applying, registry,
+                                                                                   tmp_path, name, body, fault):
+    path = tmp_path / name
+    path.write_text(body)
+    recipe = registry.get("lut_grading")
+    before = (len(bpy.data.images), len(bpy.data.node_groups))
+    with pytest.raises(registry.RecipeError, match=fault) as refused:
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({"lut": str(path)}))
+    assert "\n" not in str(refused.value)
+    assert (len(bpy.data.images), len(bpy.data.node_groups)) == before
+    assert helpers.compat.compositor_tree(fresh) is None

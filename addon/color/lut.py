@@ -97,6 +97,26 @@ def check_strip(strip: np.ndarray, name: str) -> None:
                        f"({', '.join(f'{v:g}' for v in value)}), not finite numbers")
 
 
+def apply_shaper(shaper: np.ndarray, power: float, rgb: np.ndarray) -> np.ndarray:
+    """The 1D part of a LUT file as the compositor group applies it: each channel of ``rgb``, clamped to [0, 1],
+    raised to ``power`` and looked up linearly in its column of ``shaper`` (W, 3), texel i at (i / (W - 1)) ** (1 /
+    power) (texel centres of a W x 1 image)."""
+    shaper = np.asarray(shaper, dtype=np.float64)
+    pos = np.clip(np.asarray(rgb, dtype=np.float64), 0.0, 1.0) ** power * (len(shaper) - 1)
+    lo = np.minimum(np.floor(pos).astype(np.intp), len(shaper) - 2)
+    f = pos - lo
+    columns = np.arange(3)
+    return shaper[lo, columns] * (1.0 - f) + shaper[lo + 1, columns] * f
+
+
+def apply_parts(shaper, power, table, low, high, rgb) -> np.ndarray:
+    """A LUT file's parts as the compositor group applies them: the 1D part (``apply_shaper``), then the 3D part,
+    trilinear on its lattice spanning [low, high] per channel (clamped there)."""
+    shaped = apply_shaper(shaper, power, rgb)
+    low, high = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
+    return apply_trilinear(table, (shaped - low) / (high - low))
+
+
 def neutral_strip(size: int = DEFAULT_SIZE) -> np.ndarray:
     return table_to_strip(neutral(size))
 
@@ -213,12 +233,16 @@ _SEPARATORS = re.compile(r"[\s,;<>=\"'{}()\[\]]+")
 SCAN_LIMIT = 64 << 20  # bytes of a LUT file scanned for numbers (a 65³ .cube is under 10 MB)
 
 
-def check_numbers(path: str) -> None:
+def check_numbers(path: str, non_finite: bool = False) -> None:
     """Check the numbers of a text LUT file of any format, line by line: LUTError naming the first line holding
     NaN or inf in a line of numbers (the tables and headers of .3dl, .csp, .spi3d, .clf... are such lines:
     OpenColorIO reads NaN as a table value and turns it into 0 or NaN silently), or a number beyond 32-bit floats
     anywhere (OpenColorIO reads values as 32-bit floats: it becomes inf). Words in titles and comments are left
-    alone. A file that is not text is left to OpenColorIO's parser."""
+    alone. A file that is not text is left to OpenColorIO's parser. ``non_finite``: NaN, inf and beyond-32-bit
+    numbers are let through (formats whose parser keeps them as they are, such as a half-float domain's entries:
+    ``ocio.read_parts`` refuses the file only where they reach the output over [0, 1])."""
+    if non_finite:
+        return
     name = os.path.basename(path)
     try:
         with open(path, "rb") as fh:

@@ -5,9 +5,14 @@ No bpy here. Blender's Python finds ``PyOpenColorIO`` in Blender's own bundled `
 from PyPI carries the same folder (``bpy/<version>/python/lib/python3.x/site-packages``) without putting it on
 ``sys.path``, so ``module()`` imports it from there (``addon/bundled.py``), taking nothing else from that folder.
 
-Reading samples the file's transform on the identity lattice of its own 3D grid size (exactly the file's texels
-where it is a plain 3D LUT; a 1D LUT or a CDL is sampled at ``DEFAULT_SIZE``), so any domain, shaper or bit depth
-the format has is applied by OCIO itself. It runs in a child Python (``ocio_read.py``) with a time and memory
+Reading, for the grade (``read_parts``), splits the file's processor into its 1D part (the ops before the first
+that mixes channels: 1D LUTs, shapers, CDL slope/offset/power, gammas, logs) and the rest: the 1D part becomes a
+per-channel lookup (the Shaper, at the file's own 1D size where it is one plain 1D LUT, else a fine grid), the rest
+is sampled on a lattice over the range the Shaper gives (a 3D LUT's own grid), and the pair is kept only where it
+matches OCIO applying the whole file within ``TOLERANCE`` (1/1023; else the file is refused naming its ops).
+Reading for Export LUT (``read``) samples the file's transform on the identity lattice of its own 3D grid size
+(exactly the file's texels where it is a plain 3D LUT; a 1D LUT or a CDL at ``DEFAULT_SIZE``). Either way any
+domain, shaper or bit depth the format has is applied by OCIO itself. It runs in a child Python (``ocio_read.py``) with a time and memory
 limit: fuzzing found OCIO parsers that loop forever on a damaged file. Writing bakes a ``Lut3DTransform`` holding the table
 through ``Baker`` between two colour spaces of our own: OCIO's ``Config.CreateRaw()`` space is marked as data, and a
 processor between data spaces does nothing.
@@ -20,12 +25,13 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 
 import numpy as np
 
 from .. import bundled
 from . import CUBE_SIZE_RANGE, DEFAULT_SIZE, LUT_FILE_FORMATS, LUT_WRITE_FORMATS
-from .lut import LUTError, check_cube, check_numbers
+from .lut import FLOAT32_MAX, LUTError, check_cube, check_numbers
 
 
 def module():
@@ -65,8 +71,145 @@ def _read_in_child(path: str) -> np.ndarray:
     name = os.path.basename(path)
     site = os.path.dirname(os.path.dirname(os.path.abspath(module().__file__)))
     command = [sys.executable, "-I", _WORKER, site, os.path.abspath(path), str(DEFAULT_SIZE), *map(str, CUBE_SIZE_RANGE)]
+    result, body = _run_child(command, name, path, b"")
+    size = int(result["size"])
+    values = np.frombuffer(body, dtype=np.float32)
+    if values.size != size**3 * 3:
+        raise LUTError(f"{name}: OpenColorIO gave {values.size} values for a {size}³ LUT")
+    return values.reshape(size, size, size, 3).astype(np.float64)
+
+
+# Formats whose OpenColorIO parser keeps NaN and inf entries as they are (a CLF/CTF 1D LUT on a half-float domain
+# holds them for the inputs NaN and inf): read_parts accepts them where the output over [0, 1] stays finite.
+NON_FINITE_FORMATS = ("clf", "ctf")
+TOLERANCE = 1.0 / 1023  # a file's parts agree with OpenColorIO applying it within this over [0, 1] (10-bit step)
+
+
+def _readable(path: str, folder: str) -> str:
+    """``path``, or a copy in ``folder`` (same name) without its TITLE lines where it is a Resolve-style .cube
+    (a 1D shaper and a 3D table): OpenColorIO's Resolve reader refuses TITLE, which Resolve writes (its Iridas
+    reader, for the other .cube files, reads it)."""
+    if extension(path) != "cube":
+        return path
+    with open(path, "rb") as fh:
+        lines = fh.read().splitlines(keepends=True)
+    words = [line.split(None, 1)[0].upper() if line.split() else b"" for line in lines]
+    if not {b"TITLE", b"LUT_1D_SIZE", b"LUT_3D_SIZE"} <= set(w.lstrip(b"\xef\xbb\xbf") for w in words):
+        return path
+    copy = os.path.join(folder, os.path.basename(path))
+    with open(copy, "wb") as fh:
+        fh.writelines(line for line, word in zip(lines, words) if word.lstrip(b"\xef\xbb\xbf") != b"TITLE")
+    return copy
+
+
+def _check(path: str) -> None:
+    name = os.path.basename(path)
+    ext = extension(path)
+    if ext not in LUT_FILE_FORMATS:
+        raise LUTError(f"{name}: not a LUT file OpenColorIO reads here ({', '.join('.' + e for e in LUT_FILE_FORMATS)})")
+    if not os.path.isfile(path):
+        raise LUTError(f"{name}: no file at {path}")
+    if ext == "cube":
+        check_cube(path)  # names the line of a non-finite or out-of-range value, which OCIO lets through
+    else:  # the same for NaN, inf and beyond-32-bit numbers in the other text formats
+        check_numbers(path, non_finite=ext in NON_FINITE_FORMATS)
+
+
+def points() -> np.ndarray:
+    """The colours over [0, 1]³ a file's parts are checked on against OpenColorIO: grey and per-channel ramps
+    (65537 and 4097 steps, and 400 steps geometric from 1e-7, where gammas and logs are steep), a 21³ grid and
+    4096 random colours."""
+    ramp = np.linspace(0.0, 1.0, 65537)
+    steep = np.geomspace(1e-7, 1.0, 400)
+    grey = np.repeat(np.concatenate([ramp, steep])[:, None], 3, axis=1)
+    fine = np.linspace(0.0, 1.0, 4097)
+    channels = []
+    for c in range(3):
+        one = np.full((fine.size, 3), 0.5)
+        one[:, c] = fine
+        channels.append(one)
+    axis = np.linspace(0.0, 1.0, 21)
+    grid = np.stack(np.meshgrid(axis, axis, axis, indexing="ij"), axis=-1).reshape(-1, 3)
+    rand = np.random.default_rng(1023).random((4096, 3))
+    return np.concatenate([grey, *channels, grid, rand]).astype(np.float32)
+
+
+class Parts:
+    """A LUT file as the compositor group applies it (``lut.apply_parts``): ``shaper`` (W, 3), the 1D part sampled
+    at (i / (W - 1)) ** (1 / ``power``); ``table`` (N, N, N, 3), the 3D part on its lattice spanning [``low``,
+    ``high``]; ``error``, the largest difference from OpenColorIO applying the file over ``points()`` (relative
+    above 1); ``ops``, the names of OpenColorIO's ops, ``first_mixing`` the index of the first that mixes channels."""
+
+    def __init__(self, shaper, power, table, low, high, error, ops, first_mixing):
+        self.shaper, self.power, self.table = shaper, power, table
+        self.low, self.high, self.error, self.ops, self.first_mixing = low, high, error, ops, first_mixing
+
+    def apply(self, rgb):
+        from .lut import apply_parts
+
+        return apply_parts(self.shaper, self.power, self.table, self.low, self.high, rgb)
+
+
+def read_parts(path: str) -> Parts:
+    """A LUT file of any format in ``LUT_FILE_FORMATS`` split as the compositor group applies it: its per-channel
+    part (1D LUTs, shapers, CDL slope/offset/power, gammas, logs) as a 1D lookup, the rest (a 3D LUT on its own
+    lattice, a CDL's saturation...) as a 3D lookup; of the grids ``ocio_read.py`` tries, the pair closest to
+    OpenColorIO applying the file itself. LUTError naming the file: for what ``read`` refuses, for an output over
+    [0, 1] that is not finite, and for ops that no grid applies within ``TOLERANCE`` (naming them)."""
+    from .lut import apply_parts
+
+    name = os.path.basename(path)
+    _check(path)
+    colours = points()
+    with tempfile.TemporaryDirectory(prefix="urp_lut_") as folder:
+        used = _readable(path, folder)
+        site = os.path.dirname(os.path.dirname(os.path.abspath(module().__file__)))
+        command = [sys.executable, "-I", _WORKER, site, os.path.abspath(used), "parts", str(CUBE_SIZE_RANGE[1])]
+        header, body = _run_child(command, name, used, colours.tobytes())
+    blocks, at = [], 0
+    values = np.frombuffer(body, dtype=np.float32).astype(np.float64)
+    for block in header["blocks"]:
+        blocks.append((block, values[at:at + block["count"]].reshape(-1, 3)))
+        at += block["count"]
+    if at != values.size:
+        raise LUTError(f"{name}: OpenColorIO gave {values.size} values where {at} were expected")
+    reference = blocks[0][1]
+    # OpenColorIO may turn an inf entry into the largest 32-bit float: that is not a finite grade either.
+    bad = ~(np.isfinite(reference) & (np.abs(reference) < FLOAT32_MAX)).all(axis=-1)
+    if bad.any():
+        where = colours[np.argmax(bad)]
+        raise LUTError(f"{name}: the LUT gives a value that is not a finite number over [0, 1] (at r, g, b = "
+                       f"{', '.join(f'{v:.3g}' for v in where)})")
+    shapers = [(b, v) for b, v in blocks if b["kind"] == "shaper" and np.isfinite(v).all()]
+    lattices = [(b, v.reshape(b["size"], b["size"], b["size"], 3)) for b, v in blocks
+                if b["kind"] == "lattice" and np.isfinite(v).all()]
+    scale = np.maximum(1.0, np.abs(reference))
+    best = None
+    for shaper_block, shaper in shapers:
+        for lattice_block, table in lattices:
+            ours = apply_parts(shaper, shaper_block["power"], table, lattice_block["lo"], lattice_block["hi"], colours)
+            error = float(np.nanmax(np.abs(ours - reference) / scale)) if np.isfinite(ours).all() else np.inf
+            if best is None or error < best[0]:
+                best = (error, shaper_block, shaper, lattice_block, table)
+            if error <= TOLERANCE / 8:  # the smallest grids that do (they come first)
+                break
+        if best is not None and best[0] <= TOLERANCE / 8:
+            break
+    ops, first = header["ops"], header["first_mixing"]
+    if best is None or best[0] > TOLERANCE:
+        part = ops[first:] if first < len(ops) else ops
+        off = f"off by up to {best[0]:.2g}" if best is not None and np.isfinite(best[0]) else "not finite"
+        raise LUTError(f"{name}: its {', '.join(dict.fromkeys(part))} op(s) cannot be applied here within 1/1023 of "
+                       f"OpenColorIO ({off} over [0, 1] inputs)")
+    error, shaper_block, shaper, lattice_block, table = best
+    return Parts(shaper, float(shaper_block["power"]), table, np.array(lattice_block["lo"]),
+                 np.array(lattice_block["hi"]), error, ops, first)
+
+
+def _run_child(command, name: str, used: str, data: bytes):
+    """Run ``ocio_read.py``: (its JSON header, the bytes after it), or LUTError naming the file."""
     try:
-        run = subprocess.run(command, capture_output=True, timeout=READ_TIMEOUT)
+        run = subprocess.run(command, input=data, capture_output=True, timeout=READ_TIMEOUT)
     except subprocess.TimeoutExpired:
         raise LUTError(f"{name}: OpenColorIO did not finish reading it in {READ_TIMEOUT:g} s (a malformed file makes "
                        "some of its parsers loop)") from None
@@ -81,12 +224,8 @@ def _read_in_child(path: str) -> np.ndarray:
         tail = run.stderr.decode("utf-8", "replace").strip().splitlines()[-1:] or [f"exit code {run.returncode}"]
         raise LUTError(f"{name}: OpenColorIO failed on it ({tail[0][:200]})")
     if "error" in result:
-        raise LUTError(f"{name}: OpenColorIO cannot read it: {_short(result['error'], path)}")
-    size = int(result["size"])
-    values = np.frombuffer(body, dtype=np.float32)
-    if values.size != size**3 * 3:
-        raise LUTError(f"{name}: OpenColorIO gave {values.size} values for a {size}³ LUT")
-    return values.reshape(size, size, size, 3).astype(np.float64)
+        raise LUTError(f"{name}: OpenColorIO cannot read it: {_short(result['error'], used)}")
+    return result, body
 
 
 def read(path: str) -> np.ndarray:
@@ -98,16 +237,9 @@ def read(path: str) -> np.ndarray:
     Python (``ocio_read.py``): OpenColorIO's parsers hang on some malformed files.
     """
     name = os.path.basename(path)
-    ext = extension(path)
-    if ext not in LUT_FILE_FORMATS:
-        raise LUTError(f"{name}: not a LUT file OpenColorIO reads here ({', '.join('.' + e for e in LUT_FILE_FORMATS)})")
-    if not os.path.isfile(path):
-        raise LUTError(f"{name}: no file at {path}")
-    if ext == "cube":
-        check_cube(path)  # names the line of a non-finite or out-of-range value, which OCIO lets through
-    else:
-        check_numbers(path)  # the same for NaN, inf and beyond-32-bit numbers in the other text formats
-    table = _read_in_child(path)
+    _check(path)
+    with tempfile.TemporaryDirectory(prefix="urp_lut_") as folder:
+        table = _read_in_child(_readable(path, folder))
     if not np.isfinite(table).all():
         size = table.shape[0]
         bad = np.argwhere(~np.isfinite(table).all(axis=-1))[0]

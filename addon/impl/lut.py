@@ -77,6 +77,20 @@ def _image_from_table(table, name: str, key: str):
     return image
 
 
+def _image_from_shaper(shaper, power: float, name: str, key: str):
+    """A packed float W x 1 image holding a LUT file's 1D part (``ocio.Parts.shaper``), its power stored on it."""
+    rgba = np.ones((1, len(shaper), 4), dtype=np.float32)
+    rgba[0, :, :3] = shaper
+    image = shading.packed_image(name, rgba, colorspace="Non-Color", file_format="OPEN_EXR")
+    image[IMAGE_KEY] = key
+    image[SHAPER_POWER] = float(power)
+    return image
+
+
+SHAPER_POWER = "urp_lut_power"  # on a Shaper image: the spacing of its texels (Shaper Power)
+DOMAIN = "urp_lut_domain"  # on a strip made from a LUT file's parts: Domain Min and Domain Max, six numbers
+
+
 def _cached(key: str):
     return next((im for im in bpy.data.images if im.library is None and im.get(IMAGE_KEY) == key
                  and im.packed_file is not None), None)
@@ -95,13 +109,57 @@ def strip_image(params):
     key = f"file:{_stamp(path)}"
     image = _cached(key)
     if image is None and is_lut_file(path):
-        table = read_table(path)
-        image = _image_from_table(table, f"URP LUT {os.path.splitext(os.path.basename(path))[0]}", key)
+        parts = read_parts(path)
+        image = _image_from_table(parts.table, f"URP LUT {os.path.splitext(os.path.basename(path))[0]}", key)
+        image[DOMAIN] = [*map(float, parts.low), *map(float, parts.high)]
     elif image is None:
         image = _load_strip_image(path)
         image.pack()
         image[IMAGE_KEY] = key
     return image, image.size[1]
+
+
+def read_parts(path: str):
+    """A LUT file's 1D and 3D parts as the compositor group applies them (``ocio.read_parts``), ParamError
+    naming the file for anything unusable."""
+    if not isinstance(path, str) or not os.path.isfile(path):
+        raise ParamError(f"no LUT file at {path!r}" if isinstance(path, str) else f"a LUT file's path, not {path!r}")
+    try:
+        return ocio.read_parts(path)
+    except lut.LUTError as exc:
+        raise ParamError(str(exc)) from None
+
+
+def shaper_image(params):
+    """The Shaper image for the recipe's LUT: a LUT file's 1D part, or the 2 x 1 identity (strips and looks).
+    Called after ``strip_image``, whose reading of the file it reuses (the file's stamp is the key)."""
+    path = params["lut"]
+    if path and is_lut_file(path):
+        key = f"file:{_stamp(path)}:shaper"
+        image = _cached(key)
+        if image is None:
+            parts = read_parts(path)
+            image = _image_from_shaper(parts.shaper, parts.power,
+                                       f"URP LUT {os.path.splitext(os.path.basename(path))[0]} 1D", key)
+        return image
+    return _cached("shaper:identity") or _image_from_shaper(np.array([[0.0] * 3, [1.0] * 3]), 1.0,
+                                                            "URP LUT Identity 1D", "shaper:identity")
+
+
+def _images(params):
+    """Every check on the LUT first (the file read once, both images made from it), then the images."""
+    path = params["lut"]
+    if path and is_lut_file(path) and not (_cached(f"file:{_stamp(path)}") and _cached(f"file:{_stamp(path)}:shaper")):
+        parts = read_parts(path)  # refusals before any image exists
+        key = f"file:{_stamp(path)}"
+        stem = os.path.splitext(os.path.basename(path))[0]
+        for old in (key, key + ":shaper"):
+            if _cached(old) is not None:
+                bpy.data.images.remove(_cached(old))
+        strip = _image_from_table(parts.table, f"URP LUT {stem}", key)
+        strip[DOMAIN] = [*map(float, parts.low), *map(float, parts.high)]
+        _image_from_shaper(parts.shaper, parts.power, f"URP LUT {stem} 1D", key + ":shaper")
+    return {"Lookup Texture": strip_image(params)[0], "Shaper": shaper_image(params)}
 
 
 STRIP_EXTENSIONS = (".png", ".exr")  # strips Export LUT writes (8-bit like Unity's NeutralLUT.png, or float)
@@ -180,6 +238,12 @@ def _finish(scene, node, params):
     values."""
     image = node.inputs["Lookup Texture"].links[0].from_node.image
     size = node.inputs["LUT Size"].default_value = image.size[1]
+    shaper = node.inputs["Shaper"].links[0].from_node.image
+    node.inputs["Shaper Size"].default_value = shaper.size[0]
+    node.inputs["Shaper Power"].default_value = float(shaper.get(SHAPER_POWER, 1.0))
+    domain = [float(v) for v in image.get(DOMAIN, (0.0, 0.0, 0.0, 1.0, 1.0, 1.0))]
+    node.inputs["Domain Min"].default_value = domain[:3]
+    node.inputs["Domain Max"].default_value = domain[3:]
     note = f": {image.name} ({size} blocks), contribution {params['contribution']:.3g}"
     if scene.view_settings.view_transform != VIEW_TRANSFORM:
         note += (f"; view transform {scene.view_settings.view_transform} -> {VIEW_TRANSFORM} (the LUT grades "
@@ -195,6 +259,7 @@ def _demo(scene, params):
 
 
 HOOKS = {
-    LUT_GRADING.id: kinds.compositor_stage(LUT_GRADING, STAGE, images=lambda p: {"Lookup Texture": strip_image(p)[0]},
-                                           needs=("LUT Size",), finish=_finish, build_demo=_demo),
+    LUT_GRADING.id: kinds.compositor_stage(LUT_GRADING, STAGE, images=_images,
+                                           needs=("LUT Size", "Shaper Size", "Shaper Power", "Domain Min",
+                                                  "Domain Max"), finish=_finish, build_demo=_demo),
 }

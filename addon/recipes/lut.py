@@ -33,7 +33,8 @@ LUT_GRADING = register_recipe(
         impl="lut",
         tools="lut_tools",
         specs=(specs.color_lookup,),
-        skip=("Image", "Lookup Texture", "LUT Size"),
+        skip=("Image", "Lookup Texture", "LUT Size", "Shaper", "Shaper Size", "Shaper Power", "Domain Min",
+              "Domain Max"),
         extra_params=(
             Param("lut", "LUT", "PATH", "", extensions=(*IMAGE_EXTENSIONS, *LUT_FILE_EXTENSIONS),
                   description="A LUT strip image (1024 x 32 or 256 x 16, Unity's layout) or a LUT file "
