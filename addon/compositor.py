@@ -19,8 +19,10 @@ STAGE_KEY = "urp_stage"
 # Helper nodes a recipe's group node reads from (an Image node with a LUT strip): "recipe id:group input".
 HELPER_KEY = "urp_helper"
 
-# URP's post-processing order: ambient occlusion first, then outlines, masks, colour grading last.
-STAGES = {"ambient_occlusion": 100, "outline": 200, "stencil": 300, "color_grading": 400}
+# URP's post-processing order: ambient occlusion first, then outlines, masks, colour grading last. Refraction's
+# screen-space method is no post-process: URP draws it with the transparent objects, after the opaque ones (and
+# their ambient occlusion) and before post-processing.
+STAGES = {"ambient_occlusion": 100, "refraction": 150, "outline": 200, "stencil": 300, "color_grading": 400}
 
 _SPACING = 260.0
 
