@@ -421,6 +421,10 @@ LUT_KINDS = {
     "resolve.cube": 'TITLE "Resolve shaper"\nLUT_1D_SIZE 64\nLUT_1D_INPUT_RANGE 0 1\nLUT_3D_SIZE 9\n'
                     'LUT_3D_INPUT_RANGE 0 1\n' + "".join(f"{v:.7f} {v:.7f} {v:.7f}\n" for v in _SHAPER)
                     + _rows(_mixing_table(9)),
+    # Resolve's layout with one table: a 1D curve on an input range, a 3D table on one
+    "resolve_1d.cube": 'TITLE "Resolve 1D"\nLUT_1D_SIZE 32\nLUT_1D_INPUT_RANGE 0 1\n'
+                       + "".join(f"{v:.7f} {v ** 1.2:.7f} {v ** 0.8:.7f}\n" for v in np.linspace(0, 1, 32)),
+    "resolve_3d.cube": 'TITLE "Resolve 3D"\nLUT_3D_SIZE 9\nLUT_3D_INPUT_RANGE 0 1\n' + _rows(_mixing_table(9)),
     "domain.cube": 'LUT_3D_SIZE 8\nDOMAIN_MIN -0.25 -0.25 -0.25\nDOMAIN_MAX 1.5 1.5 1.5\n'
                    + _rows(_mixing_table(8, -0.25, 1.5)),
     "half_identity.clf": _half_clf(lambda x: x),
@@ -457,7 +461,7 @@ def test_each_lut_file_kind_grades_as_opencolorio_applies_it(fresh, applying, re
     path.write_text(LUT_KINDS[name])
     parts = recipe_module.read_parts(str(path))
     display = _test_image()
-    if name != "resolve.cube":  # OpenColorIO's Resolve reader refuses the TITLE Resolve writes
+    if not name.startswith("resolve"):  # OpenColorIO's Resolve reader refuses the TITLE Resolve writes
         expected = _ocio_apply(ociomod, path, display)
         assert np.abs(parts.apply(display) - expected).max() <= 1 / 1023
     else:

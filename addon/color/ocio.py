@@ -87,14 +87,17 @@ TOLERANCE = 1.0 / 1023  # a file's parts agree with OpenColorIO applying it with
 
 def _readable(path: str, folder: str) -> str:
     """``path``, or a copy in ``folder`` (same name) without its TITLE lines where it is a Resolve-style .cube
-    (a 1D shaper and a 3D table): OpenColorIO's Resolve reader refuses TITLE, which Resolve writes (its Iridas
-    reader, for the other .cube files, reads it)."""
+    (a 1D shaper and a 3D table, or a LUT_1D_INPUT_RANGE / LUT_3D_INPUT_RANGE line, which only Resolve's layout
+    has): OpenColorIO's Resolve reader refuses TITLE, which Resolve writes (its Iridas reader, for the other .cube
+    files, reads it)."""
     if extension(path) != "cube":
         return path
     with open(path, "rb") as fh:
         lines = fh.read().splitlines(keepends=True)
     words = [line.split(None, 1)[0].upper() if line.split() else b"" for line in lines]
-    if not {b"TITLE", b"LUT_1D_SIZE", b"LUT_3D_SIZE"} <= set(w.lstrip(b"\xef\xbb\xbf") for w in words):
+    found = set(w.lstrip(b"\xef\xbb\xbf") for w in words)
+    resolve = {b"LUT_1D_SIZE", b"LUT_3D_SIZE"} <= found or found & {b"LUT_1D_INPUT_RANGE", b"LUT_3D_INPUT_RANGE"}
+    if b"TITLE" not in found or not resolve:
         return path
     copy = os.path.join(folder, os.path.basename(path))
     with open(copy, "wb") as fh:
