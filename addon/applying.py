@@ -142,6 +142,19 @@ def render_layers(scene) -> list:
     return [layer for layer in scene.view_layers if layer.use]
 
 
+def copy_layer_visibility(source, target) -> None:
+    """Exclude, holdout and indirect only of view layer ``source``'s collections onto ``target``'s (a view layer a
+    recipe adds shows what the user's shows)."""
+    pairs = [(source.layer_collection, target.layer_collection)]
+    while pairs:
+        a, b = pairs.pop()
+        for ca in a.children:
+            cb = b.children.get(ca.name)
+            if cb is not None:
+                cb.exclude, cb.holdout, cb.indirect_only = ca.exclude, ca.holdout, ca.indirect_only
+                pairs.append((ca, cb))
+
+
 def apply_recipe(recipe, scene, objects, params) -> str:
     """Apply ``recipe`` with checked ``params`` (from ``recipe.resolve``): every check, then the change, all or
     nothing. Object recipes take the meshes among ``objects``; scene recipes ignore them, except one that goes on

@@ -244,6 +244,17 @@ def load_image(path: str, colorspace: str | None = None, check_existing: bool = 
     return image
 
 
+def normal_map_pixels(du, dv):
+    """A tangent-space normal map's pixels, (H, W, 4) in 0..1, from a height field's slopes ``du``, ``dv`` (H x W,
+    rows along v), scaled so the steepest slope is 1 (45 degrees): the add-on's generated normal maps."""
+    scale = 1.0 / np.hypot(du, dv).max()
+    n = np.stack([-du * scale, -dv * scale, np.ones_like(du)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    rgba = np.ones((*du.shape, 4), dtype=np.float32)
+    rgba[..., :3] = n * 0.5 + 0.5
+    return rgba
+
+
 TEXTURE_MIN_SIZE = 2  # pixels each way
 
 

@@ -21,6 +21,20 @@ NORMAL_STRENGTH_TOOLTIP = ("How much the normal map bends the refraction (Unity:
                            "Map node's Strength. Screen: the map's x, y times it, added to the UV offset")
 
 
+def _inputs() -> list:
+    """The inputs of both methods' groups, with the same defaults (the recipe's parameters come from them)."""
+    return [
+        Socket("IOR", "FLOAT", default=1.36, min=1.0, max=6.0, description=IOR_TOOLTIP),
+        Socket("Normal Map", "COLOR", default=(0.5, 0.5, 1.0, 1.0),
+               description="Tangent-space normal map; flat (0.5, 0.5, 1) when nothing is connected"),
+        Socket("Normal Strength", "FLOAT", default=0.073, min=0.0, max=1.0, subtype="FACTOR",
+               description=NORMAL_STRENGTH_TOOLTIP),
+        Socket("Color", "COLOR", default=(0.2, 0.6, 0.9, 1.0), description="Tint (Unity: Color)"),
+        Socket("Opacity", "FLOAT", default=0.0, min=0.0, max=1.0, subtype="FACTOR",
+               description="0: only the refracted scene; 1: only Color (Unity: Opacity)"),
+    ]
+
+
 def refraction() -> GroupSpec:
     """Refraction of what lies behind, bent by IOR and the surface normal (perturbed by a normal map at Normal
     Strength), then lerped to Color by Opacity: the chapter's lerp(Scene Color(refracted UV), Color, Opacity).
@@ -32,14 +46,7 @@ def refraction() -> GroupSpec:
         version=2,
         description="Refraction with a normal map and a tint (the e-book's screen space refraction graph)",
         inputs=[
-            Socket("IOR", "FLOAT", default=1.36, min=1.0, max=6.0, description=IOR_TOOLTIP),
-            Socket("Normal Map", "COLOR", default=(0.5, 0.5, 1.0, 1.0),
-                   description="Tangent-space normal map; flat (0.5, 0.5, 1) when nothing is connected"),
-            Socket("Normal Strength", "FLOAT", default=0.073, min=0.0, max=1.0, subtype="FACTOR",
-                   description=NORMAL_STRENGTH_TOOLTIP),
-            Socket("Color", "COLOR", default=(0.2, 0.6, 0.9, 1.0), description="Tint (Unity: Color)"),
-            Socket("Opacity", "FLOAT", default=0.0, min=0.0, max=1.0, subtype="FACTOR",
-                   description="0: only the refracted scene; 1: only Color (Unity: Opacity)"),
+            *_inputs(),
             Socket("Smoothness", "FLOAT", default=1.0, min=0.0, max=1.0, subtype="FACTOR",
                    description="1: sharp refraction; lower blurs it (Unity: Smoothness, roughness = 1 - it). "
                    "Method Traced only"),
@@ -95,14 +102,7 @@ def screen_refraction() -> GroupSpec:
         description="The e-book's screen-space refraction: the refracted screen UV into the URP Refraction AOV, for "
         "the compositor group URP Refraction Scene Color",
         inputs=[
-            Socket("IOR", "FLOAT", default=1.36, min=1.0, max=6.0, description=IOR_TOOLTIP),
-            Socket("Normal Map", "COLOR", default=(0.5, 0.5, 1.0, 1.0),
-                   description="Tangent-space normal map; flat (0.5, 0.5, 1) when nothing is connected"),
-            Socket("Normal Strength", "FLOAT", default=0.073, min=0.0, max=1.0, subtype="FACTOR",
-                   description=NORMAL_STRENGTH_TOOLTIP),
-            Socket("Color", "COLOR", default=(0.2, 0.6, 0.9, 1.0), description="Tint (Unity: Color)"),
-            Socket("Opacity", "FLOAT", default=0.0, min=0.0, max=1.0, subtype="FACTOR",
-                   description="0: only the refracted scene; 1: only Color (Unity: Opacity)"),
+            *_inputs(),
         ],
         outputs=[Socket("Shader", "SHADER")],
         frames=frames,

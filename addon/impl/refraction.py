@@ -45,12 +45,7 @@ def ripples(size: int = RIPPLES_SIZE, seed: int = 5) -> np.ndarray:
     spectrum[0, 0] = 0.0
     du = np.real(np.fft.ifft2(spectrum * 2j * np.pi * fu))
     dv = np.real(np.fft.ifft2(spectrum * 2j * np.pi * fv))
-    scale = 1.0 / np.hypot(du, dv).max()
-    n = np.stack([-du * scale, -dv * scale, np.ones_like(du)], axis=-1)
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    rgba = np.ones((size, size, 4), dtype=np.float32)
-    rgba[..., :3] = n * 0.5 + 0.5
-    return rgba
+    return shading.normal_map_pixels(du, dv)
 
 
 def _ripples_image():
@@ -197,18 +192,6 @@ def _check_screen(scene, objects):
     return main
 
 
-def _copy_visibility(source, target):
-    """Exclude, holdout and indirect only of ``source``'s collections onto ``target``'s."""
-    pairs = [(source.layer_collection, target.layer_collection)]
-    while pairs:
-        a, b = pairs.pop()
-        for ca in a.children:
-            cb = b.children.get(ca.name)
-            if cb is not None:
-                cb.exclude, cb.holdout, cb.indirect_only = ca.exclude, ca.holdout, ca.indirect_only
-                pairs.append((ca, cb))
-
-
 def _screen_scene(scene, main, post) -> str:
     """The AOV on ``main``, the Scene Color view layer and the compositor stage (each made once)."""
     if main.aovs.get(specs.AOV_NAME) is None:
@@ -218,7 +201,7 @@ def _screen_scene(scene, main, post) -> str:
     layer = _recipe_layer(scene) or scene.view_layers.new(SCENE_COLOR_LAYER)
     ownership.mark(layer, REFRACTION.id, **{ROLE_KEY: SCENE_COLOR_LAYER})
     layer[specs.SCENE_COLOR_PROPERTY] = 1.0  # read by the materials' Attribute node (type View Layer)
-    _copy_visibility(main, layer)
+    applying.copy_layer_visibility(main, layer)
     layer.use = True
     layer.samples = main.samples
     had_tree = compat.compositor_tree(scene) is not None

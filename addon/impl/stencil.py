@@ -52,25 +52,12 @@ def _layer_collection(layer, collection):
     return None
 
 
-def _copy_visibility(source, target):
-    """Copy exclude/holdout/indirect-only from one view layer's collection tree onto another's."""
-    pairs = [(source.layer_collection, target.layer_collection)]
-    while pairs:
-        a, b = pairs.pop()
-        for ca in a.children:
-            cb = b.children.get(ca.name)
-            if cb is None:
-                continue
-            cb.exclude, cb.holdout, cb.indirect_only = ca.exclude, ca.holdout, ca.indirect_only
-            pairs.append((ca, cb))
-
-
 def _view_layer(scene, role, like):
     """The recipe's view layer ``role`` (made when missing, named for it: Blender numbers the name where a layer of
     the user's has it), marked, its visibility copied from ``like``."""
     layer = _recipe_layers(scene).get(role) or scene.view_layers.new(role)
     ownership.mark(layer, STENCIL_XRAY.id, **{ROLE_KEY: role})
-    _copy_visibility(like, layer)
+    applying.copy_layer_visibility(like, layer)
     layer.use = True
     return layer
 

@@ -29,12 +29,7 @@ def normal_map(size: int = NORMAL_MAP_SIZE, seed: int = NORMAL_MAP_SEED):
     theta = 2 * np.pi * (u[..., None] * k[:, 0] + v[..., None] * k[:, 1]) + phase
     slope = np.cos(theta) * amp * 2 * np.pi
     du, dv = (slope * k[:, 0]).sum(-1), (slope * k[:, 1]).sum(-1)
-    scale = 1.0 / np.sqrt(du ** 2 + dv ** 2).max()
-    n = np.stack([-du * scale, -dv * scale, np.ones_like(du)], axis=-1)
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
-    rgba = np.ones((size, size, 4), dtype=np.float32)
-    rgba[..., :3] = n * 0.5 + 0.5
-    return rgba
+    return shading.normal_map_pixels(du, dv)
 
 
 def _normal_image(params):
