@@ -418,3 +418,20 @@ def named_uv_map(mesh) -> str | None:
     if active is not None and active.name in names:
         return active.name
     return names[0] if names else None
+
+
+# ------------------------------------------------------------------------------------------ colour management
+
+# View transforms that map scene-linear highlights above 1 into the display range, by their names in Blender's
+# OpenColorIO config (datafiles/colormanagement/config.ocio of each wheel): AgX and Filmic on 4.5, 5.2 and 5.3
+# (AgX since 4.0, release notes 4.0 > Color Management), Khronos PBR Neutral on all three (since 4.2), ACES 1.3
+# and ACES 2.0 on 5.2 and 5.3 only (added in 5.0, release notes 5.0 > Color Management; not in 4.5's config). The
+# LUT recipe's HDR grading mode keeps the scene's view transform where it is one of these and gives the scene
+# HDR_VIEW_TRANSFORM (on every version) otherwise; a name a version lacks is never the scene's.
+HIGHLIGHT_VIEW_TRANSFORMS = ("AgX", "Filmic", "ACES 1.3", "ACES 2.0", "Khronos PBR Neutral")
+HDR_VIEW_TRANSFORM = "AgX"
+# ACEScc as a colour space of Blender's config: "ACEScc" (and "ACEScct") on 5.2 and 5.3 (added in 5.0 with the ACES
+# views), none on 4.5, whose config has ACEScg (AP1 linear) only. The LUT recipe's HDR mode encodes ACEScc in nodes
+# on every version (node_groups/lut.py, from ACEScg); tests/test_lut_hdr.py checks it against this colour space
+# through OpenColorIO where the config has it.
+ACESCC_COLOR_SPACE = "ACEScc" if VERSION >= (5, 0, 0) else None

@@ -45,6 +45,29 @@ LUT_WRITE_FORMATS = {
     "itx": "iridas_itx",
 }
 
+# Grading modes (Unity: Color Grading > Grading Mode). LDR: the LUT grades display values (scene linear through
+# sRGB, the Standard view transform). HDR: the LUT grades ACEScc values of the scene-linear image, before a view
+# transform that maps highlights, so values above 1 keep their grade (Unity's HDR grading grades in a log space;
+# HDRP's Color Lookup reads ACEScc LUTs).
+GRADING_MODES = {
+    "LDR": ("Low Dynamic Range", "The LUT grades display values (Standard view transform): values above 1 clip"),
+    "HDR": ("High Dynamic Range", "The LUT grades the scene-linear image encoded as ACEScc, before a view "
+            "transform that maps highlights (AgX): values above 1 keep their grade"),
+}
+# ACEScc, Academy S-2014-003 ("ACEScc: A Logarithmic Encoding of ACES Data for use within Color Grading Systems",
+# sections 4.4 and 4.5), on AP1 (ACEScg) linear values:
+#   lin <= 0:          (log2(2^-16) + 9.72) / 17.52
+#   lin < 2^-15:       (log2(2^-16 + lin / 2) + 9.72) / 17.52
+#   otherwise:         (log2(lin) + 9.72) / 17.52
+# and back: cc < (9.72 - 15) / 17.52: (2^(cc 17.52 - 9.72) - 2^-16) 2; cc < (log2(65504) + 9.72) / 17.52:
+# 2^(cc 17.52 - 9.72); above: 65504. ACEScc [0, 1] is scene linear 2^-9.72 (0.0012) to 2^7.8 (223).
+ACESCC_OFFSET = 9.72
+ACESCC_SCALE = 17.52
+ACESCC_TOE = 2.0**-15  # below it the encoding's linear toe (2^-16 + lin / 2)
+ACESCC_HALF_MAX = 65504.0  # the largest half float: the decoding's ceiling
+# The colour space holding ACEScc's primaries (AP1) in Blender's OpenColorIO config (4.5 and later).
+ACESCC_LINEAR_SPACE = "ACEScg"
+
 # Example looks made in code (the e-book grades a screen grab in Photoshop; these stand in for that step).
 LOOKS = {
     "NIGHT": ("Night", "Day for night: darker, desaturated and shifted towards blue"),

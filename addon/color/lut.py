@@ -20,6 +20,7 @@ import re
 import numpy as np
 
 from . import CUBE_1D_SIZE_RANGE, CUBE_SIZE_RANGE, DEFAULT_SIZE, LOOKS, STRIP_SIZES  # noqa: F401  (constants without numpy)
+from . import ACESCC_HALF_MAX, ACESCC_OFFSET, ACESCC_SCALE, ACESCC_TOE, GRADING_MODES
 
 # Rec. 709 luma weights, applied to display values as a paint program's gradient map does.
 _LUMA = np.array([0.2126, 0.7152, 0.0722])
@@ -57,8 +58,70 @@ def grade(rgb: np.ndarray, look: str) -> np.ndarray:
     raise LUTError(f"unknown look {look!r}; looks: {', '.join(LOOKS)}")
 
 
-def look_table(look: str, size: int = DEFAULT_SIZE) -> np.ndarray:
+def look_table(look: str, size: int = DEFAULT_SIZE, mode: str = "LDR") -> np.ndarray:
+    """The example ``look`` as a table: of display values (``mode`` LDR, ``grade``) or of ACEScc values (HDR,
+    ``grade_hdr``)."""
+    if mode == "HDR":
+        return grade_hdr(neutral(size), look)
+    if mode != "LDR":
+        raise LUTError(f"unknown grading mode {mode!r}; modes: {', '.join(GRADING_MODES)}")
     return grade(neutral(size), look)
+
+
+# ----------------------------------------------------------------------------------------- ACEScc (HDR mode)
+
+# AP1 (ACEScg) luminance weights: the Y row of AP1 to XYZ, Academy TB-2014-004.
+_LUMA_AP1 = np.array([0.2722287168, 0.6740817658, 0.0536895174])
+
+
+def acescc_encode(linear) -> np.ndarray:
+    """AP1 linear -> ACEScc (S-2014-003; the formula in ``addon/color/__init__.py``), as the compositor group
+    computes it: max(x, 2^-16 + x / 2) is the toe below 2^-15 and x above, x = max(lin, 0)."""
+    x = np.maximum(np.asarray(linear, dtype=np.float64), 0.0)
+    knee = np.maximum(x, ACESCC_TOE / 2 + x / 2)
+    return (np.log2(knee) + ACESCC_OFFSET) / ACESCC_SCALE
+
+
+def acescc_decode(cc) -> np.ndarray:
+    """ACEScc -> AP1 linear (S-2014-003): min(e, 2 e - 2^-15) with e = 2^(cc 17.52 - 9.72), at most 65504."""
+    e = np.exp2(np.asarray(cc, dtype=np.float64) * ACESCC_SCALE - ACESCC_OFFSET)
+    return np.minimum(np.minimum(e, 2.0 * e - ACESCC_TOE), ACESCC_HALF_MAX)
+
+
+# The LDR Night look's white, display (0.19, 0.33, 0.64), is Rec.709 linear (0.03, 0.09, 0.39): on AP1, about these.
+_NIGHT_GAINS = np.array([0.067, 0.089, 0.349])
+ACESCC_GREY = float(acescc_encode(0.18))  # 18 % grey in ACEScc (0.4136): the pivot of the HDR looks' contrast
+
+
+def grade_hdr(cc: np.ndarray, look: str) -> np.ndarray:
+    """Apply an example look to ACEScc values (any shape ending in 3), giving ACEScc values: the looks of
+    ``grade`` made for HDR grading, in log space and without a clip, so highlights keep their order (two values
+    above 1 stay distinct). Night: half the saturation (in linear), a contrast of 1.2 about 18 % grey (the LDR
+    look's gamma 1.2) and the LDR look's tint as gains on AP1, _NIGHT_GAINS (darker and blue);
+    High-Contrast B&W: the AP1 luminance with a contrast of 1.6 about 18 % grey; Neutral: the identity."""
+    cc = np.asarray(cc, dtype=np.float64)
+    if look == "NEUTRAL":
+        return cc.copy()
+    linear = acescc_decode(cc)
+    luma = linear @ _LUMA_AP1
+    if look == "BLACK_WHITE":
+        y = acescc_encode(luma)
+        return np.repeat((ACESCC_GREY + 1.6 * (y - ACESCC_GREY))[..., None], 3, axis=-1)
+    if look == "NIGHT":
+        desaturated = acescc_encode(luma[..., None] + 0.5 * (linear - luma[..., None]))
+        tint = np.log2(_NIGHT_GAINS) / ACESCC_SCALE
+        return ACESCC_GREY + 1.2 * (desaturated - ACESCC_GREY) + tint
+    raise LUTError(f"unknown look {look!r}; looks: {', '.join(LOOKS)}")
+
+
+def apply_hdr(table: np.ndarray, cc: np.ndarray, contribution: float = 1.0) -> np.ndarray:
+    """The HDR lookup as the compositor group makes it, on ACEScc values: trilinear in ``table`` over ACEScc [0,
+    1] (clamped there), plus how far the input lies beyond [0, 1] (so past the LUT's edges the grade goes on with
+    the edge's offset: an identity LUT changes no value, however dark or bright), lerped by ``contribution``."""
+    cc = np.asarray(cc, dtype=np.float64)
+    inside = np.clip(cc, 0.0, 1.0)
+    graded = apply_trilinear(table, inside) + (cc - inside)
+    return cc + contribution * (graded - cc)
 
 
 # --------------------------------------------------------------------------------------------------- strips

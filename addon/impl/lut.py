@@ -7,6 +7,7 @@ import os
 import bpy
 import numpy as np
 
+from ... import compat
 from ..color import LUT_FILE_FORMATS, LUT_WRITE_FORMATS, lut, ocio
 from .. import applying, imagecheck, kinds, outputs, paths, shading, stage
 from ..recipes.lut import IMAGE_KEY, LUT_GRADING, STAGE, VIEW_TRANSFORM
@@ -101,10 +102,11 @@ def strip_image(params):
     first: a file that is not a usable LUT raises RecipeError and leaves no image behind."""
     path = params["lut"]
     if not path:
-        look = params["look"]
-        key = f"look:{look}:{lut.DEFAULT_SIZE}"
-        image = _cached(key) or _image_from_table(lut.look_table(look, lut.DEFAULT_SIZE),
-                                                  f"URP LUT {lut.LOOKS[look][0]}", key)
+        look, mode = params["look"], params["grading_mode"]
+        # An HDR look is its own table (of ACEScc values, addon/color/lut.py grade_hdr), cached under its own key.
+        key = f"look:{look}:{lut.DEFAULT_SIZE}" + (":HDR" if mode == "HDR" else "")
+        name = f"URP LUT {lut.LOOKS[look][0]}" + (" HDR" if mode == "HDR" else "")
+        image = _cached(key) or _image_from_table(lut.look_table(look, lut.DEFAULT_SIZE, mode), name, key)
         return image, lut.DEFAULT_SIZE
     key = f"file:{_stamp(path)}"
     image = _cached(key)
@@ -200,9 +202,17 @@ def _save_strip(path: str, table, target: str) -> None:
         bpy.data.images.remove(image)
 
 
-def export_lut(path: str, table, what: str = "Export LUT") -> str:
+# The title (a .cube's comment, a .csp's metadata, a .clf's or .ctf's Description) naming what a LUT file maps.
+TITLES = {"LDR": "URP Cookbook LUT",
+          "HDR": "URP Cookbook HDR LUT: ACEScc in, ACEScc out (ACEScc: Academy S-2014-003, AP1 primaries; "
+                 "input 0-1 is scene linear 0.0012-223)"}
+
+
+def export_lut(path: str, table, what: str = "Export LUT", mode: str = "LDR") -> str:
     """Write ``table`` as a strip image (.png: 8-bit like Unity's NeutralLUT.png; .exr: float) or a LUT file that
-    OpenColorIO bakes (.cube, .3dl, .csp, ...: ``LUT_WRITE_FORMATS``); returns the path written.
+    OpenColorIO bakes (.cube, .3dl, .csp, ...: ``LUT_WRITE_FORMATS``); returns the path written. ``mode`` HDR: the
+    table maps ACEScc to ACEScc (the recipe's HDR grading mode reads it so), which the file's title says where the
+    format has one (``TITLES``); a .png, 8-bit, cannot hold the values beyond [0, 1] such a table may have.
 
     Everything is checked before anything is written (the path: ``export_target``; the table's shape and values);
     the file is written beside the target, read back and moved in when whole (``paths.write``), so a failed
@@ -216,9 +226,16 @@ def export_lut(path: str, table, what: str = "Export LUT") -> str:
         raise RecipeError(f"{what}: a 3D LUT table has shape (N, N, N, 3), not {table.shape}")
     if not np.isfinite(table).all():
         raise RecipeError(f"{what}: the LUT holds values that are not finite numbers")
+    if mode not in TITLES:
+        raise RecipeError(f"{what}: grading mode {mode!r} is not one of {', '.join(TITLES)}")
     name = os.path.basename(path)
+    if mode == "HDR" and ocio.extension(path) == "png" and (table.min() < 0.0 or table.max() > 1.0):
+        raise RecipeError(f"{name}: the HDR LUT's ACEScc values reach {table.min():.3g} to "
+                          f"{table.max():.3g}, which an 8-bit .png clips to [0, 1]: write a .exr strip or a LUT "
+                          "file (.cube)")
     try:
-        text = ocio.bake(table, ocio.extension(path)) if ocio.extension(path) in LUT_WRITE_FORMATS else None
+        text = (ocio.bake(table, ocio.extension(path), TITLES[mode]) if ocio.extension(path) in LUT_WRITE_FORMATS
+                else None)
     except lut.LUTError as exc:
         raise RecipeError(f"{name}: {exc}") from None
     try:
@@ -234,8 +251,10 @@ def export_lut(path: str, table, what: str = "Export LUT") -> str:
 
 
 def _finish(scene, node, params):
-    """The LUT's size from the strip the node reads (N blocks of N x N), and Standard view: the LUT grades display
-    values."""
+    """The LUT's size from the strip the node reads (N blocks of N x N), and the view transform of the grading
+    mode: LDR, Standard (the LUT grades display values); HDR, the scene's own where it maps highlights (AgX,
+    Filmic, ACES...: compat.HIGHLIGHT_VIEW_TRANSFORMS), else AgX (the LUT grades ACEScc values of the scene-linear
+    image, and the view transform maps what it gives to the display)."""
     image = node.inputs["Lookup Texture"].links[0].from_node.image
     size = node.inputs["LUT Size"].default_value = image.size[1]
     shaper = node.inputs["Shaper"].links[0].from_node.image
@@ -244,10 +263,19 @@ def _finish(scene, node, params):
     domain = [float(v) for v in image.get(DOMAIN, (0.0, 0.0, 0.0, 1.0, 1.0, 1.0))]
     node.inputs["Domain Min"].default_value = domain[:3]
     node.inputs["Domain Max"].default_value = domain[3:]
+    hdr = params["grading_mode"] == "HDR"
+    node.inputs["HDR"].default_value = 1.0 if hdr else 0.0
     note = f": {image.name} ({size} blocks), contribution {params['contribution']:.3g}"
-    if scene.view_settings.view_transform != VIEW_TRANSFORM:
-        note += (f"; view transform {scene.view_settings.view_transform} -> {VIEW_TRANSFORM} (the LUT grades "
-                 "display values)")
+    current = scene.view_settings.view_transform
+    if hdr:
+        note += ", HDR (ACEScc)"
+        if current not in compat.HIGHLIGHT_VIEW_TRANSFORMS:
+            note += (f"; view transform {current} -> {compat.HDR_VIEW_TRANSFORM} (HDR grading keeps highlights "
+                     "above 1 for a view transform that maps them)")
+            scene.view_settings.view_transform = compat.HDR_VIEW_TRANSFORM
+            scene.view_settings.look = "None"
+    elif current != VIEW_TRANSFORM:
+        note += f"; view transform {current} -> {VIEW_TRANSFORM} (the LUT grades display values)"
         scene.view_settings.view_transform = VIEW_TRANSFORM
         scene.view_settings.look = "None"
     return note
@@ -261,5 +289,5 @@ def _demo(scene, params):
 HOOKS = {
     LUT_GRADING.id: kinds.compositor_stage(LUT_GRADING, STAGE, images=_images,
                                            needs=("LUT Size", "Shaper Size", "Shaper Power", "Domain Min",
-                                                  "Domain Max"), finish=_finish, build_demo=_demo),
+                                                  "Domain Max", "HDR"), finish=_finish, build_demo=_demo),
 }

@@ -14,7 +14,7 @@ from ..base import RecipeError, Tools
 class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
     """Write a LUT strip to grade in Krita or Photoshop (Unity's layout), or a LUT file (.cube for DaVinci Resolve,
     .3dl, .csp, .clf...). With a source file, convert it: a graded strip to a LUT file, a LUT file to a strip, or
-    one LUT format to another"""
+    one LUT format to another. Grading Mode HDR writes the look as the HDR mode grades: a function of ACEScc input"""
 
     bl_idname = "urp.export_lut"
     bl_label = "Export LUT"
@@ -30,6 +30,11 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
     size: bpy.props.EnumProperty(
         name="LUT Size", items=[(str(n), f"{n} ({n * n} x {n})", f"{n} blocks of {n} x {n}") for n in color.STRIP_SIZES],
         default=str(color.DEFAULT_SIZE), description="Blocks in the strip (URP Asset > Post-processing > LUT size)")
+    grading_mode: bpy.props.EnumProperty(
+        name="Grading Mode", items=[(k, v[0], v[1]) for k, v in color.GRADING_MODES.items()], default="LDR",
+        description="LDR: a LUT of display values; HDR: a LUT of ACEScc values (ACEScc in, ACEScc out), as LUT "
+        "Color Grading's HDR mode reads it, named so in the file's title (write .exr or a LUT file: its values "
+        "may lie beyond [0, 1])")
     source: bpy.props.StringProperty(
         name="Source", subtype="FILE_PATH", default="",
         description="Optional LUT to convert (a strip image or a LUT file OpenColorIO reads); empty writes Look")
@@ -63,9 +68,9 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
                                       f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a LUT file "
                                       "(.cube) instead")
         else:
-            table = implementation.lut.look_table(self.look, int(self.size))
-        implementation.export_lut(path, table, self.bl_label)
-        return f"{path} ({table.shape[0]}³ LUT)"
+            table = implementation.lut.look_table(self.look, int(self.size), self.grading_mode)
+        implementation.export_lut(path, table, self.bl_label, self.grading_mode)
+        return f"{path} ({table.shape[0]}³ {'ACEScc ' if self.grading_mode == 'HDR' else ''}LUT)"
 
 
 TOOLS = Tools(operators=(URP_OT_export_lut,))

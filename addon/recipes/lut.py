@@ -15,7 +15,8 @@ from ..registry import Param, Recipe, register_recipe
 
 CHAPTER = "LUT for color grading"
 STAGE = "color_grading"
-# The grade is applied to display values: Standard is the view transform that leaves them as they are.
+# LDR grades display values: Standard is the view transform that leaves them as they are. HDR grades ACEScc values
+# of the scene-linear image before a view transform that maps highlights (compat.HIGHLIGHT_VIEW_TRANSFORMS).
 VIEW_TRANSFORM = "Standard"
 LUT_FILE_EXTENSIONS = tuple("." + ext for ext in color.LUT_FILE_FORMATS)
 IMAGE_KEY = "urp_lut"  # on images the recipe made or loaded: what they hold (look, or LUT or strip file + stamp)
@@ -29,18 +30,23 @@ LUT_GRADING = register_recipe(
         "trilinear, mixed by Contribution (Unity: Volume > Color Lookup with a graded NeutralLUT.png)",
         ("eevee", "cycles"),
         technique=("Compositor group URP Color Lookup: a Unity strip or any LUT file "
-                   "OpenColorIO reads, trilinear on display values"),
+                   "OpenColorIO reads, trilinear on display or ACEScc"),
         impl="lut",
         tools="lut_tools",
         specs=(specs.color_lookup,),
         skip=("Image", "Lookup Texture", "LUT Size", "Shaper", "Shaper Size", "Shaper Power", "Domain Min",
-              "Domain Max"),
+              "Domain Max", "HDR"),
         extra_params=(
             Param("lut", "LUT", "PATH", "", extensions=(*IMAGE_EXTENSIONS, *LUT_FILE_EXTENSIONS),
                   description="A LUT strip image (1024 x 32 or 256 x 16, Unity's layout) or a LUT file "
                   "(.cube, .3dl, .csp, .spi3d, .clf and the other formats OpenColorIO reads); empty uses Look"),
             Param("look", "Look", "ENUM", "NIGHT", choices=tuple((k, v[0], v[1]) for k, v in color.LOOKS.items()),
                   description="Example LUT made by the add-on, used when no LUT file is given"),
+            Param("grading_mode", "Grading Mode", "ENUM", "LDR",
+                  choices=tuple((k, v[0], v[1]) for k, v in color.GRADING_MODES.items()),
+                  description="LDR: the LUT grades display values (Standard view transform); HDR: it grades "
+                  "the scene-linear image encoded as ACEScc, before a view transform that maps highlights (AgX), "
+                  "and a LUT file or strip is read as an ACEScc LUT (Unity: Color Grading > Grading Mode)"),
         ),
         target="SCENE",
     )
