@@ -1,7 +1,11 @@
-"""Compositor group of the stencil recipe: the render without the see-through objects shown where the mask is."""
+"""Compositor groups of the stencil recipe: the render without the see-through objects shown where the mask is (the
+lens), and chosen objects drawn in a flat colour where other geometry hides them (the silhouette)."""
 
 from .compositing import mix
-from .spec import GroupSpec, Socket, math_node
+from .spec import GroupSpec, Node, Socket, math_node
+
+# The widest outline the silhouette draws, in pixels.
+OUTLINE_MAX = 64
 
 
 def stencil() -> GroupSpec:
@@ -36,6 +40,58 @@ def stencil() -> GroupSpec:
             ("factor:Value", "mix:Factor_Float"),
             ("in:Image", "mix:A_Color"),
             ("in:Without See-Through", "mix:B_Color"),
+            ("mix:Result_Color", "out:Image"),
+        ],
+    )
+
+
+def silhouette() -> GroupSpec:
+    """The e-book's motivation for stencils (TUNIC's character drawn as a silhouette where props hide him) as a
+    mix: hidden = the chosen objects' full coverage (rendered alone) minus their coverage where seen (rendered with
+    everything), drawn in a flat colour. The outline is the silhouette's own edge: the full coverage minus itself
+    eroded by Outline pixels, as a share of the coverage (1 across the ring, anti-aliased edge pixels included)."""
+    return GroupSpec(
+        name="URP Silhouette",
+        tree_type="CompositorNodeTree",
+        version=1,
+        description="Draw the chosen objects in a flat colour, with an outline, where other geometry hides them",
+        inputs=[
+            Socket("Image", "COLOR", default=(0.0, 0.0, 0.0, 1.0), description="The full render"),
+            Socket("Full", "FLOAT", default=0.0, min=0.0, max=1.0, subtype="FACTOR", hide_value=True,
+                   description="Coverage of the chosen objects rendered alone (all of them, hidden or not)"),
+            Socket("Seen", "FLOAT", default=0.0, min=0.0, max=1.0, subtype="FACTOR", hide_value=True,
+                   description="Coverage of the chosen objects where they are seen (rendered with everything)"),
+            Socket("Color", "COLOR", default=(0.0, 0.0, 0.0, 1.0), description="The silhouette's flat colour"),
+            Socket("Outline", "INT", default=0, min=0, max=OUTLINE_MAX,
+                   description="Width of the silhouette's outline in pixels, inside its edge (0: none)"),
+            Socket("Outline Color", "COLOR", default=(1.0, 1.0, 1.0, 1.0), description="The outline's colour"),
+        ],
+        outputs=[Socket("Image", "COLOR")],
+        nodes={
+            "hidden": math_node("SUBTRACT", "Hidden: full - seen", "", True),
+            "size": math_node("MULTIPLY", "Erode: -Outline", "", Value_001=-1.0),
+            "erode": Node("CompositorNodeDilateErode", label="Full, eroded by Outline"),
+            "ring": math_node("SUBTRACT", "Edge ring", "", True),
+            "share": math_node("DIVIDE", "Ring share of the coverage", "", True),
+            "fill": mix("Flat colour, outline on the ring"),
+            "mix": mix("Silhouette where hidden"),
+        },
+        links=[
+            ("in:Full", "hidden:Value"),
+            ("in:Seen", "hidden:Value#2"),
+            ("in:Outline", "size:Value"),
+            ("in:Full", "erode:Mask"),
+            ("size:Value", "erode:Size"),
+            ("in:Full", "ring:Value"),
+            ("erode:Mask", "ring:Value#2"),
+            ("ring:Value", "share:Value"),
+            ("in:Full", "share:Value#2"),
+            ("share:Value", "fill:Factor_Float"),
+            ("in:Color", "fill:A_Color"),
+            ("in:Outline Color", "fill:B_Color"),
+            ("hidden:Value", "mix:Factor_Float"),
+            ("in:Image", "mix:A_Color"),
+            ("fill:Result_Color", "mix:B_Color"),
             ("mix:Result_Color", "out:Image"),
         ],
     )

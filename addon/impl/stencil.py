@@ -1,5 +1,7 @@
 """The stencil lens in Blender: its own collection and view layers, a Cryptomatte mask, and the compositor stage
-that mixes them (a scene recipe: the checks need the scene before the group node is placed)."""
+that mixes them (a scene recipe: the checks need the scene before the group node is placed). Mode Silhouette: two
+view layers of its own (the chosen objects alone, and everything) with Cryptomatte coverage of those objects, and
+the silhouette group painting where the first covers and the second does not."""
 
 from __future__ import annotations
 
@@ -10,12 +12,18 @@ import bpy
 from ... import compat
 from ...node_groups import builder
 from .. import applying, compositor, editable, kinds, ownership, stage
-from ..recipes.stencil import (HIDDEN_LAYER, HOME_KEY, INPUTS, MASK_COLLECTION, MASK_LAYER, MASK_MATERIAL,
-                               MASK_SAMPLES, STAGE, STENCIL_XRAY)
+from ..recipes.stencil import (FULL_LAYER, HIDDEN_LAYER, HOME_KEY, INPUTS, MASK_COLLECTION, MASK_LAYER,
+                               MASK_MATERIAL, MASK_SAMPLES, SEEN_LAYER, SILHOUETTE_INPUTS, STAGE, STENCIL_XRAY)
 from ..registry import ParamError, RecipeError
 
 LENS_MATTE = "Lens Matte"  # the Cryptomatte helper node's key
 CRYPTO_SUFFIX = ".CryptoObject"  # a view layer's Cryptomatte object layer is named <view layer><suffix>
+FULL_MATTE, SEEN_MATTE = "Full Matte", "Seen Matte"  # the silhouette's Cryptomatte helper nodes' keys
+LENS_HELPERS, SILHOUETTE_HELPERS = (HIDDEN_LAYER, LENS_MATTE), (FULL_MATTE, SEEN_MATTE)
+# What the silhouette's view layers draw: objects with a surface (an empty instancing a collection too).
+SURFACE_TYPES = ("MESH", "CURVE", "SURFACE", "META", "FONT", "CURVES", "POINTCLOUD", "VOLUME", "GREASEPENCIL")
+# Levels of the silhouette's Cryptomatte: an edge pixel holds the object, what hides it and what is behind.
+SILHOUETTE_DEPTH = 4
 
 
 ROLE_KEY = "urp_layer"  # on the recipe's view layers: which of them it is (HIDDEN_LAYER or MASK_LAYER)
@@ -26,7 +34,7 @@ def _recipe_layers(scene) -> dict:
     of the same name is never ours. A file from a version that marked none has them named in our marked compositor
     nodes (the Render Layers node of the layer without the see-through, the Cryptomatte node of the mask's)."""
     layers = {layer[ROLE_KEY]: layer for layer in ownership.find_all(scene.view_layers, STENCIL_XRAY.id)
-              if layer.get(ROLE_KEY) in (HIDDEN_LAYER, MASK_LAYER)}
+              if layer.get(ROLE_KEY) in (HIDDEN_LAYER, MASK_LAYER, FULL_LAYER, SEEN_LAYER)}
     tree = compat.compositor_tree(scene)
     for node in (tree.nodes if tree is not None and tree.library is None else ()):
         tag = node.get(compositor.HELPER_KEY)
@@ -153,9 +161,12 @@ def _move_lens(lens, coll, scene):
 
 
 def _apply(scene, objects, params):
+    if params["mode"] == "SILHOUETTE":
+        return _apply_silhouette(scene, params)
     lens, see, main = _check(scene, params)  # every check before the first change
-    (group,) = builder.build_all(STENCIL_XRAY.groups())
+    group = builder.build(STENCIL_XRAY.groups()[0])
     applying.require_inputs(group, INPUTS)
+    _clear_silhouette(scene)  # a silhouette applied before: the lens takes the recipe's node
     coll = _mask_collection(scene)
     _move_lens(lens, coll, scene)
     for layer in _main_layers(scene):
@@ -185,12 +196,144 @@ def _apply(scene, objects, params):
             f" view layers {hidden.name!r} and {mask.name!r}")
 
 
-def _clear(scene):
-    layers = list(_recipe_layers(scene).values())  # before the compositor nodes that name an older file's go
-    compositor.remove(scene, STENCIL_XRAY.id)
+def _path(layer, collection) -> list:
+    """The layer collections from ``layer``'s root down to the one of ``collection`` (empty when it is not there)."""
+    stack = [[layer.layer_collection]]
+    while stack:
+        path = stack.pop()
+        if path[-1].collection == collection:
+            return path
+        stack.extend(path + [child] for child in path[-1].children)
+    return []
+
+
+def _draws(ob) -> bool:
+    return ob.type in SURFACE_TYPES or (ob.type == "EMPTY" and ob.instance_type == "COLLECTION")
+
+
+def _check_silhouette(scene, params):
+    """Every check of mode Silhouette, before any change: (the collection, its objects that render, the main view
+    layer, the objects that render in the collections above it, which its own layer cannot leave out)."""
+    compositor.check(scene)
+    if not params["silhouette"]:
+        raise ParamError("Silhouette: pick the collection drawn as a silhouette where other geometry hides it "
+                         "(the character)")
+    coll = bpy.data.collections[params["silhouette"]]
+    if ownership.is_ours(coll, STENCIL_XRAY.id):
+        raise ParamError(f"Silhouette: {coll.name!r} is the recipe's own mask collection")
+    if scene.camera is None:
+        raise RecipeError(f"The scene {scene.name!r} has no camera: the silhouette is what the camera cannot see")
+    if not _main_layers(scene):
+        raise RecipeError("The scene has no view layer to render")
+    main = _main_layers(scene)[0]
+    path = _path(main, coll)
+    if not path:
+        raise ParamError(f"Silhouette: the collection {coll.name!r} is not in the scene {scene.name!r}")
+    shown = applying.rendered_collections(scene)
+    if coll.as_pointer() not in shown:
+        raise ParamError(f"Silhouette: the collection {coll.name!r} does not render (it, or a collection above it, "
+                         "is Disabled in Renders or Excluded from the view layer)")
+    chosen = [ob for ob in coll.all_objects if _draws(ob) and applying.renders(ob, scene, shown)]
+    if not chosen:
+        raise ParamError(f"Silhouette: the collection {coll.name!r} holds no object that renders (a mesh, a curve, "
+                         "a text...)")
+    commas = [ob.name for ob in chosen if "," in ob.name]
+    if commas:
+        raise ParamError(f"Silhouette: Cryptomatte cannot pick an object whose name holds a comma: rename "
+                         f"{', '.join(map(repr, commas))}")
+    picked = {ob.as_pointer() for ob in chosen}
+    above = [ob for lc in path[:-1] for ob in lc.collection.objects
+             if ob.as_pointer() not in picked and _draws(ob) and applying.renders(ob, scene, shown)]
+    return coll, chosen, main, path, above
+
+
+def _apply_silhouette(scene, params):
+    coll, chosen, main, path, above = _check_silhouette(scene, params)  # every check before the first change
+    group = builder.build(STENCIL_XRAY.groups()[1])
+    applying.require_inputs(group, SILHOUETTE_INPUTS)
+    _clear_lens(scene)  # a lens applied before: the silhouette takes the recipe's node
+    full = _view_layer(scene, FULL_LAYER, main)
+    # The chosen objects alone: every collection off the way down to theirs is left out.
+    ways = {lc.collection.as_pointer() for lc in path}
+    stack = [full.layer_collection]
+    while stack:
+        for child in stack.pop().children:
+            if child.collection == coll:
+                continue
+            if child.collection.as_pointer() in ways:
+                stack.append(child)
+            else:
+                child.exclude = True
+    seen = _view_layer(scene, SEEN_LAYER, main)
+    for layer in (full, seen):
+        layer.material_override = _mask_material()  # only coverage counts here: cheap to shade
+        layer.use_pass_cryptomatte_object = True
+        layer.samples = MASK_SAMPLES
+        layer.pass_cryptomatte_depth = SILHOUETTE_DEPTH
+
+    node = compositor.place(scene, STENCIL_XRAY.id, group, compositor.STAGES[STAGE])
+    tree = compat.compositor_tree(scene)
+    names = ", ".join(ob.name for ob in chosen)
+    for row, (key, layer) in enumerate(((FULL_MATTE, full), (SEEN_MATTE, seen))):
+        matte = compositor.helper(tree, STENCIL_XRAY.id, key, "CompositorNodeCryptomatteV2", node, row)
+        matte.source, matte.scene = "RENDER", scene
+        matte.layer_name = f"{layer.name}{CRYPTO_SUFFIX}"
+        matte.matte_id = names
+        tree.links.new(matte.outputs["Matte"], node.inputs["Full" if key == FULL_MATTE else "Seen"])
+    node.inputs["Color"].default_value = (*params["color"], 1.0)
+    node.inputs["Outline"].default_value = params["outline"]
+    node.inputs["Outline Color"].default_value = (*params["outline_color"], 1.0)
+    message = (f"Silhouette: {len(chosen)} object(s) of {coll.name!r} drawn in a flat colour where hidden; view "
+               f"layers {full.name!r} and {seen.name!r}")
+    if above:
+        message += (f"; {', '.join(repr(ob.name) for ob in above[:3])} lie(s) in a collection above {coll.name!r} and "
+                    "so hide(s) it in its own layer too: no silhouette shows behind them (move them into a "
+                    "collection of their own)")
+    return message
+
+
+def _remove_layers(scene, layers):
     for layer in layers:
         if len(scene.view_layers) > 1:
+            layer.material_override = None  # a removed view layer keeps its user of the material otherwise
             scene.view_layers.remove(layer)
+
+
+def _remove_helpers(scene, keys):
+    tree = compat.compositor_tree(scene)
+    if tree is None or compositor.find(tree, STENCIL_XRAY.id) is None:  # none, or the library's
+        return
+    tags = {f"{STENCIL_XRAY.id}:{key}" for key in keys}
+    for node in [n for n in tree.nodes if n.get(compositor.HELPER_KEY) in tags]:
+        if node.bl_idname == "CompositorNodeCryptomatteV2":
+            node.scene = None  # a removed Cryptomatte node keeps its user of the scene otherwise
+        tree.nodes.remove(node)
+
+
+def _clear_lens(scene):
+    """What mode Lens made, but the recipe's compositor node: its view layers and helper nodes, and the lens home."""
+    layers = _recipe_layers(scene)  # before the compositor nodes that name an older file's go
+    _remove_helpers(scene, LENS_HELPERS)
+    _remove_layers(scene, [layers[role] for role in (HIDDEN_LAYER, MASK_LAYER) if role in layers])
+    _send_lenses_home(scene)
+
+
+def _clear_silhouette(scene):
+    """What mode Silhouette made, but the recipe's compositor node: its view layers and helper nodes."""
+    layers = _recipe_layers(scene)
+    _remove_helpers(scene, SILHOUETTE_HELPERS)
+    _remove_layers(scene, [layers[role] for role in (FULL_LAYER, SEEN_LAYER) if role in layers])
+
+
+def _clear(scene):
+    layers = list(_recipe_layers(scene).values())  # before the compositor nodes that name an older file's go
+    _remove_helpers(scene, SILHOUETTE_HELPERS)
+    compositor.remove(scene, STENCIL_XRAY.id)
+    _remove_layers(scene, layers)
+    _send_lenses_home(scene)
+
+
+def _send_lenses_home(scene):
     coll = ownership.find(bpy.data.collections, STENCIL_XRAY.id)
     if coll is None:
         return
@@ -259,7 +402,65 @@ def _demo(scene, params):
     applying.apply_recipe(STENCIL_XRAY, scene, [], {**params, "lens": lens.name, "see_through": desk.name})
 
 
+def _capsule(name, radius, height):
+    """A capsule standing on its base: a UV sphere's halves moved apart to ``height`` overall."""
+    mesh = stage.uv_sphere(name, radius, segments=32, rings=16)
+    for v in mesh.vertices:
+        v.co.z += (height - 2 * radius) / 2 * (1 if v.co.z > 1e-6 else -1 if v.co.z < -1e-6 else 0) + height / 2
+    return mesh
+
+
+def _views(scene):
+    """Mode Silhouette in the demo's room: the desk and the glass put away, a character of our own half behind a
+    wall, drawn flat where the wall hides him (the e-book's TUNIC motivation), seen from eye height."""
+
+    def prepare():
+        tree = compat.compositor_tree(scene)
+        node = compositor.find(tree, STENCIL_XRAY.id)
+        lens_params = {"lens": "Lens", "see_through": "See Through",
+                       "compare": "EQUAL" if node is not None and node.inputs["Equal"].default_value else "NOT_EQUAL"}
+        shown = [ob for ob in scene.objects if ob.type == "MESH" and ob.name != "Floor" and not ob.hide_render]
+        for ob in shown:
+            ob.hide_render = True
+        camera = scene.camera
+        placed = (tuple(camera.location), tuple(camera.rotation_euler))
+        camera.location, camera.rotation_euler = (0.2, -3.8, 1.6), (math.radians(81), 0.0, 0.0)
+        hero = bpy.data.collections.new("Character")
+        walls = bpy.data.collections.new("Wall")
+        for coll in (hero, walls):
+            scene.collection.children.link(coll)
+        made = [stage.mesh_object(scene, "Character Body", _capsule("Character Body", 0.3, 1.15), (0.5, 0.6, 0.0),
+                                  "Character", (0.9, 0.45, 0.15), hero),
+                stage.mesh_object(scene, "Character Head", stage.uv_sphere("Character Head", 0.22, 32, 16),
+                                  (0.5, 0.6, 1.4), "Character", (0.9, 0.45, 0.15), hero),
+                stage.mesh_object(scene, "Wall", stage.box("Wall", (2.0, 0.2, 1.1)), (-0.4, -0.2, 0.55), "Wall",
+                                  (0.55, 0.5, 0.45), walls)]
+        applying.apply_recipe(STENCIL_XRAY, scene, [], STENCIL_XRAY.resolve({"mode": "SILHOUETTE",
+                                                                             "silhouette": hero.name}))
+
+        def restore():
+            _clear(scene)
+            materials = {slot.material for ob in made for slot in ob.material_slots if slot.material is not None}
+            for ob in made:
+                mesh = ob.data
+                bpy.data.objects.remove(ob)
+                bpy.data.meshes.remove(mesh)
+            for mat in materials:
+                bpy.data.materials.remove(mat)
+            for coll in (hero, walls):
+                bpy.data.collections.remove(coll)
+            for ob in shown:
+                ob.hide_render = False
+            camera.location, camera.rotation_euler = placed
+            applying.apply_recipe(STENCIL_XRAY, scene, [], STENCIL_XRAY.resolve(lens_params))
+        return restore
+
+    return [("silhouette behind a wall", "cycles", prepare)]
+
+
 HOOKS = {
-    STENCIL_XRAY.id: kinds.scene(STENCIL_XRAY, apply=_apply, clear=_clear, build_demo=_demo,
-                                 demo_fixed=("lens", "see_through")),  # the demo's magnifying glass and desk
+    STENCIL_XRAY.id: kinds.scene(STENCIL_XRAY, apply=_apply, clear=_clear, build_demo=_demo, views=_views,
+                                 # the demo's magnifying glass and desk; its silhouette is a view of its own
+                                 demo_fixed=("mode", "lens", "see_through", "silhouette", "color", "outline",
+                                             "outline_color")),
 }
