@@ -39,7 +39,7 @@ def material(recipe: Recipe, *, build_demo: Callable, outputs: dict[str, str] | 
 
     def apply(scene, objects, params):
         params = prepare(params) if prepare else params
-        group = builder.build_all(recipe.groups())[0]
+        group = builder.build_all(recipe.groups_for(params))[0]  # the groups these values use (a method's)
         title = group.name
         values = recipe.socket_values(params)
         names = [s.name for s in recipe.groups()[0].inputs]
@@ -99,7 +99,7 @@ def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes
         compositor.check(scene)  # a linked tree or a loop of our nodes: refused before anything changes
         sources = images(params) if images else {}  # every check on the recipe's files comes first
         _linked_only(recipe, sources, "image")
-        (group,) = builder.build_all(recipe.groups())
+        (group,) = builder.build_all(recipe.groups_for(params))
         values = recipe.socket_values(params)
         applying.require_inputs(group, ["Image", *needs, *passes, *sources, *values])
         node = compositor.place(scene, recipe.id, group, compositor.STAGES[stage], passes=passes, images=sources)
@@ -129,7 +129,7 @@ def modifier(recipe: Recipe, name: str, *, build_demo: Callable, inputs: Callabl
     def apply(scene, objects, params):
         if check:
             check(scene, objects, params)
-        group = builder.build_all(recipe.groups())[0]
+        group = builder.build_all(recipe.groups_for(params))[0]
         values = recipe.socket_values(params)
         extra = {ob.name: inputs(scene, ob, params) for ob in objects} if inputs else {}
         applying.require_inputs(group, [*values, *(next(iter(extra.values()), {}))])

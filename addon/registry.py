@@ -330,6 +330,16 @@ class Recipe:
         """The recipe's group specs, made once."""
         return list(self._groups)
 
+    def groups_for(self, params: Params) -> list:
+        """The group specs an apply with ``params`` uses, in ``groups()``'s order: all but those whose
+        ``used_when`` the values leave out (a group of another method); the first ``param_groups`` always."""
+        ids = {p.id for p in self.params}
+        for spec in self._groups:
+            unknown = sorted(set(spec.used_when) - ids)
+            if unknown:
+                raise TypeError(f"recipe {self.id}: group {spec.name} is used_when {unknown}, no parameter of it")
+        return [spec for i, spec in enumerate(self._groups) if i < self.param_groups or spec.used_with(params)]
+
     @cached_property
     def _groups(self) -> tuple:
         return tuple(factory() for factory in self.specs)

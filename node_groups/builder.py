@@ -39,14 +39,18 @@ def find_socket(sockets, ref: str, available: bool = True):
     version whose sockets differ can never build a silently wrong group. ``available=False`` looks at every
     socket (for values that do no harm on a hidden socket)."""
     name, _, nth = ref.partition("#")
-    pool = [s for s in sockets if compat.socket_available(s)] if available else list(sockets)
-    for s in pool:
-        if s.identifier == ref:
+    # One pass reading each socket's identifier and name; availability only of those that match.
+    named = [(s, identifier) for s in sockets if (identifier := s.identifier) == ref or s.name == name]
+    if available:
+        named = [(s, identifier) for s, identifier in named if compat.socket_available(s)]
+    for s, identifier in named:
+        if identifier == ref:
             return s
-    matches = [s for s in pool if s.name == name]
+    matches = [s for s, identifier in named if s.name == name]
     index = int(nth) - 1 if nth else 0
     if index < len(matches):
         return matches[index]
+    pool = [s for s in sockets if compat.socket_available(s)] if available else list(sockets)
     hidden = [s for s in sockets if (s.identifier == ref or s.name == name) and s not in pool]
     if hidden:
         raise SpecError(f"socket {ref!r} is unavailable for the node's settings; available: "
@@ -108,6 +112,16 @@ def status(group, spec: GroupSpec) -> str:
 # ------------------------------------------------------------------------------------------------ interface
 
 
+def _put(item, attr: str, value):
+    """``item.attr = value`` unless it already is (each assignment updates the tree and its users)."""
+    current = getattr(item, attr)
+    if isinstance(value, (str, int, float)) and isinstance(current, (str, int, float)) and current == value:
+        return
+    if isinstance(value, (tuple, list)) and hasattr(current, "__len__") and tuple(current) == tuple(value):
+        return
+    setattr(item, attr, value)
+
+
 def _sync_interface(group, spec: GroupSpec):
     """Make the interface match the spec, keeping matching sockets so group-node values survive a rebuild."""
     wanted = [("INPUT", s) for s in spec.inputs] + [("OUTPUT", s) for s in spec.outputs]
@@ -124,7 +138,7 @@ def _sync_interface(group, spec: GroupSpec):
                 raise SpecError(f"{spec.name}: socket {s.name!r} of kind {s.kind} is not allowed in a "
                                 f"{spec.tree_type}: {exc}") from exc
         keep.append(item)
-        item.description = s.description
+        _put(item, "description", s.description)
         if s.subtype != "NONE" and getattr(item, "subtype", s.subtype) != s.subtype:
             identifier = item.identifier
             try:
@@ -135,13 +149,13 @@ def _sync_interface(group, spec: GroupSpec):
             item = next(it for it in interface_sockets(group, in_out) if it.identifier == identifier)
             keep[-1] = item
         if s.default is not None and hasattr(item, "default_value") and s.kind != "MENU":
-            item.default_value = s.default
+            _put(item, "default_value", s.default)
         if s.min is not None and hasattr(item, "min_value"):
-            item.min_value = s.min
+            _put(item, "min_value", s.min)
         if s.max is not None and hasattr(item, "max_value"):
-            item.max_value = s.max
+            _put(item, "max_value", s.max)
         if hasattr(item, "hide_value"):
-            item.hide_value = s.hide_value
+            _put(item, "hide_value", s.hide_value)
     kept = {k.as_pointer() for k in keep}
     for it in list(group.interface.items_tree):
         if it.as_pointer() not in kept:
@@ -166,13 +180,16 @@ def _depths(spec: GroupSpec) -> dict[str, int]:
     for zone in spec.zones:  # the output of a zone sits right of its input even when nothing links them
         preds.setdefault(zone.output, set()).add(zone.input)
     depth: dict[str, int] = {"in": 0}
+    visiting: set[str] = set()  # the keys on the current path
 
-    def visit(key, stack=()):
+    def visit(key):
         if key in depth:
             return depth[key]
-        if key in stack:
+        if key in visiting:
             raise SpecError(f"{spec.name}: link cycle through {key!r}")
-        depth[key] = 1 + max((visit(p, stack + (key,)) for p in preds.get(key, ())), default=0)
+        visiting.add(key)
+        depth[key] = 1 + max((visit(p) for p in preds.get(key, ())), default=0)
+        visiting.discard(key)
         return depth[key]
 
     for key in list(spec.nodes) + ["out"]:
@@ -180,18 +197,31 @@ def _depths(spec: GroupSpec) -> dict[str, int]:
     return depth
 
 
+_BUTTONS: dict[str, float] = {}  # node type -> the height of its buttons (ramp, curves, menus)
+
+
 def estimated_height(node) -> float:
     """A generous height for a node as Blender draws it, from its visible sockets and buttons."""
-    visible = [s for s in list(node.inputs) + list(node.outputs) if s.enabled and not s.hide]
-    extra = 120.0 if hasattr(node, "color_ramp") else 0.0
-    extra += 200.0 if hasattr(node, "mapping") else 0.0
-    props = 30.0 * sum(1 for p in node.bl_rna.properties if p.identifier in {"operation", "data_type", "blend_type"})
-    return 40.0 + 22.0 * len(visible) + props + extra
+    buttons = _BUTTONS.get(node.bl_idname)
+    if buttons is None:  # the same for every node of a type
+        properties = node.bl_rna.properties
+        buttons = 120.0 if hasattr(node, "color_ramp") else 0.0
+        buttons += 200.0 if hasattr(node, "mapping") else 0.0
+        buttons += 30.0 * sum(1 for p in ("operation", "data_type", "blend_type") if p in properties)
+        _BUTTONS[node.bl_idname] = buttons
+    visible = 0
+    for sockets in (node.inputs, node.outputs):  # two reads a side rather than two a socket
+        enabled, hidden = [False] * len(sockets), [False] * len(sockets)
+        sockets.foreach_get("enabled", enabled)
+        sockets.foreach_get("hide", hidden)
+        visible += sum(1 for on, hide in zip(enabled, hidden) if on and not hide)
+    return 40.0 + 22.0 * visible + buttons
 
 
-def _layout(spec: GroupSpec, made: dict):
+def _layout(group, spec: GroupSpec, made: dict):
     """Place nodes in columns by link depth; each frame takes its own horizontal band, so nothing overlaps."""
     depth = _depths(spec)
+    places: dict[int, tuple[float, float]] = {}  # node pointer -> location
     bands = list(spec.frames) + [""]
     y_top = 0.0
     depth["out"] = max(depth.values())
@@ -205,11 +235,21 @@ def _layout(spec: GroupSpec, made: dict):
             node = made[key]
             col = depth[key]
             y = col_y.get(col, y_top)
-            node.location = (col * COLUMN_WIDTH, y)
+            places[node.as_pointer()] = (col * COLUMN_WIDTH, y)
             node.width = NODE_WIDTH if key not in ("in", "out") else 160.0
             col_y[col] = y - estimated_height(node) - ROW_GAP
             lowest = min(lowest, col_y[col])
         y_top = lowest - FRAME_GAP
+    # One write for every location: each node.location = ... runs a whole-tree update, so setting them one by one
+    # costs time in proportion to the nodes squared (docs/performance.md).
+    nodes = group.nodes
+    flat = [0.0] * (2 * len(nodes))
+    nodes.foreach_get("location", flat)
+    for i, node in enumerate(nodes):
+        place = places.get(node.as_pointer())
+        if place is not None:
+            flat[2 * i], flat[2 * i + 1] = place
+    nodes.foreach_set("location", flat)
 
 
 # ------------------------------------------------------------------------------------------------ building
@@ -225,12 +265,12 @@ def variant(nspec: Node) -> Node:
     return nspec
 
 
-def nested(spec: GroupSpec) -> list[GroupSpec]:
-    """The groups ``spec`` uses in the running Blender, in build order."""
-    return spec.nested(variant)
+def nested(spec: GroupSpec, memo: dict | None = None) -> list[GroupSpec]:
+    """The groups ``spec`` uses in the running Blender, in build order (``memo``: see ``GroupSpec.nested``)."""
+    return spec.nested(variant, memo)
 
 
-def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
+def build(spec: GroupSpec, force: bool = False, _built: dict | None = None, _memo: dict | None = None):
     """Return our node group for ``spec``, creating it, or rebuilding it in place when outdated or edited.
 
     Groups the spec uses as nodes are built first, once per call.
@@ -238,8 +278,9 @@ def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
     built = {} if _built is None else _built
     if spec.name in built:
         return built[spec.name]
-    for child in nested(spec):
-        build(child, force, built)
+    memo = {} if _memo is None else _memo  # the nested groups' specs, each made once in this call
+    for child in nested(spec, memo):
+        build(child, force, built, memo)
     group = find(spec)
     if group is not None and not force and status(group, spec) in ("current", "newer"):
         built[spec.name] = group
@@ -247,7 +288,7 @@ def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
     if group is None:
         group = bpy.data.node_groups.new(spec.name, spec.tree_type)  # Blender appends .001 beside a user's own
     try:
-        _fill(group, spec, built)
+        _fill(group, spec, built, memo)
     except Exception:
         if SPEC_KEY not in group:  # a group that never built: do not leave it in the file
             bpy.data.node_groups.remove(group)
@@ -259,12 +300,32 @@ def build(spec: GroupSpec, force: bool = False, _built: dict | None = None):
     return group
 
 
+# (node type, setting) -> None when the setting is no writable attribute, else the identifiers of its enum items
+# (empty for other kinds, and for a dynamic enum, whose bl_rna lists none): the same for every node of a type.
+_SETTINGS: dict[tuple[str, str], frozenset | None] = {}
+
+
+def _setting(node, key: str) -> frozenset | None:
+    cache_key = (node.bl_idname, key)
+    if cache_key not in _SETTINGS:
+        prop = node.bl_rna.properties.get(key) if "#" not in key else None
+        if prop is None or prop.is_readonly:
+            _SETTINGS[cache_key] = None
+        else:
+            _SETTINGS[cache_key] = frozenset(i.identifier for i in prop.enum_items) if prop.type == "ENUM" else \
+                frozenset()
+    return _SETTINGS[cache_key]
+
+
 def _set(node, key: str, value, spec_name: str):
     """A setting by attribute, else the input socket of that name (Blender 5.0 moved many settings there; on
     older versions compat names the property that holds a moved one)."""
-    if "#" not in key and key in node.bl_rna.properties and not node.bl_rna.properties[key].is_readonly:
-        if node.bl_rna.properties[key].type == "ENUM" and isinstance(value, str):
+    items = _setting(node, key)
+    if items is not None:
+        if items and isinstance(value, str) and value not in items:
             value = compat.enum_value(node, key, value)
+        if isinstance(value, (str, int, float)) and getattr(node, key) == value:
+            return  # already so (a new node's default): each assignment updates the whole tree
         try:
             setattr(node, key, value)
         except TypeError as exc:
@@ -284,10 +345,42 @@ def _set(node, key: str, value, spec_name: str):
             socket = find_socket(node.inputs, key)
         except SpecError:
             socket = find_socket(node.inputs, key, available=False)
-        socket.default_value = value
+        _assign(node, socket, value)
     except SpecError:
         raise SpecError(f"{spec_name}: node {node.name!r} ({node.bl_idname}) has no setting or input {key!r}; "
                         f"inputs: {', '.join(s.name for s in node.inputs)}") from None
+
+
+# Math and Vector Math inputs, whose declarations hold them to -10000..10000: a value inside that range is stored
+# as given, by an assignment or in place.
+_IN_PLACE = ("ShaderNodeMath", "ShaderNodeVectorMath")
+_IN_PLACE_RANGE = 10000.0
+
+
+def _assign(node, socket, value):
+    """``socket.default_value = value``; on a Math or Vector Math node written in place, without the whole-tree
+    update each assignment runs (the links made after it run one), so a group's values cost time in proportion
+    to its nodes rather than to their square."""
+    current = getattr(socket, "default_value", None)
+    if isinstance(value, (int, float)) and isinstance(current, (int, float)) and current == value:
+        return  # already so
+    if isinstance(value, (tuple, list)) and hasattr(current, "__len__") and len(current) == len(value) and all(
+            a == b for a, b in zip(current, value)):
+        return
+    if node.bl_idname in _IN_PLACE:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if abs(value) <= _IN_PLACE_RANGE and node.bl_idname == "ShaderNodeMath":  # its inputs are all floats
+                inputs = node.inputs
+                values = [0.0] * len(inputs)
+                inputs.foreach_get("default_value", values)
+                values[next(i for i, s in enumerate(inputs) if s == socket)] = float(value)
+                inputs.foreach_set("default_value", values)
+                return
+        elif (isinstance(value, (tuple, list)) and socket.type == "VECTOR" and len(value) == 3
+              and all(abs(v) <= _IN_PLACE_RANGE for v in value)):
+            socket.default_value.foreach_set([float(v) for v in value])
+            return
+    socket.default_value = value
 
 
 def _items(node, nspec: Node, spec_name: str):
@@ -362,7 +455,7 @@ def _zone(group, zone: Zone, made: dict, spec: GroupSpec):
         zin.inputs["Iterations"].default_value = zone.iterations
 
 
-def _fill(group, spec: GroupSpec, built: dict):
+def _fill(group, spec: GroupSpec, built: dict, memo: dict | None = None):
     group.description = spec.description
     if spec.tree_type == "GeometryNodeTree":
         group.is_modifier = spec.modifier
@@ -383,6 +476,7 @@ def _fill(group, spec: GroupSpec, built: dict):
         frames[key] = fr
     made = {"in": group.nodes.new("NodeGroupInput"), "out": group.nodes.new("NodeGroupOutput")}
     chosen = {key: variant(nspec) for key, nspec in spec.nodes.items()}
+    zoned = [key for key in chosen if any(key in (z.input, z.output) for z in spec.zones)]
     for key, nspec in chosen.items():
         try:
             node = group.nodes.new(nspec.type)
@@ -392,7 +486,7 @@ def _fill(group, spec: GroupSpec, built: dict):
         if nspec.label:
             node.label = nspec.label
         if nspec.group is not None:
-            child = built[resolve(nspec.group).name]
+            child = built[resolve(nspec.group, memo).name]
             node.node_tree = child
             if node.node_tree != child:  # Blender ignores a wrong tree type or a cycle without an error
                 raise SpecError(f"{spec.name}: node {key!r} ({nspec.type}) cannot hold the group {child.name!r}")
@@ -404,11 +498,14 @@ def _fill(group, spec: GroupSpec, built: dict):
             _curves(node, nspec, spec.name)
         for attr, value in nspec.props.items():
             _set(node, attr, value, spec.name)
+        if key not in zoned:  # while the tree is small: each value set updates the whole tree
+            for ref, value in nspec.inputs.items():
+                _set(node, ref, value, spec.name)
         made[key] = node
     for zone in spec.zones:
         _zone(group, zone, made, spec)
-    for key, nspec in chosen.items():  # input defaults last: zone items and node items made their sockets
-        for ref, value in nspec.inputs.items():
+    for key in zoned:  # a zone's input defaults after its items, which make their sockets
+        for ref, value in chosen[key].inputs.items():
             _set(made[key], ref, value, spec.name)
     for src, dst in spec.links:
         skey, _, sref = src.partition(":")
@@ -419,7 +516,7 @@ def _fill(group, spec: GroupSpec, built: dict):
             group.links.new(find_socket(made[skey].outputs, sref), find_socket(made[dkey].inputs, dref))
         except SpecError as exc:
             raise SpecError(f"{spec.name}: link {src} -> {dst}: {exc}") from None
-    _layout(spec, made)
+    _layout(group, spec, made)
     for key, nspec in chosen.items():
         if nspec.hide_unused:
             for s in list(made[key].inputs) + list(made[key].outputs):
@@ -433,4 +530,5 @@ def _fill(group, spec: GroupSpec, built: dict):
 
 def build_all(specs):
     built: dict = {}
-    return [build(s, _built=built) for s in specs]
+    memo: dict = {}
+    return [build(s, _built=built, _memo=memo) for s in specs]

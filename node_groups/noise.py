@@ -133,9 +133,16 @@ def _modulo(nodes, links, key, source, modulus, vector=False) -> str:
     return f"{key}:Value"
 
 
-def _permute(nodes, links, key, source) -> str:
+def _permute(nodes, links, key, source, vector=False) -> str:
     """(34x² + x) mod 289 of an integer 0 <= x <= 578, as ((34x + 1) mod 289) × x mod 289: no step exceeds
-    289 × 578, exact in float32."""
+    289 × 578, exact in float32. ``vector``: of each component."""
+    if vector:
+        nodes[f"{key}_lin"] = _vmath("MULTIPLY_ADD", "34x + 1", Vector_001=(34.0,) * 3, Vector_002=(1.0,) * 3)
+        nodes[f"{key}_sq"] = _vmath("MULTIPLY", "× x")
+        links += [(source, f"{key}_lin:Vector")]
+        first = _modulo(nodes, links, f"{key}_m1", f"{key}_lin:Vector", HASH_MODULUS, vector=True)
+        links += [(first, f"{key}_sq:Vector"), (source, f"{key}_sq:Vector_001")]
+        return _modulo(nodes, links, f"{key}_m2", f"{key}_sq:Vector", HASH_MODULUS, vector=True)
     nodes[f"{key}_lin"] = math_node("MULTIPLY_ADD", "34x + 1", Value_001=34.0, Value_002=1.0)
     links.append((source, f"{key}_lin:Value"))
     first = _modulo(nodes, links, f"{key}_m1", f"{key}_lin:Value", HASH_MODULUS)
@@ -144,79 +151,107 @@ def _permute(nodes, links, key, source) -> str:
     return _modulo(nodes, links, f"{key}_m2", f"{key}_sq:Value", HASH_MODULUS)
 
 
-def simplex_corner() -> GroupSpec:
-    """One corner's contribution to simplex noise: max(r0² - |d|², 0)^4 (g · d), g the corner's gradient."""
-    nodes = {
-        "cell": Node("ShaderNodeSeparateXYZ", label="Corner"),
-        "add_y": math_node("ADD", "perm(z) + y"),
-        "add_x": math_node("ADD", "perm(perm(z) + y) + x"),
-        # The gradient: index 0..11 = 4q + r; q picks the zero component (z, y, x), r's bits the two signs.
-        "quarter": math_node("MULTIPLY", "index / 4", Value_001=0.25),
-        "q": math_node("FLOOR", "q: which component is 0"),
-        "r": math_node("MULTIPLY_ADD", "r = index - 4q", Value_001=-4.0),
-        "half": math_node("MULTIPLY", "r / 2", Value_001=0.5),
-        "bit1": math_node("FLOOR", "r's second bit"),
-        "bit0": math_node("MULTIPLY_ADD", "r's first bit", Value_001=-2.0),
-        "sign_a": math_node("MULTIPLY_ADD", "first sign", Value_001=-2.0, Value_002=1.0),
-        "sign_b": math_node("MULTIPLY_ADD", "second sign", Value_001=-2.0, Value_002=1.0),
-        "x_on": math_node("LESS_THAN", "x is not 0 (q < 2)", Value_001=1.5),
-        "y_first": math_node("GREATER_THAN", "y is first (q = 2)", Value_001=1.5),
-        "y_second": math_node("LESS_THAN", "y is second (q = 0)", Value_001=0.5),
-        "z_on": math_node("GREATER_THAN", "z is not 0 (q > 0)", Value_001=0.5),
-        "gx": math_node("MULTIPLY", "g.x"),
-        "gy_first": math_node("MULTIPLY", "g.y if first"),
-        "gy": math_node("MULTIPLY_ADD", "g.y"),
-        "gz": math_node("MULTIPLY", "g.z"),
-        "gradient": Node("ShaderNodeCombineXYZ", label="Gradient"),
-        "g_dot_d": _vmath("DOT_PRODUCT", "g · d"),
-        "dd": _vmath("DOT_PRODUCT", "|d|²"),
-        "t": math_node("SUBTRACT", "r0² - |d|²"),
-        "t_pos": math_node("MAXIMUM", "max(t, 0)", Value_001=0.0),
-        "t2": math_node("MULTIPLY", "t²"),
-        "t4": math_node("MULTIPLY", "t⁴"),
-        "value": math_node("MULTIPLY", "t⁴ (g · d)"),
-    }
-    links = [("in:Cell", "cell:Vector")]
+CORNERS = 3  # corners a URP Simplex Corners node sums: one per component of a vector
+NO_CORNER = (1.0, 1.0, 1.0)  # an offset beyond r0 (|d|² = 3): the unlinked corner adds 0
+
+
+def simplex_corners() -> GroupSpec:
+    """Three corners' contributions to simplex noise summed, max(r0² - |d|², 0)^4 (g · d) each, g the corner's
+    gradient: each Vector Math node works on the three corners at once, one per component (corner 0 in X, 1 in
+    Y, 2 in Z), the same float32 steps in the same order as one corner at a time."""
+    nodes: dict = {}
+    links: list = []
+    for n in range(CORNERS):
+        nodes[f"cell{n}"] = Node("ShaderNodeSeparateXYZ", label=f"Corner {n}")
+        nodes[f"offset{n}"] = Node("ShaderNodeSeparateXYZ", label=f"Offset {n}")
+        links += [(f"in:Cell {n}", f"cell{n}:Vector"), (f"in:Offset {n}", f"offset{n}:Vector")]
+    for axis in "XYZ":  # the corners' x (y, z) coordinates and offsets as one vector
+        nodes[f"c{axis}"] = Node("ShaderNodeCombineXYZ", label=f"Corners' {axis.lower()}")
+        nodes[f"d{axis}"] = Node("ShaderNodeCombineXYZ", label=f"Offsets' {axis.lower()}")
+        for n, lane in enumerate("XYZ"):
+            links += [(f"cell{n}:{axis}", f"c{axis}:{lane}"), (f"offset{n}:{axis}", f"d{axis}:{lane}")]
     # The paper's gradient index perm[x + perm[y + perm[z]]] mod 12, with perm the polynomial's values.
-    hz = _permute(nodes, links, "perm_z", "cell:Z")
-    links += [(hz, "add_y:Value"), ("cell:Y", "add_y:Value_001")]
-    hy = _permute(nodes, links, "perm_y", "add_y:Value")
-    links += [(hy, "add_x:Value"), ("cell:X", "add_x:Value_001")]
-    hx = _permute(nodes, links, "perm_x", "add_x:Value")
-    index = _modulo(nodes, links, "index", hx, 12)
+    hz = _permute(nodes, links, "perm_z", "cZ:Vector", vector=True)
+    nodes["add_y"] = _vmath("ADD", "perm(z) + y")
+    links += [(hz, "add_y:Vector"), ("cY:Vector", "add_y:Vector_001")]
+    hy = _permute(nodes, links, "perm_y", "add_y:Vector", vector=True)
+    nodes["add_x"] = _vmath("ADD", "perm(perm(z) + y) + x")
+    links += [(hy, "add_x:Vector"), ("cX:Vector", "add_x:Vector_001")]
+    hx = _permute(nodes, links, "perm_x", "add_x:Vector", vector=True)
+    index = _modulo(nodes, links, "index", hx, 12, vector=True)
+    nodes.update({
+        # The gradient: index 0..11 = 4q + r; q picks the zero component (z, y, x), r's bits the two signs.
+        "quarter": _vmath("MULTIPLY", "index / 4", Vector_001=(0.25,) * 3),
+        "q": _vmath("FLOOR", "q: which component is 0"),
+        "r": _vmath("MULTIPLY_ADD", "r = index - 4q", Vector_001=(-4.0,) * 3),
+        "half": _vmath("MULTIPLY", "r / 2", Vector_001=(0.5,) * 3),
+        "bit1": _vmath("FLOOR", "r's second bit"),
+        "bit0": _vmath("MULTIPLY_ADD", "r's first bit", Vector_001=(-2.0,) * 3),
+        "sign_a": _vmath("MULTIPLY_ADD", "first sign", Vector_001=(-2.0,) * 3, Vector_002=(1.0,) * 3),
+        "sign_b": _vmath("MULTIPLY_ADD", "second sign", Vector_001=(-2.0,) * 3, Vector_002=(1.0,) * 3),
+        # q is 0, 1 or 2: floor(q / 2) is 1 where q = 2, min(q, 1) where q > 0.
+        "q_half": _vmath("MULTIPLY", "q / 2", Vector_001=(0.5,) * 3),
+        "y_first": _vmath("FLOOR", "y is first (q = 2)"),
+        "x_on": _vmath("MULTIPLY_ADD", "x is not 0 (q < 2)", Vector_001=(-1.0,) * 3, Vector_002=(1.0,) * 3),
+        "z_on": _vmath("MINIMUM", "z is not 0 (q > 0)", Vector_001=(1.0,) * 3),
+        "y_second": _vmath("MULTIPLY_ADD", "y is second (q = 0)", Vector_001=(-1.0,) * 3, Vector_002=(1.0,) * 3),
+        "gx": _vmath("MULTIPLY", "g.x"),
+        "gy_first": _vmath("MULTIPLY", "g.y if first"),
+        "gy": _vmath("MULTIPLY_ADD", "g.y"),
+        "gz": _vmath("MULTIPLY", "g.z"),
+        # g · d and |d|² summed x, then y, then z, as a Dot Product adds them.
+        "gd_x": _vmath("MULTIPLY", "g.x d.x"),
+        "gd_y": _vmath("MULTIPLY_ADD", "+ g.y d.y"),
+        "g_dot_d": _vmath("MULTIPLY_ADD", "g · d"),
+        "dd_x": _vmath("MULTIPLY", "d.x²"),
+        "dd_y": _vmath("MULTIPLY_ADD", "+ d.y²"),
+        "dd": _vmath("MULTIPLY_ADD", "|d|²"),
+        "t": _vmath("SUBTRACT", "r0² - |d|²"),
+        "t_pos": _vmath("MAXIMUM", "max(t, 0)", Vector_001=(0.0,) * 3),
+        "t2": _vmath("MULTIPLY", "t²"),
+        "t4": _vmath("MULTIPLY", "t⁴"),
+        "value": _vmath("MULTIPLY", "t⁴ (g · d)"),
+        "sum": _vmath("DOT_PRODUCT", "corners 0 + 1 + 2", Vector_001=(1.0,) * 3),
+    })
     links += [
-        (index, "quarter:Value"), ("quarter:Value", "q:Value"),
-        ("q:Value", "r:Value"), (index, "r:Value_002"),
-        ("r:Value", "half:Value"), ("half:Value", "bit1:Value"),
-        ("bit1:Value", "bit0:Value"), ("r:Value", "bit0:Value_002"),
-        ("bit0:Value", "sign_a:Value"), ("bit1:Value", "sign_b:Value"),
-        ("q:Value", "x_on:Value"), ("q:Value", "y_first:Value"), ("q:Value", "y_second:Value"),
-        ("q:Value", "z_on:Value"),
-        ("sign_a:Value", "gx:Value"), ("x_on:Value", "gx:Value_001"),
-        ("sign_a:Value", "gy_first:Value"), ("y_first:Value", "gy_first:Value_001"),
-        ("sign_b:Value", "gy:Value"), ("y_second:Value", "gy:Value_001"), ("gy_first:Value", "gy:Value_002"),
-        ("sign_b:Value", "gz:Value"), ("z_on:Value", "gz:Value_001"),
-        ("gx:Value", "gradient:X"), ("gy:Value", "gradient:Y"), ("gz:Value", "gradient:Z"),
-        ("gradient:Vector", "g_dot_d:Vector"), ("in:Offset", "g_dot_d:Vector_001"),
-        ("in:Offset", "dd:Vector"), ("in:Offset", "dd:Vector_001"),
-        ("in:Radius Squared", "t:Value"), ("dd:Value", "t:Value_001"), ("t:Value", "t_pos:Value"),
-        ("t_pos:Value", "t2:Value"), ("t_pos:Value", "t2:Value_001"),
-        ("t2:Value", "t4:Value"), ("t2:Value", "t4:Value_001"),
-        ("t4:Value", "value:Value"), ("g_dot_d:Value", "value:Value_001"),
-        ("value:Value", "out:Value"),
+        (index, "quarter:Vector"), ("quarter:Vector", "q:Vector"),
+        ("q:Vector", "r:Vector"), (index, "r:Vector_002"),
+        ("r:Vector", "half:Vector"), ("half:Vector", "bit1:Vector"),
+        ("bit1:Vector", "bit0:Vector"), ("r:Vector", "bit0:Vector_002"),
+        ("bit0:Vector", "sign_a:Vector"), ("bit1:Vector", "sign_b:Vector"),
+        ("q:Vector", "q_half:Vector"), ("q_half:Vector", "y_first:Vector"), ("y_first:Vector", "x_on:Vector"),
+        ("q:Vector", "z_on:Vector"), ("z_on:Vector", "y_second:Vector"),
+        ("sign_a:Vector", "gx:Vector"), ("x_on:Vector", "gx:Vector_001"),
+        ("sign_a:Vector", "gy_first:Vector"), ("y_first:Vector", "gy_first:Vector_001"),
+        ("sign_b:Vector", "gy:Vector"), ("y_second:Vector", "gy:Vector_001"), ("gy_first:Vector", "gy:Vector_002"),
+        ("sign_b:Vector", "gz:Vector"), ("z_on:Vector", "gz:Vector_001"),
+        ("gx:Vector", "gd_x:Vector"), ("dX:Vector", "gd_x:Vector_001"),
+        ("gy:Vector", "gd_y:Vector"), ("dY:Vector", "gd_y:Vector_001"), ("gd_x:Vector", "gd_y:Vector_002"),
+        ("gz:Vector", "g_dot_d:Vector"), ("dZ:Vector", "g_dot_d:Vector_001"), ("gd_y:Vector", "g_dot_d:Vector_002"),
+        ("dX:Vector", "dd_x:Vector"), ("dX:Vector", "dd_x:Vector_001"),
+        ("dY:Vector", "dd_y:Vector"), ("dY:Vector", "dd_y:Vector_001"), ("dd_x:Vector", "dd_y:Vector_002"),
+        ("dZ:Vector", "dd:Vector"), ("dZ:Vector", "dd:Vector_001"), ("dd_y:Vector", "dd:Vector_002"),
+        ("in:Radius Squared", "t:Vector"), ("dd:Vector", "t:Vector_001"), ("t:Vector", "t_pos:Vector"),
+        ("t_pos:Vector", "t2:Vector"), ("t_pos:Vector", "t2:Vector_001"),
+        ("t2:Vector", "t4:Vector"), ("t2:Vector", "t4:Vector_001"),
+        ("t4:Vector", "value:Vector"), ("g_dot_d:Vector", "value:Vector_001"),
+        ("value:Vector", "sum:Vector"), ("sum:Value", "out:Value"),
     ]
+    cells = [Socket(f"Cell {n}", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
+                    description=f"Corner {n}'s integer coordinates, each 0..289 (the cell's, mod 289, plus 0 or 1); "
+                                "Z 0 in 2D") for n in range(CORNERS)]
+    offsets = [Socket(f"Offset {n}", "VECTOR", default=NO_CORNER, hide_value=True,
+                      description=f"The sample's position less corner {n}'s, unskewed; Z 0 in 2D. Unlinked, "
+                                  "beyond r0: no corner") for n in range(CORNERS)]
     return GroupSpec(
-        name="URP Simplex Corner",
+        name="URP Simplex Corners",
         tree_type="ShaderNodeTree",
         version=1,
-        description="One simplex corner's contribution: max(r0² - |d|², 0)^4 times its hashed gradient · d",
-        inputs=[Socket("Cell", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
-                       description="The corner's integer coordinates, each 0..289 (the cell's, mod 289, plus "
-                                   "0 or 1); Z 0 in 2D"),
-                Socket("Offset", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
-                       description="The sample's position less the corner's, unskewed; Z 0 in 2D"),
+        description="Three simplex corners' contributions summed: max(r0² - |d|², 0)^4 times each one's hashed "
+                    "gradient · d",
+        inputs=[*cells, *offsets,
                 Socket("Radius Squared", "FLOAT", default=0.6, min=0.0, max=1.0,
-                       description="r0²: where the corner's contribution falls to 0 (0.5 in 2D, 0.6 in 3D)")],
+                       description="r0²: where a corner's contribution falls to 0 (0.5 in 2D, 0.6 in 3D)")],
         outputs=[Socket("Value", "FLOAT")],
         nodes=nodes,
         links=links,
@@ -224,17 +259,20 @@ def simplex_corner() -> GroupSpec:
 
 
 def _corners(nodes, links, corners, radius_squared, scale):
-    """The corner groups of one simplex, summed and scaled: ``corners`` is [(cell ref, offset ref)]."""
+    """The corners of one simplex summed, three to a URP Simplex Corners node, and scaled: ``corners`` is
+    [(cell ref, offset ref)]; a node's corners left over get no link (NO_CORNER)."""
     previous = None
-    for n, (cell, offset) in enumerate(corners):
-        nodes[f"corner{n}"] = Node("ShaderNodeGroup", label=f"Corner {n}", group=simplex_corner,
-                                   inputs={"Radius Squared": radius_squared})
-        links += [(cell, f"corner{n}:Cell"), (offset, f"corner{n}:Offset")]
+    for n in range(0, len(corners), CORNERS):
+        key = f"corners{n // CORNERS}"
+        nodes[key] = Node("ShaderNodeGroup", label=f"Corners {n}..{min(n + CORNERS, len(corners)) - 1}",
+                          group=simplex_corners, inputs={"Radius Squared": radius_squared})
+        for lane, (cell, offset) in enumerate(corners[n:n + CORNERS]):
+            links += [(cell, f"{key}:Cell {lane}"), (offset, f"{key}:Offset {lane}")]
         if previous is None:
-            previous = f"corner{n}:Value"
+            previous = f"{key}:Value"
             continue
-        nodes[f"sum{n}"] = math_node("ADD", f"corners 0..{n}")
-        links += [(previous, f"sum{n}:Value"), (f"corner{n}:Value", f"sum{n}:Value_001")]
+        nodes[f"sum{n}"] = math_node("ADD", f"corners 0..{min(n + CORNERS, len(corners)) - 1}")
+        links += [(previous, f"sum{n}:Value"), (f"{key}:Value", f"sum{n}:Value_001")]
         previous = f"sum{n}:Value"
     nodes["scaled"] = math_node("MULTIPLY", f"× {scale}", Value_001=float(scale))
     links += [(previous, "scaled:Value"), ("scaled:Value", "out:Value")]
@@ -244,7 +282,7 @@ def _octave_spec(name, description, nodes, links) -> GroupSpec:
     return GroupSpec(
         name=name,
         tree_type="ShaderNodeTree",
-        version=1,
+        version=2,  # 2: three corners to a URP Simplex Corners node (1: a URP Simplex Corner node each)
         description=description,
         inputs=[Socket("Vector", "VECTOR", default=(0.0, 0.0, 0.0), hide_value=True,
                        description="Where to sample the noise, in noise units")],
@@ -421,18 +459,20 @@ def simplex_noise(dimensions="3D") -> GroupSpec:
     )
 
 
-def _each(factory, dimensions):
+def _each(factory, kind, dimensions):
     def spec() -> GroupSpec:
-        return factory(dimensions)
+        made = factory(dimensions)
+        made.used_when = {"noise": (kind,), "dimensions": (dimensions,)}  # the recipe's Noise and Dimensions
+        return made
     spec.__name__ = f"{factory.__name__}_{dimensions.lower()}"
     return spec
 
 
 KINDS = {  # the recipe's choice -> (label, {dimensions: spec factory})
-    "GRADIENT": ("Gradient", {d: _each(gradient_noise, d) for d in DIMENSIONS}),
-    "SIMPLEX": ("Simplex", {d: _each(simplex_noise, d) for d in DIMENSIONS}),
-    "VORONOI": ("Voronoi", {d: _each(voronoi_noise, d) for d in DIMENSIONS}),
-    "FBM": ("fBm", {d: _each(fbm_noise, d) for d in DIMENSIONS}),
+    "GRADIENT": ("Gradient", {d: _each(gradient_noise, "GRADIENT", d) for d in DIMENSIONS}),
+    "SIMPLEX": ("Simplex", {d: _each(simplex_noise, "SIMPLEX", d) for d in DIMENSIONS}),
+    "VORONOI": ("Voronoi", {d: _each(voronoi_noise, "VORONOI", d) for d in DIMENSIONS}),
+    "FBM": ("fBm", {d: _each(fbm_noise, "FBM", d) for d in DIMENSIONS}),
 }
 # Every group the recipe builds, the 3D gradient noise first (its inputs are the recipe's parameters).
 SPECS = tuple(KINDS[k][1][d] for d in ("3D", "2D") for k in KINDS)

@@ -106,6 +106,7 @@ def screen_refraction() -> GroupSpec:
         ],
         outputs=[Socket("Shader", "SHADER")],
         frames=frames,
+        used_when={"method": ("SCREEN",)},  # the recipe's Method Screen only (addon/recipes/refraction.py)
         nodes={
             "geometry": Node("ShaderNodeNewGeometry", frame="refract", hide_unused=True),
             "view": Node("ShaderNodeVectorMath", label="Normalize View Direction", frame="refract",
@@ -196,6 +197,7 @@ def scene_color_refraction() -> GroupSpec:
         name="URP Refraction Scene Color",
         tree_type="CompositorNodeTree",
         version=1,
+        used_when={"method": ("SCREEN",)},  # the recipe's Method Screen only
         description="The scene behind the refractive objects sampled at the refracted UV of the URP Refraction AOV "
         "(Unity: Scene Color at the refracted Screen Position, lerped to Color by Opacity)",
         inputs=[

@@ -8,7 +8,7 @@ props={"operation": "ROUND"})``.
 from __future__ import annotations
 
 from dataclasses import KW_ONLY, dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 # Short socket kinds -> Blender interface socket types. Which tree types accept which kind is checked against
 # Blender when a group is built (a compositor has no GEOMETRY, a shader tree no ROTATION, and so on).
@@ -140,10 +140,18 @@ class GroupSpec:
     links: list[tuple[str, str]] = field(default_factory=list)
     frames: dict[str, str] = field(default_factory=dict)  # frame key -> label, in reading order
     modifier: bool = False  # geometry groups: offer the group in the modifier list
+    # The recipe parameter values the group serves, {parameter id: values}: a recipe's apply builds it only when
+    # each named parameter has one of its values (``Recipe.groups_for``); empty, always. The add-on's other
+    # builders (Update Node Groups, the asset library) build every group.
+    used_when: dict[str, tuple] = field(default_factory=dict)
 
     def __post_init__(self):
         if self.tree_type not in TREE_TYPES:
             raise SpecError(f"{self.name}: unknown tree type {self.tree_type!r}; types: {', '.join(TREE_TYPES)}")
+
+    def used_with(self, params: Mapping[str, Any]) -> bool:
+        """Whether an apply with ``params`` (a recipe's checked parameters) uses this group (``used_when``)."""
+        return all(params[key] in values for key, values in self.used_when.items())
 
     def linked_inputs(self) -> list[Socket]:
         """The inputs fed by links, never set to a value: those with ``hide_value`` (render passes, images,
@@ -169,10 +177,20 @@ class GroupSpec:
                 return s
         raise SpecError(f"{self.name} has no input {name!r}; inputs: {', '.join(s.name for s in self.inputs)}")
 
-    def nested(self, choose: Callable[["Node"], "Node"] | None = None) -> list["GroupSpec"]:
+    def nested(self, choose: Callable[["Node"], "Node"] | None = None,
+               memo: dict | None = None) -> list["GroupSpec"]:
         """Specs of the groups this one uses, depth first, each once (the order to build them in). ``choose``
         picks the node actually built where a node has an ``otherwise`` (the builder passes the running
-        Blender's choice); without it, the groups of every alternative are listed."""
+        Blender's choice); without it, the groups of every alternative are listed. ``memo`` (a dict the caller
+        keeps) makes each factory run once and each group's list be found once, however often groups nest."""
+        if memo is not None:
+            key = ("nested", id(self), choose)
+            if key not in memo:
+                memo[key] = (self, self._nested(choose, memo))  # the spec kept: its id stays its own
+            return list(memo[key][1])
+        return self._nested(choose, None)
+
+    def _nested(self, choose, memo) -> list["GroupSpec"]:
         out: list[GroupSpec] = []
         nodes = []
         for node in self.nodes.values():
@@ -184,15 +202,23 @@ class GroupSpec:
                 node = node.otherwise
         for node in nodes:
             if node.group is not None:
-                child = resolve(node.group)
-                for spec in child.nested(choose) + [child]:
+                child = resolve(node.group, memo)
+                for spec in child.nested(choose, memo) + [child]:
                     if all(spec.name != s.name for s in out):
                         out.append(spec)
         return out
 
 
-def resolve(spec_or_factory: GroupSpec | Callable[[], GroupSpec]) -> GroupSpec:
-    return spec_or_factory() if callable(spec_or_factory) else spec_or_factory
+def resolve(spec_or_factory: GroupSpec | Callable[[], GroupSpec], memo: dict | None = None) -> GroupSpec:
+    """The spec, or what its factory makes; with ``memo`` (a dict the caller keeps) each factory runs once."""
+    if not callable(spec_or_factory):
+        return spec_or_factory
+    if memo is None:
+        return spec_or_factory()
+    key = ("spec", spec_or_factory)
+    if key not in memo:
+        memo[key] = spec_or_factory()
+    return memo[key]
 
 
 def srgb_to_linear(rgb) -> tuple:

@@ -129,6 +129,26 @@ def test_an_edited_group_is_noticed_and_rebuilt(fresh, registry, builder, urp):
     assert helpers.share_near(covered, [k / 4 for k in range(5)]) > 0.9
 
 
+def test_an_apply_builds_the_groups_its_values_use(fresh, registry, builder):
+    """``Recipe.groups_for``: the groups whose ``used_when`` the values leave out stay unbuilt (Refraction's
+    Method Screen groups under Method Traced, the Noise Gallery's other kinds and dimensions), the first always;
+    the chosen groups' nested groups are built with them, each factory made once."""
+    refraction = registry.get("refraction")
+    traced = refraction.groups_for(refraction.resolve({"method": "TRACED"}))
+    assert [s.name for s in traced] == ["URP Refraction"]
+    screen = refraction.groups_for(refraction.resolve({"method": "SCREEN"}))
+    assert [s.name for s in screen] == [s.name for s in refraction.groups()]
+    noise = registry.get("noise_gallery")
+    chosen = noise.groups_for(noise.resolve({"noise": "SIMPLEX", "dimensions": "2D"}))
+    assert [s.name for s in chosen] == ["URP Gradient Noise", "URP Simplex Noise 2D"]
+    memo: dict = {}
+    assert [s.name for s in builder.nested(chosen[1], memo)] == ["URP Simplex Corners", "URP Simplex Octave 2D"]
+    assert builder.nested(chosen[1], memo)[0] is builder.nested(chosen[1], memo)[0]  # made once
+    builder.build_all(chosen)
+    assert sorted(bpy.data.node_groups.keys()) == ["URP Gradient Noise", "URP Simplex Corners",
+                                                   "URP Simplex Noise 2D", "URP Simplex Octave 2D"]
+
+
 def _points_object(scene, count=3):
     mesh = bpy.data.meshes.new("Points")
     mesh.from_pydata([(float(i), 0.0, 0.0) for i in range(count)], [], [])

@@ -399,6 +399,16 @@ def test_clear_removes_the_view_layer_the_aov_and_the_compositor_nodes(wall, urp
     assert main.aovs.get(AOV) is not None and len(scene.view_layers) == 1
 
 
+def test_each_method_adds_only_its_own_node_groups(wall):
+    """Method Traced adds the one group it uses to the file (the Add > Group menu shows no Screen group); Method
+    Screen adds its shader and compositor groups beside it."""
+    scene, quads, apply = wall
+    apply(quads, method="TRACED")
+    assert sorted(bpy.data.node_groups.keys()) == ["URP Refraction"]
+    apply(quads)
+    assert {"URP Refraction Scene Color", "URP Screen Space Refraction"} <= set(bpy.data.node_groups.keys())
+
+
 def test_screen_refuses_what_it_cannot_do_and_changes_nothing(wall, registry):
     import fingerprint
 

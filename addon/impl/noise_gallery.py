@@ -41,7 +41,8 @@ def _material(group, kind, source):
 
 def _apply(scene, objects, params):
     kind = params["noise"]
-    groups = {s.name: g for s, g in zip(NOISE.groups(), builder.build_all(NOISE.groups()))}
+    used = NOISE.groups_for(params)  # the groups of this kind and these dimensions (and the first's)
+    groups = {s.name: g for s, g in zip(used, builder.build_all(used))}
     spec = specs.KINDS[kind][1][params["dimensions"]]()
     group = groups[spec.name]
     values = NOISE.socket_values(params)

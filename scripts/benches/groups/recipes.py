@@ -1,6 +1,7 @@
 """sizes: groups (the recipe's, nested included), objects (in its demo)
 
-RECIPE, groups          building the recipe's node groups in an empty file
+RECIPE, groups          building the node groups an apply of its defaults builds, in an empty file
+                        (Recipe.groups_for; a tree older than it: every group)
 RECIPE, demo            building its demo scene (groups, objects, materials, the apply)
                         anchor: building the toon demo stage with no recipe
 RECIPE, Cycles 160x90   a Cycles render of its demo at 4 samples (warm)
@@ -53,7 +54,8 @@ def run(ctx: Context) -> list[Figure]:
     stage_render = ctx.measure(lambda: render(stage))
     figures = []
     for recipe in [r for r in registry.recipes() if ctx.wants(r.id)]:
-        specs = recipe.groups()
+        # What an apply of the defaults builds: a method's groups only for that method (an older tree: all).
+        specs = recipe.groups_for(recipe.resolve()) if hasattr(recipe, "groups_for") else recipe.groups()
         groups = ctx.measure(lambda: builder.build_all(specs), setup=empty)
         demo = ctx.measure(lambda: applying.build_demo(recipe, bpy.context.scene, recipe.resolve()), setup=empty)
         render(bpy.context.scene)  # first render: BVH, shaders and bakes warm
