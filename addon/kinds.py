@@ -81,7 +81,8 @@ def _linked_only(recipe: Recipe, inputs, what: str) -> None:
 def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes: dict[str, str] | None = None,
                      images: Callable[[Params], dict] | None = None, finish: Callable | None = None,
                      summary: Callable[[Params], str] | None = None, view_passes: tuple[str, ...] = (),
-                     clear: Callable | None = None, needs: tuple[str, ...] = (), **hooks) -> Hooks:
+                     clear: Callable | None = None, needs: tuple[str, ...] = (),
+                     group: Callable[[Params], object] | None = None, **hooks) -> Hooks:
     """A post-processing recipe: the recipe's group as one node of the compositor chain at ``stage`` (one of
     ``compositor.STAGES``), its parameters on the node's inputs.
 
@@ -90,7 +91,9 @@ def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes
     those passes (turned on with the apply). ``images(params) -> {group input: image}`` (checks first: it may
     raise RecipeError). ``finish(scene, node, params) -> str``: the recipe's own settings, a note for the
     report. ``clear(scene)``: more to remove than the node. Clear takes the node out and relinks the chain.
-    ``needs``: group inputs without a parameter that ``finish`` sets.
+    ``needs``: group inputs without a parameter that ``finish`` sets. ``group(params) -> GroupSpec``: the group
+    built for these values instead of the recipe's first (a variant holding only what they use: the compositor
+    evaluates every linked node).
     """
     passes = passes or {}
     _linked_only(recipe, passes, "render pass")
@@ -99,13 +102,13 @@ def compositor_stage(recipe: Recipe, stage: str, *, build_demo: Callable, passes
         compositor.check(scene)  # a linked tree or a loop of our nodes: refused before anything changes
         sources = images(params) if images else {}  # every check on the recipe's files comes first
         _linked_only(recipe, sources, "image")
-        (group,) = builder.build_all(recipe.groups_for(params))
+        (built,) = builder.build_all([group(params)] if group else recipe.groups_for(params))
         values = recipe.socket_values(params)
-        applying.require_inputs(group, ["Image", *needs, *passes, *sources, *values])
-        node = compositor.place(scene, recipe.id, group, compositor.STAGES[stage], passes=passes, images=sources)
+        applying.require_inputs(built, ["Image", *needs, *passes, *sources, *values])
+        node = compositor.place(scene, recipe.id, built, compositor.STAGES[stage], passes=passes, images=sources)
         shading.set_inputs(node, values)
         note = finish(scene, node, params) if finish else ""
-        return f"{group.name}{_summary(summary, params)}{note or ''}"
+        return f"{built.name}{_summary(summary, params)}{note or ''}"
 
     def remove(scene):
         compositor.remove(scene, recipe.id)

@@ -28,6 +28,7 @@ def _pass(name, kind="COLOR", description=""):
 CAMERA_INPUTS = ("Orthographic", "Focal Length", "Sensor Width", "Sensor Height", "Sensor Fit",
                  "Orthographic Scale", "Shift X", "Shift Y", "Camera X Axis", "Camera Y Axis", "Camera Z Axis")
 MAX_SAMPLES = 12  # URP's High; the compositor has no loops, so every sample up to this one is a set of nodes
+# (the general group builds them all; ``variant`` only the chosen count)
 BLUE_NOISE_SIZE = 64  # texels of the tileable blue-noise texture (addon/impl/ssao.py makes it)
 # URP's obscurance estimator: β keeps a surface from occluding itself, ε keeps the division finite, and the
 # result is raised to the contrast power.
@@ -66,30 +67,30 @@ def _xyz(label="", frame="", **inputs):
     return Node("ShaderNodeCombineXYZ", label=label, frame=frame, inputs=inputs)
 
 
-def ssao_sample() -> GroupSpec:
-    """One sample of URP's SSAO (``screen_space_ao`` holds one per sample): the kernel point for this pixel's
+NOISE_LABELS = {"": "", "INTERLEAVED_GRADIENT": "Interleaved Gradient", "BLUE_NOISE": "Blue Noise"}
+
+
+def ssao_sample(noise: str = "") -> GroupSpec:
+    """One sample of URP's SSAO (``screen_space_ao`` chains one per sample): the kernel point for this pixel's
     noise, projected, the depth read there, the point it shows reconstructed, and its obscurance
-    max(v·n - β depth, 0) / (v·v + ε), counted when within Radius and when the sample is among the first
-    Samples. A group, so that the 12 samples are 12 nodes of one group, not 700 nodes."""
+    max(v·n - β depth, 0) / (v·v + ε) added to the running Sum when within Radius and when the sample is among
+    the first Samples. A group, so that the samples are a few nodes of one group, not 500 nodes.
+
+    ``noise``: "" reads both noises and picks one by the Blue Noise input (the group every recipe build lists);
+    INTERLEAVED_GRADIENT or BLUE_NOISE builds only that one (what the recipe's apply uses: the compositor has
+    no branches, so an unused noise still costs its nodes at every pixel). Each step is as few per-pixel nodes
+    as the arithmetic allows (docs/performance.md, SSAO): fused multiply-adds, the sample's weight folded into
+    the bias, the running sum carried through the samples."""
     f = ""
     nodes = {
-        # Noise: interleaved gradient, or the blue-noise texture at this sample's offset.
-        "ign_a": math_node("ADD", "Gradient noise", f),
-        "ign_b": math_node("FRACT", "", f),
-        "ign_c": math_node("MULTIPLY", "", f, Value_001=IGN[2]),
-        "ign": math_node("FRACT", "", f),
-        "blue_uv": _vmath("ADD", "Texel", f),
-        "blue_tile": _vmath("MODULO", "Tile", f, Vector_001=(float(BLUE_NOISE_SIZE),) * 3),
-        "blue_n": _vmath("MULTIPLY", "Normalised (z stays 1: Map UV multiplies alpha by it)", f,
-                        Vector_001=(1.0 / BLUE_NOISE_SIZE, 1.0 / BLUE_NOISE_SIZE, 1.0)),
-        "blue": Node("CompositorNodeMapUV", label="Blue noise", frame=f, inputs={"Interpolation": "Nearest"}),
-        "blue_r": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
-        "noise": Node("ShaderNodeMix", label="Noise of the method", frame=f, props={"data_type": "FLOAT"}),
-        # The kernel point on the sphere, in the normal's hemisphere, moved in by √((s + 1) / N) × Radius.
+        # The kernel point on the sphere, in the normal's hemisphere, moved in by √((s + 1) / N) × Radius:
+        # u = frac(noise + h0) 2 - 1, θ = 2π (noise + h1). (wrap(2 noise + 2 h0 - 1) into -1..1 would save a node
+        # but rounds differently: a pixel of a million flips its sample.)
         "u_a": math_node("ADD", "", f),
         "u_b": math_node("FRACT", "", f),
         "u": math_node("MULTIPLY_ADD", "u", f, Value_001=2.0, Value_002=-1.0),
-        "theta": math_node("MULTIPLY_ADD", "θ", f, Value_001=2 * math.pi, ),
+        "h1": math_node("MULTIPLY", "2π h1", f, Value_001=2 * math.pi),
+        "theta": math_node("MULTIPLY_ADD", "θ", f, Value_001=2 * math.pi),
         "cos": math_node("COSINE", "", f),
         "sin": math_node("SINE", "", f),
         "uu": math_node("MULTIPLY", "", f),
@@ -102,10 +103,12 @@ def ssao_sample() -> GroupSpec:
         "reach_a": math_node("DIVIDE", "(s + 1) / N", f),
         "reach_b": math_node("SQRT", "", f),
         "reach": math_node("MULTIPLY", "× Radius", f),
-        "offset": _vmath("SCALE", "Kernel offset", f),
-        "point": _vmath("ADD", "Sample point", f),
+        "reach_v": _xyz("", f),
+        "point": _vmath("MULTIPLY_ADD", "Sample point", f),
         # Projected, read, reconstructed.
         "split": Node("ShaderNodeSeparateXYZ", frame=f),
+        "neg_persp": math_node("MULTIPLY", "-perspective", f, Value_001=-1.0),
+        "ortho": math_node("SUBTRACT", "Orthographic", f, Value=1.0),
         "w": math_node("MULTIPLY_ADD", "Depth (perspective) or 1", f),
         "ww": _xyz("", f, Z=1.0),
         "ndc": _vmath("DIVIDE", "", f),
@@ -116,51 +119,37 @@ def ssao_sample() -> GroupSpec:
         "uv": _vmath("ADD", "Its centre", f),
         "read": Node("CompositorNodeMapUV", label="Depth there", frame=f, inputs={"Interpolation": "Nearest"}),
         "read_z": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
-        "gap_a": math_node("ADD", "Sample depth - depth read", f),
-        "gap_b": math_node("ABSOLUTE", "", f),
-        "inside": math_node("LESS_THAN", "Within Radius", f),
+        "gap": math_node("ADD", "Sample depth - depth read", f),
+        "inside": math_node("COMPARE", "Within Radius", f, Value_001=0.0),
         "ray": _vmath("MULTIPLY_ADD", "Ray there", f),
         "m": math_node("MULTIPLY_ADD", "", f),
         "mm": _xyz("", f),
-        "seen": _vmath("MULTIPLY", "Point seen there", f),
-        # Obscurance.
-        "v": _vmath("SUBTRACT", "v", f),
+        "v": _vmath("MULTIPLY_ADD", "v = point seen there - position", f),
+        # Obscurance; a sample past Samples gets v·n × 0 - β depth ≤ 0: nothing.
+        "index": math_node("SUBTRACT", "s + ½", f, Value_001=0.5),
+        "on": math_node("LESS_THAN", "s < Samples", f),
         "vn": _vmath("DOT_PRODUCT", "v · n", f),
-        "vn_b": math_node("SUBTRACT", "- β depth", f),
+        "vn_b": math_node("MULTIPLY_ADD", "(v · n) on - β depth", f),
         "a1": math_node("MAXIMUM", "", f, Value_001=0.0),
         "vv": _vmath("DOT_PRODUCT", "v · v", f),
         "a2": math_node("ADD", "+ ε", f, Value_001=SSAO_EPSILON),
         "ao": math_node("DIVIDE", "", f),
-        "counted": math_node("MULTIPLY", "× within Radius", f),
-        "on": math_node("LESS_THAN", "s < Samples", f),
-        "index": math_node("SUBTRACT", "s + ½", f, Value_001=0.5),
-        "h1": math_node("MULTIPLY", "2π h1", f, Value_001=2 * math.pi),
-        "neg_persp": math_node("MULTIPLY", "-perspective", f, Value_001=-1.0),
-        "ortho": math_node("SUBTRACT", "Orthographic", f, Value=1.0),
-        "away": _vmath("SCALE", "-normal", f, Scale=-1.0),
-        "weighed": math_node("MULTIPLY", "", f),
+        "sum": math_node("MULTIPLY_ADD", "Sum + obscurance × within Radius", f),
     }
     links = [
-        ("in:Gradient Base", "ign_a:Value"), ("ign_a:Value", "ign_b:Value"), ("ign_b:Value", "ign_c:Value"),
-        ("ign_c:Value", "ign:Value"),
-        ("in:Pixel", "blue_uv:Vector"), ("blue_uv:Vector", "blue_tile:Vector"),
-        ("blue_tile:Vector", "blue_n:Vector"), ("in:Blue Noise Texture", "blue:Image"),
-        ("blue_n:Vector", "blue:UV"), ("blue:Image", "blue_r:Image"),
-        ("in:Blue Noise", "noise:Factor_Float"), ("ign:Value", "noise:A_Float"),
-        ("blue_r:Red", "noise:B_Float"),
-        ("noise:Result_Float", "u_a:Value"), ("u_a:Value", "u_b:Value"), ("u_b:Value", "u:Value"),
-        ("noise:Result_Float", "theta:Value"), ("theta:Value", "cos:Value"), ("theta:Value", "sin:Value"),
-        ("u:Value", "uu:Value"), ("u:Value", "uu:Value#2"), ("uu:Value", "rr:Value#2"),
-        ("rr:Value", "r:Value"),
-        ("r:Value", "x:Value"), ("cos:Value", "x:Value#2"), ("r:Value", "y:Value"),
-        ("sin:Value", "y:Value#2"),
+        ("noise:Value", "u_a:Value"), ("in:H0", "u_a:Value#2"), ("u_a:Value", "u_b:Value"), ("u_b:Value", "u:Value"),
+        ("in:H1", "h1:Value"), ("noise:Value", "theta:Value"), ("h1:Value", "theta:Value#3"),
+        ("theta:Value", "cos:Value"), ("theta:Value", "sin:Value"),
+        ("u:Value", "uu:Value"), ("u:Value", "uu:Value#2"), ("uu:Value", "rr:Value#2"), ("rr:Value", "r:Value"),
+        ("r:Value", "x:Value"), ("cos:Value", "x:Value#2"), ("r:Value", "y:Value"), ("sin:Value", "y:Value#2"),
         ("x:Value", "dir:X"), ("y:Value", "dir:Y"), ("u:Value", "dir:Z"),
-        ("dir:Vector", "hemi:Vector"), ("dir:Vector", "hemi:Vector#2"), ("away:Vector", "hemi:Vector#3"),
-        ("in:Samples", "reach_a:Value#2"), ("reach_a:Value", "reach_b:Value"),
+        ("dir:Vector", "hemi:Vector"), ("dir:Vector", "hemi:Vector#2"), ("in:Away", "hemi:Vector#3"),
+        ("in:Sample Number", "reach_a:Value"), ("in:Samples", "reach_a:Value#2"), ("reach_a:Value", "reach_b:Value"),
         ("reach_b:Value", "reach:Value"), ("in:Radius", "reach:Value#2"),
-        ("hemi:Vector", "offset:Vector"), ("reach:Value", "offset:Scale"),
-        ("in:Position", "point:Vector"), ("offset:Vector", "point:Vector#2"),
+        ("reach:Value", "reach_v:X"), ("reach:Value", "reach_v:Y"), ("reach:Value", "reach_v:Z"),
+        ("hemi:Vector", "point:Vector"), ("reach_v:Vector", "point:Vector#2"), ("in:Position", "point:Vector#3"),
         ("point:Vector", "split:Vector"),
+        ("in:Perspective", "neg_persp:Value"), ("in:Perspective", "ortho:Value#2"),
         ("split:Z", "w:Value"), ("neg_persp:Value", "w:Value#2"), ("ortho:Value", "w:Value#3"),
         ("w:Value", "ww:X"), ("w:Value", "ww:Y"),
         ("point:Vector", "ndc:Vector"), ("ww:Vector", "ndc:Vector#2"),
@@ -170,70 +159,127 @@ def ssao_sample() -> GroupSpec:
         ("uv_c:Vector", "uv_s:Vector"), ("in:Texel", "uv_s:Vector#2"),
         ("uv_s:Vector", "uv:Vector"), ("in:Half Texel", "uv:Vector#2"),
         ("in:Depth", "read:Image"), ("uv:Vector", "read:UV"), ("read:Image", "read_z:Image"),
-        ("split:Z", "gap_a:Value"), ("read_z:Red", "gap_a:Value#2"), ("gap_a:Value", "gap_b:Value"),
-        ("gap_b:Value", "inside:Value"), ("in:Radius", "inside:Value#2"),
+        ("split:Z", "gap:Value"), ("read_z:Red", "gap:Value#2"),
+        ("gap:Value", "inside:Value"), ("in:Radius", "inside:Value#3"),
         ("uv:Vector", "ray:Vector"), ("in:Ray Scale", "ray:Vector#2"), ("in:Ray Offset", "ray:Vector#3"),
         ("read_z:Red", "m:Value"), ("in:Perspective", "m:Value#2"), ("ortho:Value", "m:Value#3"),
         ("m:Value", "mm:X"), ("m:Value", "mm:Y"), ("read_z:Red", "mm:Z"),
-        ("ray:Vector", "seen:Vector"), ("mm:Vector", "seen:Vector#2"),
-        ("seen:Vector", "v:Vector"), ("in:Position", "v:Vector#2"),
+        ("ray:Vector", "v:Vector"), ("mm:Vector", "v:Vector#2"), ("in:Negative Position", "v:Vector#3"),
+        ("in:Sample Number", "index:Value"), ("index:Value", "on:Value"), ("in:Samples", "on:Value#2"),
         ("v:Vector", "vn:Vector"), ("in:View Normal", "vn:Vector#2"),
-        ("vn:Value", "vn_b:Value"), ("in:Bias", "vn_b:Value#2"), ("vn_b:Value", "a1:Value"),
+        ("vn:Value", "vn_b:Value"), ("on:Value", "vn_b:Value#2"), ("in:Negative Bias", "vn_b:Value#3"),
+        ("vn_b:Value", "a1:Value"),
         ("v:Vector", "vv:Vector"), ("v:Vector", "vv:Vector#2"), ("vv:Value", "a2:Value"),
         ("a1:Value", "ao:Value"), ("a2:Value", "ao:Value#2"),
-        ("ao:Value", "counted:Value"), ("inside:Value", "counted:Value#2"),
-        ("in:Samples", "on:Value#2"),
-        ("counted:Value", "weighed:Value"), ("on:Value", "weighed:Value#2"),
-        ("in:Gradient Shift", "ign_a:Value#2"), ("in:Blue Offset", "blue_uv:Vector#2"),
-        ("in:H0", "u_a:Value#2"), ("in:H1", "h1:Value"), ("h1:Value", "theta:Value#3"),
-        ("in:Sample Number", "reach_a:Value"), ("in:Sample Number", "index:Value"), ("index:Value", "on:Value"),
-        ("in:Perspective", "neg_persp:Value"), ("in:Perspective", "ortho:Value#2"), ("in:View Normal", "away:Vector"),
-        ("weighed:Value", "out:Obscurance"),
+        ("ao:Value", "sum:Value"), ("inside:Value", "sum:Value#2"), ("in:Sum", "sum:Value#3"),
+        ("sum:Value", "out:Sum"),
     ]
+    gradient = {  # interleaved gradient noise, moved by this sample's shift
+        "ign_a": math_node("ADD", "Gradient noise", f),
+        "ign_b": math_node("FRACT", "", f),
+        "ign_c": math_node("MULTIPLY", "", f, Value_001=IGN[2]),
+        "ign": math_node("FRACT", "", f),
+    }
+    gradient_links = [("in:Gradient Base", "ign_a:Value"), ("in:Gradient Shift", "ign_a:Value#2"),
+                      ("ign_a:Value", "ign_b:Value"), ("ign_b:Value", "ign_c:Value"), ("ign_c:Value", "ign:Value")]
+    blue = {  # the blue-noise texture at this sample's offset
+        "blue_uv": _vmath("ADD", "Texel", f),
+        "blue_tile": _vmath("MODULO", "Tile", f, Vector_001=(float(BLUE_NOISE_SIZE),) * 3),
+        "blue_n": _vmath("MULTIPLY", "Normalised (z stays 1: Map UV multiplies alpha by it)", f,
+                         Vector_001=(1.0 / BLUE_NOISE_SIZE, 1.0 / BLUE_NOISE_SIZE, 1.0)),
+        "blue": Node("CompositorNodeMapUV", label="Blue noise", frame=f, inputs={"Interpolation": "Nearest"}),
+        "blue_r": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
+    }
+    blue_links = [("in:Pixel", "blue_uv:Vector"), ("in:Blue Offset", "blue_uv:Vector#2"),
+                  ("blue_uv:Vector", "blue_tile:Vector"), ("blue_tile:Vector", "blue_n:Vector"),
+                  ("in:Blue Noise Texture", "blue:Image"), ("blue_n:Vector", "blue:UV"), ("blue:Image", "blue_r:Image")]
+    if noise == "INTERLEAVED_GRADIENT":
+        nodes |= gradient
+        links = gradient_links + [(a.replace("noise:Value", "ign:Value"), b) for a, b in links]
+    elif noise == "BLUE_NOISE":
+        nodes |= blue
+        links = blue_links + [(a.replace("noise:Value", "blue_r:Red"), b) for a, b in links]
+    else:
+        nodes |= gradient | blue | {
+            "noise": Node("ShaderNodeMix", label="Noise of the method", frame=f, props={"data_type": "FLOAT"})}
+        links = gradient_links + blue_links + [
+            ("in:Blue Noise", "noise:Factor_Float"), ("ign:Value", "noise:A_Float"), ("blue_r:Red", "noise:B_Float"),
+            *[(a.replace("noise:Value", "noise:Result_Float"), b) for a, b in links]]
+
     def vec(name, description):
         return Socket(name, "VECTOR", default=(0.0, 0.0, 0.0), description=description)
 
     def flt(name, description):
         return Socket(name, "FLOAT", default=0.0, description=description)
 
+    uses_gradient, uses_blue = noise != "BLUE_NOISE", noise != "INTERLEAVED_GRADIENT"
+    inputs = [
+        _pass("Depth", "FLOAT"),
+        flt("Sum", "The obscurance of the samples before this one"),
+        vec("Position", "This pixel in view space"),
+        vec("Negative Position", "-position"),
+        vec("View Normal", "This pixel's normal in view space"),
+        vec("Away", "-normal"),
+        flt("Negative Bias", "-β × this pixel's depth"),
+        *([vec("Pixel", "This pixel's coordinates (0..N - 1)")] if uses_blue else []),
+        *([flt("Gradient Base", "0.06711056 x + 0.00583715 y of this pixel")] if uses_gradient else []),
+        *([Socket("Blue Noise", "BOOL", default=False, description="Rotate by the blue-noise texture")]
+          if not noise else []),
+        *([Socket("Blue Noise Texture", "COLOR", default=(0.0, 0.0, 0.0, 1.0), hide_value=True,
+                  description="The tileable blue-noise texture")] if uses_blue else []),
+        flt("Radius", "Unity: Radius"),
+        flt("Samples", "How many samples count"),
+        flt("Perspective", "1 for a perspective camera, 0 for an orthographic one"),
+        vec("Ray Scale", "(2 Sx, 2 Sy, 0): a 0..1 coordinate to the view plane"),
+        vec("Ray Offset", "(Cx - Sx, Cy - Sy, -1)"),
+        vec("Projection Scale", "The view plane back to 0..1: scale"),
+        vec("Projection Offset", "The view plane back to 0..1: offset"),
+        vec("Texel", "(1 / width, 1 / height, 1)"),
+        vec("Half Texel", "Half of it"),
+        vec("Last Texel", "The last texel's centre"),
+        flt("Sample Number", "s + 1"),
+        flt("H0", "This sample's offset of u"),
+        flt("H1", "This sample's offset of θ"),
+        *([flt("Gradient Shift", "This sample's shift of the gradient noise")] if uses_gradient else []),
+        *([vec("Blue Offset", "This sample's texel offset in the blue-noise texture, + ½ (to the centre)")]
+          if uses_blue else []),
+    ]
     return GroupSpec(
-        name="URP SSAO Sample",
+        name="URP SSAO Sample" + (f", {NOISE_LABELS[noise]}" if noise else ""),
         tree_type="CompositorNodeTree",
-        version=2,
-        description="One sample of URP's SSAO: its obscurance of this pixel",
-        inputs=[
-            _pass("Depth", "FLOAT"),
-            vec("Position", "This pixel in view space"),
-            vec("View Normal", "This pixel's normal in view space"),
-            flt("Bias", "β × this pixel's depth"),
-            vec("Pixel", "This pixel's coordinates (0..N - 1)"),
-            flt("Gradient Base", "0.06711056 x + 0.00583715 y of this pixel"),
-            Socket("Blue Noise", "BOOL", default=False, description="Rotate by the blue-noise texture"),
-            Socket("Blue Noise Texture", "COLOR", default=(0.0, 0.0, 0.0, 1.0), hide_value=True,
-                   description="The tileable blue-noise texture"),
-            flt("Radius", "Unity: Radius"),
-            flt("Samples", "How many samples count"),
-            flt("Perspective", "1 for a perspective camera, 0 for an orthographic one"),
-            vec("Ray Scale", "(2 Sx, 2 Sy, 0): a 0..1 coordinate to the view plane"),
-            vec("Ray Offset", "(Cx - Sx, Cy - Sy, -1)"),
-            vec("Projection Scale", "The view plane back to 0..1: scale"),
-            vec("Projection Offset", "The view plane back to 0..1: offset"),
-            vec("Texel", "(1 / width, 1 / height, 1)"),
-            vec("Half Texel", "Half of it"),
-            vec("Last Texel", "The last texel's centre"),
-            flt("Sample Number", "s + 1"),
-            flt("H0", "This sample's offset of u"),
-            flt("H1", "This sample's offset of θ"),
-            flt("Gradient Shift", "This sample's shift of the gradient noise"),
-            vec("Blue Offset", "This sample's texel offset in the blue-noise texture, + ½ (to the centre)"),
-        ],
-        outputs=[Socket("Obscurance", "FLOAT")],
+        version=3,
+        description="One sample of URP's SSAO: the obscurance of this pixel so far" + (
+            f" ({NOISE_LABELS[noise]} only)" if noise else ""),
+        inputs=inputs,
+        outputs=[Socket("Sum", "FLOAT")],
         nodes=nodes,
         links=links,
     )
 
 
-def screen_space_ao() -> GroupSpec:
+_FACTORIES: dict = {}
+
+
+def _factory(make, *args):
+    """One factory per group and arguments (the builder's memo keys on the factory)."""
+    return _FACTORIES.setdefault((make, args), lambda: make(*args))
+
+
+def _sample_factory(noise: str):
+    return _factory(ssao_sample, noise)
+
+
+def variant(samples: int, method: str, downsample: bool) -> GroupSpec:
+    """The group the recipe's apply places: URP Ambient Occlusion built for these values only (``samples``
+    samples, one method's nodes, one resolution), its inputs those of the general group. The compositor has no
+    loops and no branches: the general group evaluates all 12 samples, both noises, both resolutions and the
+    engine's path at every pixel, and weighs what is unused by 0 (docs/performance.md, SSAO)."""
+    if method == "ENGINE":
+        samples, downsample = 0, None
+    return _factory(ambient_occlusion, samples, method, downsample)()
+
+
+def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None = None) -> GroupSpec:
     """URP's SSAO from the depth and normal passes and the camera, up to 12 samples unrolled.
 
     Each pixel's view-space position comes from its depth and the camera's view plane (perspective: along the
@@ -305,7 +351,9 @@ def screen_space_ao() -> GroupSpec:
         "ny": _vmath("DOT_PRODUCT", "Normal · y", "pixel"),
         "nz": _vmath("DOT_PRODUCT", "Normal · z", "pixel"),
         "normal": _xyz("View normal", "pixel"),
-        "bias": math_node("MULTIPLY", "β depth", "pixel", Value_001=SSAO_BETA),
+        "neg_bias": math_node("MULTIPLY", "-β depth", "pixel", Value_001=-SSAO_BETA),
+        "away": _vmath("SCALE", "-normal", "pixel", Scale=-1.0),
+        "neg_pos": _vmath("SCALE", "-position", "pixel", Scale=-1.0),
         "ign_base": _vmath("DOT_PRODUCT", "Gradient noise base", "pixel",
                            Vector_001=(IGN[0], IGN[1], 0.0)),
         # Downsample: every pixel of a 2 x 2 block takes its first texel's depth, normal, ray and noise.
@@ -388,7 +436,7 @@ def screen_space_ao() -> GroupSpec:
         ("world_normal:Result_Vector", "ny:Vector"), ("axis_y:Vector", "ny:Vector#2"),
         ("world_normal:Result_Vector", "nz:Vector"), ("axis_z:Vector", "nz:Vector#2"),
         ("nx:Value", "normal:X"), ("ny:Value", "normal:Y"), ("nz:Value", "normal:Z"),
-        ("depth:Result_Float", "bias:Value"),
+        ("depth:Result_Float", "neg_bias:Value"), ("normal:Vector", "away:Vector"), ("pos:Vector", "neg_pos:Vector"),
         ("pixel:Result_Vector", "ign_base:Vector"),
         ("in:Radius", "ri:Value"), ("in:Intensity", "ri:Value#2"),
         ("ri:Value", "norm:Value"), ("in:Samples", "norm:Value#2"),
@@ -398,28 +446,45 @@ def screen_space_ao() -> GroupSpec:
         ("scaled:Value", "faded:Value"), ("falloff:Value", "faded:Value#2"),
         ("faded:Value", "contrast:Value"), ("contrast:Value", "out:Occlusion"),
     ]
-    wires = {"Depth": "in:Depth", "Position": "pos:Vector", "View Normal": "normal:Vector", "Bias": "bias:Value",
-             "Pixel": "pixel:Result_Vector", "Gradient Base": "ign_base:Value", "Blue Noise": "in:Blue Noise",
-             "Blue Noise Texture": "in:Blue Noise Texture", "Radius": "in:Radius", "Samples": "in:Samples",
+    uses_gradient, uses_blue = noise != "BLUE_NOISE", noise != "INTERLEAVED_GRADIENT"
+    wires = {"Depth": "in:Depth", "Position": "pos:Vector", "Negative Position": "neg_pos:Vector",
+             "View Normal": "normal:Vector", "Away": "away:Vector", "Negative Bias": "neg_bias:Value",
+             **({"Pixel": "pixel:Result_Vector", "Blue Noise Texture": "in:Blue Noise Texture"} if uses_blue else {}),
+             **({"Gradient Base": "ign_base:Value"} if uses_gradient else {}),
+             **({"Blue Noise": "in:Blue Noise"} if not noise else {}),
+             "Radius": "in:Radius", "Samples": "in:Samples",
              "Perspective": "persp:Value", "Ray Scale": "two_s:Vector", "Ray Offset": "ray_o:Vector",
              "Projection Scale": "proj_a:Vector", "Projection Offset": "proj_b:Vector", "Texel": "texel:Vector",
              "Half Texel": "half_texel:Vector", "Last Texel": "last:Vector"}
-    for s in range(MAX_SAMPLES):
+    built = samples or MAX_SAMPLES
+    for s in range(built):
         c = sample_constants(s)
-        nodes[f"s{s}"] = Node("CompositorNodeGroup", label=f"Sample {s + 1}", frame="samples", group=ssao_sample,
-                              inputs={"Sample Number": float(s + 1), "H0": c["h0"], "H1": c["h1"],
-                                      "Gradient Shift": c["ign"],
-                                      "Blue Offset": (c["blue"][0] + 0.5, c["blue"][1] + 0.5, 1.0)})
+        constants = {"Sample Number": float(s + 1), "H0": c["h0"], "H1": c["h1"]}
+        if uses_gradient:
+            constants["Gradient Shift"] = c["ign"]
+        if uses_blue:
+            constants["Blue Offset"] = (c["blue"][0] + 0.5, c["blue"][1] + 0.5, 1.0)
+        nodes[f"s{s}"] = Node("CompositorNodeGroup", label=f"Sample {s + 1}", frame="samples",
+                              group=_sample_factory(noise), inputs=constants)
         links += [(src, f"s{s}:{name}") for name, src in wires.items()]
         if s:
-            nodes[f"sum{s}"] = math_node("ADD", "Σ", "samples")
-            links += [(f"{'sum' + str(s - 1) if s > 1 else 's0:Obscurance'}" + (":Value" if s > 1 else ""),
-                       f"sum{s}:Value"), (f"s{s}:Obscurance", f"sum{s}:Value#2")]
-    links.append((f"sum{MAX_SAMPLES - 1}:Value", "scaled:Value"))
+            links.append((f"s{s - 1}:Sum", f"s{s}:Sum"))
+    links.append((f"s{built - 1}:Sum", "scaled:Value"))
+    if not uses_gradient:
+        del nodes["ign_base"]
+        links = [link for link in links if not link[1].startswith("ign_base:")]
+    if downsample is False:  # full resolution only: no block texels, no choice
+        direct = {f"{name}:Result_{kind}": full for name, _label, kind, full, _block in BLOCK_CHOICES}
+        block = {key for key, node in nodes.items() if node.frame == "block"}
+        nodes = {key: node for key, node in nodes.items() if key not in block}
+        links = [(a, b) for a, b in ((direct.get(a, a), b) for a, b in links)
+                 if a.split(":")[0] not in block and b.split(":")[0] not in block]
+    variant = ", ".join(filter(None, [f"{samples} samples" if samples else "", NOISE_LABELS[noise],
+                                      {None: "", False: "full resolution", True: "half resolution"}[downsample]]))
     return GroupSpec(
-        name="URP Screen Space Ambient Occlusion",
+        name="URP Screen Space Ambient Occlusion" + (f" ({variant})" if variant else ""),
         tree_type="CompositorNodeTree",
-        version=2,
+        version=3,
         description="URP's SSAO computed from the depth and normal passes and the camera: samples in the normal's "
         "hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise",
         inputs=[
@@ -471,7 +536,7 @@ def _camera_sockets(spec: GroupSpec) -> list:
     return [spec.input(name) for name in CAMERA_INPUTS]
 
 
-def ambient_occlusion() -> GroupSpec:
+def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | None = None) -> GroupSpec:
     """URP's SSAO renderer feature: the occlusion, blurred, applied in the lighting, from the render passes.
 
     The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
@@ -482,11 +547,16 @@ def ambient_occlusion() -> GroupSpec:
     does in its lit pass, indirect light is multiplied by 1 - occlusion and direct light by 1 - Direct Lighting
     Strength × occlusion; emission is left alone. Direct light = Diffuse Direct × Diffuse Color + Glossy Direct
     × Glossy Color; the rest of the image counts as indirect.
+
+    With ``method`` (``variant``), the group is built for one method: URP's SSAO of ``samples`` samples at one
+    resolution (``downsample``), or the engine's AO pass alone; its inputs stay those of the general group.
     """
     ssao = screen_space_ao()
+    noise = "" if method == "ENGINE" else method
+    inner = _factory(screen_space_ao, samples, noise, downsample)
     through = [s for s in ssao.inputs if s.name not in ("Depth", "Normal")]
     nodes = {
-        "ssao": Node("CompositorNodeGroup", label="URP SSAO", frame="amount", group=screen_space_ao),
+        "ssao": Node("CompositorNodeGroup", label="URP SSAO", frame="amount", group=inner),
         "open": math_node("SUBTRACT", "1 - AO pass", "amount", Value=1.0),
         "by_depth": math_node("DIVIDE", "Depth / Falloff", "amount"),
         "falloff": math_node("SUBTRACT", "Falloff", "amount", True, Value=1.0),
@@ -576,11 +646,19 @@ def ambient_occlusion() -> GroupSpec:
         ("alpha:Image", "out:Image"),
         ("occlusion:Value", "out:Occlusion"),
     ]
+    if method:  # one method built, not both (the compositor evaluates every linked node)
+        drop = {"ssao"} if method == "ENGINE" else {"open", "intense", "engine_amount", "by_depth", "falloff"}
+        source = "engine_amount:Value" if method == "ENGINE" else "ssao:Occlusion"
+        nodes = {key: node for key, node in nodes.items() if key not in drop | {"amount"}}
+        links = [("amount:Result_Float" == a and source or a, b) for a, b in links
+                 if a.split(":")[0] not in drop and b.split(":")[0] not in drop | {"amount"}]
+    variant = ", ".join(filter(None, [f"{samples} samples" if samples else "", NOISE_LABELS.get(method, "Engine"),
+                                      {None: "", False: "", True: "half resolution"}[downsample]]))
     params = [s for s in through if s.name not in ("Blue Noise Texture", "Downsample", *CAMERA_INPUTS)]
     return GroupSpec(
-        name="URP Ambient Occlusion",
+        name="URP Ambient Occlusion" + (f" ({variant})" if method else ""),
         tree_type="CompositorNodeTree",
-        version=3,
+        version=4,
         description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
         "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
         "direct light",

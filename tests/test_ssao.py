@@ -67,7 +67,9 @@ def ssao(fresh, applying, registry):
 
     built = []
 
-    def render(engine, name, ortho=False, samples=8, **values):
+    def render(engine, name, ortho=False, samples=8, quality=None, **values):
+        if quality is not None:  # the recipe's Samples (``samples`` is the render's)
+            values["samples"] = quality
         if not built:  # the scene once, the recipe at each call
             built.append(box_on_a_floor(fresh, ortho))
         applying.apply_recipe(recipe, fresh, [], recipe.resolve(values))
@@ -296,3 +298,33 @@ def test_clear_takes_the_drivers_too_but_not_the_users(ssao):
     bpy.ops.urp.clear(recipe="ssao")
     assert not any(n.bl_idname == "CompositorNodeGroup" for n in tree.nodes)
     assert [fc.data_path for fc in tree.animation_data.drivers] == ['nodes["My Tint"].outputs[0].default_value']
+
+
+@pytest.mark.parametrize("values", [{}, {"quality": "high"}, {"method": "blue_noise", "quality": "medium"},
+                                    {"downsample": True}, {"method": "engine"}],
+                         ids=["default", "high", "blue_noise-medium", "downsample", "engine"])
+def test_the_placed_group_builds_only_the_chosen_options_and_renders_as_the_general_group(ssao, urp, values):
+    """The apply places URP Ambient Occlusion built for its values alone (the chosen samples, one method, one
+    resolution: the compositor evaluates every linked node, so the general group pays for all 12 samples, both
+    noises and the engine's path at every pixel): the same image as the general group's, within 1e-4, from
+    fewer nodes."""
+    import importlib
+
+    post = importlib.import_module(urp.__name__ + ".node_groups.ssao")
+    builder = importlib.import_module(urp.__name__ + ".node_groups.builder")
+    layers, _dark = ssao("cycles", "variant", **values)
+    scene = bpy.context.scene
+    node = next(n for n in helpers.compat.compositor_tree(scene).nodes if n.bl_idname == "CompositorNodeGroup")
+    placed = node.node_tree
+    assert placed.name.startswith("URP Ambient Occlusion (") and placed.name != "URP Ambient Occlusion"
+    node.node_tree = builder.build(post.ambient_occlusion())  # the general group, the same inputs kept
+    general = helpers.render_layers(scene, "cycles", "variant_general", samples=8)
+
+    def count(group):
+        return sum(count(n.node_tree) if n.bl_idname == "CompositorNodeGroup" else 1 for n in group.nodes)
+
+    diff = np.abs(general["Composite"][..., :3] - layers["Composite"][..., :3]).max()
+    print(f"\n{placed.name}: {count(placed)} nodes (general group {count(node.node_tree)}); max |difference| "
+          f"{diff:.2e}")
+    assert diff < 1e-4
+    assert count(placed) < count(node.node_tree) - 90  # at least the blue noise's or the engine's nodes

@@ -217,10 +217,16 @@ def _demo(scene, params):
     applying.apply_recipe(SSAO, scene, [], params)
 
 
+def _variant(params):
+    """The group the apply places: only the chosen samples, method and resolution (``specs.variant``; the general
+    group in the Add menu evaluates every one of them, the compositor computing every linked node)."""
+    return specs.variant(SAMPLES[params["samples"]], params["method"], params["downsample"])
+
+
 _STAGE = kinds.compositor_stage(SSAO, STAGE, passes=specs.AO_PASSES, view_passes=PASSES, images=_images,
                                 needs=("Blur Size", "Samples", "Blue Noise", "Use Engine Occlusion",
                                        *specs.CAMERA_INPUTS),
-                                finish=_finish, summary=_summary, clear=_clear, build_demo=_demo)
+                                finish=_finish, summary=_summary, clear=_clear, build_demo=_demo, group=_variant)
 
 
 def _apply(scene, objects, params):

@@ -141,7 +141,8 @@ def run(ctx: Context) -> list[Figure]:
     paths = _passes_frame(ctx, folder)
     sizes = {"width": POST_SIZE[0], "height": POST_SIZE[1]}
     cases = {
-        "ssao": (ssao.ambient_occlusion, dict(ssao.AO_PASSES), {}),
+        # The group the recipe places at its defaults (the ssao group measures the other options).
+        "ssao": (lambda: ssao.variant(4, "INTERLEAVED_GRADIENT", False), dict(ssao.AO_PASSES), {}),
         "outline_sobel": (sobel.sobel_outline, {"Normal": "Normal"}, {}),
         "lut_grading": (lut_group.color_lookup, {}, {"Contribution": 1.0}),
         "stencil_xray": (stencil.stencil, {"Without See-Through": "Combined", "Mask": "Ambient Occlusion"}, {}),
