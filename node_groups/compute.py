@@ -7,6 +7,9 @@ heading; skinned boids as a flapping bird whose pose per boid comes from the bak
 vertexAnimation buffer), blended between poses with Frame Interpolation.
 """
 
+import dataclasses
+import functools
+
 from .spec import GroupSpec, Node, Socket, math_node
 
 LIFE = "life"  # particle attribute: seconds left
@@ -15,32 +18,145 @@ FRAME = "frame"  # skinned boid attribute: its animation frame, 0 <= frame < the
 VERTEX = "urp_vertex"  # on the bird mesh: each vertex's index, kept through Realize Instances
 BOID_POSITION, BOID_ROTATION = "urp_boid_position", "urp_boid_rotation"
 BAKE = ("GEOMETRY", "Geometry")  # the Bake node's one item
+LIVE = "Live"  # the input switching the drawing from the bake to the system's own mesh (Live mode)
 
 
+def _live(factory):
+    """The group with a Live input (docs/simulations.md, "Live mode"): on, it draws the system's own mesh, whose
+    vertices the add-on rewrites each frame with the live simulation's state (the attributes a bake frame holds,
+    as points), in place of the Bake node's frames."""
+
+    @functools.wraps(factory)
+    def spec() -> GroupSpec:
+        group = factory()
+        links = [("live:Output", dst) if src == "bake:Geometry" else (src, dst) for src, dst in group.links]
+        return dataclasses.replace(
+            group, version=group.version + 1,
+            inputs=[*group.inputs, Socket(LIVE, "BOOL", default=False, description="Draw the live simulation "
+                                          "(the system's mesh, stepped as the frame advances) instead of the bake")],
+            nodes={**group.nodes, "live_points": Node("GeometryNodeMeshToPoints", label="Live state"),
+                   "live": Node("GeometryNodeSwitch", label="Live or baked", props={"input_type": "GEOMETRY"})},
+            links=[*links, ("in:Geometry", "live_points:Mesh"), (f"in:{LIVE}", "live:Switch"),
+                   ("bake:Geometry", "live:False"), ("live_points:Points", "live:True")])
+
+    return spec
+
+
+# The particles' render width drives the node "width" of URP Particles: (input, the scene's property) for drivers
+# of one Context Property variable each (the active scene's, so the file renders without the add-on and in any
+# scene; addon/impl/compute_points.py adds them).
+WIDTH_NODE = "width"
+WIDTH_DRIVERS = ((0, "render.resolution_x"), (1, "render.resolution_percentage"))
+FALLBACK_PIXEL = 0.001  # metres per pixel where the scene has no camera (nothing to measure pixels by)
+
+
+@_live
 def particles() -> GroupSpec:
-    """Bake > points at Point Radius with the Material (the chapter's RenderPrimitives of MeshTopology.Points)."""
+    """Bake > points of Point Size pixels with the Material (the chapter's RenderPrimitives of MeshTopology.Points,
+    whose PSIZE is _PointSize pixels at any distance).
+
+    A point's radius is what spans Point Size pixels of the render where it is: with the active camera's
+    projection matrix P (Camera Info: focal length, sensor and its fit, or the orthographic scale) a point at
+    eye depth d (along the camera's -Z, from its position) lands x_ndc = P[0][0] × x / w, w = d (perspective)
+    or 1 (orthographic), and the render is R = resolution x × percentage / 100 pixels wide, ndc -1..1; so a
+    world radius r covers r × P[0][0] × R / (2 w) pixels each side, and Point Size pixels across needs
+    r = Point Size × w / (P[0][0] × R). It is turned into the system's space (the length of the view axis
+    there) and is 0 behind the camera; with no camera, 1 pixel is FALLBACK_PIXEL metres. The render's width
+    comes from drivers on the node "width" (WIDTH_DRIVERS)."""
     return GroupSpec(
         name="URP Particles",
         tree_type="GeometryNodeTree",
-        version=1,
+        version=2,
         modifier=True,
-        description="ParticleFun's baked particles as points (the e-book's Compute shaders > ParticleFun)",
+        description="ParticleFun's baked particles as points of a constant size in pixels (the e-book's Compute "
+                    "shaders > ParticleFun)",
         inputs=[
             Socket("Geometry", "GEOMETRY"),
-            Socket("Point Radius", "FLOAT", default=0.01, min=0.0001, max=10.0, subtype="DISTANCE",
-                   description="Radius of each particle's point (Unity: Point size, in pixels there)"),
-            Socket("Material", "MATERIAL", description="Material of the points (URP Particles: colour by life)"),
+            Socket("Point Size", "FLOAT", default=5.0, min=0.01, max=1000.0,
+                   description="Size of each particle on screen, in pixels of the render, at any distance and "
+                   "resolution (Unity: Point size, the points' PSIZE)"),
+            Socket("Material", "MATERIAL", description="Material of the points (URP Particles: colour and alpha by "
+                   "life)"),
         ],
         outputs=[Socket("Geometry", "GEOMETRY")],
+        frames={"view": "The active camera: its position, view axis and projection",
+                "size": "Radius spanning Point Size pixels at the point's eye depth"},
         nodes={
             "bake": Node("GeometryNodeBake", label="Baked particles", items=[BAKE]),
+            "camera": Node("GeometryNodeInputActiveCamera", frame="view"),
+            "camera_info": Node("GeometryNodeObjectInfo", label="Camera transform", frame="view",
+                                props={"transform_space": "ORIGINAL"}),
+            "lens": Node("GeometryNodeCameraInfo", frame="view"),
+            "projection": Node("FunctionNodeSeparateMatrix", label="P[0][0]", frame="view"),
+            "forward_world": Node("FunctionNodeTransformDirection", label="Camera forward", frame="view",
+                                  inputs={"Direction": (0.0, 0.0, -1.0)}),
+            "forward": Node("ShaderNodeVectorMath", label="Normalize", frame="view", props={"operation": "NORMALIZE"}),
+            "self": Node("GeometryNodeSelfObject", frame="view"),
+            "self_info": Node("GeometryNodeObjectInfo", label="System transform", frame="view",
+                              props={"transform_space": "ORIGINAL"}),
+            "position": Node("GeometryNodeInputPosition", frame="size"),
+            "world": Node("FunctionNodeTransformPoint", label="Position in the world", frame="size"),
+            "eye_ray": Node("ShaderNodeVectorMath", label="position - camera", frame="size",
+                            props={"operation": "SUBTRACT"}),
+            "depth": Node("ShaderNodeVectorMath", label="Eye depth: · forward", frame="size",
+                          props={"operation": "DOT_PRODUCT"}),
+            "w": Node("GeometryNodeSwitch", label="w: depth, orthographic 1", frame="size",
+                      props={"input_type": "FLOAT"}, inputs={"True": 1.0}),
+            WIDTH_NODE: math_node("MULTIPLY", "resolution x × % (driven)", "size", Value=1920.0, Value_001=100.0),
+            "per_pixel": math_node("MULTIPLY", "P[0][0] × R × 100", "size"),
+            "size_w": math_node("MULTIPLY", "Point Size × w", "size"),
+            "size_w100": math_node("MULTIPLY", "× 100 (percent)", "size", Value_001=100.0),
+            "radius_world": math_node("DIVIDE", "r = Point Size × w / (P[0][0] × R)", "size"),
+            "to_local": Node("FunctionNodeInvertMatrix", frame="size"),
+            "axis_local": Node("FunctionNodeTransformDirection", label="View axis in the system's space",
+                               frame="size"),
+            "local_scale": Node("ShaderNodeVectorMath", label="Length", frame="size", props={"operation": "LENGTH"}),
+            "radius_local": math_node("MULTIPLY", "in the system's space", "size"),
+            "front": math_node("MAXIMUM", "behind the camera: 0", "size", Value_001=0.0),
+            "has_camera": Node("FunctionNodeCompare", label="A camera", frame="size",
+                               props={"data_type": "FLOAT", "operation": "GREATER_THAN"}, inputs={"B": 0.0}),
+            "fallback": math_node("MULTIPLY", "no camera: 1 px = 1 mm", "size", Value_001=FALLBACK_PIXEL),
+            "choose": Node("GeometryNodeSwitch", label="A camera?", frame="size", props={"input_type": "FLOAT"}),
             "radius": Node("GeometryNodeSetPointRadius"),
             "material": Node("GeometryNodeSetMaterial"),
         },
         links=[
             ("in:Geometry", "bake:Geometry"),
+            ("camera:Active Camera", "camera_info:Object"),
+            ("camera:Active Camera", "lens:Camera"),
+            ("lens:Projection Matrix", "projection:Matrix"),
+            ("camera_info:Transform", "forward_world:Transform"),
+            ("forward_world:Direction", "forward:Vector"),
+            ("self:Self Object", "self_info:Object"),
+            ("position:Position", "world:Vector"),
+            ("self_info:Transform", "world:Transform"),
+            ("world:Vector", "eye_ray:Vector"),
+            ("camera_info:Location", "eye_ray:Vector_001"),
+            ("eye_ray:Vector", "depth:Vector"),
+            ("forward:Vector", "depth:Vector_001"),
+            ("lens:Is Orthographic", "w:Switch"),
+            ("depth:Value", "w:False"),
+            ("projection:Column 1 Row 1", "per_pixel:Value"),
+            (f"{WIDTH_NODE}:Value", "per_pixel:Value_001"),
+            ("in:Point Size", "size_w:Value"),
+            ("w:Output", "size_w:Value_001"),
+            ("size_w:Value", "size_w100:Value"),
+            ("size_w100:Value", "radius_world:Value"),
+            ("per_pixel:Value", "radius_world:Value_001"),
+            ("self_info:Transform", "to_local:Matrix"),
+            ("forward:Vector", "axis_local:Direction"),
+            ("to_local:Matrix", "axis_local:Transform"),
+            ("axis_local:Direction", "local_scale:Vector"),
+            ("radius_world:Value", "radius_local:Value"),
+            ("local_scale:Value", "radius_local:Value_001"),
+            ("radius_local:Value", "front:Value"),
+            ("projection:Column 1 Row 1", "has_camera:A"),
+            ("in:Point Size", "fallback:Value"),
+            ("has_camera:Result", "choose:Switch"),
+            ("fallback:Value", "choose:False"),
+            ("front:Value", "choose:True"),
             ("bake:Geometry", "radius:Points"),
-            ("in:Point Radius", "radius:Radius"),
+            ("choose:Output", "radius:Radius"),
             ("radius:Points", "material:Geometry"),
             ("in:Material", "material:Material"),
             ("material:Geometry", "out:Geometry"),
@@ -50,12 +166,15 @@ def particles() -> GroupSpec:
 
 def particle_color() -> GroupSpec:
     """The chapter's colour from the ``life`` attribute: l = life × 0.25, (1 - l + 0.1, l + 0.1, 1), alpha l,
-    clamped to 0..1 as Unity's colour target clamps; unlit."""
+    clamped to 0..1 as Unity's colour target clamps; unlit, and blended by its alpha: emission mixed with a
+    Transparent BSDF by l, so a particle fades as its life runs out (e-book: "alpha decreases over time, causing
+    the pixel to fade away"): life 0 is invisible, life 4 (a respawn's) and more opaque."""
     return GroupSpec(
         name="URP Particle Color",
         tree_type="ShaderNodeTree",
-        version=1,
-        description="ParticleFun's colour by life: (1 - l + 0.1, l + 0.1, 1, l), l = life / 4, unlit",
+        version=2,
+        description="ParticleFun's colour by life: (1 - l + 0.1, l + 0.1, 1, l), l = life / 4, unlit, blended by "
+                    "its alpha",
         outputs=[Socket("Shader", "SHADER"), Socket("Color", "COLOR"), Socket("Alpha", "FLOAT")],
         nodes={
             "life": Node("ShaderNodeAttribute", props={"attribute_type": "GEOMETRY", "attribute_name": LIFE}),
@@ -65,6 +184,8 @@ def particle_color() -> GroupSpec:
             "alpha": math_node("MAXIMUM", "alpha = l", clamp=True, Value_001=0.0),
             "rgb": Node("ShaderNodeCombineColor", inputs={"Blue": 1.0}),
             "emit": Node("ShaderNodeEmission", inputs={"Strength": 1.0}),
+            "clear": Node("ShaderNodeBsdfTransparent", inputs={"Color": (1.0, 1.0, 1.0, 1.0)}),
+            "blend": Node("ShaderNodeMixShader", label="Blend by alpha"),
         },
         links=[
             ("life:Fac", "lerp:Value"),
@@ -74,7 +195,10 @@ def particle_color() -> GroupSpec:
             ("red:Value", "rgb:Red"),
             ("green:Value", "rgb:Green"),
             ("rgb:Color", "emit:Color"),
-            ("emit:Emission", "out:Shader"),
+            ("alpha:Value", "blend:Fac"),
+            ("clear:BSDF", "blend:Shader"),
+            ("emit:Emission", "blend:Shader#2"),
+            ("blend:Shader", "out:Shader"),
             ("rgb:Color", "out:Color"),
             ("alpha:Value", "out:Alpha"),
         ],
@@ -96,6 +220,7 @@ def _turned(frame: str) -> dict:
 _TURN_LINKS = [("heading:Attribute", "face:Vector"), ("face:Rotation", "up:Rotation")]
 
 
+@_live
 def boids() -> GroupSpec:
     """Bake > an instance of the Bird on every boid, turned to its heading (RenderMeshIndirect of boidMesh)."""
     return GroupSpec(
@@ -134,6 +259,7 @@ def boids() -> GroupSpec:
     )
 
 
+@_live
 def skinned_boids() -> GroupSpec:
     """Bake > every boid's bird in the pose of its own frame: vertex v of pose p is point p × V + v of the Poses
     mesh (V the bird's vertex count); with Frame Interpolation, lerp(pose floor(frame), the next pose wrapped,

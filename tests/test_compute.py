@@ -108,7 +108,8 @@ def test_cancelled_bake_keeps_the_previous_bake_and_a_seed_repeats(fresh, applyi
 
 def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, applying, registry, tmp_path):
     recipe = registry.get("particles")
-    params = recipe.resolve({"count": 500, "frame_end": 6, "storage": "DISK"})
+    # Baked: nothing is drawn until a bake goes in (Live, the default, would draw the live state).
+    params = recipe.resolve({"count": 500, "frame_end": 6, "storage": "DISK", "mode": "BAKED"})
     applying.apply_recipe(recipe, fresh, [], params)
     with pytest.raises(registry.RecipeError, match="Save the .blend"):
         applying.run_bake(recipe, fresh, params, report=lambda line: None)
@@ -234,7 +235,7 @@ def test_skinned_birds_show_the_pose_of_their_own_frame(fresh, applying, registr
 
 
 # Each system baked to frame 20 in a small scene of its own: (recipe, values, camera height).
-SAVED = (("particles", {"count": 4000, "point_radius": 0.06}, 14.0),
+SAVED = (("particles", {"count": 4000, "point_size": 4.0}, 14.0),
          ("flocking", {"count": 300, "bird_scale": 2.0}, 40.0),
          ("flocking_skinned", {"count": 300, "bird_scale": 2.0}, 40.0))
 
@@ -287,19 +288,19 @@ def test_saved_bakes_render_frame_20_the_same_without_the_addon(fresh, applying,
 
 def test_particle_colour_follows_life_as_the_chapter(fresh, applying, registry):
     """One big particle per life value, frozen at frame 1 (no step): its rendered colour is the chapter's
-    (1 - l + 0.1, l + 0.1, 1) with l = life / 4, clamped."""
+    (1 - l + 0.1, l + 0.1, 1) with l = life / 4, clamped, blended over black by its alpha l (clamped)."""
     scene = fresh
     helpers.setup(scene, 48, 48)
     scene.render.film_transparent = False
     helpers.black_world(scene)
     cam = helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 2.0)
     del cam
-    recipe, params, ob = _particles(scene, applying, registry, count=1, frame_end=1, point_radius=0.9)
+    recipe, params, ob = _particles(scene, applying, registry, count=1, frame_end=1, point_size=40.0)
     life = float(_cloud(ob, 1, "life")["life"][0])
     pixels = helpers.render(scene, "cycles", samples=4, name="particle_colour")
     centre = pixels[20:28, 20:28, :3].reshape(-1, 3).mean(0)
     lerp = life / 4
-    expected = np.clip([1 - lerp + 0.1, lerp + 0.1, 1.0], 0, 1)
+    expected = np.clip([1 - lerp + 0.1, lerp + 0.1, 1.0], 0, 1) * min(lerp, 1.0)
     assert centre == pytest.approx(expected, abs=0.01)
     assert not math.isnan(life)
 

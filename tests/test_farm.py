@@ -424,7 +424,7 @@ def test_bad_arguments_and_an_unreachable_manager_exit_2_with_one_line(farm, tmp
         (["submit", "--manager", farm.url, "--blend", str(blend), "--poll", "nan"], ["--poll"]),
         (["submit", "--manager", farm.url, "--blend", str(blend), "--output", "/tmp/frames"], ["--output needs #"]),
         (["submit", "--manager", farm.url, "--blend", str(blend), "--recipe", "particles", "--set",
-          "point_radius=inf"], ["point_radius"]),
+          "point_size=inf"], ["point_size"]),
     ):
         run = subprocess.run([sys.executable, FARM, *args], capture_output=True, text=True, timeout=120)
         assert run.returncode == 2, (args, run.stdout, run.stderr)

@@ -5,7 +5,8 @@ draws a Bake node. The bake hook starts addon/sim/worker.py in a process of its 
 into a progress step, and after the last one puts the staged frames in as the modifier's bake (packed, or in a
 folder next to the .blend; the staging folders are addon/sim/staging.py's). The three recipes share every hook but
 their apply and demo (``_hooks``). Skinned Flocking's own bird (its Bird parameter) is sampled into poses by
-addon/impl/compute_bird.py and drawn through the same Bird and Poses inputs as the add-on's bird.
+addon/impl/compute_bird.py and drawn through the same Bird and Poses inputs as the add-on's bird. Live mode (the
+kernels stepped as the frame advances, the default after Apply) wraps these hooks: addon/impl/compute_live.py.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from ..recipes.compute import BIRD_COLOR, FLOCKING, PARTICLES, SKINNED, STORAGE
 from ..registry import Hooks, RecipeError
 from ..sim import bird as bird_sim
 from ..sim import bakefile, budget, flocking, staging, stop, worker
-from . import compute_bird
+from . import compute_bird, compute_points
 
 TARGET_KEY = "urp_target"  # on a particle system: the target object it was applied with
 BAKED_KEY = "urp_baked"  # on a system: "START END STORAGE" of its bake, set when a bake goes in
@@ -200,10 +201,13 @@ def _apply_particles(scene, objects, params):
     target = bpy.data.objects[params["target"]] if params["target"] else None
     draw, color = builder.build_all(PARTICLES.groups())
     material, _node = shading.group_material("URP Particles", color, PARTICLES.id, {"ALL": "Shader"})
+    compute_points.drive_render_width(draw)  # points of Point Size pixels, blended by life: compute_points.py
+    compute_points.blended(material)
     target = target or _particle_target(scene)
     ob = _make_system(scene, PARTICLES, "URP Particles", draw,
                       {**PARTICLES.socket_values(params), "Material": material})
     ob[TARGET_KEY] = target
+    compute_points.unshadowed(ob)
     _record(ob, params)
     return (f"URP Particles: {params['count']:,} particles pulled towards {target.name}; Bake simulates frames "
             f"{params['frame_start']}-{params['frame_end']}")
@@ -424,6 +428,11 @@ def _worker(job):
     return process, errors
 
 
+# Live mode (addon/impl/compute_live.py) puts its function here: a bake's job made to replay the settings a live
+# run changed as it went, so Bake freezes what Live showed.
+REPLAY = [lambda ob, job, params: job]
+
+
 def _baker(recipe):
     """The bake hook: every check when called (no system, no saved file for a bake next to it, a bake over the
     limit: ``budget``), then the steps: the worker simulates and writes each frame into the staging folder, one
@@ -436,7 +445,7 @@ def _baker(recipe):
         budget.check(_estimate(recipe, params, layout), *preferences.bake_limit(), first=params["frame_start"])
         _staging_parent(params)
         frames = range(params["frame_start"], params["frame_end"] + 1)
-        job = {**_job(recipe, scene, ob, params, frames), "layout": layout}
+        job = REPLAY[0](ob, {**_job(recipe, scene, ob, params, frames), "layout": layout}, params)
         return _steps(ob, mod, params, frames, job)
 
     return bake

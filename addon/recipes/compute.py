@@ -31,8 +31,17 @@ SKINNED_VARIATION, FRAME_SPEED = 0.9, 10.0  # docs/reference-values.md
 BIRD_COLOR = (0.035, 0.04, 0.05)  # dark, like starlings against the sky
 
 
+# Live mode (docs/simulations.md, "Live mode"): the kernels step as the frame advances; Bake freezes them.
+MODES = (("LIVE", "Live", "Simulate as the frame advances (playback, frame changes, scripts): nothing is written "
+          "to disk; going back to the start resets it"),
+         ("BAKED", "Baked", "Draw the bake: any frame in any order, and the file renders without the add-on"))
+
+
 def _bake_params(end: int):
     return (
+        Param("mode", "Mode", "ENUM", "LIVE", choices=MODES,
+              description="Live: the simulation steps as the frame advances; Baked: it draws the bake (Bake "
+              "switches to it)"),
         Param("frame_start", "Start", "INT", 1, min=0, max=1048574,
               description="First frame of the bake: the simulation starts here (Unity: Start)"),
         Param("frame_end", "End", "INT", end, min=0, max=1048574,
@@ -75,10 +84,10 @@ PARTICLES = register_recipe(
         ("eevee", "cycles"),
         technique=("ParticleFun's kernel (numba or numpy) baked in Blender's bake format, "
                    "drawn as points coloured by life"),
-        impl="compute",
-        tools="compute_tools",
+        impl="compute_live",
+        tools="compute_live_tools",
         specs=(specs.particles, specs.particle_color),
-        skip=("Material",),
+        skip=("Material", specs.LIVE),
         extra_params=(
             Param("count", "Particles", "INT", PARTICLE_COUNT, min=1, max=50_000_000,
                   description="Number of particles (Unity: Particle Count)"),
@@ -102,10 +111,10 @@ FLOCKING = register_recipe(
         "InstancedFlocking compute shader and RenderMeshIndirect)",
         ("eevee", "cycles"),
         technique="The boid kernel on a neighbour grid, baked, drawn as bird instances turned to their heading",
-        impl="compute",
-        tools="compute_tools",
+        impl="compute_live",
+        tools="compute_live_tools",
         specs=(specs.boids,),
-        skip=("Bird",),
+        skip=("Bird", specs.LIVE),
         extra_params=(
             *_flock_params(FLOCK_COUNT, flocking.VARIATION),
             Param("bird", "Bird", "OBJECT", "", object_types=("MESH",),
@@ -128,10 +137,10 @@ SKINNED = register_recipe(
         "vertexAnimation buffer)",
         ("eevee", "cycles"),
         technique="The flock with the bird's wing flap baked into poses; each boid's vertices take its frame's pose",
-        impl="compute",
-        tools="compute_tools",
+        impl="compute_live",
+        tools="compute_live_tools",
         specs=(specs.skinned_boids,),
-        skip=("Bird", "Poses"),
+        skip=("Bird", "Poses", specs.LIVE),
         extra_params=(
             *_flock_params(SKINNED_COUNT, SKINNED_VARIATION),
             Param("frame_speed", "Frame Speed", "FLOAT", FRAME_SPEED, min=0.0, max=1000.0,

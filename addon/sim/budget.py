@@ -135,3 +135,33 @@ def check_poses(vertices: int, poses: int) -> None:
                            f"{POSE_BYTES} bytes), over the {size(limit)} a bird's poses may hold "
                            f"({POSE_LIMIT[0]:,} vertices x {POSE_LIMIT[1]} poses): use a mesh of fewer vertices "
                            f"or a shorter clip")
+
+
+# Live mode (docs/simulations.md, "Live mode"): a jump forward simulates the frames in between in one go. It is
+# bounded as a bake of those frames is (the Bake Limit, MAX_FRAMES: whatever Live shows, a bake can freeze) and
+# by time: a jump estimated past LIVE_JUMP_SECONDS is refused (bake those frames instead, with progress and Esc).
+LIVE_JUMP_SECONDS = 300.0
+
+
+def live_seconds(kind: str, count: int, steps: int) -> float:
+    """About how long ``steps`` live steps take: a bake's per-point and per-frame cost, with no start."""
+    return steps * (count * SECONDS_PER_POINT[kind] + SECONDS_PER_FRAME[kind])
+
+
+def check_jump(kind: str, count: int, first: int, last: int, names: dict, skinned: bool, limit_gb: float,
+               how_to_raise: str, layout: dict | None = None) -> Estimate:
+    """Refuse a live jump simulating frames ``first``..``last`` past MAX_FRAMES, over ``limit_gb`` (what a bake of
+    those frames would write) or over LIVE_JUMP_SECONDS, the estimate in the message; returns the estimate."""
+    est = estimate(kind, count, first, last, names, skinned=skinned, layout=layout)
+    seconds = live_seconds(kind, count, est.frames)
+    est = Estimate(est.kind, est.count, est.frames, est.frame_bytes, est.bytes, seconds)
+    what = f"frame {last}: simulating frames {first}-{last} live ({est.describe()})"
+    if est.frames > MAX_FRAMES:
+        raise BakeTooLarge(f"Refused {what} goes past the {MAX_FRAMES:,} frames a bake can hold; go to a nearer frame")
+    if est.bytes > limit_gb * 1e9:
+        raise BakeTooLarge(f"Refused {what} is over the bake limit of {size(limit_gb * 1e9)}; "
+                           f"go to a nearer frame, or raise the limit ({how_to_raise})")
+    if seconds > LIVE_JUMP_SECONDS:
+        raise BakeTooLarge(f"Refused {what} takes over the {duration(LIVE_JUMP_SECONDS)} a jump may; step nearer "
+                           f"or bake the frames (Bake shows progress, Esc cancels)")
+    return est

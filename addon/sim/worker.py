@@ -35,7 +35,7 @@ def simulate(job, emit) -> None:
     run = _run(job)
     next(run)  # the state
     written = budget.attributes(job["kind"], job["names"], skinned=bool(job.get("poses")))
-    for i, (count, arrays, text) in enumerate(run):
+    for i, (count, arrays, text, _state) in enumerate(run):
         size = bakefile.write_frame(staging, frames[i], count, [(*a, v) for a, v in zip(written, arrays)],
                                     layout=job.get("layout"))
         emit(i + 1, len(frames), text(size))
@@ -52,10 +52,19 @@ def state_bytes(job) -> int:
     return sum(a.nbytes for a in held)
 
 
+def _changes(job, i) -> None:
+    """Settings changed at step ``i`` (``job["changes"]``: {"i": {setting: value}}, what Live mode's sidebar edits
+    recorded: addon/sim/live.py) go into the job before that step, so a bake replays a live run exactly."""
+    job.update(job.get("changes", {}).get(str(i)) or {})
+
+
 def _run(job):
     """The simulation of ``job`` as a generator: first the arrays it holds for the whole bake (``state_bytes``),
     then per frame (count, the arrays written in ``budget.attributes``' order, the progress text given the bytes
-    written). Each frame's arrays are rewritten in place by the next: one frame is held at a time."""
+    written, a function returning the state's other arrays by name: velocities, directions). Each frame's arrays
+    are rewritten in place by the next: one frame is held at a time. The one kernel loop of both drivers: the
+    bake (``simulate``) and Live mode (addon/sim/live.py), which feeds ``job["targets"]`` a frame ahead and may
+    add ``job["changes"]`` as it goes (the settings are read again at every step)."""
     import numpy as np
 
     frames, dt = job["frames"], float(job["dt"])
@@ -65,11 +74,15 @@ def _run(job):
         xyz = np.empty((s.count, 3), np.float32)
         step = compiled.step_particles if fast else particles.step_numpy
         yield (s.x, s.y, s.z, s.vx, s.vy, s.vz, s.life, xyz)
+        def state():
+            return {"velocity": np.stack([s.vx, s.vy, s.vz], axis=1)}
+
         for i in range(len(frames)):
             if i:
+                _changes(job, i)
                 step(s, job["targets"][i], dt)
             xyz[:, 0], xyz[:, 1], xyz[:, 2] = s.x, s.y, s.z
-            yield s.count, (xyz, s.life), lambda size: f"{s.count:,} particles, {size / 1e6:.1f} MB"
+            yield s.count, (xyz, s.life), lambda size: f"{s.count:,} particles, {size / 1e6:.1f} MB", state
         return
     f = flocking.initial(job["count"], job["seed"], job["spawn_radius"], speed=job["speed"],
                          variation=job["variation"], neighbour_distance=job["neighbour_distance"])
@@ -84,8 +97,14 @@ def _run(job):
         animation = (rng.random(n) * poses).astype(np.float32)
     step = compiled.step_flock if fast else flocking.step_numpy
     yield (*f.arrays(), f.offset, heading, xyz) + (() if animation is None else (animation,))
+    def state():
+        return {"direction": np.stack([f.dx, f.dy, f.dz], axis=1)}
+
     for i in range(len(frames)):
         if i:
+            _changes(job, i)
+            f.speed, f.variation = job["speed"], job["variation"]
+            f.neighbour_distance, turn = job["neighbour_distance"], float(job["rotation_speed"])
             speed = flocking.speeds(f)  # this step's speed per boid (the kernel moves by the same)
             step(f, dt)
             # The drawn bird turns towards the boid's direction at Rotation Speed (the sample's Slerp by
@@ -98,7 +117,7 @@ def _run(job):
                 flocking.advance_frames(animation, speed, dt, job["frame_speed"], poses)
         xyz[:, 0], xyz[:, 1], xyz[:, 2] = f.px, f.py, f.pz
         arrays = (xyz, heading) if animation is None else (xyz, heading, animation)
-        yield n, arrays, lambda size: f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}"
+        yield n, arrays, lambda size: f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}", state
 
 
 def main() -> int:
