@@ -125,6 +125,16 @@ def fresh(urp):
     yield bpy.context.scene
 
 
+@pytest.fixture
+def prefs(urp):
+    """The add-on's preferences, the Bake Limit put back after the test."""
+    found = importlib.import_module(f"{urp.__name__}.addon.preferences").preferences()
+    assert found is not None, "the add-on is not enabled"
+    before = found.bake_limit
+    yield found
+    found.bake_limit = before
+
+
 @pytest.fixture(scope="session")
 def source():
     """(registry, spec module loader) of the repository's package, without bpy and without installing."""

@@ -73,6 +73,31 @@ def mesh_object(scene, name, kind="sphere", location=(0, 0, 0), size=1.0, color=
     return ob
 
 
+def emitter(name, color):
+    """A material of plain emission in ``color``: its pixels are the colour in any light."""
+    mat = compat.new_material(name)
+    tree = mat.node_tree
+    tree.nodes.clear()
+    emit = tree.nodes.new("ShaderNodeEmission")
+    emit.inputs["Color"].default_value = (*color, 1.0)
+    tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
+    return mat
+
+
+def plate(scene, name, collection, size, location, color):
+    """An emitting plane of ``color`` in ``collection`` only."""
+    ob = mesh_object(scene, name, "plane", location=location, size=size)
+    ob.data.materials.append(emitter(name, color))
+    scene.collection.objects.unlink(ob)
+    collection.objects.link(ob)
+    return ob
+
+
+def system(scene, recipe_id):
+    """A compute recipe's system object in ``scene``."""
+    return next(ob for ob in scene.objects if ob.get("urp_recipe") == recipe_id and ob.type == "MESH")
+
+
 def side_lit_sphere(scene, size=96):
     """Unit sphere seen from -Y by an orthographic camera, lit from +X, so N·L runs from -1 to 1 across it."""
     black_world(scene)

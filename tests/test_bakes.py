@@ -14,6 +14,8 @@ import sys
 import bpy
 import pytest
 
+import helpers
+
 from conftest import bake_folder
 
 PARTICLES = bake_folder("URP Particles")  # the demo system's bake folder
@@ -27,21 +29,6 @@ def compute(urp):
 @pytest.fixture
 def budget(urp):
     return importlib.import_module(f"{urp.__name__}.addon.sim.budget")
-
-
-@pytest.fixture
-def prefs(urp):
-    """The add-on's preferences, the Bake Limit put back after the test."""
-    preferences = importlib.import_module(f"{urp.__name__}.addon.preferences")
-    found = preferences.preferences()
-    assert found is not None, "the add-on is not enabled"
-    before = found.bake_limit
-    yield found
-    found.bake_limit = before
-
-
-def _system(scene, recipe_id):
-    return next(ob for ob in scene.objects if ob.get("urp_recipe") == recipe_id and ob.type == "MESH")
 
 
 def _points(ob, frame):
@@ -59,7 +46,7 @@ def test_bake_bakes_the_values_a_script_applied_not_the_sidebars(fresh, registry
     settings = fresh.urp.particles
     settings.count, settings.frame_end = 300, 6  # the sidebar says otherwise (its defaults would be 1.6 GB)
     assert bpy.ops.urp.apply_particles(count=200, frame_end=4) == {"FINISHED"}
-    ob = _system(fresh, "particles")
+    ob = helpers.system(fresh, "particles")
     status = registry.get("particles").hooks.status
     # 200 x 16 bytes a frame and its meta file (its keys differ a little between Blender versions)
     assert re.fullmatch(r"Applied: 200 particles, frames 1-4 \(bake: 14\.\d kB\)", status(fresh).splitlines()[0])
@@ -80,7 +67,7 @@ def test_a_target_renamed_after_the_apply_is_still_the_bakes(fresh, registry):
     assert bpy.ops.urp.apply_particles(count=50, frame_end=2, target="Mouse") == {"FINISHED"}
     target.name = "Cat"
     assert bpy.ops.urp.bake(recipe="particles") == {"FINISHED"}
-    assert _points(_system(fresh, "particles"), 2) == 50
+    assert _points(helpers.system(fresh, "particles"), 2) == 50
 
 
 @pytest.mark.parametrize("recipe_id, values", [
@@ -92,7 +79,7 @@ def test_the_estimate_is_the_bytes_the_bake_writes(fresh, applying, registry, co
     params = recipe.resolve({**values, "storage": "DISK"})
     bpy.ops.wm.save_as_mainfile(filepath=str(tmp_path / "shot.blend"))
     applying.apply_recipe(recipe, bpy.context.scene, [], params)
-    ob = _system(bpy.context.scene, recipe_id)
+    ob = helpers.system(bpy.context.scene, recipe_id)
     mod = next(m for m in ob.modifiers if m.type == "NODES")
     estimate = compute._estimate(recipe, params, compute.compat.bake_layout(compute._bake_node(mod)))
     applying.run_bake(recipe, bpy.context.scene, params, report=lambda line: None)
@@ -110,7 +97,7 @@ def test_a_bake_over_the_limit_is_refused_before_anything_is_made(fresh, applyin
     applying.apply_recipe(recipe, bpy.context.scene, [], small)
     applying.run_bake(recipe, bpy.context.scene, small, report=lambda line: None)
     before = sorted(os.listdir(tmp_path / "urp_bake" / PARTICLES / "meta"))
-    ob = _system(bpy.context.scene, "particles")
+    ob = helpers.system(bpy.context.scene, "particles")
     big = recipe.resolve({"count": 200_000, "frame_end": 10, "storage": "DISK"})  # 3.2 MB a frame, 32 MB
     prefs.bake_limit = 0.01
     with pytest.raises(budget.BakeTooLarge) as refused:
@@ -139,7 +126,7 @@ def test_a_bake_past_the_frames_a_bake_holds_is_refused(fresh, applying, registr
                                                   r"4\d\d bytes a frame = 4\d.\d MB, about .*\) is past the 100,000 "
                                                   r"frames a bake can hold"):
         applying.run_bake(recipe, fresh, params, report=lambda line: None)
-    assert "urp_baked" not in _system(fresh, "flocking")
+    assert "urp_baked" not in helpers.system(fresh, "flocking")
 
 
 def test_the_next_bake_removes_staging_that_killed_bakes_left(fresh, applying, registry, tmp_path):
@@ -166,4 +153,4 @@ def test_the_next_bake_removes_staging_that_killed_bakes_left(fresh, applying, r
     (folder / (PARTICLES + ".previous") / "meta").mkdir(parents=True)
     applying.run_bake(recipe, bpy.context.scene, params, report=lambda line: None)
     assert PARTICLES + ".previous" not in os.listdir(folder)
-    assert _points(_system(bpy.context.scene, "particles"), 2) == 100
+    assert _points(helpers.system(bpy.context.scene, "particles"), 2) == 100

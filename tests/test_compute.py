@@ -28,10 +28,6 @@ def sim(urp):
             for name in ("particles", "flocking", "bird", "compiled")}
 
 
-def _system(scene, recipe_id):
-    return next(ob for ob in scene.objects if ob.get("urp_recipe") == recipe_id and ob.type == "MESH")
-
-
 def _cloud(ob, frame, *names):
     """The evaluated point cloud's attributes at ``frame``: {name: array}."""
     bpy.context.scene.frame_set(frame)
@@ -52,7 +48,7 @@ def _particles(scene, applying, registry, **values):
     params = recipe.resolve({"count": 3000, "frame_end": 40, **values})
     applying.apply_recipe(recipe, scene, [], params)
     applying.run_bake(recipe, scene, params, report=lambda line: None)
-    return recipe, params, _system(scene, "particles")
+    return recipe, params, helpers.system(scene, "particles")
 
 
 @pytest.fixture
@@ -113,7 +109,7 @@ def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, apply
     applying.apply_recipe(recipe, fresh, [], params)
     with pytest.raises(registry.RecipeError, match="Save the .blend"):
         applying.run_bake(recipe, fresh, params, report=lambda line: None)
-    ob = _system(fresh, "particles")
+    ob = helpers.system(fresh, "particles")
     bpy.context.scene.frame_set(3)
     assert ob.evaluated_get(bpy.context.evaluated_depsgraph_get()).evaluated_geometry().pointcloud is None
     blend = tmp_path / "flock.blend"
@@ -124,11 +120,11 @@ def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, apply
     baked = _cloud(ob, 5, "position", "life")
     bpy.ops.wm.save_mainfile()
     bpy.ops.wm.open_mainfile(filepath=str(blend))
-    ob = _system(bpy.context.scene, "particles")
+    ob = helpers.system(bpy.context.scene, "particles")
     assert np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
     applying.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "seed": 3}), report=lambda line: None)
     assert sorted(os.listdir(tmp_path / "urp_bake")) == [PARTICLES]  # no staging or previous folder left
-    ob = _system(bpy.context.scene, "particles")
+    ob = helpers.system(bpy.context.scene, "particles")
     assert not np.array_equal(_cloud(ob, 5, "position")["position"], baked["position"])
     # Renamed, the system bakes into a folder of its new name and the old one goes; packed, no folder is left.
     ob.name = "Sparks"
@@ -136,7 +132,7 @@ def test_bake_next_to_the_file_survives_reload_and_rebakes_in_place(fresh, apply
     assert sorted(os.listdir(tmp_path / "urp_bake")) == [bake_folder("Sparks")]
     applying.run_bake(recipe, bpy.context.scene, recipe.resolve({**params, "storage": "PACKED"}), report=lambda line: None)
     assert not (tmp_path / "urp_bake").exists()  # staged beside the file, packed, and nothing left beside it
-    assert np.array_equal(_cloud(_system(bpy.context.scene, "particles"), 5, "position")["position"],
+    assert np.array_equal(_cloud(helpers.system(bpy.context.scene, "particles"), 5, "position")["position"],
                           baked["position"])
 
 
@@ -152,7 +148,7 @@ def _flock(scene, applying, registry, recipe_id, **values):
     params = recipe.resolve({"count": 120, "frame_end": 30, **values})
     applying.apply_recipe(recipe, scene, [], params)
     applying.run_bake(recipe, scene, params, report=lambda line: None)
-    return params, _system(scene, recipe_id)
+    return params, helpers.system(scene, recipe_id)
 
 
 def _instances(ob, frame):
@@ -330,14 +326,14 @@ def test_the_sidebar_says_what_is_baked_and_reapplying_keeps_it(fresh, applying,
     applying.run_bake(recipe, fresh, params, report=lambda line: None)
     assert status(fresh).splitlines() == [applied, "URP Flock: frames 1-5 baked, in .blend"]
     # Applying again changes the drawing and keeps the bake.
-    before = _instances(_system(fresh, "flocking"), 3)
+    before = _instances(helpers.system(fresh, "flocking"), 3)
     applying.apply_recipe(recipe, fresh, [], recipe.resolve({**params, "bird_scale": 2.0}))
-    after = _instances(_system(fresh, "flocking"), 3)
+    after = _instances(helpers.system(fresh, "flocking"), 3)
     assert len(after) == 50 and np.allclose(after[:, :3, :3], 2.0 * before[:, :3, :3], atol=1e-6)
     assert np.array_equal(after[:, :3, 3], before[:, :3, 3])
     bpy.ops.urp.clear(recipe="flocking")
     assert status(fresh).splitlines()[1] == "URP Flock: not baked"
-    assert len(_instances(_system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too
+    assert len(_instances(helpers.system(fresh, "flocking"), 3)) == 0  # the bake is gone from the render too
 
 
 def test_a_failing_simulation_is_reported_and_keeps_the_previous_bake(fresh, applying, registry, urp, monkeypatch):

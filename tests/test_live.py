@@ -11,23 +11,12 @@ import bpy
 import numpy as np
 import pytest
 
+import helpers
+
 
 @pytest.fixture
 def live(urp):
     return importlib.import_module(f"{urp.__name__}.addon.impl.compute_live")
-
-
-@pytest.fixture
-def prefs(urp):
-    preferences = importlib.import_module(f"{urp.__name__}.addon.preferences")
-    found = preferences.preferences()
-    before = found.bake_limit
-    yield found
-    found.bake_limit = before
-
-
-def _system(scene, recipe_id):
-    return next(ob for ob in scene.objects if ob.get("urp_recipe") == recipe_id and ob.type == "MESH")
 
 
 def _seen(ob, frame):
@@ -80,7 +69,7 @@ def test_live_frames_are_the_baked_frames_bit_for_bit(mouse, applying, registry,
     params = recipe.resolve({**values, "frame_end": 30})
     assert params["mode"] == "LIVE"  # the default after Apply
     applying.apply_recipe(recipe, scene, [], params)
-    ob = _system(scene, recipe_id)
+    ob = helpers.system(scene, recipe_id)
     shown, states = {}, {}
     for frame in range(1, 31):  # each frame one step on: playback
         shown[frame] = _seen(ob, frame)
@@ -109,7 +98,7 @@ def test_a_sidebar_edit_steps_on_and_the_bake_replays_it(fresh, applying, regist
     scene = fresh
     recipe = registry.get("flocking")
     assert bpy.ops.urp.apply_flocking(count=100, frame_end=20) == {"FINISHED"}
-    ob = _system(scene, "flocking")
+    ob = helpers.system(scene, "flocking")
     shown = {frame: _seen(ob, frame) for frame in range(1, 11)}
     scene.urp.flocking.boid_speed = 2.0  # the sidebar, no Apply: the next step runs at this speed
     shown.update({frame: _seen(ob, frame) for frame in range(11, 21)})
@@ -134,7 +123,7 @@ def test_a_jump_over_the_budget_is_refused_and_nothing_changes(fresh, applying, 
     scene = fresh
     recipe = registry.get("particles")
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"count": 1000}))
-    ob = _system(scene, "particles")
+    ob = helpers.system(scene, "particles")
     before = _seen(ob, 2)
     prefs.bake_limit = 0.001  # 1 MB: frames 3-200 of 1000 particles would bake 3.2 MB
     after = _seen(ob, 200)
@@ -151,7 +140,7 @@ def test_a_dead_simulation_is_a_status_line_and_the_frame_goes_on(fresh, applyin
     scene = fresh
     recipe = registry.get("particles")
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"count": 500}))
-    ob = _system(scene, "particles")
+    ob = helpers.system(scene, "particles")
     _seen(ob, 2)
     os.kill(live.SESSIONS[ob.session_uid].client.process.pid, signal.SIGKILL)
     _seen(ob, 3)

@@ -164,24 +164,6 @@ def test_ssao_does_nothing_beyond_the_falloff_distance(ssao, engine):
     assert dark[near].max() > 0.05
 
 
-def _emitter(name, color):
-    mat = helpers.compat.new_material(name)
-    tree = mat.node_tree
-    tree.nodes.clear()
-    emit = tree.nodes.new("ShaderNodeEmission")
-    emit.inputs["Color"].default_value = (*color, 1.0)
-    tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
-    return mat
-
-
-def _plate(scene, name, collection, size, location, color):
-    ob = helpers.mesh_object(scene, name, "plane", location=location, size=size)
-    ob.data.materials.append(_emitter(name, color))
-    scene.collection.objects.unlink(ob)
-    collection.objects.link(ob)
-    return ob
-
-
 @pytest.fixture
 def desk(fresh):
     """Top view: a green desk plate over a red block, a lens disc above the desk's left half. The view spans
@@ -192,9 +174,9 @@ def desk(fresh):
     room = bpy.data.collections.new("Room")
     scene.collection.children.link(desk)
     scene.collection.children.link(room)
-    _plate(scene, "Desk Top", desk, 3.0, (0, 0, 1.0), (0.0, 0.8, 0.0))
-    _plate(scene, "Block", room, 2.0, (0, 0, 0.3), (0.9, 0.0, 0.0))
-    lens = _plate(scene, "Lens", room, 1.2, (-0.8, 0, 2.0), (1.0, 1.0, 1.0))
+    helpers.plate(scene, "Desk Top", desk, 3.0, (0, 0, 1.0), (0.0, 0.8, 0.0))
+    helpers.plate(scene, "Block", room, 2.0, (0, 0, 0.3), (0.9, 0.0, 0.0))
+    lens = helpers.plate(scene, "Lens", room, 1.2, (-0.8, 0, 2.0), (1.0, 1.0, 1.0))
     helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 4.0)
     helpers.setup(scene, 64, 64)
     scene.render.film_transparent = False

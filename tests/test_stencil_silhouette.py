@@ -22,24 +22,6 @@ FLOOR, CHARACTER, WALL = (0.3, 0.3, 0.3), (0.9, 0.1, 0.05), (0.05, 0.7, 0.1)
 FILL, RING = (0.0, 0.2, 1.0), (1.0, 1.0, 0.0)
 
 
-def _emitter(name, color):
-    mat = helpers.compat.new_material(name)
-    tree = mat.node_tree
-    tree.nodes.clear()
-    emit = tree.nodes.new("ShaderNodeEmission")
-    emit.inputs["Color"].default_value = (*color, 1.0)
-    tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
-    return mat
-
-
-def _plate(scene, name, collection, size, location, color):
-    ob = helpers.mesh_object(scene, name, "plane", location=location, size=size)
-    ob.data.materials.append(_emitter(name, color))
-    scene.collection.objects.unlink(ob)
-    collection.objects.link(ob)
-    return ob
-
-
 @pytest.fixture
 def yard(fresh):
     scene = fresh
@@ -48,9 +30,9 @@ def yard(fresh):
     for name in ("Room", "Walls", "Character"):
         colls[name] = bpy.data.collections.new(name)
         scene.collection.children.link(colls[name])
-    _plate(scene, "Floor", colls["Room"], 6.0, (0, 0, 0), FLOOR)
-    character = _plate(scene, "Hero", colls["Character"], 2.0, (0, 0, 1.0), CHARACTER)
-    _plate(scene, "Wall", colls["Walls"], 4.0, (-2.0, 0, 2.0), WALL)  # x in [-4, 0]
+    helpers.plate(scene, "Floor", colls["Room"], 6.0, (0, 0, 0), FLOOR)
+    character = helpers.plate(scene, "Hero", colls["Character"], 2.0, (0, 0, 1.0), CHARACTER)
+    helpers.plate(scene, "Wall", colls["Walls"], 4.0, (-2.0, 0, 2.0), WALL)  # x in [-4, 0]
     helpers.ortho_camera(scene, (0, 0, 10), (0, 0, 0), 4.0)
     helpers.setup(scene, SIZE, SIZE)
     scene.render.film_transparent = False
@@ -172,7 +154,7 @@ def test_outline_zero_draws_no_ring_and_clear_gives_the_scene_back(yard, registr
 def test_switching_modes_leaves_only_the_last(yard, registry, applying):
     """A lens applied, then the silhouette: the lens goes home and its layers go; and back again."""
     scene, _ = yard
-    lens = _plate(scene, "Lens", bpy.data.collections["Room"], 1.0, (1.0, 1.0, 3.0), (1.0, 1.0, 1.0))
+    lens = helpers.plate(scene, "Lens", bpy.data.collections["Room"], 1.0, (1.0, 1.0, 3.0), (1.0, 1.0, 1.0))
     recipe = registry.get("stencil_xray")
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"lens": "Lens", "see_through": "Walls"}))
     assert lens.users_collection[0].name == "URP Stencil Mask"
