@@ -4,6 +4,9 @@ with (a scene recipe with a bake and a gallery view)."""
 
 from __future__ import annotations
 
+import math
+
+import bmesh
 import bpy
 import numpy as np
 from mathutils import Vector
@@ -11,8 +14,8 @@ from mathutils.bvhtree import BVHTree
 
 from ... import compat
 from .. import applying, farm, kinds, stage
-from ..recipes.probe_volume import (ACTIVE_KEY, KIND_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS, TAG_KEY,
-                                    VOLUME_NAMES, WORLD_KEY, fit, fit_walls)
+from ..recipes.probe_volume import (ACTIVE_KEY, DEBUG_COLLECTION, KIND_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS,
+                                    TAG_KEY, VOLUME_NAMES, WORLD_KEY, fit, fit_walls)
 from ..registry import RecipeError
 
 # ------------------------------------------------------------------------------------------------ placement
@@ -147,6 +150,15 @@ def _check(scene, params):
     if bounds is None:
         where = "selected" if params["fit"] == "SELECTION" else "in the scene"
         raise RecipeError(f"No mesh {where} to fit the probe volume to")
+    if params["debug"] != "NONE":
+        kept = [ob for ob in volumes(scene, "GLOBAL", params["scenario"])] if not params["recalculate"] else []
+        count = (kept[0].data.resolution_x * kept[0].data.resolution_y * kept[0].data.resolution_z if kept
+                 else math.prod(fit(*bounds, float(params["spacing"][:-1]))[2]))
+        count += sum(ob.data.resolution_x * ob.data.resolution_y * ob.data.resolution_z
+                     for ob in volumes(scene, "LOCAL", params["scenario"]))
+        if count > DEBUG_MAX_PROBES:
+            raise RecipeError(f"{count} probes are too many to show (at most {DEBUG_MAX_PROBES}): pick a wider "
+                              "spacing or Debug View None")
     return bounds
 
 
@@ -159,8 +171,9 @@ def _apply(scene, objects, params):
     for ob in volumes(scene):
         _settings(ob.data, params)
     set_scenario(scene, params["scenario"])
+    shown = set_debug(scene, params)
     probes = made[0].data
-    scenario = f"scenario {params['scenario'].title()}"
+    scenario = f"scenario {params['scenario'].title()}" + (f"; {shown} probes shown" if shown else "")
     if kept:
         return (f"Probe volumes kept where they are ({probes.resolution_x} x {probes.resolution_y} x "
                 f"{probes.resolution_z} probes; Recalculate Positions moves them); {scenario}")
@@ -190,6 +203,157 @@ def add_local(scene, objects, params):
             f"probes, its outer probes in the walls on {sides} of 6 sides")
 
 
+# ------------------------------------------------------------------------------------------------ debug views
+
+DEBUG_KEY = "urp_probe_debug"  # on the debug collection, its mesh, mesh data and material
+DEBUG_MAX_PROBES = 4096  # spheres past this many would make the debug mesh heavier than the scene
+
+
+def probe_positions(ob):
+    """World positions of the volume ``ob``'s probes, x fastest (its cell centres: the volume spans -1..1 in its
+    own space, resolution cells per axis)."""
+    n = (ob.data.resolution_x, ob.data.resolution_y, ob.data.resolution_z)
+    return [ob.matrix_world @ Vector([(i + 0.5) / m * 2.0 - 1.0 for i, m in zip((x, y, z), n)])
+            for z in range(n[2]) for y in range(n[1]) for x in range(n[0])]
+
+
+def scene_tree(scene):
+    """A BVH tree of the meshes that render in ``scene`` (not ours), in world space, or None without faces."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    verts, faces = [], []
+    for mesh_ob in _meshes(scene, scene.objects):
+        evaluated = mesh_ob.evaluated_get(depsgraph)
+        mesh = evaluated.to_mesh()
+        start = len(verts)
+        verts.extend(evaluated.matrix_world @ v.co for v in mesh.vertices)
+        faces.extend([start + i for i in p.vertices] for p in mesh.polygons)
+        evaluated.to_mesh_clear()
+    return BVHTree.FromPolygons(verts, faces) if faces else None
+
+
+def _directions(count=32):
+    """``count`` directions spread evenly over the sphere (a Fibonacci lattice)."""
+    golden = np.pi * (3.0 - np.sqrt(5.0))
+    z = 1.0 - (np.arange(count) + 0.5) * 2.0 / count
+    r = np.sqrt(1.0 - z * z)
+    return [Vector((r[i] * np.cos(golden * i), r[i] * np.sin(golden * i), z[i])) for i in range(count)]
+
+
+def validity(tree, point, directions):
+    """The share of rays from ``point`` that do not meet a back face first (1: a valid probe); EEVEE's validity
+    (and Unity's) counts back faces the same way, its own bake's values are not readable from Python."""
+    back = 0
+    for d in directions:
+        location, normal, _, _ = tree.ray_cast(point, d)
+        back += location is not None and normal.dot(d) > 0
+    return 1.0 - back / len(directions)
+
+
+def sampling_weights(ob, point):
+    """The trilinear weight of each of ``ob``'s probes at the world ``point`` (0 outside the 8 it samples)."""
+    n = (ob.data.resolution_x, ob.data.resolution_y, ob.data.resolution_z)
+    local = ob.matrix_world.inverted() @ Vector(point)
+    grid = [min(max((c + 1.0) / 2.0 * m - 0.5, 0.0), m - 1.0) for c, m in zip(local, n)]
+    base = [min(int(g), m - 2) if m > 1 else 0 for g, m in zip(grid, n)]
+    frac = [g - b for g, b in zip(grid, base)]
+    weights = [0.0] * (n[0] * n[1] * n[2])
+    if any(abs(c) > 1.0 for c in local):
+        return weights  # outside the volume it samples none of them
+    for dz in (0, 1):
+        for dy in (0, 1):
+            for dx in (0, 1):
+                w = 1.0
+                for f, d in zip(frac, (dx, dy, dz)):
+                    w *= f if d else 1.0 - f
+                x, y, z = base[0] + dx, base[1] + dy, base[2] + dz
+                if x < n[0] and y < n[1] and z < n[2]:
+                    weights[x + n[0] * (y + n[1] * z)] += w
+    return weights
+
+
+def remove_debug(scene):
+    """Remove the debug spheres (their collection, mesh and material) and the viewport's probe display."""
+    for coll in [c for c in bpy.data.collections if c.get(DEBUG_KEY)]:
+        for ob in list(coll.objects):
+            bpy.data.objects.remove(ob)
+        bpy.data.collections.remove(coll)
+    for data in [d for d in (*bpy.data.meshes, *bpy.data.materials) if d.get(DEBUG_KEY) and not d.users]:
+        (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.materials).remove(data)
+    for ob in volumes(scene):
+        if ob.data.use_data_display:
+            ob.data.use_data_display = False
+
+
+def _debug_material():
+    mat = compat.new_material("URP Probe Debug")
+    mat[DEBUG_KEY] = True
+    tree = compat.node_tree(mat)
+    tree.nodes.clear()
+    attribute, emission = tree.nodes.new("ShaderNodeAttribute"), tree.nodes.new("ShaderNodeEmission")
+    output = tree.nodes.new("ShaderNodeOutputMaterial")
+    attribute.attribute_name = DEBUG_KEY
+    tree.links.new(attribute.outputs["Color"], emission.inputs["Color"])
+    tree.links.new(emission.outputs["Emission"], output.inputs["Surface"])
+    return mat
+
+
+def set_debug(scene, params):
+    """The debug view ``params["debug"]``: the shown volumes' own data display in the viewport (its size a fifth
+    of a cell) and, for renders, an emissive sphere per probe in the collection DEBUG_COLLECTION: PROBES colours
+    each by validity (green valid to red at the Validity Threshold's share of back faces), SAMPLING by its
+    trilinear weight at the 3D cursor (white at 1, dim blue where unused)."""
+    remove_debug(scene)
+    if params["debug"] == "NONE":
+        return 0
+    bpy.context.view_layer.update()  # the volumes' matrices, placed or moved just now
+    shown = [ob for ob in volumes(scene) if not ob.hide_render]
+    for ob in shown:
+        cell = min(2.0 * s / m for s, m in zip(ob.scale, (ob.data.resolution_x, ob.data.resolution_y,
+                                                          ob.data.resolution_z)))
+        ob.data.use_data_display, ob.data.data_display_size = True, cell * 0.2
+    points, colours, radii = [], [], []
+    tree = scene_tree(scene) if params["debug"] == "PROBES" else None
+    directions = _directions()
+    for ob in shown:
+        positions = probe_positions(ob)
+        cell = min(2.0 * s / m for s, m in zip(ob.scale, (ob.data.resolution_x, ob.data.resolution_y,
+                                                          ob.data.resolution_z)))
+        if params["debug"] == "PROBES":
+            for point in positions:
+                v = validity(tree, point, directions) if tree is not None else 1.0
+                invalid = min(1.0, (1.0 - v) / max(params["validity_threshold"], 1e-6))
+                colours.append((invalid, 1.0 - invalid, 0.0))
+        else:
+            weights = sampling_weights(ob, scene.cursor.location)
+            colours.extend((w, w, w) if w > 0 else (0.0, 0.0, 0.05) for w in weights)
+        points.extend(positions)
+        radii.extend([cell * 0.1] * len(positions))
+    bm = bmesh.new()
+    layer = bm.verts.layers.float_color.new(DEBUG_KEY)
+    for point, colour, radius in zip(points, colours, radii):
+        made = bmesh.ops.create_icosphere(bm, subdivisions=1, radius=radius)["verts"]
+        for v in made:
+            v.co += point
+            v[layer] = (*colour, 1.0)
+    mesh = bpy.data.meshes.new(DEBUG_COLLECTION)
+    bm.to_mesh(mesh)
+    bm.free()
+    mesh[DEBUG_KEY] = True
+    mesh.materials.append(_debug_material())
+    coll = bpy.data.collections.new(DEBUG_COLLECTION)
+    coll[DEBUG_KEY] = True
+    scene.collection.children.link(coll)
+    ob = bpy.data.objects.new(DEBUG_COLLECTION, mesh)
+    ob[DEBUG_KEY], ob[KIND_KEY] = True, "DEBUG"  # KIND_KEY: not a mesh the volumes fit to (_meshes)
+    ob.visible_shadow = False
+    coll.objects.link(ob)
+    return len(points)
+
+
+def debug_objects(scene):
+    return [ob for ob in scene.objects if ob.get(DEBUG_KEY)]
+
+
 # ------------------------------------------------------------------------------------------------ bake, clear
 
 
@@ -211,7 +375,10 @@ def _bake(scene, params):
                           else "No probe volume selected")
     active = scene.get(ACTIVE_KEY, params["scenario"])
     staged, committed = [], False
+    debug = [ob for ob in debug_objects(scene) if not ob.hide_render]
     try:
+        for ob in debug:
+            ob.hide_render = True  # the emissive debug spheres are no light of the scene
         for i, ob in enumerate(todo):
             set_scenario(scene, ob[SCENARIO_KEY])
             copy = ob.copy()
@@ -232,10 +399,13 @@ def _bake(scene, params):
         if not committed:
             for ob, copy in staged:
                 bpy.data.objects.remove(copy)
+        for ob in debug:
+            ob.hide_render = False
         set_scenario(scene, active)
 
 
 def _clear(scene):
+    remove_debug(scene)
     found = volumes(scene)
     for ob in found:
         with bpy.context.temp_override(active_object=ob, object=ob, selected_objects=[ob]):

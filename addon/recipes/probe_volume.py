@@ -1,7 +1,7 @@
 """Chapter "Adaptive Probe Volumes": EEVEE light probe volumes placed, baked and switched the APV way.
 
 - **Placement in seconds.** Applying fits one global volume to the scene's (or the selection's) bounds at an
-  APV probe spacing (1, 3, 9 or 27 m): each axis gets ceil(size / spacing) + 1 probes, and the volume spans
+  APV probe spacing (1, 3, 9, 27 or 81 m): each axis gets ceil(size / spacing) + 1 probes, and the volume spans
   spacing × probes, so the probes (at its cell centres) span spacing × (probes - 1), covering the bounds.
   **Add Local Probe Volume** puts a denser one around the selection (the e-book's tent).
 - **Lighting scenarios.** Every volume exists once per scenario (Day, Night), same placement. Lights and
@@ -27,13 +27,21 @@ ACTIVE_KEY = "urp_active_scenario"  # on the scene
 WORLD_KEY = "urp_scenario_world_"  # + scenario id, on the scene: the name of that scenario's world
 SCENARIOS = (("DAY", "Day", "The day lighting: the sun and a bright sky (Unity: a Lighting Scenario asset)"),
              ("NIGHT", "Night", "The night lighting: lamps and a dark sky (Unity: a second Lighting Scenario)"))
-SPACINGS = tuple((f"{s}M", f"{s} m", f"A probe every {s} m (Unity: APV probe spacing {s} m)") for s in (1, 3, 9, 27))
+SPACINGS = tuple((f"{s}M", f"{s} m", f"A probe every {s} m (Unity: APV probe spacing {s} m)") for s in (1, 3, 9, 27, 81))
 LEAK_REDUCTION = (
     ("NONE", "None", "EEVEE's own sampling bias"),
     ("VALIDITY_NORMAL", "Validity and Normal Based",
      "Probes that see back faces are left out and replaced by their valid neighbours, samples move along "
      "the normal and no probe behind a surface is used (Unity: Leak Reduction Mode, Validity and Normal Based)"),
 )
+DEBUG_VIEWS = (
+    ("NONE", "None", "No debug view"),
+    ("PROBES", "Probes", "The active scenario's probes, coloured by validity: green where a probe sees no back "
+     "faces, red where it sees more than the Validity Threshold's share (Unity: Display Probes)"),
+    ("SAMPLING", "Probe Sampling", "The probes the 3D cursor's point samples, bright by their trilinear "
+     "weight, the rest dim (Unity: Debug Probe Sampling)"),
+)
+DEBUG_COLLECTION = "URP Probe Debug"
 VOLUME_NAMES = {"GLOBAL": "URP Probe Volume", "LOCAL": "URP Local Probe Volume"}
 TAG_KEY = "urp_volume_tag"  # on our volumes: "" for the global one, " <n>" for the n-th local one
 
@@ -94,6 +102,9 @@ PROBE_VOLUME = register_recipe(
             Param("scenario", "Scenario", "ENUM", "DAY", choices=SCENARIOS,
                   description="The lighting scenario shown; switching needs no bake (Unity: the active "
                   "Lighting Scenario)"),
+            Param("debug", "Debug View", "ENUM", "NONE", choices=DEBUG_VIEWS,
+                  description="Shows the probes in the viewport (EEVEE's Display Data) and, for renders, small "
+                  "emissive spheres at the probe positions (Unity: Rendering Debugger > Probe Volumes)"),
             Param("validity_threshold", "Validity Threshold", "FLOAT", 0.75, min=0.0, max=1.0, subtype="FACTOR",
                   description="Probes seeing more back faces than this share are invalid and replaced by their "
                   "neighbours (Unity: Dilation Validity Threshold 0.75; EEVEE: Validity Threshold)"),
