@@ -350,8 +350,9 @@ def _staging(params) -> str:
         raise RecipeError(f"Cannot write the bake next to the .blend file: {exc}") from None
 
 
-def _targets(scene, ob, target, frames) -> list:
-    """The target's (x, y) in the system's space at each frame: one frame change per frame only if it moves."""
+def _targets(scene, ob, target, frames, axes=2) -> list:
+    """The target's (x, y) in the system's space at each frame (``axes`` 3: (x, y, z), a flock's position): one
+    frame change per frame only if it moves."""
     moving = target.animation_data is not None or target.parent is not None or len(target.constraints) > 0 \
         or ob.animation_data is not None
     here, out = scene.frame_current, []
@@ -359,10 +360,20 @@ def _targets(scene, ob, target, frames) -> list:
         if moving:
             scene.frame_set(frame)
         local = ob.matrix_world.inverted() @ target.matrix_world.translation
-        out.append((float(local.x), float(local.y)))
+        out.append(tuple(float(v) for v in local[:axes]))
     if moving:
         scene.frame_set(here)
     return out
+
+
+def flock_target_of(params):
+    """A flock's Target object, or None (the flock orbits the system's origin); RecipeError where it is gone."""
+    if not params.get("target"):
+        return None
+    target = bpy.data.objects.get(params["target"])
+    if target is None:
+        raise RecipeError(f"The flock's target {params['target']!r} is gone: set Target, or clear it")
+    return target
 
 
 def _bake_node(mod):
@@ -382,6 +393,9 @@ def _job(recipe, scene, ob, params, frames) -> dict:
     job.update(kind="flock", spawn_radius=params["spawn_radius"], speed=params["boid_speed"],
                variation=params["speed_variation"], neighbour_distance=params["neighbour_distance"],
                rotation_speed=params["rotation_speed"])
+    flock_target = flock_target_of(params)
+    if flock_target is not None and frames:  # the flock position at each frame (else the system's origin)
+        job["targets"] = _targets(scene, ob, flock_target, frames, axes=3)
     if recipe is SKINNED:
         job.update(poses=_drawn_pose_count(ob) or _pose_count(scene, params), frame_speed=params["frame_speed"])
     return job

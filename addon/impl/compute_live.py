@@ -148,21 +148,27 @@ def _job(recipe, scene, ob, params) -> dict:
                 "names": {"life": specs.LIFE, "heading": specs.HEADING, "frame": specs.FRAME}, "kind": "particles"}
     job = compute._job(recipe, scene, ob, params, [])
     job.pop("frames", None)
+    job.pop("targets", None)  # fed a step at a time
     return job
 
 
 def _targets(scene, ob, params, recipe, frames) -> list:
-    """Each step's target: the particles' (x, y) in the system's space at its frame, as the bake reads them
-    (compute._targets: the same arithmetic, so the same bits); the flocks have none."""
-    if recipe is not PARTICLES:
-        return [[] for _ in frames]
-    target = _target(ob, params)
+    """Each step's target: the particles' (x, y), a flock's position (x, y, z), in the system's space at its
+    frame, as the bake reads them (compute._targets: the same arithmetic, so the same bits); [] for a flock with
+    no Target (it orbits the system's origin)."""
+    axes = 2
+    if recipe is PARTICLES:
+        target = _target(ob, params)
+    else:
+        target, axes = compute.flock_target_of(params), 3
+        if target is None:
+            return [[] for _ in frames]
     if list(frames) == [scene.frame_current]:
         local = ob.matrix_world.inverted() @ target.matrix_world.translation
-        return [(float(local.x), float(local.y))]
+        return [tuple(float(v) for v in local[:axes])]
     _BUSY[0] = True
     try:
-        return compute._targets(scene, ob, target, frames)
+        return compute._targets(scene, ob, target, frames, axes=axes)
     finally:
         _BUSY[0] = False
 

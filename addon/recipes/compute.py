@@ -7,8 +7,8 @@ second LLVM in Blender's process, no simulation memory in it), writing each fram
 into a staging folder; after the last frame the bake goes in at once, packed into the .blend or in a folder
 next to it. Blender reads it back, so the file renders any frame, in any order, on a machine without the
 add-on; Esc (or closing the bake early) keeps the previous bake. Positions are in the system object's space:
-the flock orbits the object's origin, and ParticleFun's plane z = 0 is the object's. What the recipes do in
-Blender (apply, bake, clear, the sidebar's status line): addon/impl/compute.py; Export VAT, the bakes as vertex
+the flock orbits the object's origin (or its Target's), and ParticleFun's plane z = 0 is the object's. What the
+recipes do in Blender (apply, bake, clear, the sidebar's status line): addon/impl/compute.py; Export VAT, the bakes as vertex
 animation textures for a game engine (docs/export.md): addon/impl/compute_tools.py and addon/impl/vat.py.
 """
 
@@ -70,6 +70,9 @@ def _flock_params(count, variation):
         Param("speed_variation", "Speed Variation", "FLOAT", variation, min=0.0, max=1.0, subtype="FACTOR",
               description="Each boid's speed varies by up to this share around Boid Speed (Unity: Boid Speed "
               "Variation)"),
+        Param("target", "Target", "OBJECT", "", description="The flock position (Unity: the flock's transform): "
+              "the boids orbit this object's origin, its position in the system's space at each frame (animate "
+              "it, or Follow Mouse); empty: the system's origin"),
     )
 
 

@@ -17,7 +17,8 @@ total`` lines before it, one per step of a long request; ``ERROR text`` instead 
 
     {"op": "start", "job": {the bake's job, no "frames", "targets" or "staging"}, "map": path}
         the start state (the first frame) in the map
-    {"op": "step", "targets": [[x, y], ...] (one per step; flocks: [] per step), "set": {setting: value}}
+    {"op": "step", "targets": [[x, y], ...] (one per step; flocks: [x, y, z], or [] with no target),
+     "set": {setting: value}}
         len(targets) steps (the settings changed before the first), the last frame in the map
     {"op": "state", "path": file}   the state's arrays (positions, velocities or directions, ...) into an .npz
     {"op": "stop"}

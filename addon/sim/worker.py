@@ -10,6 +10,7 @@ The job is JSON on stdin:
      "staging": folder, "names": {"life": ..., "heading": ..., "frame": ...} (the attributes to write),
      particles: "targets": [[x, y] per frame],
      flock: "spawn_radius", "speed", "variation", "neighbour_distance", "rotation_speed",
+            "targets": [[x, y, z] per frame] (the flock position; absent, or [] for a frame: the origin),
             skinned flocks also "poses" (the pose count) and "frame_speed"}
 
 stdout gets one ``FRAME done total text`` line per frame written, and ``ERROR text`` if the job fails.
@@ -100,9 +101,12 @@ def _run(job):
     def state():
         return {"direction": np.stack([f.dx, f.dy, f.dz], axis=1)}
 
+    targets = job.get("targets")  # the flock position per frame, in the system's space (none: its origin)
     for i in range(len(frames)):
         if i:
             _changes(job, i)
+            if targets is not None:
+                f.centre = tuple(float(v) for v in targets[i]) if len(targets[i]) else (0.0, 0.0, 0.0)
             f.speed, f.variation = job["speed"], job["variation"]
             f.neighbour_distance, turn = job["neighbour_distance"], float(job["rotation_speed"])
             speed = flocking.speeds(f)  # this step's speed per boid (the kernel moves by the same)
