@@ -269,14 +269,15 @@ def _sample_factory(noise: str):
     return _factory(ssao_sample, noise)
 
 
-def variant(samples: int, method: str, downsample: bool) -> GroupSpec:
+def variant(samples: int, method: str, downsample: bool, blur: str = "HIGH") -> GroupSpec:
     """The group the recipe's apply places: URP Ambient Occlusion built for these values only (``samples``
-    samples, one method's nodes, one resolution), its inputs those of the general group. The compositor has no
-    loops and no branches: the general group evaluates all 12 samples, both noises, both resolutions and the
-    engine's path at every pixel, and weighs what is unused by 0 (docs/performance.md, SSAO)."""
+    samples, one method's nodes, one resolution, the one blur of Blur Quality ``blur``), its inputs those of the
+    general group. The compositor has no loops and no branches: the general group evaluates all 12 samples, both
+    noises, both resolutions, the three blurs and the engine's path at every pixel, and weighs what is unused by 0
+    (docs/performance.md, SSAO)."""
     if method == "ENGINE":
         samples, downsample = 0, None
-    return _factory(ambient_occlusion, samples, method, downsample)()
+    return _factory(ambient_occlusion, samples, method, downsample, blur)()
 
 
 def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None = None) -> GroupSpec:
@@ -532,11 +533,91 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
     )
 
 
+# URP's Medium and Low blurs as we read SSAO.hlsl (URP 17; docs/performance.md, SSAO): bilinear taps at these
+# texel offsets each side of the pixel, with these weights, along x then along y (Kawase: its one pass of four
+# diagonal taps at half-texel offsets, weight ¼ each, is the same as ½-texel taps of weight ½ along x then y).
+# Neither weighs by depth or normals. High is the depth- and normal-guided bilateral blur (Blur Size).
+BLUR_TAPS = {"MEDIUM": ((0.53805, 0.44908), (2.06278, 0.05092)),  # URP's GaussianBlur: 2 bilinear steps a side
+             "LOW": ((0.5, 0.5),)}  # URP's KawaseBlurFilter at iteration 0
+BLUR_QUALITIES = ("LOW", "MEDIUM", "HIGH")  # the Blur Quality input: 0, 1, 2
+BLUR_LABELS = {"": "", "LOW": "Kawase blur", "MEDIUM": "Gaussian blur", "HIGH": ""}
+
+
+def pixel_weights(taps) -> list:
+    """The weight of the texel at 0, 1, 2... along the axis of bilinear taps at ± offset (symmetric): what the
+    group's nearest-texel reads weigh, the same sum as URP's bilinear reads."""
+    weights: dict = {}
+    for offset, weight in taps:
+        low = math.floor(offset)
+        for texel, share in ((low, 1.0 - (offset - low)), (low + 1, offset - low)):
+            # the centre texel takes the share of both taps (+ and -); any other, that of the tap on its side
+            weights[texel] = weights.get(texel, 0.0) + weight * share * (2.0 if texel == 0 else 1.0)
+    return [weights.get(k, 0.0) for k in range(max(weights) + 1)]
+
+
+def _tap_blur(quality: str, source: str) -> tuple[dict, list, str]:
+    """URP's ``quality`` blur of ``source`` (a node's output) as nearest-texel reads (Map UV) at whole-texel
+    offsets, clamped to the frame, along x then y, twice as far apart with Downsample (URP blurs its half-resolution
+    texture). Returns the nodes, the links and the blurred value's output."""
+    f, q = "blur", quality.lower()
+    weights = pixel_weights(BLUR_TAPS[quality])
+    nodes = {
+        f"{q}_info": Node("CompositorNodeImageInfo", frame=f, hide_unused=True),
+        f"{q}_size": Node("ShaderNodeSeparateXYZ", label="Width, height", frame=f),
+        f"{q}_tx": math_node("DIVIDE", "1 / width", f, Value=1.0),
+        f"{q}_ty": math_node("DIVIDE", "1 / height", f, Value=1.0),
+        f"{q}_scale": math_node("MULTIPLY_ADD", "1, or 2 downsampled", f, Value_001=1.0, Value_002=1.0),
+        f"{q}_sx": math_node("MULTIPLY", "", f),
+        f"{q}_sy": math_node("MULTIPLY", "", f),
+        # Z 1: Map UV takes the UV's third component as its mask (the UV pass's coverage)
+        f"{q}_step_x": _xyz("Step along x", f, Z=1.0),
+        f"{q}_step_y": _xyz("Step along y", f, Z=1.0),
+        f"{q}_texel": _xyz("Texel size", f),
+        f"{q}_lo": _vmath("MULTIPLY", "First texel's centre", f, Vector_001=(0.5, 0.5, 0.0)),
+        f"{q}_hi": _vmath("SUBTRACT", "Last texel's centre", f, Vector=(1.0, 1.0, 1.0)),
+        f"{q}_coords": Node("CompositorNodeImageCoordinates", frame=f, hide_unused=True),
+    }
+    links = [
+        ("in:Depth", f"{q}_info:Image"), (f"{q}_info:Resolution", f"{q}_size:Vector"),
+        (f"{q}_size:X", f"{q}_tx:Value#2"), (f"{q}_size:Y", f"{q}_ty:Value#2"),
+        ("in:Downsample", f"{q}_scale:Value"),
+        (f"{q}_tx:Value", f"{q}_sx:Value"), (f"{q}_scale:Value", f"{q}_sx:Value#2"),
+        (f"{q}_ty:Value", f"{q}_sy:Value"), (f"{q}_scale:Value", f"{q}_sy:Value#2"),
+        (f"{q}_sx:Value", f"{q}_step_x:X"), (f"{q}_sy:Value", f"{q}_step_y:Y"),
+        (f"{q}_tx:Value", f"{q}_texel:X"), (f"{q}_ty:Value", f"{q}_texel:Y"),
+        (f"{q}_texel:Vector", f"{q}_lo:Vector"), (f"{q}_lo:Vector", f"{q}_hi:Vector#2"),
+        ("in:Depth", f"{q}_coords:Image"),
+    ]
+    for axis in ("x", "y"):
+        p = f"{q}_{axis}"
+        nodes[f"{p}_0"] = math_node("MULTIPLY", f"Centre × {weights[0]:.5f}", f, Value_001=weights[0])
+        links.append((source, f"{p}_0:Value"))
+        for k in range(1, len(weights)):
+            for sign, clamp, bound in ((1, "MINIMUM", "hi"), (-1, "MAXIMUM", "lo")):
+                t = f"{p}_{'+' if sign > 0 else '-'}{k}"
+                nodes[f"{t}_uv"] = _vmath("MULTIPLY_ADD", f"{sign * k:+d} texel along {axis}", f,
+                                          Vector_001=(sign * k, sign * k, 1.0))
+                nodes[f"{t}_in"] = _vmath(clamp, "Within the frame", f)
+                nodes[f"{t}_read"] = Node("CompositorNodeMapUV", frame=f, inputs={"Interpolation": "Nearest"})
+                nodes[f"{t}_r"] = Node("CompositorNodeSeparateColor", frame=f, hide_unused=True)
+                links += [(f"{q}_step_{axis}:Vector", f"{t}_uv:Vector"), (f"{q}_coords:Normalized", f"{t}_uv:Vector#3"),
+                          (f"{t}_uv:Vector", f"{t}_in:Vector"), (f"{q}_{bound}:Vector", f"{t}_in:Vector#2"),
+                          (source, f"{t}_read:Image"), (f"{t}_in:Vector", f"{t}_read:UV"),
+                          (f"{t}_read:Image", f"{t}_r:Image")]
+            nodes[f"{p}_pair{k}"] = math_node("ADD", f"±{k}", f)
+            nodes[f"{p}_{k}"] = math_node("MULTIPLY_ADD", f"+ {weights[k]:.5f} × that", f, Value_001=weights[k])
+            links += [(f"{p}_+{k}_r:Red", f"{p}_pair{k}:Value"), (f"{p}_-{k}_r:Red", f"{p}_pair{k}:Value#2"),
+                      (f"{p}_pair{k}:Value", f"{p}_{k}:Value"), (f"{p}_{k - 1}:Value", f"{p}_{k}:Value#3")]
+        source = f"{p}_{len(weights) - 1}:Value"
+    return nodes, links, source
+
+
 def _camera_sockets(spec: GroupSpec) -> list:
     return [spec.input(name) for name in CAMERA_INPUTS]
 
 
-def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | None = None) -> GroupSpec:
+def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | None = None,
+                      blur: str = "") -> GroupSpec:
     """URP's SSAO renderer feature: the occlusion, blurred, applied in the lighting, from the render passes.
 
     The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
@@ -548,8 +629,12 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
     Strength × occlusion; emission is left alone. Direct light = Diffuse Direct × Diffuse Color + Glossy Direct
     × Glossy Color; the rest of the image counts as indirect.
 
+    The blur is URP's for Blur Quality: High (2) the bilateral blur above, Blender's Bilateral Blur of Blur Size;
+    Medium (1) URP's Gaussian and Low (0) its Kawase (``BLUR_TAPS``), taps of the occlusion alone, not guided.
+
     With ``method`` (``variant``), the group is built for one method: URP's SSAO of ``samples`` samples at one
-    resolution (``downsample``), or the engine's AO pass alone; its inputs stay those of the general group.
+    resolution (``downsample``), or the engine's AO pass alone, and with ``blur`` for that Blur Quality's blur
+    alone; its inputs stay those of the general group.
     """
     ssao = screen_space_ao()
     noise = "" if method == "ENGINE" else method
@@ -616,7 +701,6 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
         ("blur:Image", "blurred:Vector"),
         ("in:Depth", "near:Value"),
         ("in:Falloff Distance", "near:Value#2"),
-        ("blurred:X", "occlusion:Value"),
         ("near:Value", "occlusion:Value#2"),
         ("occlusion:Value", "indirect_factor:Value#2"),
         ("in:Direct Lighting Strength", "direct_amount:Value"),
@@ -646,6 +730,33 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
         ("alpha:Image", "out:Image"),
         ("occlusion:Value", "out:Occlusion"),
     ]
+    blurs = {}  # Blur Quality -> the blurred occlusion
+    for quality in BLUR_QUALITIES[:2]:
+        if blur in ("", quality):
+            more, wires, blurs[quality] = _tap_blur(quality, "amount:Result_Float")
+            nodes.update(more)
+            links += wires
+    if blur in ("", "HIGH"):
+        blurs["HIGH"] = "blurred:X"
+    else:  # no bilateral blur
+        bilateral = {"log_depth", "guide_depth", "normal_xyz", "guide", "blur_size", "blur", "blurred"}
+        nodes = {key: node for key, node in nodes.items() if key not in bilateral}
+        links = [(a, b) for a, b in links if a.split(":")[0] not in bilateral and b.split(":")[0] not in bilateral]
+    if blur:
+        links.append((blurs[blur], "occlusion:Value"))
+    else:  # the general group: all three, one picked by Blur Quality
+        nodes.update({
+            "is_medium": math_node("GREATER_THAN", "Medium or High", "blur", Value_001=0.5),
+            "is_high": math_node("GREATER_THAN", "High", "blur", Value_001=1.5),
+            "low_medium": Node("ShaderNodeMix", label="Kawase or Gaussian", frame="blur",
+                               props={"data_type": "FLOAT"}),
+            "picked": Node("ShaderNodeMix", label="Or bilateral", frame="blur", props={"data_type": "FLOAT"}),
+        })
+        links += [("in:Blur Quality", "is_medium:Value"), ("in:Blur Quality", "is_high:Value"),
+                  ("is_medium:Value", "low_medium:Factor_Float"), (blurs["LOW"], "low_medium:A_Float"),
+                  (blurs["MEDIUM"], "low_medium:B_Float"),
+                  ("is_high:Value", "picked:Factor_Float"), ("low_medium:Result_Float", "picked:A_Float"),
+                  (blurs["HIGH"], "picked:B_Float"), ("picked:Result_Float", "occlusion:Value")]
     if method:  # one method built, not both (the compositor evaluates every linked node)
         drop = {"ssao"} if method == "ENGINE" else {"open", "intense", "engine_amount", "by_depth", "falloff"}
         source = "engine_amount:Value" if method == "ENGINE" else "ssao:Occlusion"
@@ -653,12 +764,13 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
         links = [("amount:Result_Float" == a and source or a, b) for a, b in links
                  if a.split(":")[0] not in drop and b.split(":")[0] not in drop | {"amount"}]
     variant = ", ".join(filter(None, [f"{samples} samples" if samples else "", NOISE_LABELS.get(method, "Engine"),
-                                      {None: "", False: "", True: "half resolution"}[downsample]]))
+                                      {None: "", False: "", True: "half resolution"}[downsample],
+                                      BLUR_LABELS[blur]]))
     params = [s for s in through if s.name not in ("Blue Noise Texture", "Downsample", *CAMERA_INPUTS)]
     return GroupSpec(
         name="URP Ambient Occlusion" + (f" ({variant})" if method else ""),
         tree_type="CompositorNodeTree",
-        version=4,
+        version=5,
         description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
         "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
         "direct light",
@@ -677,8 +789,11 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
             Socket("Direct Lighting Strength", "FLOAT", default=0.901, min=0.0, max=1.0, subtype="FACTOR",
                    description="How much of the occlusion also darkens direct light (Unity: Direct Lighting "
                    "Strength)"),
+            Socket("Blur Quality", "INT", default=2, min=0, max=2,
+                   description="URP's blur of the occlusion: 0 Low (Kawase), 1 Medium (Gaussian), 2 High "
+                   "(bilateral, guided by depth and normals) (Unity: Blur Quality)"),
             Socket("Blur Size", "INT", default=4, min=0, max=16,
-                   description="Radius in pixels of the depth-guided blur of the occlusion"),
+                   description="Radius in pixels of the depth-guided (High) blur of the occlusion"),
             *(s for s in through if s.name == "Downsample"),
             Socket("Use Engine Occlusion", "BOOL", default=False,
                    description="Take the occlusion from the engine's AO pass instead of computing URP's"),
@@ -687,7 +802,7 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
         ],
         outputs=[Socket("Image", "COLOR"), Socket("Occlusion", "FLOAT", description="The occlusion applied, 0..1")],
         frames={"amount": "The occlusion: URP's SSAO, or the engine's AO pass × Intensity × falloff",
-                "blur": "Depth-guided blur (twice as wide if downsampled), nothing beyond Falloff Distance",
+                "blur": "URP's blur of Blur Quality (twice as wide if downsampled), nothing beyond Falloff Distance",
                 "light": "Indirect × (1 - occlusion), direct × (1 - strength × occlusion)"},
         nodes=nodes,
         links=links,

@@ -147,6 +147,56 @@ def occlusion_only(scene, name, engine="cycles"):
     return layers, layers["Composite"][..., 0][::-1]
 
 
+def urp_blur(image, taps):
+    """URP's Gaussian or Kawase blur (Blur Quality Medium, Low) as SSAO.hlsl does it: bilinear reads, clamped to
+    the frame, at ± offset texels each side, weighted, along x then along y. Written from the taps, not from the
+    group's per-texel weights."""
+    image = image.astype(np.float64)
+    for axis in (1, 0):
+        n = image.shape[axis]
+        out = np.zeros_like(image)
+        for offset, weight in taps:
+            for signed in (offset, -offset):
+                pos = np.arange(n) + signed
+                low = np.floor(pos).astype(int)
+                frac = (pos - low).reshape([-1 if a == axis else 1 for a in range(2)])
+                a = np.take(image, np.clip(low, 0, n - 1), axis)
+                b = np.take(image, np.clip(low + 1, 0, n - 1), axis)
+                out += weight * ((1 - frac) * a + frac * b)
+        image = out
+    return image
+
+
+@pytest.mark.parametrize("quality, downsample", [("low", False), ("medium", False), ("medium", True)],
+                         ids=["low", "medium", "medium-downsample"])
+def test_medium_and_low_blur_the_occlusion_as_urps_gaussian_and_kawase(fresh, applying, registry, urp, quality,
+                                                                         downsample):
+    """Blur Quality Medium and Low: the occlusion the group puts out is the unblurred occlusion (the same
+    render, no blur) through URP's Gaussian or Kawase blur as the numpy reference works it out, within 1e-4.
+    Downsampled, URP blurs its half-resolution texture: the reference blurs one texel per 2 x 2 block."""
+    import importlib
+
+    post = importlib.import_module(urp.__name__ + ".node_groups.ssao")
+    box_on_a_floor(fresh)
+    recipe = registry.get("ssao")
+    applying.apply_recipe(recipe, fresh, [], recipe.resolve({"downsample": downsample}))
+    _layers, raw = occlusion_only(fresh, f"blur_raw_{quality}")
+    applying.apply_recipe(recipe, fresh, [], recipe.resolve({"blur_quality": quality, "downsample": downsample}))
+    node = next(n for n in helpers.compat.compositor_tree(fresh).nodes if n.bl_idname == "CompositorNodeGroup")
+    # the placed group holds this blur alone (its name, cut at 63 characters on 4.5, says which)
+    assert not any(n.bl_idname == "CompositorNodeBilateralblur" for n in node.node_tree.nodes)
+    _layers, blurred = occlusion_only(fresh, f"blur_{quality}")
+    if downsample:  # SIZE is even: whole blocks
+        expected = np.repeat(np.repeat(urp_blur(raw[::2, ::2], post.BLUR_TAPS["MEDIUM"]), 2, 0), 2, 1)
+    else:
+        expected = urp_blur(raw, post.BLUR_TAPS[quality.upper()])
+    diff = np.abs(blurred - expected)
+    print(f"\n{quality} blur vs numpy: max {diff.max():.2e}; it moved the occlusion by up to "
+          f"{np.abs(blurred - raw).max():.3f}")
+    assert diff.max() < 1e-4
+    assert np.abs(blurred - raw).max() > 0.05  # it blurs
+
+
 @pytest.mark.parametrize("method", ["interleaved_gradient", "blue_noise"])
 def test_urp_ssao_darkens_the_crease_not_the_open_floor_as_the_algorithm_says(ssao, urp, method):
     import importlib
@@ -301,8 +351,10 @@ def test_clear_takes_the_drivers_too_but_not_the_users(ssao):
 
 
 @pytest.mark.parametrize("values", [{}, {"quality": "high"}, {"method": "blue_noise", "quality": "medium"},
-                                    {"downsample": True}, {"method": "engine"}],
-                         ids=["default", "high", "blue_noise-medium", "downsample", "engine"])
+                                    {"downsample": True}, {"method": "engine"}, {"blur_quality": "medium"},
+                                    {"blur_quality": "low", "downsample": True}],
+                         ids=["default", "high", "blue_noise-medium", "downsample", "engine", "blur_medium",
+                              "blur_low-downsample"])
 def test_the_placed_group_builds_only_the_chosen_options_and_renders_as_the_general_group(ssao, urp, values):
     """The apply places URP Ambient Occlusion built for its values alone (the chosen samples, one method, one
     resolution: the compositor evaluates every linked node, so the general group pays for all 12 samples, both

@@ -12,7 +12,7 @@ from ... import compat
 from ...node_groups import ssao as specs
 from .. import applying, editable, kinds, shading, stage
 from ..registry import RecipeError
-from ..recipes.ssao import BLUR, PASSES, SAMPLES, SSAO, STAGE
+from ..recipes.ssao import BLUR, BLUR_SIZE, PASSES, SAMPLES, SSAO, STAGE
 
 BLUE_NOISE_NAME = "URP Blue Noise"
 BLUE_NOISE_KEY = "urp_blue_noise"  # on the image: the texel count it was made with
@@ -150,7 +150,8 @@ def _check(scene, params):
 
 def _finish(scene, node, params):
     urp = params["method"] != "ENGINE"
-    shading.set_inputs(node, {"Blur Size": BLUR[params["blur_quality"]], "Samples": SAMPLES[params["samples"]],
+    shading.set_inputs(node, {"Blur Quality": BLUR[params["blur_quality"]], "Blur Size": BLUR_SIZE,
+                              "Samples": SAMPLES[params["samples"]],
                               "Blue Noise": params["method"] == "BLUE_NOISE", "Use Engine Occlusion": not urp})
     tree = node.id_data
     if tree.animation_data:  # this node's drivers from an earlier apply
@@ -218,13 +219,14 @@ def _demo(scene, params):
 
 
 def _variant(params):
-    """The group the apply places: only the chosen samples, method and resolution (``specs.variant``; the general
-    group in the Add menu evaluates every one of them, the compositor computing every linked node)."""
-    return specs.variant(SAMPLES[params["samples"]], params["method"], params["downsample"])
+    """The group the apply places: only the chosen samples, method, resolution and blur (``specs.variant``; the
+    general group in the Add menu evaluates every one of them, the compositor computing every linked node)."""
+    return specs.variant(SAMPLES[params["samples"]], params["method"], params["downsample"],
+                         params["blur_quality"])
 
 
 _STAGE = kinds.compositor_stage(SSAO, STAGE, passes=specs.AO_PASSES, view_passes=PASSES, images=_images,
-                                needs=("Blur Size", "Samples", "Blue Noise", "Use Engine Occlusion",
+                                needs=("Blur Quality", "Blur Size", "Samples", "Blue Noise", "Use Engine Occlusion",
                                        *specs.CAMERA_INPUTS),
                                 finish=_finish, summary=_summary, clear=_clear, build_demo=_demo, group=_variant)
 

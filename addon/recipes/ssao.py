@@ -4,7 +4,8 @@ By default the compositor group computes URP's SSAO from the depth and normal pa
 the normal's hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise), so both engines
 give the same image from the same passes. Method Engine takes each engine's own AO pass over Radius instead
 (EEVEE: horizon scan; Cycles: AO rays). Either is applied as URP does in its lit pass, with Intensity, Falloff
-Distance, Direct Lighting Strength, a depth-guided blur and optional half resolution (addon/impl/ssao.py).
+Distance, Direct Lighting Strength, URP's blur of Blur Quality (High: depth-guided bilateral; Medium: Gaussian;
+Low: Kawase) and optional half resolution (addon/impl/ssao.py).
 """
 
 from __future__ import annotations
@@ -18,8 +19,10 @@ QUALITY = (("LOW", "Low", ""), ("MEDIUM", "Medium", ""), ("HIGH", "High", ""))
 # URP's sample counts per quality; EEVEE's horizon scan takes them as steps with Method Engine (Cycles uses the
 # render samples).
 SAMPLES = {"LOW": 4, "MEDIUM": 8, "HIGH": 12}
-# URP's blur qualities (Kawase, Gaussian, bilateral) as the radius of one depth-guided blur.
-BLUR = {"LOW": 1, "MEDIUM": 2, "HIGH": 4}
+# URP's blur qualities: Low Kawase, Medium Gaussian, High bilateral (node_groups/ssao.py BLUR_TAPS; the group's
+# Blur Quality input 0, 1, 2); High's bilateral blur (Blender's Bilateral Blur) reaches BLUR_SIZE pixels.
+BLUR = {"LOW": 0, "MEDIUM": 1, "HIGH": 2}
+BLUR_SIZE = 4
 METHODS = (
     ("INTERLEAVED_GRADIENT", "Interleaved Gradient", "URP's SSAO in the compositor, the kernel rotated per pixel "
      "by interleaved gradient noise"),
@@ -32,7 +35,7 @@ METHODS = (
 PASSES = ("use_pass_ambient_occlusion", "use_pass_z", "use_pass_normal", "use_pass_diffuse_direct",
           "use_pass_diffuse_color", "use_pass_glossy_direct", "use_pass_glossy_color", "use_pass_emit")
 # Group inputs the apply sets (the rest of the group's inputs are parameters).
-SET_BY_APPLY = ("Image", *specs.AO_PASSES, "Blur Size", "Samples", "Blue Noise", "Blue Noise Texture",
+SET_BY_APPLY = ("Image", *specs.AO_PASSES, "Blur Quality", "Blur Size", "Samples", "Blue Noise", "Blue Noise Texture",
                 "Use Engine Occlusion", *specs.CAMERA_INPUTS)
 
 
@@ -59,7 +62,8 @@ SSAO = register_recipe(
                   description="Unity: Samples (Low 4, Medium 8, High 12 per pixel); EEVEE horizon-scan steps with "
                   "Method Engine. Cycles' AO pass traces one AO ray per render sample"),
             Param("blur_quality", "Blur Quality", "ENUM", "HIGH", choices=QUALITY,
-                  description="Radius of the depth-guided blur: 1, 2 or 4 pixels (Unity: Blur Quality)"),
+                  description="Unity: Blur Quality: Low Kawase (one pass of 4 half-texel taps), Medium Gaussian "
+                  "(7 texels along x then y), High bilateral (guided by depth and normals, 4 pixels)"),
         ),
         target="SCENE",
     )

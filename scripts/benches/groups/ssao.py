@@ -7,6 +7,8 @@ ssao, METHOD SAMPLES ...  the group the recipe's apply places for those values (
                           Method Engine; each on the frame's passes of the post group (a Cycles render of the
                           ambient occlusion demo, read by Image nodes), Blur Quality High (Blur Size 4)
 ssao, blur 0              the default's group with Blur Size 0: what the depth-guided blur costs
+ssao, Blur Quality ...    the default's samples and method with URP's Medium (Gaussian) or Low (Kawase) blur
+                          instead of High's bilateral one
                           anchor (each): the same frame through an empty compositor (image to output), measured
                           just before it in the same run
 ssao, max |default - all samples built|
@@ -68,6 +70,10 @@ def run(ctx: Context) -> list[Figure]:
          {"Samples": 4, "Downsample": True}),
         ("ssao, Method Engine", lambda: ssao.variant(4, "ENGINE", False), {"Use Engine Occlusion": True}),
         ("ssao, blur 0", lambda: ssao.variant(4, gradient, False), {"Samples": 4, "Blur Size": 0}),
+        ("ssao, Blur Quality Medium (Gaussian)", lambda: ssao.variant(4, gradient, False, "MEDIUM"),
+         {"Samples": 4, "Blur Quality": 1}),
+        ("ssao, Blur Quality Low (Kawase)", lambda: ssao.variant(4, gradient, False, "LOW"),
+         {"Samples": 4, "Blur Quality": 0}),
     ]
     figures, images = [], {}
     for name, factory, values in cases:
