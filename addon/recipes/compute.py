@@ -85,8 +85,8 @@ PARTICLES = register_recipe(
         "by life; simulated and baked into the file, drawn as points (Unity: the ParticleFun compute shader and "
         "RenderPrimitives)",
         ("eevee", "cycles"),
-        technique=("ParticleFun's kernel (numba or numpy) baked in Blender's bake format, "
-                   "drawn as points coloured by life"),
+        technique=("ParticleFun's kernel (numba or numpy) live as the frame plays or baked, drawn as points of a "
+                   "pixel size faded by life"),
         impl="compute_live",
         tools="compute_live_tools",
         specs=(specs.particles, specs.particle_color),
