@@ -149,3 +149,30 @@ def test_a_dead_simulation_is_a_status_line_and_the_frame_goes_on(fresh, applyin
     assert capsys.readouterr().out.count("URP Live: Live stopped") == 1  # said once, no traceback each frame
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"count": 500}))  # applied again, it runs again
     assert len(_seen(ob, 5)["position"]) == 500 * 3
+
+
+def test_a_live_system_saved_opens_and_renders_without_the_addon(fresh, applying, registry, tmp_path):
+    """A file saved while a system is live holds no live state (its mesh is emptied while saving, filled again
+    after): opened where the add-on is not installed it renders nothing of the system, and no error."""
+    scene = fresh
+    helpers.setup(scene, 32, 24)
+    scene.render.film_transparent = False
+    helpers.black_world(scene)
+    helpers.ortho_camera(scene, (0.0, 0.0, 30.0), (0.0, 0.0, 0.0), 40.0)
+    recipe = registry.get("particles")
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({"count": 2000, "frame_end": 20}))
+    ob = helpers.system(scene, "particles")
+    for frame in range(1, 6):
+        scene.frame_set(frame)
+    assert len(ob.data.vertices) == 2000  # live: the system's mesh holds the state of frame 5
+    blend = tmp_path / "live.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend))
+    assert len(ob.data.vertices) == 2000, "saving took the live state away from the open file"
+    reopener = helpers.Reopener(tmp_path, timeout=300)
+    reopener.add(blend, ["cycles"])
+    run = reopener.finish()
+    assert run.returncode == 0 and "RENDERED" in run.stdout and "Error" not in run.stdout, run.stdout[-2000:]
+    image = helpers.read(tmp_path / "reopened_live_cycles.png")
+    assert image[..., :3].max() < 0.02  # a black world and no particles: nothing of the live state was saved
+    here = helpers.render(scene, "cycles", samples=1, name="live_here")  # the open file still draws them
+    assert here[..., :3].max() > 0.1
