@@ -13,19 +13,25 @@ import pytest
 import helpers
 
 
+def _ruler_wall(scene):
+    """An 8 m wall 3 m behind the origin, facing -Y, in a black world, with an empty material "Ruler" of its own
+    whose tree holds the object coordinates split into x, y, z: (wall, tree, coordinates node, split node)."""
+    helpers.black_world(scene)
+    wall = helpers.mesh_object(scene, "Wall", "plane", location=(0, 3, 0), size=8)
+    wall.rotation_euler = (math.radians(90), 0, 0)
+    mat = helpers.compat.new_material("Ruler")
+    wall.data.materials.append(mat)
+    tree = mat.node_tree
+    tree.nodes.clear()
+    return wall, tree, tree.nodes.new("ShaderNodeTexCoord"), tree.nodes.new("ShaderNodeSeparateXYZ")
+
+
 @pytest.fixture
 def stripes(fresh, applying, registry):
     """A wall 3 m behind a unit sphere, seen straight on by an orthographic camera, emitting its own x position
     ((x + 4) / 8): each pixel's value says which point of the wall its ray reached."""
     scene = fresh
-    helpers.black_world(scene)
-    wall = helpers.mesh_object(scene, "Wall", "plane", location=(0, 3, 0), size=8)
-    wall.rotation_euler = (math.radians(90), 0, 0)
-    mat = helpers.compat.new_material("Ruler")
-    tree = mat.node_tree
-    tree.nodes.clear()
-    coords = tree.nodes.new("ShaderNodeTexCoord")
-    split = tree.nodes.new("ShaderNodeSeparateXYZ")
+    wall, tree, coords, split = _ruler_wall(scene)
     ruler = tree.nodes.new("ShaderNodeMapRange")
     ruler.inputs["From Min"].default_value, ruler.inputs["From Max"].default_value = -4.0, 4.0
     emit = tree.nodes.new("ShaderNodeEmission")
@@ -33,7 +39,6 @@ def stripes(fresh, applying, registry):
     tree.links.new(split.outputs["X"], ruler.inputs["Value"])
     tree.links.new(ruler.outputs["Result"], emit.inputs["Color"])
     tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
-    wall.data.materials.append(mat)
     ball = helpers.mesh_object(scene, "Ball", "sphere", size=1.0, color=(1, 1, 1))
     helpers.ortho_camera(scene, (0, -5, 0), (math.radians(90), 0, 0), 3.0)
     helpers.setup(scene, 48, 48)
@@ -153,14 +158,7 @@ def wall(fresh, applying, registry):
     it is seen straight, green is a pixel's window u and blue its window v, so in a quad green and blue say at which
     UV the compositor sampled the scene behind. Returns (scene, (left, right), apply(objects, **values))."""
     scene = fresh
-    helpers.black_world(scene)
-    plane = helpers.mesh_object(scene, "Wall", "plane", location=(0, 3, 0), size=8)
-    plane.rotation_euler = (math.radians(90), 0, 0)
-    mat = helpers.compat.new_material("Ruler")
-    tree = mat.node_tree
-    tree.nodes.clear()
-    coords = tree.nodes.new("ShaderNodeTexCoord")
-    split = tree.nodes.new("ShaderNodeSeparateXYZ")
+    plane, tree, coords, split = _ruler_wall(scene)
     checker = tree.nodes.new("ShaderNodeTexChecker")
     checker.inputs["Scale"].default_value = 2.0
     checker.inputs["Color1"].default_value, checker.inputs["Color2"].default_value = (1, 1, 1, 1), (0, 0, 0, 1)
@@ -177,7 +175,6 @@ def wall(fresh, applying, registry):
         tree.links.new(ruler.outputs["Result"], color.inputs[target])
     tree.links.new(color.outputs[0], emit.inputs["Color"])
     tree.links.new(emit.outputs[0], tree.nodes.new("ShaderNodeOutputMaterial").inputs[0])
-    plane.data.materials.append(mat)
     quads = tuple(helpers.mesh_object(scene, name, "plane", location=(x, 0, 0), size=1.0, color=(1, 1, 1))
                   for name, x in (("Left", -0.7), ("Right", 0.7)))
     helpers.ortho_camera(scene, (0, -5, 0), (math.radians(90), 0, 0), 3.0)

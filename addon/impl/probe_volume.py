@@ -273,11 +273,15 @@ def sampling_weights(ob, point):
 
 def remove_debug(scene):
     """Remove the debug spheres (their collection, mesh and material) and the viewport's probe display."""
-    for coll in [c for c in bpy.data.collections if c.get(DEBUG_KEY)]:
+    for coll in [c for c in bpy.data.collections if c.get(DEBUG_KEY) and c.library is None]:
         for ob in list(coll.objects):
-            bpy.data.objects.remove(ob)
+            if ob.get(DEBUG_KEY):
+                bpy.data.objects.remove(ob)
+            elif not ob.users_collection[1:]:  # a user's object put in it: kept, in the scene's collection
+                scene.collection.objects.link(ob)
         bpy.data.collections.remove(coll)
-    for data in [d for d in (*bpy.data.meshes, *bpy.data.materials) if d.get(DEBUG_KEY) and not d.users]:
+    for data in [d for d in (*bpy.data.meshes, *bpy.data.materials)
+                 if d.get(DEBUG_KEY) and not d.users and d.library is None]:
         (bpy.data.meshes if isinstance(data, bpy.types.Mesh) else bpy.data.materials).remove(data)
     for ob in volumes(scene):
         if ob.data.use_data_display:
