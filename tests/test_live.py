@@ -56,12 +56,16 @@ def mouse(fresh):
     return fresh
 
 
+# A moving target (Mouse, keyed) steps in frame_change_post, after the frame's evaluation; a still one (the
+# particles' own target, a flock with no Target) in frame_change_pre, before it (addon/impl/compute_live.py).
 CASES = [("particles", {"count": 1000, "target": "Mouse"}, ("position", "life")),
+         ("particles", {"count": 1000}, ("position", "life")),
          ("flocking", {"count": 100}, ("instance_transform", "heading")),
          ("flocking_skinned", {"count": 100}, ("position", "frame"))]
+IDS = ["particles", "particles-still-target", "flocking", "flocking_skinned"]
 
 
-@pytest.mark.parametrize("recipe_id, values, drawn", CASES, ids=[c[0] for c in CASES])
+@pytest.mark.parametrize("recipe_id, values, drawn", CASES, ids=IDS)
 def test_live_frames_are_the_baked_frames_bit_for_bit(mouse, applying, registry, live, tmp_path, recipe_id, values,
                                                       drawn):
     scene = mouse

@@ -1,7 +1,8 @@
 """Live mode of the compute recipes (docs/simulations.md, "Live mode"): the kernels step as the frame advances.
 
 A system in Live mode (its modifier's Live input on) draws its own mesh, whose vertices this module rewrites
-after each frame change (``sync``, from the frame_change_post handler of addon/impl/compute_live_tools.py) with
+at each frame change (``sync``, from the frame_change_pre handler of addon/impl/compute_live_tools.py where the
+system and its target are still, so the frame is evaluated once, else from its frame_change_post handler) with
 the state of a simulation process kept running for it (addon/sim/live.py: the bake's kernel loop, worker.py's
 ``_run``, driven a frame at a time; its arrays handed over in a mapped file). A frame one on from the state's is one
 step; the start frame or one before it is the seed's start state; a jump forward (or back, past the start) simulates
@@ -152,6 +153,13 @@ def _job(recipe, scene, ob, params) -> dict:
     return job
 
 
+def _early_targets(ob, recipe, params) -> bool:
+    """Whether the step's target can be read before the frame is evaluated: the system and its target ``_still``
+    (a flock with no Target orbits its origin)."""
+    target = _target(ob, params) if recipe is PARTICLES else compute.flock_target_of(params)
+    return _still(ob) and (target is None or _still(target))
+
+
 def _targets(scene, ob, params, recipe, frames) -> list:
     """Each step's target: the particles' (x, y), a flock's position (x, y, z), in the system's space at its
     frame, as the bake reads them (compute._targets: the same arithmetic, so the same bits); [] for a flock with
@@ -164,7 +172,10 @@ def _targets(scene, ob, params, recipe, frames) -> list:
         if target is None:
             return [[] for _ in frames]
     if list(frames) == [scene.frame_current]:
-        local = ob.matrix_world.inverted() @ target.matrix_world.translation
+        if _still(ob) and _still(target):  # read before the frame's evaluation too (frame_change_pre)
+            local = ob.matrix_basis.inverted() @ target.matrix_basis.translation
+        else:
+            local = ob.matrix_world.inverted() @ target.matrix_world.translation
         return [tuple(float(v) for v in local[:axes])]
     _BUSY[0] = True
     try:
@@ -232,6 +243,30 @@ def on_frame_change(scene) -> None:
             stop(ob, clear=False)
 
 
+def on_frame_change_pre(scene) -> None:
+    """The frame_change_pre handler's work: a live system one step behind the new frame whose target is still
+    (``_still``) steps and is written here, before the frame is evaluated, so that Blender evaluates what it
+    draws once a frame (written after, in frame_change_post, the frame's evaluation runs on the old state first,
+    then again on the new: the group's render-width drivers re-evaluate the system at every frame change). Every
+    other case (a moving target, a reset, a jump, an edit of the mode) is left to ``on_frame_change``."""
+    if _BUSY[0] or JUMP:
+        return
+    if not bpy.app.background and bpy.app.is_job_running("RENDER"):
+        return
+    for ob, recipe in list(_systems(scene)):
+        session = SESSIONS.get(ob.session_uid)
+        if session is None or session.client is None or session.error or scene.frame_current != session.frame + 1:
+            continue
+        if is_live(ob, recipe):
+            sync(scene, ob, recipe, early=True)
+
+
+def _still(ob) -> bool:
+    """Whether ``ob``'s world matrix is its own transform (no animation, parent or constraint): then
+    ``matrix_basis`` is the matrix the frame's evaluation gives it, the same bits, before that evaluation."""
+    return ob.animation_data is None and ob.parent is None and len(ob.constraints) == 0
+
+
 def _mode_edited(scene, ob, recipe) -> bool:
     """Mode set to Live in the sidebar since it was last seen (a baked system, which ``sync`` would not see)."""
     settings = getattr(scene.urp, recipe.id, None) if hasattr(scene, "urp") else None
@@ -256,8 +291,9 @@ def _report(session_or_uid, text) -> None:
         print(f"URP Live: {text}", flush=True)
 
 
-def sync(scene, ob, recipe, progress=None) -> None:
-    """The system's state to the scene's frame (see the module's text). Errors go to the status line."""
+def sync(scene, ob, recipe, progress=None, early=False) -> None:
+    """The system's state to the scene's frame (see the module's text). Errors go to the status line. ``early``:
+    from frame_change_pre, only a step of an unchanged session whose target and system are ``_still``."""
     uid = ob.session_uid
     session = SESSIONS.get(uid)
     try:
@@ -279,6 +315,12 @@ def sync(scene, ob, recipe, progress=None) -> None:
     fresh = session is None or session.key != key or bool(session.error) or want < session.frame
     origin = start if fresh else session.frame
     steps = want - origin
+    if early:
+        try:
+            if fresh or steps != 1 or not _early_targets(ob, recipe, params):
+                return
+        except RecipeError:
+            return  # said by frame_change_post's sync
     if steps > 1:
         try:
             budget.check_jump(job["kind"], job["count"], origin + 1, want, job["names"], bool(job.get("poses")),

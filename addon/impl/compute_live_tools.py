@@ -36,6 +36,17 @@ def on_frame_change(scene, depsgraph=None):
 
 
 @persistent
+def on_frame_change_pre(scene, depsgraph=None):
+    """Live systems with a still target step before the new frame is evaluated (one evaluation a frame); while
+    Follow Mouse keys the target, frame_change_post does it (the target's key is made in frame_change_pre)."""
+    import sys
+
+    module = sys.modules.get(__name__.rpartition(".")[0] + ".compute_live")
+    if scene is not None and module is not None and module.SESSIONS and not FOLLOW:
+        module.on_frame_change_pre(scene)
+
+
+@persistent
 def on_load(*_args):
     """Another file: the live sessions of the one before end (their processes stop)."""
     import sys
@@ -311,5 +322,5 @@ class URP_OT_follow_mouse(bpy.types.Operator):
 
 
 TOOLS = Tools(operators=(URP_OT_export_vat, URP_OT_follow_mouse),
-              handlers={"frame_change_post": on_frame_change, "load_post": on_load, "save_pre": on_save_pre,
-                        "save_post": on_save_post})
+              handlers={"frame_change_pre": on_frame_change_pre, "frame_change_post": on_frame_change,
+                        "load_post": on_load, "save_pre": on_save_pre, "save_post": on_save_post})

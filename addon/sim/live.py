@@ -88,7 +88,8 @@ def _serve(lines, out) -> int:
     def frame():
         count, arrays, text, state = next(run)
         for array, (dst, shape) in zip(arrays, held["views"]):
-            dst[:] = np.asarray(array, np.float32).reshape(-1)
+            if not np.may_share_memory(array, dst):  # the positions are written in the map already
+                dst[:] = np.asarray(array, np.float32).reshape(-1)
         held["state"], held["arrays"] = state, arrays
         return text(0)
 
@@ -109,7 +110,7 @@ def _serve(lines, out) -> int:
                                  for _n, _k, offset, values in layout(job["kind"], job["names"], job["count"],
                                                                       skinned)]
                 _threads(job)
-                run = worker._run(job)
+                run = worker._run(job, out=held["views"][0][0])  # the first array: the positions
                 next(run)  # the arrays it holds
                 reply(f"READY {frame()}")
             elif op == "step":

@@ -59,20 +59,21 @@ def _changes(job, i) -> None:
     job.update(job.get("changes", {}).get(str(i)) or {})
 
 
-def _run(job):
+def _run(job, out=None):
     """The simulation of ``job`` as a generator: first the arrays it holds for the whole bake (``state_bytes``),
     then per frame (count, the arrays written in ``budget.attributes``' order, the progress text given the bytes
     written, a function returning the state's other arrays by name: velocities, directions). Each frame's arrays
     are rewritten in place by the next: one frame is held at a time. The one kernel loop of both drivers: the
     bake (``simulate``) and Live mode (addon/sim/live.py), which feeds ``job["targets"]`` a frame ahead and may
-    add ``job["changes"]`` as it goes (the settings are read again at every step)."""
+    add ``job["changes"]`` as it goes (the settings are read again at every step). ``out``: a float32 array of
+    count × 3 for the interleaved positions (Live mode's mapped frame: written there once, not copied after)."""
     import numpy as np
 
     frames, dt = job["frames"], float(job["dt"])
     fast = compiled.available()
     if job["kind"] == "particles":
         s = particles.initial(job["count"], job["seed"])
-        xyz = np.empty((s.count, 3), np.float32)
+        xyz = _positions(out, s.count)
         step = compiled.step_particles if fast else particles.step_numpy
         yield (s.x, s.y, s.z, s.vx, s.vy, s.vz, s.life, xyz)
         def state():
@@ -89,7 +90,7 @@ def _run(job):
                          variation=job["variation"], neighbour_distance=job["neighbour_distance"])
     n = f.count
     heading = np.stack([f.dx, f.dy, f.dz], axis=1)
-    xyz = np.empty((n, 3), np.float32)
+    xyz = _positions(out, n)
     turn = float(job["rotation_speed"])
     poses = job.get("poses")
     animation = None
@@ -122,6 +123,12 @@ def _run(job):
         xyz[:, 0], xyz[:, 1], xyz[:, 2] = f.px, f.py, f.pz
         arrays = (xyz, heading) if animation is None else (xyz, heading, animation)
         yield n, arrays, lambda size: f"{n:,} boids, polarisation {flocking.polarisation(f):.2f}", state
+
+
+def _positions(out, count):
+    import numpy as np
+
+    return np.empty((count, 3), np.float32) if out is None else out.reshape(count, 3)
 
 
 def main() -> int:
