@@ -435,3 +435,33 @@ HDR_VIEW_TRANSFORM = "AgX"
 # on every version (node_groups/lut.py, from ACEScg); tests/test_lut_hdr.py checks it against this colour space
 # through OpenColorIO where the config has it.
 ACESCC_COLOR_SPACE = "ACEScc" if VERSION >= (5, 0, 0) else None
+
+
+# ------------------------------------------------------------------------------------------ light passes
+
+# EEVEE (4.5 EEVEE Next, 5.2, 5.3) renders no light-group passes: with view_layer.lightgroups, world.lightgroup and
+# object.lightgroup set, Cycles writes Combined_<group> and EEVEE writes none (checked by rendering a box on a
+# floor on 4.5.17, 5.2.4 and 5.3.1). EEVEE has no Diffuse or Glossy Indirect pass either: its Diffuse Light and
+# Specular Light passes (use_pass_diffuse_direct, use_pass_glossy_direct) hold direct and indirect light together,
+# where Cycles' Direct and Indirect passes add up to the same light, and Cycles counts the background's light as
+# direct (the Blender manual, Render > Layers > Passes; checked on the same versions: open floor 0.84 in EEVEE's
+# Diffuse Light, 0.79 + 0.04 in Cycles' Diffuse Direct + Indirect). The SSAO recipe therefore splits
+# ambient from the lights' light the same way in both engines (node_groups/ssao.py, docs/recipes.md).
+EEVEE_LIGHT_GROUPS = False
+EEVEE_INDIRECT_PASSES = False
+
+
+def world_uses_nodes(world) -> bool:
+    """Whether the world renders from its node tree: on 4.5 only with use_nodes on; from 5.0 always (use_nodes is
+    deprecated there; the 5.0 Python API notes above)."""
+    return world.node_tree is not None and (not _NEEDS_USE_NODES or world.use_nodes)
+
+
+# Cycles filters its Normal pass over the pixel (the render's pixel filter): a pixel on a crease holds a normal
+# between the floor's and the wall's; EEVEE's Normal pass keeps one surface's normal per pixel (checked on 5.3.1:
+# floor pixels next to a box, normal z down to 0.56 in Cycles at 16 samples, 1.0 in EEVEE). EEVEE's Depth
+# pass is the pixel centre's at one render sample and a jittered sample's with more (floor depth off by 0.03-0.06 m
+# at 6 m with 2-16 samples, 0.0001 with 1; Cycles' is the centre's at any count; checked on 5.3.1). The SSAO
+# recipe reads both passes as they come; docs/performance.md, "SSAO in both engines", has the figures.
+CYCLES_FILTERS_NORMAL_PASS = True
+EEVEE_DEPTH_PASS_JITTERED = True

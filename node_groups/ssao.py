@@ -17,6 +17,9 @@ AO_PASSES = {  # group input -> Render Layers output (the same names in EEVEE an
     "Glossy Color": "Glossy Color",
     "Emission": "Emission",
 }
+# Cycles' indirect light (EEVEE's Diffuse and Glossy Light, linked as Diffuse and Glossy Direct, hold it already):
+# linked by the apply where the Render Layers node has the output (addon/impl/ssao.py).
+INDIRECT_PASSES = {"Diffuse Indirect": "Diffuse Indirect", "Glossy Indirect": "Glossy Indirect"}
 
 
 def _pass(name, kind="COLOR", description=""):
@@ -269,18 +272,25 @@ def _sample_factory(noise: str):
     return _factory(ssao_sample, noise)
 
 
-def variant(samples: int, method: str, downsample: bool, blur: str = "HIGH") -> GroupSpec:
+def variant(samples: int, method: str, downsample: bool, blur: str = "HIGH", source: str = "DEPTH_NORMALS",
+            normal_quality: str = "MEDIUM", after_opaque: bool = False) -> GroupSpec:
     """The group the recipe's apply places: URP Ambient Occlusion built for these values only (``samples``
-    samples, one method's nodes, one resolution, the one blur of Blur Quality ``blur``), its inputs those of the
-    general group. The compositor has no loops and no branches: the general group evaluates all 12 samples, both
-    noises, both resolutions, the three blurs and the engine's path at every pixel, and weighs what is unused by 0
-    (docs/performance.md, SSAO)."""
+    samples, one method's nodes, one resolution, the one blur of Blur Quality ``blur``, the normals of
+    ``source``: the Normal pass, or with DEPTH rebuilt from the depth pass at ``normal_quality``), its inputs
+    those of the general group. The compositor has no loops and no branches: the general group evaluates all 12
+    samples, both noises, both resolutions, the three blurs and the engine's path at every pixel, and weighs what
+    is unused by 0 (docs/performance.md, SSAO)."""
     if method == "ENGINE":
         samples, downsample = 0, None
-    return _factory(ambient_occlusion, samples, method, downsample, blur)()
+        source = "DEPTH_NORMALS"  # Source is URP's SSAO's; the engine's pass and its blur keep the Normal pass
+    if source != "DEPTH":
+        normal_quality = ""
+    return _factory(ambient_occlusion, samples, method, downsample, blur, source, normal_quality,
+                    bool(after_opaque))()
 
 
-def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None = None) -> GroupSpec:
+def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None = None,
+                    source: str = "DEPTH_NORMALS", normal_quality: str = "") -> GroupSpec:
     """URP's SSAO from the depth and normal passes and the camera, up to 12 samples unrolled.
 
     Each pixel's view-space position comes from its depth and the camera's view plane (perspective: along the
@@ -294,6 +304,10 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
     falloff = saturate(1 - depth / Falloff Distance). Samples past Samples weigh 0. With Downsample, URP's half
     resolution: each 2 x 2 block of pixels is one texel, its first pixel's depth, normal and ray, and its noise
     that of the half-resolution pixel; the samples still read the full-resolution depth, as URP's do.
+
+    ``source`` DEPTH (Unity: Source Depth) rebuilds the view normal from the depth pass instead, from 1, 5 or
+    9 texels for ``normal_quality`` LOW, MEDIUM, HIGH (``_depth_normal``), and reads no Normal pass. The View
+    Normal output is the view-space normal the samples use (either source).
     """
     nodes = {
         # Image size and the view plane, worked out once (single values).
@@ -471,6 +485,15 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
         if s:
             links.append((f"s{s - 1}:Sum", f"s{s}:Sum"))
     links.append((f"s{built - 1}:Sum", "scaled:Value"))
+    links.append(("normal:Vector", "out:View Normal"))
+    if source == "DEPTH":  # the normal rebuilt from the depth pass, in view space: no Normal pass, no camera axes
+        world = {"nx", "ny", "nz", "normal", "axis_x", "axis_y", "axis_z", "world_normal", "block_n", "block_nc",
+                 "block_nv"}
+        nodes = {key: node for key, node in nodes.items() if key not in world}
+        links = [(a, b) for a, b in links if b.split(":")[0] not in world and a.split(":")[0] not in world - {"normal"}]
+        more, wires = _depth_normal(normal_quality)
+        nodes.update(more)
+        links += wires
     if not uses_gradient:
         del nodes["ign_base"]
         links = [link for link in links if not link[1].startswith("ign_base:")]
@@ -481,11 +504,12 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
         links = [(a, b) for a, b in ((direct.get(a, a), b) for a, b in links)
                  if a.split(":")[0] not in block and b.split(":")[0] not in block]
     variant = ", ".join(filter(None, [f"{samples} samples" if samples else "", NOISE_LABELS[noise],
-                                      {None: "", False: "full resolution", True: "half resolution"}[downsample]]))
+                                      {None: "", False: "full resolution", True: "half resolution"}[downsample],
+                                      _source_label(source, normal_quality)]))
     return GroupSpec(
         name="URP Screen Space Ambient Occlusion" + (f" ({variant})" if variant else ""),
         tree_type="CompositorNodeTree",
-        version=3,
+        version=4,
         description="URP's SSAO computed from the depth and normal passes and the camera: samples in the normal's "
         "hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise",
         inputs=[
@@ -524,13 +548,122 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
             Socket("Camera Z Axis", "VECTOR", default=(0.0, 0.0, 1.0),
                    description="The camera's z axis in world space (it looks along -z)"),
         ],
-        outputs=[Socket("Occlusion", "FLOAT", description="URP's occlusion before the blur, 0..1")],
+        outputs=[Socket("Occlusion", "FLOAT", description="URP's occlusion before the blur, 0..1"),
+                 Socket("View Normal", "VECTOR", description="The view-space normal the samples use: the Normal "
+                        "pass's, or with Source Depth rebuilt from the depth pass")],
         frames={"camera": "The camera's view plane (once)", "pixel": "This pixel in view space",
                 "block": "Downsample: the 2 x 2 block's first texel",
                 "samples": "The samples, unrolled", "result": "Normalise, falloff, contrast"},
         nodes=nodes,
         links=links,
     )
+
+
+# Source Depth (Unity: Source, Normal Quality): the normal rebuilt from the depth pass as URP's ReconstructNormal
+# does, from 1, 5 or 9 depth texels per pixel (e-book, SSAO properties: Low 1, Medium 5, High 9); the algorithm
+# is written out in docs/recipes.md, ssao.
+SOURCES = ("DEPTH_NORMALS", "DEPTH")
+NORMAL_QUALITIES = ("LOW", "MEDIUM", "HIGH")
+NORMAL_TAPS = {"LOW": 1, "MEDIUM": 5, "HIGH": 9}
+NORMAL_FAR = 1e30  # the error given a side beyond the frame's edge: never picked
+
+
+def _source_label(source: str, normal_quality: str) -> str:
+    return f"normals from depth, {normal_quality.lower()}" if source == "DEPTH" else ""
+
+
+def _depth_normal(quality: str) -> tuple[dict, list]:
+    """The view-space normal rebuilt from the depth pass (Source Depth, Normal Quality ``quality``): nodes of
+    ``screen_space_ao`` ending in its "normal" node, where the Normal pass's view normal is otherwise.
+
+    Each axis (x, then y) takes one neighbour texel of the pixel: Low the next one (right, up: a forward
+    difference), or at the frame's last column or row the one before (backward); Medium the one of left / right
+    (down / up) whose depth is nearer the pixel's; High the side whose linear extrapolation 2 d1 - d2 (d1 the
+    depth one texel away, d2 two) errs least against the pixel's depth (Wu's accurate normal reconstruction). A
+    side beyond the frame's edge is never picked; the reads are clamped to the frame (High's d2 beside the edge
+    reads d1 again). With P a texel's view-space position from its depth, d = (P(neighbour) - P) × side (-1 or
+    +1) along each axis and the normal is normalize(cross(dx, dy)) (y up here: URP's cross(ddy, ddx) with its y
+    down). The picked neighbour's depth is read once more at its coordinate (an exact value, no blend)."""
+    f = "pixel"
+    nodes = {"rn_uv": Node("ShaderNodeSeparateXYZ", label="Pixel's 0..1 coordinate", frame=f),
+             "rn_sign": math_node("MULTIPLY", "Side x × side y", f),
+             "rn_cross": _vmath("CROSS_PRODUCT", "dx × dy", f),
+             "rn_signed": _vmath("SCALE", "× sides", f),
+             "normal": _vmath("NORMALIZE", "View normal from depth", f)}
+    links = [("uv:Result_Vector", "rn_uv:Vector"),
+             ("rn_x_diff:Vector", "rn_cross:Vector"), ("rn_y_diff:Vector", "rn_cross:Vector#2"),
+             ("rn_x_off:Value", "rn_sign:Value"), ("rn_y_off:Value", "rn_sign:Value#2"),
+             ("rn_cross:Vector", "rn_signed:Vector"), ("rn_sign:Value", "rn_signed:Scale"),
+             ("rn_signed:Vector", "normal:Vector")]
+
+    def read(key, uv):  # the depth at a texel (the UV's z is 1: Map UV multiplies alpha by it)
+        nodes[f"{key}_read"] = Node("CompositorNodeMapUV", frame=f, inputs={"Interpolation": "Nearest"})
+        nodes[f"{key}_d"] = Node("CompositorNodeSeparateColor", frame=f, hide_unused=True)
+        links.extend([("in:Depth", f"{key}_read:Image"), (uv, f"{key}_read:UV"),
+                      (f"{key}_read:Image", f"{key}_d:Image")])
+        return f"{key}_d:Red"
+
+    for axis, texel in (("X", "texel_x:Value"), ("Y", "texel_y:Value")):
+        a = f"rn_{axis.lower()}"
+        nodes[f"{a}_step"] = _xyz(f"One texel along {axis.lower()}", f, Z=1.0)
+        nodes[f"{a}_end"] = math_node("SUBTRACT", "1 - texel", f, Value=1.0)
+        links += [(texel, f"{a}_step:{axis}"), (texel, f"{a}_end:Value#2")]
+        if quality == "LOW":
+            nodes[f"{a}_pick"] = math_node("LESS_THAN", "The next texel, the one before at the end", f)
+            links += [(f"rn_uv:{axis}", f"{a}_pick:Value"), (f"{a}_end:Value", f"{a}_pick:Value#2")]
+        else:
+            error = {}
+            for side, sign in (("minus", -1.0), ("plus", 1.0)):
+                s = f"{a}_{side}"
+                taps = {}
+                for k in (1, 2) if quality == "HIGH" else (1,):
+                    t = f"{s}{k}"
+                    nodes[f"{t}_uv"] = _vmath("MULTIPLY_ADD", f"{sign * k:+.0f} texel", f,
+                                              Vector_001=(sign * k, sign * k, 1.0))
+                    nodes[f"{t}_lo"] = _vmath("MAXIMUM", "Within the frame", f)
+                    nodes[f"{t}_in"] = _vmath("MINIMUM", "", f)
+                    links += [(f"{a}_step:Vector", f"{t}_uv:Vector"), ("uv:Result_Vector", f"{t}_uv:Vector#3"),
+                              (f"{t}_uv:Vector", f"{t}_lo:Vector"), ("half_texel:Vector", f"{t}_lo:Vector#2"),
+                              (f"{t}_lo:Vector", f"{t}_in:Vector"), ("last:Vector", f"{t}_in:Vector#2")]
+                    taps[k] = read(t, f"{t}_in:Vector")
+                guess = taps[1]
+                if quality == "HIGH":  # the extrapolation 2 d1 - d2
+                    nodes[f"{s}_twice"] = math_node("MULTIPLY", "2 d1", f, Value_001=2.0)
+                    nodes[f"{s}_ext"] = math_node("SUBTRACT", "2 d1 - d2", f)
+                    links += [(taps[1], f"{s}_twice:Value"), (f"{s}_twice:Value", f"{s}_ext:Value"),
+                              (taps[2], f"{s}_ext:Value#2")]
+                    guess = f"{s}_ext:Value"
+                nodes[f"{s}_gap"] = math_node("SUBTRACT", "- depth", f)
+                nodes[f"{s}_abs"] = math_node("ABSOLUTE", "Its error", f)
+                nodes[f"{s}_edge"] = math_node("LESS_THAN" if sign < 0 else "GREATER_THAN", "Beyond the frame", f)
+                nodes[f"{s}_err"] = math_node("MULTIPLY_ADD", "Never picked there", f, Value_001=NORMAL_FAR)
+                links += [(guess, f"{s}_gap:Value"), ("depth:Result_Float", f"{s}_gap:Value#2"),
+                          (f"{s}_gap:Value", f"{s}_abs:Value"), (f"rn_uv:{axis}", f"{s}_edge:Value"),
+                          (texel if sign < 0 else f"{a}_end:Value", f"{s}_edge:Value#2"),
+                          (f"{s}_edge:Value", f"{s}_err:Value"), (f"{s}_abs:Value", f"{s}_err:Value#3")]
+                error[side] = f"{s}_err:Value"
+            nodes[f"{a}_pick"] = math_node("LESS_THAN", "The side that errs least (ties: minus)", f)
+            links += [(error["plus"], f"{a}_pick:Value"), (error["minus"], f"{a}_pick:Value#2")]
+        # The neighbour picked: its coordinate, depth and view-space position, and the difference.
+        nodes[f"{a}_off"] = math_node("MULTIPLY_ADD", "Side: -1 or +1", f, Value_001=2.0, Value_002=-1.0)
+        nodes[f"{a}_offs"] = _xyz("", f, Z=1.0)
+        nodes[f"{a}_uv"] = _vmath("MULTIPLY_ADD", "The neighbour picked", f)
+        nodes[f"{a}_ray"] = _vmath("MULTIPLY_ADD", "Its ray", f)
+        nodes[f"{a}_m"] = math_node("MULTIPLY_ADD", "Depth (perspective) or 1", f)
+        nodes[f"{a}_mm"] = _xyz("(m, m, depth)", f)
+        nodes[f"{a}_p"] = _vmath("MULTIPLY", "Its view position", f)
+        nodes[f"{a}_diff"] = _vmath("SUBTRACT", f"d{axis.lower()} × side", f)
+        links += [(f"{a}_pick:Value", f"{a}_off:Value"), (f"{a}_off:Value", f"{a}_offs:X"),
+                  (f"{a}_off:Value", f"{a}_offs:Y"), (f"{a}_step:Vector", f"{a}_uv:Vector"),
+                  (f"{a}_offs:Vector", f"{a}_uv:Vector#2"), ("uv:Result_Vector", f"{a}_uv:Vector#3")]
+        depth = read(f"{a}_n", f"{a}_uv:Vector")
+        links += [(f"{a}_uv:Vector", f"{a}_ray:Vector"), ("two_s:Vector", f"{a}_ray:Vector#2"),
+                  ("ray_o:Vector", f"{a}_ray:Vector#3"),
+                  (depth, f"{a}_m:Value"), ("persp:Value", f"{a}_m:Value#2"), ("in:Orthographic", f"{a}_m:Value#3"),
+                  (f"{a}_m:Value", f"{a}_mm:X"), (f"{a}_m:Value", f"{a}_mm:Y"), (depth, f"{a}_mm:Z"),
+                  (f"{a}_ray:Vector", f"{a}_p:Vector"), (f"{a}_mm:Vector", f"{a}_p:Vector#2"),
+                  (f"{a}_p:Vector", f"{a}_diff:Vector"), ("pos:Vector", f"{a}_diff:Vector#2")]
+    return nodes, links
 
 
 # URP's Medium and Low blurs as we read SSAO.hlsl (URP 17; docs/performance.md, SSAO): bilinear taps at these
@@ -612,12 +745,59 @@ def _tap_blur(quality: str, source: str) -> tuple[dict, list, str]:
     return nodes, links, source
 
 
+# The lights' share of the lighting passes, as URP splits its lit pass: ambient (sky, probes) darkened fully by the
+# occlusion, the lights by Direct Lighting Strength × occlusion. Both engines deliver the diffuse and glossy light
+# whole (EEVEE's Diffuse Light pass holds direct and indirect together; Cycles' two passes add up to it, and Cycles
+# counts the world's light as direct), so the split is made the same way in both: the world's ambient on an open
+# surface (Ambient, URP's ambient of a uniform sky) is taken off the light, and what is left is the lights'.
+_LIGHTS = {"diffuse_total": ("Diffuse Direct", "Diffuse Indirect", "diffuse:A_Color"),
+           "glossy_total": ("Glossy Direct", "Glossy Indirect", "glossy:A_Color")}
+# The nodes that apply the occlusion in the lighting (not built with After Opaque alone).
+_LIT_PASS = {"direct_amount", "direct_factor", "diffuse", "glossy", "direct", "lit", "indirect", "indirect_ao",
+             "direct_ao", "sum", "with_emission", "diffuse_total", "diffuse_lamps", "diffuse_open", "glossy_total",
+             "glossy_lamps", "glossy_open"}
+
+
+def _lights_and_after_opaque(nodes: dict, links: list, after_opaque: bool | None) -> tuple[dict, list]:
+    """``ambient_occlusion``'s light split and After Opaque: direct light becomes the lights' share,
+    max(direct + indirect - Ambient, 0) × colour per pass (``_LIGHTS``); After Opaque (URP's SSAO_AfterOpaque pass,
+    blended One SrcAlpha: the colour × (1 - occlusion)) takes the image itself × (1 - occlusion). ``after_opaque``
+    None builds both, picked by the After Opaque input; True or False only that one."""
+    nodes, links = dict(nodes), list(links)
+    for total, (direct, indirect, target) in _LIGHTS.items():
+        kind = total.split("_")[0]
+        nodes[total] = _vmath("ADD", f"{kind.title()} light, direct + indirect", "light")
+        nodes[f"{kind}_lamps"] = _vmath("SUBTRACT", "- ambient", "light")
+        nodes[f"{kind}_open"] = _vmath("MAXIMUM", "The lights' share", "light", Vector_001=(0.0, 0.0, 0.0))
+        links = [(f"{kind}_open:Vector" if (a, b) == (f"in:{direct}", target) else a, b) for a, b in links]
+        links += [(f"in:{direct}", f"{total}:Vector"), (f"in:{indirect}", f"{total}:Vector#2"),
+                  (f"{total}:Vector", f"{kind}_lamps:Vector"), ("in:Ambient", f"{kind}_lamps:Vector#2"),
+                  (f"{kind}_lamps:Vector", f"{kind}_open:Vector")]
+    nodes["opaque"] = mix("After Opaque: image × (1 - occlusion)", "light", "MULTIPLY", Factor_Float=1.0)
+    links += [("in:Image", "opaque:A_Color"), ("indirect_factor:Value", "opaque:B_Color")]
+    if after_opaque is None:
+        nodes["after_opaque"] = mix("Lit pass or After Opaque", "light")
+        links = [("after_opaque:Result_Color", b) if (a, b) == ("with_emission:Result_Color", "alpha:Image") else (a, b)
+                 for a, b in links]
+        links += [("in:After Opaque", "after_opaque:Factor_Float"),
+                  ("with_emission:Result_Color", "after_opaque:A_Color"), ("opaque:Result_Color", "after_opaque:B_Color")]
+    elif after_opaque:
+        nodes = {key: node for key, node in nodes.items() if key not in _LIT_PASS}
+        links = [a == "with_emission:Result_Color" and ("opaque:Result_Color", b) or (a, b) for a, b in links
+                 if a.split(":")[0] not in _LIT_PASS - {"with_emission"} and b.split(":")[0] not in _LIT_PASS]
+    else:
+        del nodes["opaque"]
+        links = [(a, b) for a, b in links if not b.startswith("opaque:")]
+    return nodes, links
+
+
 def _camera_sockets(spec: GroupSpec) -> list:
     return [spec.input(name) for name in CAMERA_INPUTS]
 
 
 def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | None = None,
-                      blur: str = "") -> GroupSpec:
+                      blur: str = "", normal_source: str = "DEPTH_NORMALS", normal_quality: str = "",
+                      after_opaque: bool | None = None) -> GroupSpec:
     """URP's SSAO renderer feature: the occlusion, blurred, applied in the lighting, from the render passes.
 
     The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
@@ -625,20 +805,25 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
     engine's own AO pass. Either is blurred with the depth and normals as the guide and is zero beyond Falloff
     Distance. Downsampled, URP's occlusion is computed a texel per 2 x 2 pixels, as URP's at half resolution,
     and blurred over twice as many pixels (URP's blur runs at half resolution: the same reach on screen). As URP
-    does in its lit pass, indirect light is multiplied by 1 - occlusion and direct light by 1 - Direct Lighting
-    Strength × occlusion; emission is left alone. Direct light = Diffuse Direct × Diffuse Color + Glossy Direct
-    × Glossy Color; the rest of the image counts as indirect.
+    does in its lit pass, ambient light is multiplied by 1 - occlusion and the lights' light by 1 - Direct Lighting
+    Strength × occlusion; emission is left alone. The lights' light = max(Diffuse Direct + Indirect - Ambient, 0)
+    × Diffuse Color + the same for glossy (``_lights_and_after_opaque``: the same in both engines); the rest of
+    the image counts as ambient. With After Opaque (``after_opaque``: True only that, None both, picked by the
+    After Opaque input) the whole image is multiplied by 1 - occlusion instead, as URP's After Opaque pass does.
 
     The blur is URP's for Blur Quality: High (2) the bilateral blur above, Blender's Bilateral Blur of Blur Size;
     Medium (1) URP's Gaussian and Low (0) its Kawase (``BLUR_TAPS``), taps of the occlusion alone, not guided.
 
     With ``method`` (``variant``), the group is built for one method: URP's SSAO of ``samples`` samples at one
     resolution (``downsample``), or the engine's AO pass alone, and with ``blur`` for that Blur Quality's blur
-    alone; its inputs stay those of the general group.
+    alone; its inputs stay those of the general group. ``normal_source`` DEPTH (URP's Source Depth, only in a
+    variant) rebuilds the normals from the depth pass at ``normal_quality``: the group then reads no Normal pass
+    and guides the bilateral blur by that normal. The general group (the Add menu's) is Source Depth Normals
+    only: it reads the Normal pass.
     """
     ssao = screen_space_ao()
     noise = "" if method == "ENGINE" else method
-    inner = _factory(screen_space_ao, samples, noise, downsample)
+    inner = _factory(screen_space_ao, samples, noise, downsample, normal_source, normal_quality)
     through = [s for s in ssao.inputs if s.name not in ("Depth", "Normal")]
     nodes = {
         "ssao": Node("CompositorNodeGroup", label="URP SSAO", frame="amount", group=inner),
@@ -757,20 +942,25 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
                   (blurs["MEDIUM"], "low_medium:B_Float"),
                   ("is_high:Value", "picked:Factor_Float"), ("low_medium:Result_Float", "picked:A_Float"),
                   (blurs["HIGH"], "picked:B_Float"), ("picked:Result_Float", "occlusion:Value")]
+    if normal_source == "DEPTH":  # no Normal pass: the bilateral blur is guided by the normal rebuilt from depth
+        links = [("ssao:View Normal" if (a, b) == ("in:Normal", "normal_xyz:Vector") else a, b) for a, b in links
+                 if (a, b) != ("in:Normal", "ssao:Normal")]
     if method:  # one method built, not both (the compositor evaluates every linked node)
         drop = {"ssao"} if method == "ENGINE" else {"open", "intense", "engine_amount", "by_depth", "falloff"}
         source = "engine_amount:Value" if method == "ENGINE" else "ssao:Occlusion"
         nodes = {key: node for key, node in nodes.items() if key not in drop | {"amount"}}
         links = [("amount:Result_Float" == a and source or a, b) for a, b in links
                  if a.split(":")[0] not in drop and b.split(":")[0] not in drop | {"amount"}]
+    nodes, links = _lights_and_after_opaque(nodes, links, after_opaque)
     variant = ", ".join(filter(None, [f"{samples} samples" if samples else "", NOISE_LABELS.get(method, "Engine"),
                                       {None: "", False: "", True: "half resolution"}[downsample],
-                                      BLUR_LABELS[blur]]))
+                                      BLUR_LABELS[blur], _source_label(normal_source, normal_quality),
+                                      "After Opaque" if after_opaque else ""]))
     params = [s for s in through if s.name not in ("Blue Noise Texture", "Downsample", *CAMERA_INPUTS)]
     return GroupSpec(
         name="URP Ambient Occlusion" + (f" ({variant})" if method else ""),
         tree_type="CompositorNodeTree",
-        version=5,
+        version=6,
         description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
         "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
         "direct light",
@@ -785,6 +975,10 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
             _pass("Glossy Direct"),
             _pass("Glossy Color"),
             _pass("Emission"),
+            _pass("Diffuse Indirect", description="The Diffuse Indirect pass (Cycles; EEVEE's Diffuse Light holds "
+                  "both)"),
+            _pass("Glossy Indirect", description="The Glossy Indirect pass (Cycles; EEVEE's Glossy Light holds "
+                  "both)"),
             *params,
             Socket("Direct Lighting Strength", "FLOAT", default=0.901, min=0.0, max=1.0, subtype="FACTOR",
                    description="How much of the occlusion also darkens direct light (Unity: Direct Lighting "
@@ -797,6 +991,12 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
             *(s for s in through if s.name == "Downsample"),
             Socket("Use Engine Occlusion", "BOOL", default=False,
                    description="Take the occlusion from the engine's AO pass instead of computing URP's"),
+            Socket("Ambient", "COLOR", default=(0.0, 0.0, 0.0, 1.0),
+                   description="The world's light on an open surface, URP's ambient (the apply sets it from the "
+                   "world): the share of each pass darkened fully; the rest is the lights'"),
+            Socket("After Opaque", "BOOL", default=False,
+                   description="Multiply the whole image by 1 - occlusion instead of darkening the lighting "
+                   "(Unity: After Opaque)"),
             *(s for s in through if s.name == "Blue Noise Texture"),
             *_camera_sockets(ssao),
         ],

@@ -10,7 +10,7 @@ import numpy as np
 
 from ... import compat
 from ...node_groups import ssao as specs
-from .. import applying, editable, kinds, shading, stage
+from .. import applying, compositor, editable, kinds, shading, stage
 from ..registry import RecipeError
 from ..recipes.ssao import BLUR, BLUR_SIZE, PASSES, SAMPLES, SSAO, STAGE
 
@@ -152,13 +152,18 @@ def _finish(scene, node, params):
     urp = params["method"] != "ENGINE"
     shading.set_inputs(node, {"Blur Quality": BLUR[params["blur_quality"]], "Blur Size": BLUR_SIZE,
                               "Samples": SAMPLES[params["samples"]],
-                              "Blue Noise": params["method"] == "BLUE_NOISE", "Use Engine Occlusion": not urp})
+                              "Blue Noise": params["method"] == "BLUE_NOISE", "Use Engine Occlusion": not urp,
+                              "Ambient": ambient(scene), "After Opaque": params["after_opaque"]})
+    _link_indirect(scene, node)
     tree = node.id_data
     if tree.animation_data:  # this node's drivers from an earlier apply
         for fc in [fc for fc in tree.animation_data.drivers if fc.data_path.startswith(f'nodes["{node.name}"]')]:
             tree.animation_data.drivers.remove(fc)
     if urp:
         _camera(tree, node, scene)
+        if params["source"] == "DEPTH":  # the normals come from the depth pass: the Normal pass is not read
+            for link in list(node.inputs["Normal"].links):
+                tree.links.remove(link)
         return ""
     # The engines' AO over Radius: Cycles reads it from the world, EEVEE from the view layer.
     note = ""
@@ -170,6 +175,54 @@ def _finish(scene, node, params):
     compat.set_eevee_ao_distance(scene, applying.render_layers(scene), params["radius"])
     scene.eevee.fast_gi_step_count = SAMPLES[params["samples"]]
     return note
+
+
+def _link_indirect(scene, node):
+    """Cycles' Diffuse and Glossy Indirect passes into the group. The Render Layers node lists an output only once
+    an engine that renders it has been the scene's (EEVEE renders neither: compat.EEVEE_INDIRECT_PASSES), so the
+    engine is Cycles for the moment of linking; in EEVEE the link is unavailable and the input reads 0."""
+    tree = node.id_data
+    layers = compositor.render_layers(tree, scene)
+    engine = scene.render.engine
+    try:
+        if any(_output(layers, name) is None for name in specs.INDIRECT_PASSES.values()):
+            try:
+                scene.render.engine = compat.ENGINES["cycles"]
+            except TypeError:  # Cycles turned off in the Preferences: no Cycles passes to link
+                return
+        for group_input, name in specs.INDIRECT_PASSES.items():
+            out = _output(layers, name)
+            if out is not None:
+                tree.links.new(out, node.inputs[group_input])
+    finally:
+        if scene.render.engine != engine:
+            scene.render.engine = engine
+
+
+def _output(layers, name):
+    try:
+        return compat.render_pass(layers, name)
+    except KeyError:
+        return None
+
+
+def ambient(scene) -> tuple:
+    """The world's light on an open surface, URP's ambient of a uniform sky: the Background colour × Strength of
+    the world's output, or the world's viewport colour where a texture or other nodes make it; black without a
+    world. Set at the apply (apply again after changing the world)."""
+    world = scene.world
+    if world is None:
+        return (0.0, 0.0, 0.0, 1.0)
+    tree = world.node_tree if compat.world_uses_nodes(world) else None
+    out = next((n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputWorld" and n.is_active_output), None) \
+        if tree is not None else None
+    links = out.inputs["Surface"].links if out is not None else ()
+    node = links[0].from_node if links else None
+    if node is not None and node.bl_idname == "ShaderNodeBackground" and not node.inputs["Color"].is_linked \
+            and not node.inputs["Strength"].is_linked:
+        strength = node.inputs["Strength"].default_value
+        return (*(c * strength for c in node.inputs["Color"].default_value[:3]), 1.0)
+    return (*world.color[:3], 1.0)
 
 
 def _clear(scene):
@@ -219,15 +272,17 @@ def _demo(scene, params):
 
 
 def _variant(params):
-    """The group the apply places: only the chosen samples, method, resolution and blur (``specs.variant``; the
+    """The group the apply places: only the chosen samples, method, resolution, blur and normals (the Normal pass,
+    or with Source Depth those rebuilt from depth at Normal Quality) (``specs.variant``; the
     general group in the Add menu evaluates every one of them, the compositor computing every linked node)."""
     return specs.variant(SAMPLES[params["samples"]], params["method"], params["downsample"],
-                         params["blur_quality"])
+                         params["blur_quality"], source=params["source"], normal_quality=params["normal_quality"],
+                         after_opaque=params["after_opaque"])
 
 
 _STAGE = kinds.compositor_stage(SSAO, STAGE, passes=specs.AO_PASSES, view_passes=PASSES, images=_images,
                                 needs=("Blur Quality", "Blur Size", "Samples", "Blue Noise", "Use Engine Occlusion",
-                                       *specs.CAMERA_INPUTS),
+                                       "Ambient", "After Opaque", *specs.CAMERA_INPUTS),
                                 finish=_finish, summary=_summary, clear=_clear, build_demo=_demo, group=_variant)
 
 

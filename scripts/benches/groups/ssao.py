@@ -9,6 +9,8 @@ ssao, METHOD SAMPLES ...  the group the recipe's apply places for those values (
 ssao, blur 0              the default's group with Blur Size 0: what the depth-guided blur costs
 ssao, Blur Quality ...    the default's samples and method with URP's Medium (Gaussian) or Low (Kawase) blur
                           instead of High's bilateral one
+ssao, Source Depth, ...   the default's group with Source Depth: the normals rebuilt from the depth pass at Normal
+                          Quality Low / Medium / High (1 / 5 / 9 depth texels), no Normal pass read
                           anchor (each): the same frame through an empty compositor (image to output), measured
                           just before it in the same run
 ssao, max |default - all samples built|
@@ -74,6 +76,9 @@ def run(ctx: Context) -> list[Figure]:
          {"Samples": 4, "Blur Quality": 1}),
         ("ssao, Blur Quality Low (Kawase)", lambda: ssao.variant(4, gradient, False, "LOW"),
          {"Samples": 4, "Blur Quality": 0}),
+        *((f"ssao, Source Depth, Normal Quality {quality.title()} ({ssao.NORMAL_TAPS[quality]})",
+           lambda quality=quality: ssao.variant(4, gradient, False, source="DEPTH", normal_quality=quality),
+           {"Samples": 4}) for quality in ssao.NORMAL_QUALITIES),
     ]
     figures, images = [], {}
     for name, factory, values in cases:
