@@ -8,7 +8,9 @@
 Object recipes change the meshes --objects names, else the file's selected meshes (all meshes if none is
 selected); scene recipes change the file's scene (the decal goes on those meshes, where the camera sees them). A
 recipe with a bake runs it after applying, one progress line per step; for a baked simulation, --frame N bakes at
-least up to frame N first. A result the render cannot show (a decal on no visible surface) is said in the last line.
+least up to frame N first. A simulation applied to a file in Mode: Live (the default) is not baked: Live's jump runs
+it from its start state to the frame rendered, writing nothing (docs/cli.md). A result the render cannot show (a
+decal on no visible surface) is said in the last line.
 
 Exit status: 0 done; 1 the run failed after it started (the file lacks what the recipe needs, such as a sun; a
 render error); 2 anything wrong with what was given (arguments, --blend, --out, --objects, a parameter's value the
@@ -65,6 +67,10 @@ def _bake_arguments(args, demo: bool):
     params = hooks.demo_values(args.params) if demo and hooks.demo_values is not None else args.params
     try:
         preferences.set_bake_limit(args.bake_limit)
+        if args.live:  # no bake: Live's jump to --frame, bounded as Live bounds it (the scene's frame: once open)
+            if args.frame is not None:
+                _live(pkg).check_frame(args.recipe, params, args.frame)
+            return
         if {"frame_start", "frame_end"} <= set(params):
             budget.check_frames(params["frame_start"], params["frame_end"])
         if hooks.estimate is not None:
@@ -88,6 +94,8 @@ def parse(argv, registry, opened=""):
     args.params = _params(args.recipe, values, base_dir)
     _render_settings(args)
     _frame_in_bake(args, values, base_dir)
+    # Mode: Live applied to a file renders the frame by Live's jump, with no bake (docs/cli.md); a demo bakes itself.
+    args.live = bool(blend) and args.recipe.hooks.bake is not None and args.params.get("mode") == "LIVE"
     _bake_arguments(args, demo=not blend)
     args.out = _out(args.out, args.blend, opened, base_dir)
     return args
@@ -169,7 +177,7 @@ def _render_settings(args) -> None:
 
 
 def _frame_in_bake(args, values, base_dir) -> None:
-    """A baked simulation rendered at --frame: bake at least up to the frame rendered."""
+    """A simulation rendered at --frame: bake at least up to the frame rendered (Live: the frames applied so)."""
     if args.frame is None or not any(p.id == "frame_end" for p in args.recipe.params):
         return
     if args.frame < args.params["frame_start"]:
@@ -201,23 +209,49 @@ def run(args, registry):
 
     applying = _applying(registry)
     opened = bpy.data.filepath  # "blender -b FILE --python render.py": the open file counts as --blend
-    # A demo bakes itself; a recipe applied to a file is baked after applying.
+    # A demo bakes itself; a recipe applied to a file is baked after applying, or in Mode: Live run to the frame.
     bake = args.recipe.hooks.bake if (args.blend or opened) else None
     total = 5 if bake else 4
-    if args.blend or opened:
-        _open(args.blend, total)
-        _outputs().require_recipe(args.recipe, args.params, outputs=[(str(args.out), "--out")])
-        scene, unseen = _apply_to_file(args, registry, applying, opened, total)
-    else:
-        _outputs().require_recipe(args.recipe, args.params, outputs=[(str(args.out), "--out")])
-        scene, unseen = _build_demo(args, applying, total), None
-    if bake:
-        step(3, total, f"baking {args.recipe.id}")
-        applying.run_bake(args.recipe, scene, args.params, report=lambda line: print("       " + line, flush=True))
-    _set_up_render(scene, args)
-    _render(scene, args, total)
+    try:
+        if args.blend or opened:
+            _open(args.blend, total)
+            _outputs().require_recipe(args.recipe, args.params, outputs=[(str(args.out), "--out")])
+            scene, unseen = _apply_to_file(args, registry, applying, opened, total)
+        else:
+            _outputs().require_recipe(args.recipe, args.params, outputs=[(str(args.out), "--out")])
+            scene, unseen = _build_demo(args, applying, total), None
+        if bake and not args.live:
+            step(3, total, f"baking {args.recipe.id}")
+            applying.run_bake(args.recipe, scene, args.params,
+                              report=lambda line: print("       " + line, flush=True))
+        if (args.blend or opened) and _has_live(scene):  # also a file's other live systems, at the frame change
+            _run_live(scene, args, total, 3 if args.live else None)
+        _set_up_render(scene, args)
+        _render(scene, args, total)
+    finally:  # no simulation process outlives the run
+        live = sys.modules.get(f"{_package.load().__name__}.addon.impl.compute_live")
+        if live is not None:
+            live.stop_all()
     if unseen:
         print(f"warning: {unseen}", flush=True)  # the last line: what the image does not show
+
+
+def _has_live(scene) -> bool:
+    """Whether the scene holds a system of the compute recipes (one may be live: it steps at the frame change)."""
+    from importlib import import_module
+
+    owners = import_module(f"{_package.load().__name__}.addon.impl.compute_live_tools").OWNERS
+    return any(ob.get("urp_recipe") in owners for ob in scene.objects)
+
+
+def _run_live(scene, args, total, n) -> None:
+    """The file's live systems from their start state to the frame rendered (--frame, else the scene's), by Live's
+    jump: every jump's bound checked first (exit 2 with the estimate), one progress line a step, nothing written
+    (addon/impl/compute_live.py, ``run_to``). ``n``: this run's step number (None: a file's other systems)."""
+    frame = scene.frame_current if args.frame is None else args.frame
+    if n is not None:
+        step(n, total, f"simulating {args.recipe.id} live to frame {frame} (Mode: Live: no bake, nothing written)")
+    _live(_package.load().__name__).run_to(scene, frame, report=lambda line: print("       " + line, flush=True))
 
 
 def _open(blend, total) -> None:
@@ -310,6 +344,13 @@ def _render(scene, args, total) -> None:
     step(total, total, f"wrote {args.out} in {time.perf_counter() - start:.1f} s")
 
 
+def _live(pkg):
+    """The compute recipes' Live mode (addon/impl/compute_live.py: imported with their hooks)."""
+    from importlib import import_module
+
+    return import_module(f"{pkg}.addon.impl.compute_live")
+
+
 def _compat():
     """The package's compat module (what differs between Blender versions)."""
     from importlib import import_module
@@ -357,7 +398,8 @@ def main(argv=None) -> int:
     try:
         return _main(sys.argv if argv is None else argv, registry, budget, staging)
     except stop.Terminated as exc:
-        return _fail(f"stopped by {exc.name}: a bake's staging is removed, the previous bake kept", exc.exit_code)
+        return _fail(f"stopped by {exc.name}: a bake's staging is removed, the previous bake kept, nothing written",
+                     exc.exit_code)
     finally:
         stop.restore(previous)
 

@@ -151,8 +151,9 @@ def test_render_cli_bakes_the_values_it_set_without_touching_the_files_bakes(tmp
     _applied_file(blend, {"count": 10, "frame_end": 2, "storage": "DISK"}, homefile="")  # the startup camera, light
     saved = blend.read_bytes()
     run = subprocess.run([sys.executable, RENDER, "--blend", str(blend), "--recipe", "particles", "--set", "count=200",
-                          "--set", "frame_end=4", "--set", "storage=DISK", "--engine", "cycles", "--samples", "1",
-                          "--resolution", "32x32", "--out", str(tmp_path / "p.png")],
+                          "--set", "frame_end=4", "--set", "storage=DISK", "--set", "mode=BAKED",  # Live bakes none
+                          "--engine", "cycles", "--samples", "1", "--resolution", "32x32",
+                          "--out", str(tmp_path / "p.png")],
                          capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     assert "[4/4] frame 4: 200 particles" in run.stdout, run.stdout
@@ -165,8 +166,9 @@ def test_render_cli_bakes_the_values_it_set_without_touching_the_files_bakes(tmp
     saved = blend.read_bytes()
     for storage in ("DISK", "PACKED"):
         run = subprocess.run([sys.executable, RENDER, "--blend", str(blend), "--recipe", "particles", "--set",
-                              "count=50", "--set", "frame_end=3", "--set", f"storage={storage}", "--engine", "cycles",
-                              "--samples", "1", "--resolution", "16x16", "--out", str(tmp_path / "q.png")],
+                              "count=50", "--set", "frame_end=3", "--set", f"storage={storage}", "--set",
+                              "mode=BAKED", "--engine", "cycles", "--samples", "1", "--resolution", "16x16",
+                              "--out", str(tmp_path / "q.png")],
                              capture_output=True, text=True, timeout=300)
         assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
         assert _tree(tmp_path / "urp_bake") == before and blend.read_bytes() == saved, storage
@@ -190,7 +192,8 @@ def test_bakes_over_the_limit_or_past_a_bakes_frames_are_refused_with_one_line(t
         ([RENDER, "--recipe", "flocking", "--bake-limit", "-1", "--out", str(tmp_path / "x.png")],
          "--bake-limit must be between"),
         ([RENDER, "--blend", str(blend), "--recipe", "particles", "--set", "count=200000", "--set", "frame_end=10",
-          "--bake-limit", "0.01", "--out", str(tmp_path / "x.png")], "over the bake limit of 10 MB"),
+          "--set", "mode=BAKED", "--bake-limit", "0.01", "--out", str(tmp_path / "x.png")],
+         "over the bake limit of 10 MB"),
     ]
     for args, message in cases:
         run = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=300)

@@ -536,6 +536,54 @@ def after_save() -> None:
                 _write(ob, session)
 
 
+# ------------------------------------------------------------------------------------- the command line
+
+
+def check_frame(recipe, params, frame) -> None:
+    """Refuse a live run from ``params``' start state to ``frame`` past a jump's bounds (``budget.check_jump``:
+    100,000 frames, the Bake Limit, the time; a BakeTooLarge with the estimate), from the values alone:
+    scripts/render.py checks it before it opens a file, ``run_to`` again for each live system before any steps."""
+    start = params["frame_start"]
+    if frame - start > 1:  # one step is no jump (``sync``)
+        budget.check_jump("particles" if recipe is PARTICLES else "flock", params["count"], start + 1, frame,
+                          {"life": specs.LIFE, "heading": specs.HEADING, "frame": specs.FRAME}, recipe is SKINNED,
+                          *preferences.bake_limit())
+
+
+def run_to(scene, frame, report=print) -> list:
+    """scripts/render.py's Live frame (docs/cli.md): every live system of ``scene`` simulated from its start state
+    to ``frame`` in one jump, as a frame change in background mode runs it, with every jump's bound checked before
+    any system steps (``check_frame``: BakeTooLarge raised), ``report(line)`` once a step ("[3/11] frame 4: 2,000
+    particles live") and a failure raised (RecipeError) instead of only said. The scene's frame is set to ``frame``
+    (no frame change: the next ``frame_set(frame)`` finds every state there). Nothing is written to disk;
+    ``stop_all`` ends the processes. Returns the names of the systems run."""
+    plans = []
+    for ob, recipe in list(_systems(scene)):
+        if not is_live(ob, recipe):
+            continue
+        params = _params(scene, ob, recipe)
+        if params["mode"] != "LIVE":
+            continue
+        _job(recipe, scene, ob, params)  # a system that cannot run (no target) refused before any steps
+        check_frame(recipe, params, frame)
+        plans.append((ob, recipe, params["frame_start"]))
+    scene.frame_current = frame
+    for ob, recipe, start in plans:
+        stop(ob, clear=False)  # from the start state
+        what = "particles" if recipe is PARTICLES else "boids"
+
+        def progress(done, total, ob=ob, start=start, what=what):
+            count = SESSIONS[ob.session_uid].client.count
+            report(f"[{done}/{total}] frame {start + done}: {count:,} {what} live")
+
+        sync(scene, ob, recipe, progress=progress)
+        session = SESSIONS.get(ob.session_uid)
+        if session is None or session.error or session.frame != max(frame, start):
+            problem = (session.error or session.note) if session is not None else NOTES.get(ob.session_uid, "")
+            raise RecipeError(f"{ob.name}: {problem or f'Live did not reach frame {frame}'}")
+    return [ob.name for ob, _recipe, _start in plans]
+
+
 class URP_OT_live_jump(bpy.types.Operator):
     """Simulate a Live system's frames up to the frame gone to, a few steps a tick, with progress; Esc stops"""
 
