@@ -233,6 +233,21 @@ def set_file_format(settings, file_format: str) -> None:
     settings.file_format = file_format
 
 
+# The compositor's Alpha Over node: its image inputs are "Image" (background) and "Image_001" (foreground) on 4.5,
+# "Background" and "Foreground" from 5.0 (the 5.0 compositor's node changes, release notes 5.0 > Compositor;
+# checked on 4.5.17 and 5.3.1). EEVEE honours a view layer's excluded collections for light probe volumes: a
+# volume excluded there lends none of its baked light to that layer's render (checked on 4.5.17, 5.2.4 and 5.3.1:
+# the layer's render equals, pixel for pixel, the render with that volume Disabled in Renders).
+
+
+def alpha_over_inputs(node) -> tuple:
+    """(background, foreground) image inputs of a compositor Alpha Over node, on every version."""
+    names = {s.identifier: s for s in node.inputs}
+    if "Background" in names:
+        return names["Background"], names["Foreground"]
+    return names["Image"], names["Image_001"]
+
+
 # EEVEE's ambient-occlusion distance (the AO pass and horizon scan): a scene setting in 4.5
 # (``scene.eevee.gtao_distance``), a view-layer setting from 5.0 (``view_layer.eevee.ambient_occlusion_distance``).
 _AO_DISTANCE_PER_LAYER = "ambient_occlusion_distance" in bpy.types.ViewLayerEEVEE.bl_rna.properties

@@ -1,7 +1,7 @@
 """Probe volumes, fast: the global volume's 81 m spacing covers the bounds, and the debug views: Probes turns on
 EEVEE's own probe display and renders an emissive sphere at each probe's projected position, coloured by validity;
-Probe Sampling weights the probes around the 3D cursor; None and Clear remove them. (Scenario blending: EEVEE
-samples one volume per point, see docs/recipes.md, probe_volume.)"""
+Probe Sampling weights the probes around the 3D cursor; None and Clear remove them. (Scenario blending:
+tests/test_probe_blend.py.)"""
 
 import importlib
 import math

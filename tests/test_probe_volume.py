@@ -207,6 +207,55 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     assert np.array_equal(helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_room_day")[..., :3], baked)
 
 
+def _demo_params(module, scene, recipe, **values):
+    local = module.volumes(scene, "LOCAL", "DAY")[0]
+    return recipe.resolve({"scenario": "DAY", **{k: getattr(local.data, k) for k in ("normal_bias", "view_bias")},
+                           **values})
+
+
+def test_rendering_layers_light_the_room_from_its_own_probes_no_worse_than_the_local_volume(demo_room, applying,
+                                                                                           module):
+    """Rendering Layers in the e-book's leak case: the room's objects (and the ball) one mask, lit only by the local
+    volume around them, the rest only by the global one: the GI error against Cycles is at most the local-volume
+    fix's; applying again without them renders the fix again; Clear removes the view layer, the compositor nodes
+    and the collections they added."""
+    scene, recipe, reference = demo_room
+    room, ball = bpy.data.collections["Room"], scene.objects["Ball"]
+    parent = bpy.data.collections.new("Rendering Layers")  # the mask: the Room collection, the ball moved in
+    scene.collection.children.link(parent)
+    parent.children.link(room)
+    scene.collection.children.unlink(room)
+    room.objects.link(ball)
+    scene.collection.objects.unlink(ball)
+    applying.apply_recipe(recipe, scene, [], _demo_params(module, scene, recipe))
+    fixed = helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_layers_fixed")[..., :3]
+    layers, collections = len(scene.view_layers), sorted(c.name for c in bpy.data.collections)
+    message = applying.apply_recipe(recipe, scene, [], _demo_params(module, scene, recipe,
+                                                                    rendering_layers="Rendering Layers"))
+    assert "Rendering Layers: 'Room'" in message
+    mask = module.ownership.find(scene.view_layers, recipe.id, **{module.ROLE_KEY: module.MASK_LAYER_ROLE})
+    assert mask is not None and len(scene.view_layers) == layers + 1
+    main = scene.view_layers[0]
+    assert all(lc.holdout for lc in module._layer_collections(main, bpy.data.collections["Room"]))
+    masked = helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_layers_masked")[..., :3]
+    # The main layer alone: the room's objects are holdouts there, so it is the sky through the opening only.
+    fixed_error, masked_error = np.abs(fixed - reference).mean(), np.abs(masked - reference).mean()
+    print(f"GI error against Cycles: the local-volume fix {fixed_error:.4f}, with Rendering Layers "
+          f"{masked_error:.4f}; mean change {np.abs(masked - fixed).mean():.5f}")
+    assert masked_error <= fixed_error + 0.0005
+    # Without them again: the fix's render, and nothing of theirs is left.
+    applying.apply_recipe(recipe, scene, [], _demo_params(module, scene, recipe))
+    assert len(scene.view_layers) == layers and sorted(c.name for c in bpy.data.collections) == collections
+    assert not any(lc.holdout for lc in module._layer_collections(main, bpy.data.collections["Room"]))
+    assert np.array_equal(helpers.render(scene, "eevee", samples=ROOM_SAMPLES, name="probe_layers_off")[..., :3], fixed)
+    applying.apply_recipe(recipe, scene, [], _demo_params(module, scene, recipe, rendering_layers="Rendering Layers"))
+    tree = helpers.compat.compositor_tree(scene)
+    assert bpy.ops.urp.clear(recipe="probe_volume") == {"FINISHED"}
+    assert len(scene.view_layers) == layers and sorted(c.name for c in bpy.data.collections) == collections
+    assert not [n for n in tree.nodes if module.ownership.is_ours(n, recipe.id)]
+    assert all(scene.collection in ob.users_collection for ob in module.volumes(scene))
+
+
 def test_lights_follow_their_scenario(corridor, applying, module):
     scene, recipe = corridor
     applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M"}))

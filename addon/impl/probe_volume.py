@@ -13,10 +13,12 @@ from mathutils import Vector
 from mathutils.bvhtree import BVHTree
 
 from ... import compat
-from .. import applying, farm, kinds, stage
-from ..recipes.probe_volume import (ACTIVE_KEY, DEBUG_COLLECTION, KIND_KEY, PROBE_VOLUME, SCENARIO_KEY, SCENARIOS,
-                                    TAG_KEY, VOLUME_NAMES, WORLD_KEY, fit, fit_walls)
-from ..registry import RecipeError
+from .. import applying, compositor, farm, kinds, ownership, stage
+from ..recipes.probe_volume import (ACTIVE_KEY, BLEND_LAYER, BLEND_LAYER_ROLE, DEBUG_COLLECTION, KIND_KEY, LAYERS_ROLE,
+                                    MASK_KEY, MASK_LAYER, MASK_LAYER_ROLE, MASK_ROLE, MAX_MASKS, MIX_ROLE, OVER_ROLE,
+                                    PROBE_VOLUME, ROLE_KEY, SCENARIO_COLLECTION, SCENARIO_KEY, SCENARIO_ROLE,
+                                    SCENARIOS, TAG_KEY, VOLUME_NAMES, WORLD_KEY, fit, fit_walls)
+from ..registry import ParamError, RecipeError
 
 # ------------------------------------------------------------------------------------------------ placement
 
@@ -131,13 +133,16 @@ def _settings(data, params):
 # ------------------------------------------------------------------------------------------------ scenarios
 
 
-def set_scenario(scene, scenario):
-    """Show the scenario's volumes, lights and world; hide the others' (their bakes stay)."""
+def set_scenario(scene, scenario, blend=True):
+    """Show the scenario's volumes, lights and world; hide the others' (their bakes stay). While scenario blending
+    is set up (and ``blend``), both blended scenarios' volumes render: their collections decide which view layer
+    sees which."""
+    blending = set(_scenario_collections(scene)) if blend and _blend_layer(scene) is not None else set()
     for ob in scene.objects:
         tag = ob.get(SCENARIO_KEY)
         if tag is None or ob.type not in ("LIGHT", "LIGHT_PROBE"):
             continue
-        ob.hide_render = ob.hide_viewport = tag != scenario
+        ob.hide_render = ob.hide_viewport = tag != scenario and not (ob.type == "LIGHT_PROBE" and tag in blending)
     world = bpy.data.worlds.get(scene.get(WORLD_KEY + scenario, ""))
     if world is not None:
         scene.world = world
@@ -150,6 +155,16 @@ def _check(scene, params):
     if bounds is None:
         where = "selected" if params["fit"] == "SELECTION" else "in the scene"
         raise RecipeError(f"No mesh {where} to fit the probe volume to")
+    if params["blend"] > 0:
+        if params["blend_to"] == params["scenario"]:
+            raise ParamError(f"Blend Target: pick a scenario other than Scenario ({params['scenario'].title()}) "
+                             "to blend towards, or Scenario Blend 0")
+        compositor.check(scene)
+        if not _main_layers(scene):
+            raise RecipeError("The scene has no view layer to render")
+    masks = _masks(scene, params) if params["rendering_layers"] else []
+    if masks:
+        compositor.check(scene)
     if params["debug"] != "NONE":
         kept = [ob for ob in volumes(scene, "GLOBAL", params["scenario"])] if not params["recalculate"] else []
         count = (kept[0].data.resolution_x * kept[0].data.resolution_y * kept[0].data.resolution_z if kept
@@ -159,21 +174,36 @@ def _check(scene, params):
         if count > DEBUG_MAX_PROBES:
             raise RecipeError(f"{count} probes are too many to show (at most {DEBUG_MAX_PROBES}): pick a wider "
                               "spacing or Debug View None")
-    return bounds
+    return bounds, masks
 
 
 def _apply(scene, objects, params):
-    low, high = _check(scene, params)
+    (low, high), masks = _check(scene, params)
     spacing = float(params["spacing"][:-1])
     kept = bool(volumes(scene, "GLOBAL")) and not params["recalculate"]
     made = [(volumes(scene, "GLOBAL", s[0]) or [None])[0] if kept else None for s in SCENARIOS]
     made = [ob or _place(scene, "GLOBAL", fit(low, high, spacing), s[0]) for ob, s in zip(made, SCENARIOS)]
     for ob in volumes(scene):
         _settings(ob.data, params)
+    if params["blend"] > 0:
+        _set_blend(scene, params)
+    else:
+        remove_blend(scene)
+    if masks:
+        added = sum(tag is None for _, tag in masks)
+        _set_layers(scene, masks, params)
+    else:
+        remove_layers(scene)
     set_scenario(scene, params["scenario"])
     shown = set_debug(scene, params)
     probes = made[0].data
     scenario = f"scenario {params['scenario'].title()}" + (f"; {shown} probes shown" if shown else "")
+    if params["blend"] > 0:
+        scenario += f", blended {params['blend']:.2f} towards {params['blend_to'].title()}"
+    if masks:
+        scenario += f"; Rendering Layers: {', '.join(repr(child.name) for child, _ in masks)} lit by their own probes"
+        if added:
+            scenario += f" ({added} local volume(s) added around them: bake to light them)"
     if kept:
         return (f"Probe volumes kept where they are ({probes.resolution_x} x {probes.resolution_y} x "
                 f"{probes.resolution_z} probes; Recalculate Positions moves them); {scenario}")
@@ -201,6 +231,301 @@ def add_local(scene, objects, params):
     r = made[0].data
     return (f"Local probe volume at {spacing:g} m spacing: {r.resolution_x} x {r.resolution_y} x {r.resolution_z} "
             f"probes, its outer probes in the walls on {sides} of 6 sides")
+
+
+# ------------------------------------------------------------------------------------------------ scenario blending
+# EEVEE samples one volume per point (overlapping volumes do not sum), so a blend of two bakes is two renders: the
+# user's view layers see the nearer scenario's volumes, the recipe's view layer BLEND_LAYER the other's (each
+# scenario's volumes in a collection of their own, excluded where the other is seen: EEVEE then ignores its baked
+# data, docs/recipes.md, probe_volume), and a Mix node in the compositor blends the two images by the factor.
+# Lights and world stay Scenario's in both, as Unity's Scenario Blending blends the baked probe data only.
+
+
+def _main_layers(scene):
+    return [layer for layer in scene.view_layers if layer.use and not ownership.is_ours(layer, PROBE_VOLUME.id)]
+
+
+def _blend_layer(scene):
+    return ownership.find(scene.view_layers, PROBE_VOLUME.id, **{ROLE_KEY: BLEND_LAYER_ROLE})
+
+
+def _scenario_collections(scene) -> dict:
+    """The recipe's scenario collections in ``scene``, by scenario id."""
+    return {c[SCENARIO_KEY]: c for c in ownership.find_all(scene.collection.children, PROBE_VOLUME.id,
+                                                           **{ROLE_KEY: SCENARIO_ROLE}) if c.get(SCENARIO_KEY)}
+
+
+def _layer_collection(layer, collection):
+    return next((lc for lc in layer.layer_collection.children if lc.collection == collection), None)
+
+
+def _blend_nodes(scene):
+    """(the Mix node, the blend layer's Render Layers node) in the scene's compositor, either None."""
+    tree = compat.compositor_tree(scene)
+    if tree is None or tree.library is not None:
+        return None, None
+    return tuple(ownership.find(tree.nodes, PROBE_VOLUME.id, **{ROLE_KEY: role}) for role in (MIX_ROLE, LAYERS_ROLE))
+
+
+def _socket(sockets, identifier):
+    return next(s for s in sockets if s.identifier == identifier)
+
+
+def _volume_collections(scene) -> list:
+    """The recipe's collections of volumes: a scenario's (blending) or a mask's (Rendering Layers)."""
+    return [c for c in ownership.find_all(scene.collection.children, PROBE_VOLUME.id)
+            if c.get(ROLE_KEY) in (SCENARIO_ROLE, MASK_ROLE)]
+
+
+def _move(ob, coll):
+    """``ob`` (one of our volumes) into ``coll`` and out of every other collection."""
+    if coll not in ob.users_collection:
+        coll.objects.link(ob)
+    for home in [c for c in ob.users_collection if c != coll]:
+        home.objects.unlink(ob)
+
+
+def _unsplice(tree, node, inp, out):
+    """Remove ``node``, which was put between a socket and what it fed: that socket feeds it again."""
+    source = inp.links[0].from_socket if inp.is_linked else None
+    for link in list(out.links):
+        if source is not None:
+            tree.links.new(source, link.to_socket)
+    tree.nodes.remove(node)
+
+
+def _set_blend(scene, params):
+    scenario, target, blend = params["scenario"], params["blend_to"], params["blend"]
+    near, far = (scenario, target) if blend <= 0.5 else (target, scenario)
+    labels = dict((s[0], s[1]) for s in SCENARIOS)
+    collections = _scenario_collections(scene)
+    for s in (scenario, target):
+        coll = collections.get(s)
+        if coll is None:
+            coll = ownership.mark(bpy.data.collections.new(f"{SCENARIO_COLLECTION} [{labels[s]}]"), PROBE_VOLUME.id,
+                                  **{ROLE_KEY: SCENARIO_ROLE, SCENARIO_KEY: s})
+            scene.collection.children.link(coll)
+            collections[s] = coll
+        for ob in volumes(scene, scenario=s):
+            _move(ob, coll)
+    main = _main_layers(scene)
+    for layer in main:
+        _layer_collection(layer, collections[near]).exclude = False
+        _layer_collection(layer, collections[far]).exclude = True
+    layer = _blend_layer(scene)
+    if layer is None:
+        layer = ownership.mark(scene.view_layers.new(BLEND_LAYER), PROBE_VOLUME.id, **{ROLE_KEY: BLEND_LAYER_ROLE})
+    applying.copy_layer_visibility(main[0], layer)
+    layer.use = True
+    _layer_collection(layer, collections[near]).exclude = True
+    _layer_collection(layer, collections[far]).exclude = False
+    layer[SCENARIO_KEY] = far
+
+    tree = compositor.ensure_tree(scene)
+    mix, shown = _blend_nodes(scene)
+    if mix is None:
+        source = compositor.render_layers(tree, scene)
+        mix = ownership.mark(tree.nodes.new("ShaderNodeMix"), PROBE_VOLUME.id, **{ROLE_KEY: MIX_ROLE})
+        mix.data_type, mix.blend_type, mix.label = "RGBA", "MIX", "URP Probe Scenario Blend"
+        mix.location = (source.location.x + 200, source.location.y + 300)
+        for link in list(source.outputs["Image"].links):  # whatever the image fed, the blend feeds now
+            tree.links.new(_socket(mix.outputs, "Result_Color"), link.to_socket)
+        tree.links.new(source.outputs["Image"], _socket(mix.inputs, "A_Color"))
+    if shown is None:
+        shown = ownership.mark(tree.nodes.new("CompositorNodeRLayers"), PROBE_VOLUME.id, **{ROLE_KEY: LAYERS_ROLE})
+        shown.location = (mix.location.x - 260, mix.location.y - 300)
+    shown.scene, shown.layer, shown.label = scene, layer.name, f"{BLEND_LAYER} ({labels[far]})"
+    tree.links.new(shown.outputs["Image"], _socket(mix.inputs, "B_Color"))
+    _socket(mix.inputs, "Factor_Float").default_value = min(blend, 1.0 - blend)
+
+
+def remove_blend(scene):
+    """Remove what scenario blending added: the Mix node (what fed it feeds what it fed), the Render Layers node,
+    the view layer, the scenario collections (their volumes back in the scene's collection)."""
+    mix, shown = _blend_nodes(scene)
+    tree = compat.compositor_tree(scene)
+    if mix is not None:
+        _unsplice(tree, mix, _socket(mix.inputs, "A_Color"), _socket(mix.outputs, "Result_Color"))
+    if shown is not None:
+        tree.nodes.remove(shown)
+    layer = _blend_layer(scene)
+    if layer is not None and len(scene.view_layers) > 1:
+        scene.view_layers.remove(layer)
+    for coll in _scenario_collections(scene).values():
+        _remove_volume_collection(scene, coll)
+
+
+def _remove_volume_collection(scene, coll):
+    for ob in list(coll.objects):
+        if not ob.users_collection[1:]:
+            scene.collection.objects.link(ob)
+    for layer in scene.view_layers:  # no exclusion of it is left behind
+        lc = _layer_collection(layer, coll)
+        if lc is not None:
+            lc.exclude = False
+    bpy.data.collections.remove(coll)
+
+
+# ------------------------------------------------------------------------------------------------ rendering layers
+# Unity's APV Rendering Layers restrict which probes a mask's objects sample. EEVEE samples every volume a point
+# lies in, so each mask gets a view layer of its own: only its volumes render there (the others' collections
+# excluded, as for blending) and the other masks' objects are holdouts (they still occlude and cast shadows); the
+# user's view layers render the rest with the masks' objects as holdouts and only the volumes no mask has. Alpha
+# Over lays the main render over the masks' renders, each over the next: a pixel shows the front surface's mask.
+
+_FINAL = "OVER_MAIN"  # the Alpha Over with the main render in front (its foreground the user's image)
+
+
+def _layer_collections(layer, collection) -> list:
+    """Every layer collection of ``collection`` in ``layer`` (a collection may sit under several parents)."""
+    found, stack = [], [layer.layer_collection]
+    while stack:
+        lc = stack.pop()
+        if lc.collection == collection:
+            found.append(lc)
+        stack.extend(lc.children)
+    return found
+
+
+def _mask_collections(scene) -> list:
+    """The masks (user's collections) the recipe's mask view layers render now."""
+    return [c[MASK_KEY] for c in _volume_collections(scene)
+            if c.get(ROLE_KEY) == MASK_ROLE and isinstance(c.get(MASK_KEY), bpy.types.Collection)]
+
+
+def _masks(scene, params) -> list:
+    """Every check of Rendering Layers, before any change: [(mask collection, the tag of its local volumes, or None
+    where no local volume holds the mask's centre: the apply adds one around its meshes)]."""
+    name = params["rendering_layers"]
+    parent = bpy.data.collections[name]
+    if params["blend"] > 0:
+        raise ParamError("Rendering Layers: not with Scenario Blend (each renders the scene once more per view layer "
+                         "it adds): set Scenario Blend 0 or Rendering Layers empty")
+    if ownership.is_ours(parent):
+        raise ParamError(f"Rendering Layers: {name!r} is one of the add-on's own collections")
+    main = _main_layers(scene)
+    if not main:
+        raise RecipeError("The scene has no view layer to render")
+    if not _layer_collections(main[0], parent):
+        raise ParamError(f"Rendering Layers: the collection {name!r} is not in the scene {scene.name!r}")
+    if parent.as_pointer() not in applying.rendered_collections(scene):
+        raise ParamError(f"Rendering Layers: the collection {name!r} does not render (it, or a collection above it, "
+                         "is Disabled in Renders or Excluded from the view layer)")
+    children = list(parent.children) or [parent]  # no child collections: the collection is the one mask
+    if len(children) > MAX_MASKS:
+        raise ParamError(f"Rendering Layers: {name!r} has {len(children)} child collections, at most {MAX_MASKS} "
+                         "masks (Unity: four Rendering Layers)")
+    ours = {c.as_pointer() for c in _mask_collections(scene)}
+    held = [c.name for c in children for layer in main for lc in _layer_collections(layer, c)
+            if lc.holdout and c.as_pointer() not in ours]
+    if held:
+        raise ParamError(f"Rendering Layers: {held[0]!r} is a Holdout in a view layer already: the masks become "
+                         "holdouts there, turn it off first")
+    inside = [ob for ob in volumes(scene, "LOCAL", params["scenario"])]
+    masks, taken = [], {}
+    for child in children:
+        bounds = scene_bounds(scene, child.all_objects)
+        if bounds is None:
+            raise ParamError(f"Rendering Layers: the mask {child.name!r} holds no mesh that renders")
+        centre = Vector([(a + b) / 2 for a, b in zip(*bounds)])
+        around = [ob for ob in inside if all(abs(c) <= 1.0 for c in ob.matrix_world.inverted() @ centre)]
+        if not around:
+            masks.append((child, None))
+            continue
+        tag = min(around, key=lambda ob: ob.scale.x * ob.scale.y * ob.scale.z)[TAG_KEY]
+        if tag in taken:
+            raise ParamError(f"Rendering Layers: the masks {taken[tag]!r} and {child.name!r} lie in the same local "
+                             "probe volume: give each mask a local volume of its own")
+        taken[tag] = child.name
+        masks.append((child, tag))
+    return masks
+
+
+def _set_layers(scene, masks, params):
+    remove_layers(scene)  # made again from the masks as they are now
+    for i, (child, tag) in enumerate(masks):
+        if tag is None:  # a local volume around the mask's meshes, as Add Local Probe Volume makes (bake to light it)
+            add_local(scene, list(child.all_objects), params)
+            masks[i] = (child, max((ob for ob in volumes(scene, "LOCAL")), key=lambda ob: int(ob[TAG_KEY]))[TAG_KEY])
+    by_tag = {tag: child for child, tag in masks}
+
+    def volume_collection(mask, label):
+        coll = ownership.mark(bpy.data.collections.new(f"{SCENARIO_COLLECTION} [{label}]"), PROBE_VOLUME.id,
+                              **{ROLE_KEY: MASK_ROLE})
+        coll[MASK_KEY] = mask if mask is not None else ""
+        scene.collection.children.link(coll)
+        return coll
+
+    rest = volume_collection(None, "Default")
+    own = {child.as_pointer(): volume_collection(child, child.name) for child, _ in masks}
+    for ob in volumes(scene):
+        child = by_tag.get(ob.get(TAG_KEY)) if ob[KIND_KEY] == "LOCAL" else None
+        _move(ob, own[child.as_pointer()] if child is not None else rest)
+    main = _main_layers(scene)
+    for layer in main:
+        for child, _ in masks:
+            for lc in _layer_collections(layer, child):
+                lc.holdout = True
+        _layer_collection(layer, rest).exclude = False
+        for coll in own.values():
+            _layer_collection(layer, coll).exclude = True
+    tree = compositor.ensure_tree(scene)
+    source = compositor.render_layers(tree, scene)
+    shown = []
+    for row, (child, _) in enumerate(masks):
+        layer = ownership.mark(scene.view_layers.new(f"{MASK_LAYER} {child.name}"), PROBE_VOLUME.id,
+                               **{ROLE_KEY: MASK_LAYER_ROLE})
+        layer[MASK_KEY] = child
+        applying.copy_layer_visibility(main[0], layer)
+        layer.use = True
+        for other, _ in masks:
+            for lc in _layer_collections(layer, other):
+                lc.holdout = other != child
+        _layer_collection(layer, rest).exclude = True
+        for coll in own.values():
+            _layer_collection(layer, coll).exclude = coll != own[child.as_pointer()]
+        node = ownership.mark(tree.nodes.new("CompositorNodeRLayers"), PROBE_VOLUME.id, **{ROLE_KEY: MASK_LAYER_ROLE})
+        node.scene, node.layer, node.label = scene, layer.name, layer.name
+        node.location = (source.location.x, source.location.y - 300 * (row + 1))
+        shown.append(node)
+    below = shown[-1].outputs["Image"]
+    for row, node in enumerate(reversed(shown[:-1])):
+        over = ownership.mark(tree.nodes.new("CompositorNodeAlphaOver"), PROBE_VOLUME.id, **{ROLE_KEY: OVER_ROLE})
+        over.location = (source.location.x + 220, node.location.y)
+        background, foreground = compat.alpha_over_inputs(over)
+        tree.links.new(below, background)
+        tree.links.new(node.outputs["Image"], foreground)
+        below = over.outputs["Image"]
+    final = ownership.mark(tree.nodes.new("CompositorNodeAlphaOver"), PROBE_VOLUME.id, **{ROLE_KEY: _FINAL})
+    final.label, final.location = "URP Probe Rendering Layers", (source.location.x + 440, source.location.y)
+    background, foreground = compat.alpha_over_inputs(final)
+    for link in list(source.outputs["Image"].links):  # whatever the image fed, the masks' composite feeds now
+        tree.links.new(final.outputs["Image"], link.to_socket)
+    tree.links.new(source.outputs["Image"], foreground)
+    tree.links.new(below, background)
+
+
+def remove_layers(scene):
+    """Remove what Rendering Layers added: the compositor's Alpha Over and Render Layers nodes (the main image feeds
+    what they fed), the masks' view layers, the masks' holdouts in the user's view layers, the volume collections
+    (their volumes back in the scene's collection)."""
+    tree = compat.compositor_tree(scene)
+    if tree is not None and tree.library is None:
+        final = ownership.find(tree.nodes, PROBE_VOLUME.id, **{ROLE_KEY: _FINAL})
+        if final is not None:
+            _unsplice(tree, final, compat.alpha_over_inputs(final)[1], final.outputs["Image"])
+        for node in [n for n in tree.nodes if ownership.is_ours(n, PROBE_VOLUME.id)
+                     and n.get(ROLE_KEY) in (OVER_ROLE, MASK_LAYER_ROLE)]:
+            tree.nodes.remove(node)
+    for layer in ownership.find_all(scene.view_layers, PROBE_VOLUME.id, **{ROLE_KEY: MASK_LAYER_ROLE}):
+        if len(scene.view_layers) > 1:
+            scene.view_layers.remove(layer)
+    for mask in _mask_collections(scene):
+        for layer in scene.view_layers:
+            for lc in _layer_collections(layer, mask):
+                lc.holdout = False
+    for coll in [c for c in _volume_collections(scene) if c.get(ROLE_KEY) == MASK_ROLE]:
+        _remove_volume_collection(scene, coll)
 
 
 # ------------------------------------------------------------------------------------------------ debug views
@@ -380,11 +705,21 @@ def _bake(scene, params):
     active = scene.get(ACTIVE_KEY, params["scenario"])
     staged, committed = [], False
     debug = [ob for ob in debug_objects(scene) if not ob.hide_render]
+    # While blending, one scenario's collection is excluded from the view layer the bake runs in: in for the bake.
+    # So is a mask's (Rendering Layers), and the masks' objects are holdouts there: lifted for the bake too.
+    excluded = [lc for lc in (_layer_collection(bpy.context.view_layer, c) for c in _volume_collections(scene))
+                if lc is not None and lc.exclude]
+    held = [lc for mask in _mask_collections(scene) for lc in _layer_collections(bpy.context.view_layer, mask)
+            if lc.holdout]
     try:
+        for lc in excluded:
+            lc.exclude = False
+        for lc in held:
+            lc.holdout = False
         for ob in debug:
             ob.hide_render = True  # the emissive debug spheres are no light of the scene
         for i, ob in enumerate(todo):
-            set_scenario(scene, ob[SCENARIO_KEY])
+            set_scenario(scene, ob[SCENARIO_KEY], blend=False)
             copy = ob.copy()
             for coll in ob.users_collection:
                 coll.objects.link(copy)
@@ -405,11 +740,18 @@ def _bake(scene, params):
                 bpy.data.objects.remove(copy)
         for ob in debug:
             ob.hide_render = False
+        for lc in excluded:
+            lc.exclude = True
+        for lc in held:
+            lc.holdout = True
         set_scenario(scene, active)
 
 
 def _clear(scene):
     remove_debug(scene)
+    remove_blend(scene)
+    remove_layers(scene)
+    set_scenario(scene, scene.get(ACTIVE_KEY, "DAY"))
     found = volumes(scene)
     for ob in found:
         with bpy.context.temp_override(active_object=ob, object=ob, selected_objects=[ob]):

@@ -8,6 +8,12 @@
   worlds may belong to a scenario (the ``urp_scenario`` property on a light; the scene's
   ``urp_scenario_world_<ID>`` names a world); the rest light every scenario. The active scenario shows its
   volumes, lights and world; the others are hidden, their bakes kept.
+- **Scenario blending.** Blend above 0 renders a second view layer that sees only Blend Target's volumes
+  (each scenario's volumes in a collection of their own, the other's excluded there) and mixes it into the
+  render by the factor in the compositor; EEVEE samples one volume per point, so two overlapping ones do not sum.
+- **Rendering Layers.** Up to four masks, the child collections of one collection: per mask a view layer in
+  which only the local volumes around its objects render and the other masks' objects are holdouts, laid
+  under the main render by Alpha Over, so each mask's surfaces take light from its own probes only.
 - **Bake** bakes every scenario's volumes under its own lighting, into copies, swapped in at the end: Esc
   keeps the previous bake. **Clear Baked Data** frees them.
 
@@ -25,6 +31,14 @@ KIND_KEY = "urp_probe_volume"  # on our volumes: GLOBAL or LOCAL
 SCENARIO_KEY = "urp_scenario"  # on our volumes and on lights: the scenario they belong to
 ACTIVE_KEY = "urp_active_scenario"  # on the scene
 WORLD_KEY = "urp_scenario_world_"  # + scenario id, on the scene: the name of that scenario's world
+ROLE_KEY = "urp_probe_role"  # on what scenario blending adds: SCENARIO_ROLE, BLEND_LAYER_ROLE, MIX_ROLE, LAYERS_ROLE
+SCENARIO_ROLE, BLEND_LAYER_ROLE, MIX_ROLE, LAYERS_ROLE = "SCENARIO", "BLEND_LAYER", "MIX", "LAYERS"
+BLEND_LAYER = "URP Probe Blend"  # the view layer that sees Blend Target's volumes
+SCENARIO_COLLECTION = "URP Probe Volumes"  # + " [<scenario label>]": a scenario's volumes while blending
+MASK_ROLE, MASK_LAYER_ROLE, OVER_ROLE = "MASK", "MASK_LAYER", "OVER"  # what Rendering Layers adds
+MASK_KEY = "urp_probe_mask"  # on a mask's volume collection and view layer: the mask's collection ("" the rest)
+MASK_LAYER = "URP Probe Mask"  # + " <mask name>": the view layer rendering a mask's objects
+MAX_MASKS = 4  # Unity: up to four Rendering Layer masks for APV
 SCENARIOS = (("DAY", "Day", "The day lighting: the sun and a bright sky (Unity: a Lighting Scenario asset)"),
              ("NIGHT", "Night", "The night lighting: lamps and a dark sky (Unity: a second Lighting Scenario)"))
 SPACINGS = tuple((f"{s}M", f"{s} m", f"A probe every {s} m (Unity: APV probe spacing {s} m)") for s in (1, 3, 9, 27, 81))
@@ -102,6 +116,15 @@ PROBE_VOLUME = register_recipe(
             Param("scenario", "Scenario", "ENUM", "DAY", choices=SCENARIOS,
                   description="The lighting scenario shown; switching needs no bake (Unity: the active "
                   "Lighting Scenario)"),
+            Param("blend", "Scenario Blend", "FLOAT", 0.0, min=0.0, max=1.0, subtype="FACTOR",
+                  description="Renders the baked probes between Scenario (0) and Blend Target (1), with "
+                  "Scenario's lights and world; 0 adds nothing (Unity: Scenario Blending Factor)"),
+            Param("blend_to", "Blend Target", "ENUM", "NIGHT", choices=SCENARIOS,
+                  description="The scenario Scenario Blend blends towards (Unity: Scenario Blend Target)"),
+            Param("rendering_layers", "Rendering Layers", "COLLECTION", "",
+                  description="A collection whose child collections (at most four) are masks: each one's objects "
+                  "take light only from the local probe volumes around them, everything else only from the rest "
+                  "(Unity: APV Rendering Layer Masks)"),
             Param("debug", "Debug View", "ENUM", "NONE", choices=DEBUG_VIEWS,
                   description="Shows the probes in the viewport (EEVEE's Display Data) and, for renders, small "
                   "emissive spheres at the probe positions (Unity: Rendering Debugger > Probe Volumes)"),
