@@ -476,7 +476,18 @@ def world_uses_nodes(world) -> bool:
 # between the floor's and the wall's; EEVEE's Normal pass keeps one surface's normal per pixel (checked on 5.3.1:
 # floor pixels next to a box, normal z down to 0.56 in Cycles at 16 samples, 1.0 in EEVEE). EEVEE's Depth
 # pass is the pixel centre's at one render sample and a jittered sample's with more (floor depth off by 0.03-0.06 m
-# at 6 m with 2-16 samples, 0.0001 with 1; Cycles' is the centre's at any count; checked on 5.3.1). The SSAO
-# recipe reads both passes as they come; docs/performance.md, "SSAO in both engines", has the figures.
+# at 6 m with 2-16 samples, 0.0001 with 1; Cycles' is the centre's at any count; checked on 5.3.1). EEVEE's
+# Position pass is the same jittered sample's (0.03 m off at 16 samples); with the render's pixel filter size
+# (render.filter_size, Film > Filter Size) at 0 or 0.01 px EEVEE's Depth pass is the centre's at 16 samples too
+# (0.0001 m; checked on 5.3.1), but that is the image's own pixel filter (its anti-aliasing): the recipe leaves
+# it alone. The SSAO group makes the Normal pass's normal unit length and
+# guides its High blur by one surface's normal per pixel (node_groups/ssao.py GUIDE_UNIT_LENGTH), which reads
+# both engines' passes alike; docs/performance.md, "SSAO in both engines", has the figures.
 CYCLES_FILTERS_NORMAL_PASS = True
 EEVEE_DEPTH_PASS_JITTERED = True
+# EEVEE's AO pass (Method Engine's occlusion: horizon scan over the AO distance, set to Radius) occludes a contact
+# crease about as Cycles' AO rays do from 5.0 and about half as much on 4.5 (tests/test_ssao_engines.py, EEVEE 8
+# samples, Radius 0.13, the crease's darkening perspective / orthographic: 0.149 / 0.155 on 5.2.4, 0.151 / 0.157 on
+# 5.3.1, 0.069 / 0.061 on 4.5.17; Cycles 0.137 / 0.132 on all three). The engine's own algorithm: the recipe takes
+# the pass as it comes (docs/recipes.md, ssao).
+EEVEE_AO_PASS_CREASE_LIKE_CYCLES = VERSION >= (5, 0, 0)

@@ -362,6 +362,7 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
         "m": math_node("MULTIPLY_ADD", "Depth (perspective) or 1", "pixel"),
         "scale_o": _xyz("(m, m, depth)", "pixel"),
         "pos": _vmath("MULTIPLY", "View position", "pixel"),
+        "unit_normal": _vmath("NORMALIZE", "Unit normal", "pixel"),  # Cycles' filtered normal is shorter
         "nx": _vmath("DOT_PRODUCT", "Normal · x", "pixel"),
         "ny": _vmath("DOT_PRODUCT", "Normal · y", "pixel"),
         "nz": _vmath("DOT_PRODUCT", "Normal · z", "pixel"),
@@ -447,9 +448,10 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
         ("depth:Result_Float", "m:Value"), ("persp:Value", "m:Value#2"), ("in:Orthographic", "m:Value#3"),
         ("m:Value", "scale_o:X"), ("m:Value", "scale_o:Y"), ("depth:Result_Float", "scale_o:Z"),
         ("ray:Vector", "pos:Vector"), ("scale_o:Vector", "pos:Vector#2"),
-        ("world_normal:Result_Vector", "nx:Vector"), ("axis_x:Vector", "nx:Vector#2"),
-        ("world_normal:Result_Vector", "ny:Vector"), ("axis_y:Vector", "ny:Vector#2"),
-        ("world_normal:Result_Vector", "nz:Vector"), ("axis_z:Vector", "nz:Vector#2"),
+        ("unit_normal:Vector", "nx:Vector"), ("axis_x:Vector", "nx:Vector#2"),
+        ("unit_normal:Vector", "ny:Vector"), ("axis_y:Vector", "ny:Vector#2"),
+        ("unit_normal:Vector", "nz:Vector"), ("axis_z:Vector", "nz:Vector#2"),
+        ("world_normal:Result_Vector", "unit_normal:Vector"),
         ("nx:Value", "normal:X"), ("ny:Value", "normal:Y"), ("nz:Value", "normal:Z"),
         ("depth:Result_Float", "neg_bias:Value"), ("normal:Vector", "away:Vector"), ("pos:Vector", "neg_pos:Vector"),
         ("pixel:Result_Vector", "ign_base:Vector"),
@@ -487,8 +489,8 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
     links.append((f"s{built - 1}:Sum", "scaled:Value"))
     links.append(("normal:Vector", "out:View Normal"))
     if source == "DEPTH":  # the normal rebuilt from the depth pass, in view space: no Normal pass, no camera axes
-        world = {"nx", "ny", "nz", "normal", "axis_x", "axis_y", "axis_z", "world_normal", "block_n", "block_nc",
-                 "block_nv"}
+        world = {"unit_normal", "nx", "ny", "nz", "normal", "axis_x", "axis_y", "axis_z", "world_normal", "block_n",
+                 "block_nc", "block_nv"}
         nodes = {key: node for key, node in nodes.items() if key not in world}
         links = [(a, b) for a, b in links if b.split(":")[0] not in world and a.split(":")[0] not in world - {"normal"}]
         more, wires = _depth_normal(normal_quality)
@@ -509,7 +511,7 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
     return GroupSpec(
         name="URP Screen Space Ambient Occlusion" + (f" ({variant})" if variant else ""),
         tree_type="CompositorNodeTree",
-        version=4,
+        version=5,
         description="URP's SSAO computed from the depth and normal passes and the camera: samples in the normal's "
         "hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise",
         inputs=[
@@ -566,6 +568,12 @@ SOURCES = ("DEPTH_NORMALS", "DEPTH")
 NORMAL_QUALITIES = ("LOW", "MEDIUM", "HIGH")
 NORMAL_TAPS = {"LOW": 1, "MEDIUM": 5, "HIGH": 9}
 NORMAL_FAR = 1e30  # the error given a side beyond the frame's edge: never picked
+# The High blur's guide normal with Source Depth Normals: one surface's per pixel, as URP's normals texture holds
+# and EEVEE's Normal pass gives. Cycles filters its Normal pass over the pixel (compat.CYCLES_FILTERS_NORMAL_PASS):
+# where a pixel blends surfaces the pass's normal is shorter than GUIDE_UNIT_LENGTH, and the guide takes a
+# neighbour's one-surface normal there, the one nearest in direction (``_one_surface_normal``). Not the normal
+# rebuilt from depth: EEVEE's Depth pass is jittered at 2+ render samples (compat.EEVEE_DEPTH_PASS_JITTERED).
+GUIDE_UNIT_LENGTH = 0.99  # 0.99: two normals 16 degrees apart blended half and half
 
 
 def _source_label(source: str, normal_quality: str) -> str:
@@ -758,6 +766,73 @@ _LIT_PASS = {"direct_amount", "direct_factor", "diffuse", "glossy", "direct", "l
              "glossy_lamps", "glossy_open"}
 
 
+def _one_surface_normal() -> tuple[dict, list, str]:
+    """The Normal pass's normal where it is one surface's (length over GUIDE_UNIT_LENGTH), else that of the
+    neighbour (left, right, down, up; one surface's first, then the nearest in direction): what the High blur is
+    guided by. Returns the nodes, the links and the normal's output."""
+    f = "blur"
+    nodes = {
+        "os_info": Node("CompositorNodeImageInfo", frame=f, hide_unused=True),
+        "os_size": Node("ShaderNodeSeparateXYZ", label="Width, height", frame=f),
+        "os_tx": math_node("DIVIDE", "1 / width", f, Value=1.0),
+        "os_ty": math_node("DIVIDE", "1 / height", f, Value=1.0),
+        "os_texel": _xyz("Texel size", f, Z=1.0),  # Z 1: Map UV takes the UV's third component as its mask
+        "os_lo": _vmath("MULTIPLY", "First texel's centre", f, Vector_001=(0.5, 0.5, 0.0)),
+        "os_hi": _vmath("SUBTRACT", "Last texel's centre", f, Vector=(1.0, 1.0, 1.0)),
+        "os_coords": Node("CompositorNodeImageCoordinates", frame=f, hide_unused=True),
+        "os_length": _vmath("LENGTH", "Normal pass's length", f),
+        "os_one": math_node("GREATER_THAN", "One surface's", f, Value_001=GUIDE_UNIT_LENGTH),
+        "os_pick": Node("ShaderNodeMix", label="Guide normal: the pass's, else a neighbour's", frame=f,
+                        props={"data_type": "VECTOR"}),
+    }
+    links = [
+        ("in:Normal", "os_info:Image"), ("os_info:Resolution", "os_size:Vector"),
+        ("os_size:X", "os_tx:Value#2"), ("os_size:Y", "os_ty:Value#2"),
+        ("os_tx:Value", "os_texel:X"), ("os_ty:Value", "os_texel:Y"),
+        ("os_texel:Vector", "os_lo:Vector"), ("os_lo:Vector", "os_hi:Vector#2"), ("in:Normal", "os_coords:Image"),
+        ("in:Normal", "os_length:Vector"), ("os_length:Value", "os_one:Value"),
+        ("os_one:Value", "os_pick:Factor_Float"), ("in:Normal", "os_pick:B_Vector"),
+    ]
+    best = score = ""
+    for k, (dx, dy) in enumerate(((-1, 0), (1, 0), (0, -1), (0, 1))):
+        t = f"os_{k}"
+        nodes.update({
+            f"{t}_uv": _vmath("MULTIPLY_ADD", f"Neighbour ({dx:+d}, {dy:+d})", f, Vector_001=(dx, dy, 1.0)),
+            f"{t}_lo": _vmath("MAXIMUM", "Within the frame", f),
+            f"{t}_in": _vmath("MINIMUM", "", f),
+            f"{t}_read": Node("CompositorNodeMapUV", frame=f, inputs={"Interpolation": "Nearest"}),
+            f"{t}_rgb": Node("CompositorNodeSeparateColor", frame=f, hide_unused=True),
+            f"{t}_n": _xyz("Its normal", f),
+            f"{t}_dot": _vmath("DOT_PRODUCT", "· this pixel's", f),
+            f"{t}_len": _vmath("LENGTH", "", f),
+            f"{t}_one": math_node("GREATER_THAN", "One surface's", f, Value_001=GUIDE_UNIT_LENGTH),
+            f"{t}_score": math_node("MULTIPLY_ADD", "4 × one surface's + dot", f, Value_001=4.0),
+        })
+        links += [("os_texel:Vector", f"{t}_uv:Vector"), ("os_coords:Normalized", f"{t}_uv:Vector#3"),
+                  (f"{t}_uv:Vector", f"{t}_lo:Vector"), ("os_lo:Vector", f"{t}_lo:Vector#2"),
+                  (f"{t}_lo:Vector", f"{t}_in:Vector"), ("os_hi:Vector", f"{t}_in:Vector#2"),
+                  ("in:Normal", f"{t}_read:Image"), (f"{t}_in:Vector", f"{t}_read:UV"),
+                  (f"{t}_read:Image", f"{t}_rgb:Image"), (f"{t}_rgb:Red", f"{t}_n:X"),
+                  (f"{t}_rgb:Green", f"{t}_n:Y"), (f"{t}_rgb:Blue", f"{t}_n:Z"),
+                  (f"{t}_n:Vector", f"{t}_dot:Vector"), ("in:Normal", f"{t}_dot:Vector#2"),
+                  (f"{t}_n:Vector", f"{t}_len:Vector"), (f"{t}_len:Value", f"{t}_one:Value"),
+                  (f"{t}_one:Value", f"{t}_score:Value"), (f"{t}_dot:Value", f"{t}_score:Value#3")]
+        if not best:
+            best, score = f"{t}_n:Vector", f"{t}_score:Value"
+            continue
+        nodes.update({f"{t}_better": math_node("GREATER_THAN", "Better", f),
+                      f"{t}_best": Node("ShaderNodeMix", label="The best so far", frame=f,
+                                        props={"data_type": "VECTOR"}),
+                      f"{t}_max": math_node("MAXIMUM", "Its score", f)})
+        links += [(f"{t}_score:Value", f"{t}_better:Value"), (score, f"{t}_better:Value#2"),
+                  (f"{t}_better:Value", f"{t}_best:Factor_Float"), (best, f"{t}_best:A_Vector"),
+                  (f"{t}_n:Vector", f"{t}_best:B_Vector"), (score, f"{t}_max:Value"),
+                  (f"{t}_score:Value", f"{t}_max:Value#2")]
+        best, score = f"{t}_best:Result_Vector", f"{t}_max:Value"
+    links.append((best, "os_pick:A_Vector"))
+    return nodes, links, "os_pick:Result_Vector"
+
+
 def _lights_and_after_opaque(nodes: dict, links: list, after_opaque: bool | None) -> tuple[dict, list]:
     """``ambient_occlusion``'s light split and After Opaque: direct light becomes the lights' share,
     max(direct + indirect - Ambient, 0) × colour per pass (``_LIGHTS``); After Opaque (URP's SSAO_AfterOpaque pass,
@@ -802,8 +877,8 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
 
     The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
     Engine Occlusion on, saturate((1 - AO pass) × Intensity) × saturate(1 - depth / Falloff Distance) from the
-    engine's own AO pass. Either is blurred with the depth and normals as the guide and is zero beyond Falloff
-    Distance. Downsampled, URP's occlusion is computed a texel per 2 x 2 pixels, as URP's at half resolution,
+    engine's own AO pass. Either is blurred with the depth and normals as the guide (one surface's normal per
+    pixel: ``_one_surface_normal``) and is zero beyond Falloff Distance. Downsampled, URP's occlusion is computed a texel per 2 x 2 pixels, as URP's at half resolution,
     and blurred over twice as many pixels (URP's blur runs at half resolution: the same reach on screen). As URP
     does in its lit pass, ambient light is multiplied by 1 - occlusion and the lights' light by 1 - Direct Lighting
     Strength × occlusion; emission is left alone. The lights' light = max(Diffuse Direct + Indirect - Ambient, 0)
@@ -942,9 +1017,15 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
                   (blurs["MEDIUM"], "low_medium:B_Float"),
                   ("is_high:Value", "picked:Factor_Float"), ("low_medium:Result_Float", "picked:A_Float"),
                   (blurs["HIGH"], "picked:B_Float"), ("picked:Result_Float", "occlusion:Value")]
-    if normal_source == "DEPTH":  # no Normal pass: the bilateral blur is guided by the normal rebuilt from depth
-        links = [("ssao:View Normal" if (a, b) == ("in:Normal", "normal_xyz:Vector") else a, b) for a, b in links
-                 if (a, b) != ("in:Normal", "ssao:Normal")]
+    if "normal_xyz" in nodes:  # the bilateral blur's guide normal: one surface's per pixel in both engines
+        if normal_source == "DEPTH":  # no Normal pass: the normal rebuilt from depth
+            more, wires, guide = {}, [], "ssao:View Normal"
+        else:
+            more, wires, guide = _one_surface_normal()
+        nodes.update(more)
+        links = [(guide if (a, b) == ("in:Normal", "normal_xyz:Vector") else a, b) for a, b in links] + wires
+    if normal_source == "DEPTH":  # no Normal pass
+        links = [link for link in links if link != ("in:Normal", "ssao:Normal")]
     if method:  # one method built, not both (the compositor evaluates every linked node)
         drop = {"ssao"} if method == "ENGINE" else {"open", "intense", "engine_amount", "by_depth", "falloff"}
         source = "engine_amount:Value" if method == "ENGINE" else "ssao:Occlusion"
@@ -960,7 +1041,7 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
     return GroupSpec(
         name="URP Ambient Occlusion" + (f" ({variant})" if method else ""),
         tree_type="CompositorNodeTree",
-        version=6,
+        version=7,
         description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
         "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
         "direct light",

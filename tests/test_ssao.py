@@ -112,7 +112,10 @@ def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, fallo
 
     origin = seen(bx, by, depth_b)
     axes = np.array(scene.camera.matrix_world)[:3, :3]
-    n = normal_b @ (axes / np.linalg.norm(axes, axis=0))
+    # The Normal pass's normal made unit length first, as the group does (Cycles' is filtered over the pixel, shorter
+    # where it blends two surfaces; URP's normals texture decodes to unit normals)
+    length = np.linalg.norm(normal_b, axis=-1, keepdims=True)
+    n = np.where(length > 0, normal_b / np.where(length > 0, length, 1), 0) @ (axes / np.linalg.norm(axes, axis=0))
     total = np.zeros_like(depth)
     for s in range(samples):
         c = post.sample_constants(s)

@@ -28,9 +28,10 @@ OPTIONS = {
     "blur_medium": {"blur_quality": "MEDIUM"},
     "strength_0": {"direct_lighting_strength": 0.0},
 }
-# One EEVEE sample: its Depth pass is then the pixel centre's, as Cycles' is at any count (with more samples EEVEE
-# writes a jittered sample's depth: compat.EEVEE_DEPTH_PASS_JITTERED).
-SAMPLES = {"eevee": 1, "cycles": 16}
+# EEVEE at 8 samples, a count a user renders at: its Depth pass is then a jittered sample's, not the pixel centre's
+# as Cycles' is (compat.EEVEE_DEPTH_PASS_JITTERED; 1 sample gives the centre's, 16 a noisier occlusion:
+# docs/performance.md, SSAO in both engines).
+SAMPLES = {"eevee": 8, "cycles": 16}
 
 
 def band(layers):
@@ -160,10 +161,11 @@ def lights(passes, ambient):
 
 @pytest.mark.parametrize("ortho", [False, True], ids=["perspective", "orthographic"])
 def test_the_crease_darkens_alike_in_both_engines_for_every_option(scenes, ortho):
-    """The same occlusion darkens the crease alike in both engines, every option: EEVEE's light passes (its
-    Diffuse Light holding direct and indirect light) composited with the occlusion of Cycles' Depth, Normal and AO
-    passes, against Cycles' own. On each engine's own passes the occlusion itself differs more (Cycles filters its
-    Normal pass, EEVEE does not: docs/performance.md, SSAO in both engines)."""
+    """The crease darkens alike in both engines, every option, within 0.03: on each engine's own passes, and with
+    the same occlusion (EEVEE's light passes, its Diffuse Light holding direct and indirect light, composited with
+    the occlusion of Cycles' Depth, Normal and AO passes) within 0.005. Cycles filters its Normal pass over the
+    pixel, EEVEE does not; the group guides its High blur by one surface's normal per pixel and makes the normal
+    unit length, so that both read alike (docs/performance.md, SSAO in both engines)."""
     cycles, passes_c = scenes("cycles", ortho)
     own, passes_e = scenes("eevee", ortho)
     eevee, _ = scenes("eevee", ortho, geometry="cycles")
@@ -192,12 +194,14 @@ def test_the_crease_darkens_alike_in_both_engines_for_every_option(scenes, ortho
         found[option] = dark_c, dark_e, dark_own
     for option, (dark_c, dark_e, dark_own) in found.items():
         assert dark_c > 0.04 and dark_e > 0.04 and dark_own > 0.04, option  # the crease darkens
-        assert abs(dark_c - dark_e) < 0.03, option
-        # On each engine's own passes the occlusion differs too: Cycles' Normal pass is filtered over the pixel
-        # (a crease pixel's normal blends the floor's and the wall's), which the High blur's normal guide weighs
-        # (compat.CYCLES_FILTERS_NORMAL_PASS); the Low and Medium blurs do not look at normals.
-        high = OPTIONS[option].get("blur_quality", "HIGH") == "HIGH"
-        assert abs(dark_own - dark_c) < (0.08 if high else 0.05), option
+        assert abs(dark_c - dark_e) < 0.005, option
+        # On each engine's own passes: Cycles' Normal pass is filtered over the pixel (a crease pixel's normal
+        # blends the floor's and the wall's: compat.CYCLES_FILTERS_NORMAL_PASS), EEVEE's Depth pass at 8 samples is
+        # a jittered sample's (compat.EEVEE_DEPTH_PASS_JITTERED). Method Engine reads each engine's AO pass, and
+        # 4.5's EEVEE occludes a crease about half as much as 5.x's (compat.EEVEE_AO_PASS_CREASE_LIKE_CYCLES).
+        if option == "engine" and not helpers.compat.EEVEE_AO_PASS_CREASE_LIKE_CYCLES:
+            continue
+        assert abs(dark_own - dark_c) < 0.03, option
 
 
 def test_after_opaque_multiplies_the_image_and_the_lit_pass_spares_the_lights(scenes, fresh):
