@@ -13,6 +13,10 @@ import pytest
 import helpers
 
 
+# The volumes at 9 m, each scenario's sky baked into its probes (Sky Occlusion off: with it on, EEVEE lights with
+# the world of the render, the same in both layers, and the scenarios' probes differ by their lights alone).
+BASE = {"spacing": "9M", "sky_occlusion": False}
+
 @pytest.fixture
 def module(urp):
     return importlib.import_module(f"{urp.__name__}.addon.impl.probe_volume")
@@ -39,7 +43,7 @@ def corridor(fresh, applying, registry, module):
     helpers.setup(scene, 48, 27)
     scene.render.film_transparent = False
     recipe = registry.get("probe_volume")
-    params = recipe.resolve({"spacing": "9M", "samples": 32})
+    params = recipe.resolve({**BASE, "samples": 32})
     applying.apply_recipe(recipe, scene, [], params)
     applying.run_bake(recipe, scene, params, report=lambda line: None)
     return scene, recipe
@@ -62,7 +66,7 @@ def test_blend_half_lies_between_the_scenarios_zero_is_the_scenario_and_clear_re
     layers, names = len(scene.view_layers), sorted(c.name for c in bpy.data.collections)
     images = {}
     for blend in (1.0, 0.5):
-        message = applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M", "blend": blend}))
+        message = applying.apply_recipe(recipe, scene, [], recipe.resolve({**BASE, "blend": blend}))
         assert f"blended {blend:.2f} towards Night" in message
         images[blend] = helpers.render(scene, "eevee", samples=1, name=f"probe_blend_{blend}")
     layer, mix, shown, collections = ours(module, scene)
@@ -78,12 +82,12 @@ def test_blend_half_lies_between_the_scenarios_zero_is_the_scenario_and_clear_re
     assert off < 0.02
     assert (np.minimum(a, b) - 0.02 <= half).all() and (half <= np.maximum(a, b) + 0.02).all()
     # 0: nothing of the blend is left, the render is the scenario's.
-    applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M", "blend": 0.0}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({**BASE, "blend": 0.0}))
     assert ours(module, scene)[0] is None and not any(ours(module, scene)[1:3]) and not ours(module, scene)[3]
     assert len(scene.view_layers) == layers and sorted(c.name for c in bpy.data.collections) == names
     assert np.array_equal(helpers.render(scene, "eevee", samples=1, name="probe_blend_zero"), day)
     # Clear removes what the blend added (and the bakes, as it always does).
-    applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M", "blend": 0.3}))
+    applying.apply_recipe(recipe, scene, [], recipe.resolve({**BASE, "blend": 0.3}))
     assert bpy.ops.urp.clear(recipe="probe_volume") == {"FINISHED"}
     assert ours(module, scene)[0] is None and not any(ours(module, scene)[1:3]) and not ours(module, scene)[3]
     assert len(scene.view_layers) == layers and sorted(c.name for c in bpy.data.collections) == names
@@ -95,6 +99,6 @@ def test_blend_towards_the_scenario_itself_is_refused_before_any_change(corridor
     names = sorted(ob.name for ob in scene.objects)
     layers = [layer.name for layer in scene.view_layers]
     with pytest.raises(registry.ParamError, match="Blend Target"):
-        applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "9M", "blend": 0.5, "blend_to": "DAY"}))
+        applying.apply_recipe(recipe, scene, [], recipe.resolve({**BASE, "blend": 0.5, "blend_to": "DAY"}))
     assert sorted(ob.name for ob in scene.objects) == names and [v.name for v in scene.view_layers] == layers
     assert helpers.compat.compositor_tree(scene) is None and not module._scenario_collections(scene)

@@ -106,3 +106,39 @@ def test_too_many_probes_to_show_is_refused_before_any_change(yard, applying, re
     with pytest.raises(registry.RecipeError, match="too many to show"):
         applying.apply_recipe(recipe, scene, [], recipe.resolve({"spacing": "1M", "debug": "PROBES"}))
     assert sorted(ob.name for ob in scene.objects) == names and not bpy.data.lightprobes
+
+
+@pytest.mark.parametrize("sky_occlusion", [True, False])
+def test_sky_occlusion_follows_a_changed_sky_with_no_new_bake(fresh, applying, registry, sky_occlusion):
+    """Sky Occlusion (EEVEE: Capture World off) bakes what of the sky each probe sees and lights with the world as
+    it is: a floor under a roof, its sky turned from blue to red after the bake, renders as a new bake does. Off,
+    the old sky's light stays in the probes until the next bake."""
+    scene = fresh
+    helpers.mesh_object(scene, "Floor", "cube", size=1.0, location=(0, 0, -0.1)).scale = (12.0, 12.0, 0.2)
+    helpers.mesh_object(scene, "Roof", "cube", size=1.0, location=(0, 0, 3.1)).scale = (12.0, 12.0, 0.2)
+    helpers.mesh_object(scene, "Wall", "cube", size=1.0, location=(0, 3.0, 1.5)).scale = (12.0, 0.2, 3.0)
+    cam = helpers.ortho_camera(scene, (0, -9, 1.5), (math.radians(90), 0, 0), 12.0)
+    cam.data.type = "PERSP"
+    world = helpers.compat.new_world("Sky")
+    sky = world.node_tree.nodes["Background"].inputs["Color"]
+    sky.default_value = (0.2, 0.4, 1.0, 1.0)
+    scene.world = world
+    helpers.setup(scene, 32, 24)
+    scene.render.film_transparent = False
+    recipe = registry.get("probe_volume")
+    params = recipe.resolve({"spacing": "3M", "samples": 16, "sky_occlusion": sky_occlusion})
+    applying.apply_recipe(recipe, scene, [], params)
+    applying.run_bake(recipe, scene, params, report=lambda line: None)
+    blue = helpers.render(scene, "eevee", samples=1, name=f"probe_sky_blue_{sky_occlusion}")[..., :3]
+    sky.default_value = (1.0, 0.2, 0.1, 1.0)
+    changed = helpers.render(scene, "eevee", samples=1, name=f"probe_sky_red_{sky_occlusion}")[..., :3]
+    applying.run_bake(recipe, scene, params, report=lambda line: None)
+    rebaked = helpers.render(scene, "eevee", samples=1, name=f"probe_sky_rebaked_{sky_occlusion}")[..., :3]
+    stale = np.abs(changed - rebaked).mean()
+    print(f"\nsky occlusion {sky_occlusion}: the changed sky against a new bake, mean {stale:.4f} "
+          f"(the two skies' renders {np.abs(blue - rebaked).mean():.4f} apart)")
+    assert np.abs(blue - rebaked).mean() > 0.1  # the sky lights the floor
+    if sky_occlusion:
+        assert np.abs(changed - rebaked).max() < 1e-4
+    else:
+        assert stale > 0.02

@@ -192,10 +192,10 @@ def test_baked_room_is_closer_to_cycles_the_local_volume_fixes_leaks_and_scenari
     assert errors[2] < 0.8 * errors[3]  # the fitted volumes with the leak fix beat the hand-placed probes
     # The local volume wins wherever it reaches: hiding the global one changes (almost) nothing, while hiding
     # the local one brings the leaks back. (Pixels at the edge of its influence may blend in a trace of the
-    # global one.)
+    # global one, and with Sky Occlusion EEVEE weighs the volumes' baked sky visibility too: a few per cent.)
     without_global, without_local = np.abs(local_only - fixed).mean(), np.abs(leaking - fixed).mean()
     print(f"mean change hiding the global volume {without_global:.5f}, hiding the local one {without_local:.5f}")
-    assert without_global < 0.02 * without_local
+    assert without_global < 0.05 * without_local
     baked = fixed
     # Switching as the CLI does (--set scenario=night, and the demo's own biases): applying again, no bake.
     demo = {k: getattr(local[0].data, k) for k in ("normal_bias", "view_bias")}

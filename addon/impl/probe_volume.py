@@ -124,7 +124,8 @@ def _settings(data, params):
               "surface_bias": params["virtual_offset"], "escape_bias": params["virtual_offset"] * 2.0,
               "normal_bias": params["normal_bias"], "view_bias": params["view_bias"],
               "facing_bias": 0.0 if params["leak_reduction"] == "VALIDITY_NORMAL" else 0.5,
-              "capture_world": params["sky_occlusion"], "bake_samples": params["samples"]}
+              "capture_world": not params["sky_occlusion"],  # off: the world lit through the baked sky visibility
+              "bake_samples": params["samples"]}
     for key, value in values.items():
         if getattr(data, key) != value and not (isinstance(value, float) and abs(getattr(data, key) - value) < 1e-6):
             setattr(data, key, value)  # only what changed, so an unchanged volume keeps its bake

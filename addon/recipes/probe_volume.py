@@ -148,8 +148,9 @@ PROBE_VOLUME = register_recipe(
             Param("leak_reduction", "Leak Reduction", "ENUM", "VALIDITY_NORMAL", choices=LEAK_REDUCTION,
                   description="Against light leaking through walls (Unity: Leak Reduction Mode)"),
             Param("sky_occlusion", "Sky Occlusion", "BOOL", True,
-                  description="Bake the sky's light into the probes, occluded by the scene (Unity: Sky "
-                  "Occlusion; EEVEE: Capture World)"),
+                  description="Bake how much of the sky each probe sees and light with the world as it is when "
+                  "rendered, so a changed sky needs no new bake (Unity: Sky Occlusion; EEVEE: Capture World off). "
+                  "Off: the sky's light is baked into the probes (Capture World on)"),
             Param("samples", "Bake Samples", "INT", 128, min=1, max=16384,
                   description="Rays per probe when baking: more is smoother and slower"),
             Param("bake_selected", "Only Selected", "BOOL", False,
