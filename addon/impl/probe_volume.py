@@ -14,7 +14,8 @@ from mathutils.bvhtree import BVHTree
 
 from ... import compat
 from .. import applying, compositor, farm, kinds, ownership, stage
-from ..recipes.probe_volume import (ACTIVE_KEY, BLEND_LAYER, BLEND_LAYER_ROLE, DEBUG_COLLECTION, KIND_KEY, LAYERS_ROLE,
+from ..recipes.probe_volume import (ACTIVE_KEY, ADAPTIVE_DENSITY, ADAPTIVE_KEY, ADAPTIVE_MAX_BOXES, BLEND_LAYER,
+                                    BLEND_LAYER_ROLE, DEBUG_COLLECTION, KIND_KEY, LAYERS_ROLE,
                                     MASK_KEY, MASK_LAYER, MASK_LAYER_ROLE, MASK_ROLE, MAX_MASKS, MIX_ROLE, OVER_ROLE,
                                     PROBE_VOLUME, ROLE_KEY, SCENARIO_COLLECTION, SCENARIO_KEY, SCENARIO_ROLE,
                                     SCENARIOS, TAG_KEY, VOLUME_NAMES, WORLD_KEY, fit, fit_walls)
@@ -131,6 +132,215 @@ def _settings(data, params):
             setattr(data, key, value)  # only what changed, so an unchanged volume keeps its bake
 
 
+# ------------------------------------------------------------------------------------------------ adaptive placement
+# Unity's APV subdivides its bricks where the scene's geometry is (e-book l. 1336: "Probes are at their densest
+# where there is the most geometry"); EEVEE's volumes are regular grids, and where two overlap the smaller one wins,
+# so the subdivision is a few nested local volumes (docs/recipes.md, probe_volume, says the algorithm).
+
+BRICK_BYTES = 4 * 4 * (4 * 4 + 1) * 8  # a brick of EEVEE's volume pool: 4³ probes, L1 in 4 RGBA halfs, validity
+GRID_MAX = 63  # volumes EEVEE renders at once (its 64 grids, one of them the world's)
+ADAPTIVE_MAX_CELLS = 8_000_000  # the cells one level of adaptive placement looks into (about 11 bytes a cell)
+ADAPTIVE_MAX_SAMPLES = 4_000_000  # surface samples (their memory while placing: about 80 bytes each)
+
+
+def pool_bricks(scene) -> int:
+    """The bricks EEVEE's volume pool holds (Render > Light Probes > Volumes Pool Size, MB), the world's one off."""
+    return int(scene.eevee.gi_irradiance_pool_size) * 1024 * 1024 // BRICK_BYTES - 1
+
+
+def bricks(probes) -> int:
+    """Bricks of the pool one volume of ``probes`` per axis takes: 3 probes a brick each way, a padding probe
+    on each side."""
+    return math.prod(-(-(n + 2) // 3) for n in probes)
+
+
+def surface_samples(objects, step):
+    """Points over the surfaces of the meshes ``objects`` (evaluated, world space), about ``step`` apart (wider
+    where there would be more than ADAPTIVE_MAX_SAMPLES), and the area each stands for: each triangle cut into k²
+    equal ones, k = its longest edge / ``step``, each one's centre."""
+    depsgraph = bpy.context.evaluated_depsgraph_get()
+    corners = [np.zeros((0, 3, 3))]
+    for ob in objects:
+        evaluated = ob.evaluated_get(depsgraph)
+        mesh = evaluated.to_mesh()
+        mesh.calc_loop_triangles()
+        co = np.empty(len(mesh.vertices) * 3, dtype=np.float64)
+        mesh.vertices.foreach_get("co", co)
+        tris = np.empty(len(mesh.loop_triangles) * 3, dtype=np.int64)
+        mesh.loop_triangles.foreach_get("vertices", tris)
+        matrix = np.array(evaluated.matrix_world, dtype=np.float64)
+        evaluated.to_mesh_clear()
+        co = co.reshape(-1, 3) @ matrix[:3, :3].T + matrix[:3, 3]
+        corners.append(co[tris].reshape(-1, 3, 3))
+    corners = np.concatenate(corners)
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    longest = np.max([np.linalg.norm(b - a, axis=1), np.linalg.norm(c - b, axis=1), np.linalg.norm(a - c, axis=1)],
+                     axis=0) if len(area) else area
+    cuts = np.clip(np.ceil(longest / step), 1, 256)
+    total = float((cuts * cuts).sum())
+    if total > ADAPTIVE_MAX_SAMPLES:
+        cuts = np.clip(np.floor(cuts * math.sqrt(ADAPTIVE_MAX_SAMPLES / total)), 1, 256)
+    cuts = cuts.astype(np.int64)
+    points, areas = [np.zeros((0, 3))], [np.zeros(0)]
+    for k in np.unique(cuts):
+        i, j = np.meshgrid(np.arange(k), np.arange(k), indexing="ij")
+        up, down = i + j <= k - 1, i + j <= k - 2  # the k² small triangles: k(k+1)/2 pointing up, the rest down
+        u = np.concatenate([(i[up] + 1 / 3) / k, (i[down] + 2 / 3) / k])
+        v = np.concatenate([(j[up] + 1 / 3) / k, (j[down] + 2 / 3) / k])
+        sel = cuts == k
+        ta, tb, tc = a[sel], b[sel], c[sel]
+        points.append((ta[:, None] + u[None, :, None] * (tb - ta)[:, None] + v[None, :, None] * (tc - ta)[:, None])
+                      .reshape(-1, 3))
+        areas.append(np.repeat(area[sel] / (k * k), len(u)))
+    return np.concatenate(points), np.concatenate(areas)
+
+
+def merge_boxes(mask, most=ADAPTIVE_MAX_BOXES):
+    """Boxes (low, high) of cell indices (high exclusive) covering the True cells of the 3D ``mask``: greedily
+    from the first free cell, as far as it goes along x, then rows along y, then slabs along z; then, while there
+    are more than ``most``, the two whose bounding box adds the least empty volume become that box (past 8 times
+    ``most``, first neighbours in sorted order, pairwise)."""
+    free, boxes = mask.copy(), []
+    n = mask.shape
+    for x, y, z in np.argwhere(mask):
+        if not free[x, y, z]:
+            continue
+        x1, y1, z1 = x + 1, y + 1, z + 1
+        while x1 < n[0] and free[x1, y, z]:
+            x1 += 1
+        while y1 < n[1] and free[x:x1, y1, z].all():
+            y1 += 1
+        while z1 < n[2] and free[x:x1, y:y1, z1].all():
+            z1 += 1
+        free[x:x1, y:y1, z:z1] = False
+        boxes.append(((x, y, z), (x1, y1, z1)))
+    boxes = [(tuple(int(v) for v in lo), tuple(int(v) for v in hi)) for lo, hi in boxes]
+
+    def union(p, q):
+        return tuple(map(min, p[0], q[0])), tuple(map(max, p[1], q[1]))
+
+    def volume(p):
+        return math.prod(h - l for l, h in zip(*p))
+
+    while len(boxes) > 8 * most:  # scattered geometry: neighbours in sorted order paired first, halving the count
+        boxes.sort()
+        boxes = [union(*boxes[i:i + 2]) if i + 1 < len(boxes) else boxes[i] for i in range(0, len(boxes), 2)]
+    while len(boxes) > most:
+        def added(ij):
+            p, q = boxes[ij[0]], boxes[ij[1]]
+            return volume(union(p, q)) - volume(p) - volume(q)
+
+        i, j = min(((i, j) for i in range(len(boxes)) for j in range(i + 1, len(boxes))), key=added)
+        merged = union(boxes[i], boxes[j])
+        boxes = [b for k, b in enumerate(boxes) if k not in (i, j) and union(b, merged) != merged] + [merged]
+    return boxes
+
+
+def adaptive_levels(points, areas, origin, spacing, cells, finest, most_cells=ADAPTIVE_MAX_CELLS):
+    """The nested levels of adaptive placement: ([(probe spacing, [(low, high) world corners of a box])], coarsest
+    first; the spacing it stopped short of for the size of its cell grid, or None). ``origin`` is the global
+    volume's first probe, ``cells`` its cells per axis at ``spacing``. A cell whose surfaces hold more than
+    ADAPTIVE_DENSITY of its face area becomes a brick of the next level, 3 times finer, and so on inside those
+    bricks (a grid over their bounding box, at most ``most_cells`` cells), down to ``finest``; each level's bricks
+    merged into a few boxes."""
+    origin, levels = np.asarray(origin, dtype=np.float64), []
+    base, region, size = np.zeros(3, dtype=np.int64), np.ones(cells, dtype=bool), spacing
+    while size / 3 >= finest - 1e-6:
+        if region.size > most_cells:
+            return levels, size / 3
+        index = np.floor((points - origin) / size).astype(np.int64) - base
+        inside = np.all((index >= 0) & (index < np.array(region.shape)), axis=1)
+        flat = np.ravel_multi_index(tuple(index[inside].T), region.shape)
+        area = np.bincount(flat, weights=areas[inside], minlength=region.size).reshape(region.shape)
+        dense = region & (area > ADAPTIVE_DENSITY * size * size)
+        if not dense.any():
+            break
+        boxes = merge_boxes(dense)
+        levels.append((size / 3, [(origin + (base + lo) * size, origin + (base + hi) * size) for lo, hi in boxes]))
+        low, high = np.min([lo for lo, _ in boxes], axis=0), np.max([hi for _, hi in boxes], axis=0)
+        covered = np.zeros(high - low, dtype=bool)
+        for lo, hi in boxes:
+            covered[lo[0] - low[0]:hi[0] - low[0], lo[1] - low[1]:hi[1] - low[1], lo[2] - low[2]:hi[2] - low[2]] = True
+        region = covered.repeat(3, 0).repeat(3, 1).repeat(3, 2)  # the next level looks inside these bricks only
+        base, size = (base + low) * 3, size / 3
+    return levels, None
+
+
+def _adaptive_plan(scene, params, bounds, pool):
+    """Every check of Adaptive Placement, before any change: (the placements [(tag, spacing, (centre, half,
+    probes))], a line for the message). Levels past EEVEE's volume pool are dropped (finest first); refused where
+    not even the first fits."""
+    spacing, finest = float(params["spacing"][:-1]), float(params["local_spacing"][:-1])
+    kept = volumes(scene, "GLOBAL", params["scenario"]) if not params["recalculate"] else []
+    if kept:
+        ob = kept[0]
+        probes = (ob.data.resolution_x, ob.data.resolution_y, ob.data.resolution_z)
+        cell = [2 * s / n for s, n in zip(ob.scale, probes)]
+        spacing = cell[0]
+        origin = [c - s + d / 2 for c, s, d in zip(ob.location, ob.scale, cell)]
+    else:
+        centre, half, probes = fit(*bounds, spacing)
+        origin = [c - h + spacing / 2 for c, h in zip(centre, half)]
+    if finest > spacing / 3 + 1e-6:
+        where = "the kept global volume's (Recalculate Positions moves it)" if kept else "Probe Spacing"
+        raise ParamError(f"Adaptive Placement: Local Spacing ({finest:g} m) must be finer than {where} "
+                         f"({spacing:.3g} m): the levels run from one down to the other, each 3 times finer")
+    cells = tuple(max(1, n - 1) for n in probes)
+    points, areas = surface_samples(_meshes(scene, pool), finest / 2)
+    levels, short = adaptive_levels(points, areas, origin, spacing, cells, finest)
+    placements = []
+    for size, boxes in levels:
+        for i, (lo, hi) in enumerate(boxes):
+            # one probe more each side: the surfaces lie past the band where EEVEE dithers into the coarser volume
+            placements.append((f" adaptive {size:g} m {i + 1}", size, fit(lo - size, hi + size, size)))
+    others = [ob for ob in volumes(scene, "LOCAL", params["scenario"]) if ADAPTIVE_KEY not in ob]
+    used = bricks(probes) + sum(bricks((ob.data.resolution_x, ob.data.resolution_y, ob.data.resolution_z))
+                                for ob in others)
+    room = pool_bricks(scene)
+    note = (f" (none at {short:g} m or finer: the bricks to look into span more than {ADAPTIVE_MAX_CELLS:,} cells)"
+            if short else "")
+    while placements and used + sum(bricks(p[2][2]) for p in placements) > room:
+        finest_now = min(p[1] for p in placements)
+        need = used + sum(bricks(p[2][2]) for p in placements)
+        placements = [p for p in placements if p[1] != finest_now]
+        note = (f" (the {finest_now:g} m level dropped: {need} bricks pass EEVEE's "
+                f"{scene.eevee.gi_irradiance_pool_size} MB volume pool of {room}, Render > Light Probes > Volumes "
+                "Pool Size)")
+    if levels and not placements:
+        raise RecipeError(f"Adaptive Placement: not even the {levels[0][0]:g} m level fits EEVEE's "
+                          f"{scene.eevee.gi_irradiance_pool_size} MB volume pool ({room} bricks): a larger Volumes "
+                          "Pool Size (Render > Light Probes) or a wider Probe Spacing")
+    if 1 + len(others) + len(placements) > GRID_MAX:
+        raise RecipeError(f"Adaptive Placement: {1 + len(others) + len(placements)} probe volumes, EEVEE renders "
+                          f"at most {GRID_MAX}: remove local volumes or turn Adaptive Placement off")
+    count = sum(math.prod(p[2][2]) for p in placements)
+    spacings = sorted({p[1] for p in placements}, reverse=True)
+    line = (f"; adaptive: {len(placements)} local volume(s) at {', '.join(f'{s:g}' for s in spacings)} m, "
+            f"{count} probes" if placements else "; adaptive: no geometry dense enough to subdivide") + note
+    return placements, line
+
+
+def _place_adaptive(scene, placements):
+    """The adaptive volumes of ``placements`` in every scenario, unchanged ones kept (with their bake); the other
+    adaptive volumes removed."""
+    tags = {tag for tag, _, _ in placements}
+    remove_adaptive(scene, keep=tags)
+    for tag, size, placement in placements:
+        for s in SCENARIOS:
+            ob = _place(scene, "LOCAL", placement, s[0], tag)
+            ob[ADAPTIVE_KEY] = size
+
+
+def remove_adaptive(scene, keep=()):
+    """Remove the volumes Adaptive Placement made (and their data), but those tagged in ``keep``."""
+    for ob in [ob for ob in volumes(scene, "LOCAL") if ADAPTIVE_KEY in ob and ob.get(TAG_KEY) not in keep]:
+        data = ob.data
+        bpy.data.objects.remove(ob)
+        if data.users == 0 and data.library is None:
+            bpy.data.lightprobes.remove(data)
+
+
 # ------------------------------------------------------------------------------------------------ scenarios
 
 
@@ -166,24 +376,27 @@ def _check(scene, params):
     masks = _masks(scene, params) if params["rendering_layers"] else []
     if masks:
         compositor.check(scene)
+    adaptive = _adaptive_plan(scene, params, bounds, pool) if params["adaptive"] else ([], "")
     if params["debug"] != "NONE":
         kept = [ob for ob in volumes(scene, "GLOBAL", params["scenario"])] if not params["recalculate"] else []
         count = (kept[0].data.resolution_x * kept[0].data.resolution_y * kept[0].data.resolution_z if kept
                  else math.prod(fit(*bounds, float(params["spacing"][:-1]))[2]))
         count += sum(ob.data.resolution_x * ob.data.resolution_y * ob.data.resolution_z
-                     for ob in volumes(scene, "LOCAL", params["scenario"]))
+                     for ob in volumes(scene, "LOCAL", params["scenario"]) if ADAPTIVE_KEY not in ob)
+        count += sum(math.prod(placement[2]) for _, _, placement in adaptive[0])
         if count > DEBUG_MAX_PROBES:
             raise RecipeError(f"{count} probes are too many to show (at most {DEBUG_MAX_PROBES}): pick a wider "
                               "spacing or Debug View None")
-    return bounds, masks
+    return bounds, masks, adaptive
 
 
 def _apply(scene, objects, params):
-    (low, high), masks = _check(scene, params)
+    (low, high), masks, (adaptive, adaptive_line) = _check(scene, params)
     spacing = float(params["spacing"][:-1])
     kept = bool(volumes(scene, "GLOBAL")) and not params["recalculate"]
     made = [(volumes(scene, "GLOBAL", s[0]) or [None])[0] if kept else None for s in SCENARIOS]
     made = [ob or _place(scene, "GLOBAL", fit(low, high, spacing), s[0]) for ob, s in zip(made, SCENARIOS)]
+    _place_adaptive(scene, adaptive)  # none: the adaptive volumes of an earlier apply removed
     for ob in volumes(scene):
         _settings(ob.data, params)
     if params["blend"] > 0:
@@ -198,7 +411,7 @@ def _apply(scene, objects, params):
     set_scenario(scene, params["scenario"])
     shown = set_debug(scene, params)
     probes = made[0].data
-    scenario = f"scenario {params['scenario'].title()}" + (f"; {shown} probes shown" if shown else "")
+    scenario = f"scenario {params['scenario'].title()}" + adaptive_line + (f"; {shown} probes shown" if shown else "")
     if params["blend"] > 0:
         scenario += f", blended {params['blend']:.2f} towards {params['blend_to'].title()}"
     if masks:
@@ -224,7 +437,7 @@ def add_local(scene, objects, params):
         raise RecipeError("Select the meshes the local probe volume should surround")
     spacing = float(params["local_spacing"][:-1])
     low, high, sides = walls(_meshes(scene, objects), *bounds)
-    tag = f" {len({ob.get(TAG_KEY) for ob in volumes(scene, 'LOCAL')}) + 1}"
+    tag = f" {len({ob.get(TAG_KEY) for ob in volumes(scene, 'LOCAL') if ADAPTIVE_KEY not in ob}) + 1}"
     made = [_place(scene, "LOCAL", fit_walls(low, high, spacing), s[0], tag) for s in SCENARIOS]
     for ob in made:
         _settings(ob.data, params)
@@ -422,7 +635,7 @@ def _masks(scene, params) -> list:
     if held:
         raise ParamError(f"Rendering Layers: {held[0]!r} is a Holdout in a view layer already: the masks become "
                          "holdouts there, turn it off first")
-    inside = [ob for ob in volumes(scene, "LOCAL", params["scenario"])]
+    inside = [ob for ob in volumes(scene, "LOCAL", params["scenario"]) if ADAPTIVE_KEY not in ob]  # not refitted ones
     masks, taken = [], {}
     for child in children:
         bounds = scene_bounds(scene, child.all_objects)
@@ -447,7 +660,8 @@ def _set_layers(scene, masks, params):
     for i, (child, tag) in enumerate(masks):
         if tag is None:  # a local volume around the mask's meshes, as Add Local Probe Volume makes (bake to light it)
             add_local(scene, list(child.all_objects), params)
-            masks[i] = (child, max((ob for ob in volumes(scene, "LOCAL")), key=lambda ob: int(ob[TAG_KEY]))[TAG_KEY])
+            masks[i] = (child, max((ob for ob in volumes(scene, "LOCAL") if ADAPTIVE_KEY not in ob),
+                                   key=lambda ob: int(ob[TAG_KEY]))[TAG_KEY])
     by_tag = {tag: child for child, tag in masks}
 
     def volume_collection(mask, label):
@@ -753,6 +967,7 @@ def _clear(scene):
     remove_blend(scene)
     remove_layers(scene)
     set_scenario(scene, scene.get(ACTIVE_KEY, "DAY"))
+    remove_adaptive(scene)  # placed by the apply, refitted by the next one
     found = volumes(scene)
     for ob in found:
         with bpy.context.temp_override(active_object=ob, object=ob, selected_objects=[ob]):

@@ -3,7 +3,9 @@
 - **Placement in seconds.** Applying fits one global volume to the scene's (or the selection's) bounds at an
   APV probe spacing (1, 3, 9, 27 or 81 m): each axis gets ceil(size / spacing) + 1 probes, and the volume spans
   spacing × probes, so the probes (at its cell centres) span spacing × (probes - 1), covering the bounds.
-  **Add Local Probe Volume** puts a denser one around the selection (the e-book's tent).
+  **Add Local Probe Volume** puts a denser one around the selection (the e-book's tent). **Adaptive Placement**
+  adds nested local volumes where the geometry is dense (APV's bricks, e-book l. 1336: "Probes are at their
+  densest where there is the most geometry"), down to Local Spacing.
 - **Lighting scenarios.** Every volume exists once per scenario (Day, Night), same placement. Lights and
   worlds may belong to a scenario (the ``urp_scenario`` property on a light; the scene's
   ``urp_scenario_world_<ID>`` names a world); the rest light every scenario. The active scenario shows its
@@ -58,6 +60,9 @@ DEBUG_VIEWS = (
 DEBUG_COLLECTION = "URP Probe Debug"
 VOLUME_NAMES = {"GLOBAL": "URP Probe Volume", "LOCAL": "URP Local Probe Volume"}
 TAG_KEY = "urp_volume_tag"  # on our volumes: "" for the global one, " <n>" for the n-th local one
+ADAPTIVE_KEY = "urp_adaptive_spacing"  # on the local volumes Adaptive Placement made: their probe spacing (m)
+ADAPTIVE_DENSITY = 1.5  # a cell subdivides where its surfaces' area passes this many of its faces (a flat floor: 1)
+ADAPTIVE_MAX_BOXES = 6  # local volumes per level after the box merge (EEVEE renders at most 63 volumes)
 
 
 # ------------------------------------------------------------------------------------------------ placement
@@ -113,6 +118,10 @@ PROBE_VOLUME = register_recipe(
             Param("local_spacing", "Local Spacing", "ENUM", "1M", choices=SPACINGS[:3],
                   description="Probe spacing of Add Local Probe Volume (Unity: a Local APV with Override Probe "
                   "Spacing, e.g. 1-9 m around the tent)"),
+            Param("adaptive", "Adaptive Placement", "BOOL", False,
+                  description="Also place denser local volumes where the geometry is dense, nested from Probe "
+                  "Spacing down to Local Spacing, each level 3 times finer; refitted at every apply, removed by "
+                  "Clear (Unity: APV's brick subdivision, probes densest where the most geometry is)"),
             Param("scenario", "Scenario", "ENUM", "DAY", choices=SCENARIOS,
                   description="The lighting scenario shown; switching needs no bake (Unity: the active "
                   "Lighting Scenario)"),
