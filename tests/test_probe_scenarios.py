@@ -108,11 +108,11 @@ def test_too_many_probes_to_show_is_refused_before_any_change(yard, applying, re
     assert sorted(ob.name for ob in scene.objects) == names and not bpy.data.lightprobes
 
 
-@pytest.mark.parametrize("sky_occlusion", [True, False])
-def test_sky_occlusion_follows_a_changed_sky_with_no_new_bake(fresh, applying, registry, sky_occlusion):
+def test_sky_occlusion_follows_a_changed_sky_with_no_new_bake(fresh, applying, registry):
     """Sky Occlusion (EEVEE: Capture World off) bakes what of the sky each probe sees and lights with the world as
-    it is: a floor under a roof, its sky turned from blue to red after the bake, renders as a new bake does. Off,
-    the old sky's light stays in the probes until the next bake."""
+    it is: a floor under a roof, its sky turned from blue to red after the bake, renders as a new bake does. (With
+    Capture World on, the old mapping, the old sky's light stayed in the probes: 0.19 mean off a new bake,
+    docs/performance.md, Accuracy.)"""
     scene = fresh
     helpers.mesh_object(scene, "Floor", "cube", size=1.0, location=(0, 0, -0.1)).scale = (12.0, 12.0, 0.2)
     helpers.mesh_object(scene, "Roof", "cube", size=1.0, location=(0, 0, 3.1)).scale = (12.0, 12.0, 0.2)
@@ -126,19 +126,15 @@ def test_sky_occlusion_follows_a_changed_sky_with_no_new_bake(fresh, applying, r
     helpers.setup(scene, 32, 24)
     scene.render.film_transparent = False
     recipe = registry.get("probe_volume")
-    params = recipe.resolve({"spacing": "3M", "samples": 16, "sky_occlusion": sky_occlusion})
+    params = recipe.resolve({"spacing": "3M", "samples": 16})  # Sky Occlusion on, the default
     applying.apply_recipe(recipe, scene, [], params)
     applying.run_bake(recipe, scene, params, report=lambda line: None)
-    blue = helpers.render(scene, "eevee", samples=1, name=f"probe_sky_blue_{sky_occlusion}")[..., :3]
+    blue = helpers.render(scene, "eevee", samples=1, name="probe_sky_blue")[..., :3]
     sky.default_value = (1.0, 0.2, 0.1, 1.0)
-    changed = helpers.render(scene, "eevee", samples=1, name=f"probe_sky_red_{sky_occlusion}")[..., :3]
+    changed = helpers.render(scene, "eevee", samples=1, name="probe_sky_red")[..., :3]
     applying.run_bake(recipe, scene, params, report=lambda line: None)
-    rebaked = helpers.render(scene, "eevee", samples=1, name=f"probe_sky_rebaked_{sky_occlusion}")[..., :3]
-    stale = np.abs(changed - rebaked).mean()
-    print(f"\nsky occlusion {sky_occlusion}: the changed sky against a new bake, mean {stale:.4f} "
-          f"(the two skies' renders {np.abs(blue - rebaked).mean():.4f} apart)")
+    rebaked = helpers.render(scene, "eevee", samples=1, name="probe_sky_rebaked")[..., :3]
+    print(f"\nsky occlusion: the changed sky against a new bake, max {np.abs(changed - rebaked).max():.6f} (the "
+          f"two skies' renders {np.abs(blue - rebaked).mean():.4f} apart)")
     assert np.abs(blue - rebaked).mean() > 0.1  # the sky lights the floor
-    if sky_occlusion:
-        assert np.abs(changed - rebaked).max() < 1e-4
-    else:
-        assert stale > 0.02
+    assert np.abs(changed - rebaked).max() < 1e-4
