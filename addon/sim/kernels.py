@@ -23,9 +23,11 @@ def rand(state):
     return (state ^ (state << 5)) & 0xFFFFFFFF
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True, nogil=True, parallel=True)
 def particle_step(x, y, z, vx, vy, vz, life, tx, ty, dt, salt):
-    for i in range(x.shape[0]):
+    # Each particle's step reads and writes only its own values, and its respawn's random numbers come from its
+    # index and the step's salt, not from a sequence: the threads' split changes no bit (docs/simulations.md).
+    for i in numba.prange(x.shape[0]):
         life[i] -= dt
         dx, dy, dz = tx - x[i], ty - y[i], -z[i]
         length = np.float32(np.sqrt(dx * dx + dy * dy + dz * dz))
