@@ -15,17 +15,21 @@ Reading for Export LUT (``read``) samples the file's transform on the identity l
 domain, shaper or bit depth the format has is applied by OCIO itself. It runs in a child Python (``ocio_read.py``) with a time and memory
 limit: fuzzing found OCIO parsers that loop forever on a damaged file. Writing bakes a ``Lut3DTransform`` holding the table
 through ``Baker`` between two colour spaces of our own: OCIO's ``Config.CreateRaw()`` space is marked as data, and a
-processor between data spaces does nothing.
+processor between data spaces does nothing. ``bake_parts`` writes a file's 1D part and 3D table as a 1D LUT before a 3D
+one (Export LUT). A CLF/CTF's ``<Reference path=...>`` files are followed (``inputs``, ``_prepare``): each path read
+relative to the file that names it, and OCIO given copies whose paths are absolute.
 """
 
 from __future__ import annotations
 
+import html
 import json
 import os
 import re
 import subprocess
 import sys
 import tempfile
+from xml.sax import saxutils
 
 import numpy as np
 
@@ -105,6 +109,119 @@ def _readable(path: str, folder: str) -> str:
     return copy
 
 
+# CLF and CTF files may hold <Reference path="..."> ops: another LUT file's transform applied in place, its path
+# read relative to the referencing file's folder (a nested file's to its own; docs/recipes.md, LUT files).
+# OpenColorIO looks a relative path up on its config's search path (the raw config has none: the process's working
+# folder) and a nested one there too, so ``_prepare`` gives it copies whose paths are all absolute. A
+# <Reference alias="..."> names one of a config's named transforms, which a LUT file alone does not have: refused.
+REFERENCE_FORMATS = ("clf", "ctf")
+REFERENCE_LIMIT = 64  # distinct files one LUT file may read through its references (a fan-out bound)
+_REFERENCE = re.compile(rb"<!--.*?-->|<Reference\b[^>]*>", re.S)
+_ATTRIBUTE = re.compile(rb"([\w:.-]+)\s*=\s*(?:\"([^\"]*)\"|'([^']*)')")
+
+
+def _references(path: str) -> list:
+    """The <Reference> tags of a CLF/CTF file: (match span, {attribute: value}) each, comments skipped."""
+    if extension(path) not in REFERENCE_FORMATS:
+        return []
+    try:
+        with open(path, "rb") as fh:
+            data = fh.read()
+    except OSError:
+        return []
+    if b"<Reference" not in data:
+        return []
+    found = []
+    for match in _REFERENCE.finditer(data):
+        if match.group().startswith(b"<!--"):
+            continue
+        attributes = {key.decode("utf-8", "replace"): html.unescape((a or b).decode("utf-8", "replace"))
+                      for key, a, b in _ATTRIBUTE.findall(match.group())}
+        found.append((match.span(), attributes))
+    return found
+
+
+def _walk(path: str, top: str, chain: tuple, seen: dict, visit) -> None:
+    """Follow ``path``'s references depth first: ``visit(path, tags, targets)`` for each referencing file, once;
+    LUTError naming ``top`` and the construct for an alias, a missing file, a loop, too many files."""
+    real = os.path.normcase(os.path.realpath(path))
+    if real in chain:
+        raise LUTError(f"{top}: <Reference> in {os.path.basename(chain[-1])} leads back to {os.path.basename(path)}: "
+                       "its references form a loop")
+    if real in seen:
+        return
+    tags = _references(path)
+    seen[real] = path
+    if len(seen) > REFERENCE_LIMIT:
+        raise LUTError(f"{top}: it reads more than {REFERENCE_LIMIT} files through <Reference> ops")
+    where = "" if not chain else f" (in {os.path.basename(path)})"
+    targets = []
+    for _span, attributes in tags:
+        if "alias" in attributes:
+            raise LUTError(f'{top}: <Reference alias="{attributes["alias"][:80]}">{where} names a transform of an '
+                           "OpenColorIO config, which a LUT file alone has none of: reference a file with "
+                           "path=\"...\" instead")
+        if not attributes.get("path"):  # (a basePath, naming a folder of Autodesk's tools, is ignored as OCIO does)
+            raise LUTError(f"{top}: a <Reference> without a path=\"...\"{where} is not read here: reference a "
+                           "file by its path")
+        target = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(path)), attributes["path"]))
+        if not os.path.isfile(target):
+            raise LUTError(f'{top}: <Reference path="{attributes["path"][:200]}">{where} names {target}, which '
+                           "is not a file")
+        try:
+            _check(target)
+        except LUTError as exc:
+            raise LUTError(f'{top}: <Reference path="{attributes["path"][:200]}">{where}: {exc}') from None
+        _walk(target, top, (*chain, real), seen, visit)
+        targets.append(target)
+    if tags:
+        visit(path, tags, targets)
+
+
+def inputs(path: str) -> list:
+    """``path`` and every file it reads through <Reference> ops (nested), absolute: what a LUT's reload stamp
+    and the output guard count. LUTError as ``_walk`` for a reference that cannot be followed."""
+    seen: dict = {}
+    _walk(path, os.path.basename(path), (), seen, lambda *_: None)
+    return [os.path.abspath(p) for p in seen.values()]
+
+
+def _prepare(path: str, folder: str) -> str:
+    """The file OpenColorIO is given for ``path``: ``_readable``'s, or, where it references other files, a copy
+    in ``folder`` (same name) whose references name absolute paths of such copies (each in a subfolder of its own)."""
+    made: dict = {}  # real path of a file -> the file OpenColorIO reads for it
+
+    def used(target):
+        real = os.path.normcase(os.path.realpath(target))
+        if real not in made:
+            sub = os.path.join(folder, str(len(made)))
+            os.makedirs(sub)
+            made[real] = _readable(target, sub)
+        return made[real]
+
+    def visit(source, tags, targets):
+        with open(source, "rb") as fh:
+            data = fh.read()
+        out, at = [], 0
+        for ((start, end), _attributes), target in zip(tags, targets):
+            value = saxutils.quoteattr(os.path.abspath(used(target))).encode("utf-8")
+            tag = _ATTRIBUTE.sub(lambda m: m.group(1) + b"=" + value if m.group(1) == b"path" else m.group(),
+                                 data[start:end])
+            out += [data[at:start], tag]
+            at = end
+        out.append(data[at:])
+        real = os.path.normcase(os.path.realpath(source))
+        sub = folder if real == top else os.path.join(folder, str(len(made)))
+        os.makedirs(sub, exist_ok=True)
+        made[real] = os.path.join(sub, os.path.basename(source))
+        with open(made[real], "wb") as fh:
+            fh.write(b"".join(out))
+
+    top = os.path.normcase(os.path.realpath(path))
+    _walk(path, os.path.basename(path), (), {}, visit)
+    return made.get(top) or _readable(path, folder)
+
+
 def _check(path: str) -> None:
     name = os.path.basename(path)
     ext = extension(path)
@@ -153,11 +270,12 @@ class Parts:
         return apply_parts(self.shaper, self.power, self.table, self.low, self.high, rgb)
 
 
-def read_parts(path: str) -> Parts:
+def read_parts(path: str, uniform: bool = False) -> Parts:
     """A LUT file of any format in ``LUT_FILE_FORMATS`` split as the compositor group applies it: its per-channel
     part (1D LUTs, shapers, CDL slope/offset/power, gammas, logs) as a 1D lookup, the rest (a 3D LUT on its own
     lattice, a CDL's saturation...) as a 3D lookup; of the grids ``ocio_read.py`` tries, the pair closest to
-    OpenColorIO applying the file itself. LUTError naming the file: for what ``read`` refuses, for an output over
+    OpenColorIO applying the file itself. ``uniform``: only Shapers sampled evenly (power 1), as a file's 1D LUT
+    is (Export LUT's ``bake_parts``). LUTError naming the file: for what ``read`` refuses, for an output over
     [0, 1] that is not finite, and for ops that no grid applies within ``TOLERANCE`` (naming them)."""
     from .lut import apply_parts
 
@@ -165,7 +283,7 @@ def read_parts(path: str) -> Parts:
     _check(path)
     colours = points()
     with tempfile.TemporaryDirectory(prefix="urp_lut_") as folder:
-        used = _readable(path, folder)
+        used = _prepare(path, folder)
         site = os.path.dirname(os.path.dirname(os.path.abspath(module().__file__)))
         command = [sys.executable, "-I", _WORKER, site, os.path.abspath(used), "parts", str(CUBE_SIZE_RANGE[1])]
         header, body = _run_child(command, name, used, colours.tobytes())
@@ -183,7 +301,8 @@ def read_parts(path: str) -> Parts:
         where = colours[np.argmax(bad)]
         raise LUTError(f"{name}: the LUT gives a value that is not a finite number over [0, 1] (at r, g, b = "
                        f"{', '.join(f'{v:.3g}' for v in where)})")
-    shapers = [(b, v) for b, v in blocks if b["kind"] == "shaper" and np.isfinite(v).all()]
+    shapers = [(b, v) for b, v in blocks if b["kind"] == "shaper" and np.isfinite(v).all()
+               and (not uniform or b["power"] == 1.0)]
     lattices = [(b, v.reshape(b["size"], b["size"], b["size"], 3)) for b, v in blocks
                 if b["kind"] == "lattice" and np.isfinite(v).all()]
     scale = np.maximum(1.0, np.abs(reference))
@@ -242,7 +361,7 @@ def read(path: str) -> np.ndarray:
     name = os.path.basename(path)
     _check(path)
     with tempfile.TemporaryDirectory(prefix="urp_lut_") as folder:
-        table = _read_in_child(_readable(path, folder))
+        table = _read_in_child(_prepare(path, folder))
     if not np.isfinite(table).all():
         size = table.shape[0]
         bad = np.argwhere(~np.isfinite(table).all(axis=-1))[0]
@@ -288,6 +407,52 @@ def bake(table: np.ndarray, ext: str, title: str = "URP Cookbook LUT") -> str:
         baker.getFormatMetadata().addChildElement("Description", title)
     try:
         return baker.bake()
+    except Exception as exc:
+        raise LUTError(f".{ext}: OpenColorIO cannot write it ({exc})") from None
+
+
+# Formats Export LUT writes a file's 1D part into as a 1D LUT before its 3D table (``bake_parts``): DaVinci Resolve's
+# .cube layout (LUT_1D_SIZE and LUT_3D_SIZE in one file) and CLF/CTF (a LUT1D and a LUT3D op).
+SHAPER_WRITE_FORMATS = ("cube", "clf", "ctf")
+
+
+def shaper_and_table(parts: Parts):
+    """(shaper, table) of ``parts`` (read with ``uniform``) as a 1D LUT on [0, 1] inputs followed by a 3D LUT on
+    [0, 1]: the Shaper's values mapped from [low, high] onto [0, 1] per channel (a linear map, so its linear
+    interpolation is unchanged), the table as it is (it was sampled over [low, high])."""
+    if parts.power != 1.0:
+        raise LUTError(f"a shaper for a file must be sampled evenly (power 1), not at power {parts.power:g}")
+    low, high = np.asarray(parts.low, dtype=np.float64), np.asarray(parts.high, dtype=np.float64)
+    return (np.asarray(parts.shaper, dtype=np.float64) - low) / (high - low), np.asarray(parts.table, np.float64)
+
+
+def bake_parts(parts: Parts, ext: str, title: str = "URP Cookbook LUT") -> str:
+    """The text of a file's 1D part and 3D table (``read_parts(..., uniform=True)``) in one of
+    ``SHAPER_WRITE_FORMATS``: a Resolve-layout .cube (its title a comment: OpenColorIO's Resolve reader refuses
+    TITLE) or a CLF/CTF of a LUT1D and a LUT3D op."""
+    if ext not in SHAPER_WRITE_FORMATS:
+        raise LUTError(f".{ext}: a 1D and a 3D LUT are written to {', '.join('.' + e for e in SHAPER_WRITE_FORMATS)}")
+    shaper, table = shaper_and_table(parts)
+    if not (np.isfinite(shaper).all() and np.isfinite(table).all()):
+        raise LUTError("the LUT holds values that are not finite numbers")
+    size = table.shape[0]
+    if ext == "cube":
+        rows = table.transpose(2, 1, 0, 3).reshape(-1, 3)  # red fastest
+        lines = [f"# {' '.join(title.split())}", f"LUT_1D_SIZE {len(shaper)}", "LUT_1D_INPUT_RANGE 0 1",
+                 f"LUT_3D_SIZE {size}", "LUT_3D_INPUT_RANGE 0 1"]
+        lines += ["%.9g %.9g %.9g" % tuple(row) for row in np.asarray(shaper, dtype=np.float32)]
+        lines += ["%.9g %.9g %.9g" % tuple(row) for row in np.asarray(rows, dtype=np.float32)]
+        return "\n".join(lines) + "\n"
+    ocio = module()
+    one = ocio.Lut1DTransform(length=len(shaper))
+    one.setData(np.ascontiguousarray(shaper, dtype=np.float32).ravel())
+    one.setInterpolation(ocio.INTERP_LINEAR)
+    group = ocio.GroupTransform()
+    group.appendTransform(one)
+    group.appendTransform(transform(table))
+    group.getFormatMetadata().addChildElement("Description", title)
+    try:
+        return group.write(formatName=LUT_WRITE_FORMATS[ext], config=ocio.Config.CreateRaw())
     except Exception as exc:
         raise LUTError(f".{ext}: OpenColorIO cannot write it ({exc})") from None
 

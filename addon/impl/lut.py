@@ -15,8 +15,24 @@ from ..registry import ParamError, RecipeError
 
 
 def _stamp(path: str) -> str:
-    st = os.stat(path)
-    return f"{os.path.abspath(path)}|{st.st_mtime_ns}|{st.st_size}"
+    """The file's path, time and size, and those of every file it reads through CLF/CTF <Reference> ops: a change
+    to any of them reads the LUT again."""
+    stamps = []
+    for name in input_files(path):
+        st = os.stat(name)
+        stamps.append(f"{os.path.abspath(name)}|{st.st_mtime_ns}|{st.st_size}")
+    return "|".join(stamps)
+
+
+def input_files(path: str) -> list[str]:
+    """``path`` and, for a LUT file, every file it reads through <Reference> ops (``ocio.inputs``): the files an
+    output must not be. A reference that cannot be followed is left out here: reading the file refuses it."""
+    if isinstance(path, str) and is_lut_file(path) and os.path.isfile(path):
+        try:
+            return [name for name in ocio.inputs(path) if os.path.isfile(name)]
+        except lut.LUTError:
+            pass
+    return [path]
 
 
 def is_lut_file(path: str) -> bool:
@@ -208,7 +224,21 @@ TITLES = {"LDR": "URP Cookbook LUT",
                  "input 0-1 is scene linear 0.0012-223)"}
 
 
-def export_lut(path: str, table, what: str = "Export LUT", mode: str = "LDR") -> str:
+def export_parts(source: str, target: str):
+    """A LUT file's 1D part and 3D table for Export LUT to write as a 1D LUT before the 3D one (``ocio.bake_parts``)
+    where ``target``'s format holds that (``ocio.SHAPER_WRITE_FORMATS``) and ``source`` has a 1D part before the
+    op that mixes channels (a shaper, a 1D LUT, a CDL's slope/offset/power, a log); else None, and the grade is
+    written on one 3D lattice (also where no even 1D grid agrees with OpenColorIO within 1/1023)."""
+    if not (is_lut_file(source) and ocio.extension(target) in ocio.SHAPER_WRITE_FORMATS):
+        return None
+    try:
+        parts = ocio.read_parts(source, uniform=True)
+    except lut.LUTError:
+        return None  # the one-lattice read says what is wrong, or resamples what no even grid holds
+    return parts if parts.first_mixing > 0 else None
+
+
+def export_lut(path: str, table, what: str = "Export LUT", mode: str = "LDR", parts=None) -> str:
     """Write ``table`` as a strip image (.png: 8-bit like Unity's NeutralLUT.png; .exr: float) or a LUT file that
     OpenColorIO bakes (.cube, .3dl, .csp, ...: ``LUT_WRITE_FORMATS``); returns the path written. ``mode`` HDR: the
     table maps ACEScc to ACEScc (the recipe's HDR grading mode reads it so), which the file's title says where the
@@ -216,7 +246,8 @@ def export_lut(path: str, table, what: str = "Export LUT", mode: str = "LDR") ->
 
     Everything is checked before anything is written (the path: ``export_target``; the table's shape and values);
     the file is written beside the target, read back and moved in when whole (``paths.write``), so a failed
-    write (a full disk) keeps the old file."""
+    write (a full disk) keeps the old file. ``parts`` (``export_parts``): a LUT file's 1D part and 3D table, written
+    as a 1D LUT before the 3D one (Resolve's .cube layout, or a CLF/CTF LUT1D and LUT3D) instead of ``table``."""
     path = export_target(path, what)
     try:
         table = np.asarray(table, dtype=np.float64)
@@ -234,8 +265,11 @@ def export_lut(path: str, table, what: str = "Export LUT", mode: str = "LDR") ->
                           f"{table.max():.3g}, which an 8-bit .png clips to [0, 1]: write a .exr strip or a LUT "
                           "file (.cube)")
     try:
-        text = (ocio.bake(table, ocio.extension(path), TITLES[mode]) if ocio.extension(path) in LUT_WRITE_FORMATS
-                else None)
+        if parts is not None:
+            text = ocio.bake_parts(parts, ocio.extension(path), TITLES[mode])
+        else:
+            text = (ocio.bake(table, ocio.extension(path), TITLES[mode]) if ocio.extension(path) in LUT_WRITE_FORMATS
+                    else None)
     except lut.LUTError as exc:
         raise RecipeError(f"{name}: {exc}") from None
     try:

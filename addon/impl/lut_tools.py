@@ -38,6 +38,12 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
     source: bpy.props.StringProperty(
         name="Source", subtype="FILE_PATH", default="",
         description="Optional LUT to convert (a strip image or a LUT file OpenColorIO reads); empty writes Look")
+    use_1d_part: bpy.props.BoolProperty(
+        name="Write 1D Part", default=False,
+        description="With a Source LUT file whose 1D part (a shaper, a 1D LUT, a domain, a log) comes before its 3D "
+        "table, write that part as a 1D LUT before the 3D table (.cube in DaVinci Resolve's layout; .clf/.ctf: a "
+        "LUT1D and a LUT3D op), as exact as the source. Off: one 3D lattice, which the .cube importers of Unity and "
+        "most game engines need")
 
     def check(self, context):
         # Keep the extension the user typed (.png, .exr, .cube, .3dl...) instead of forcing filename_ext.
@@ -59,8 +65,13 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
             source = bpy.path.abspath(self.source)
             if not os.path.isfile(source):
                 raise RecipeError(f"Source: no file at {source}")
-            outputs.require([(path, self.bl_label)], [(source, "the Source file")])  # not baked over itself
-            table = implementation.read_table(source)
+            # Not baked over itself, nor over a file it reads through a <Reference> op.
+            outputs.require([(path, self.bl_label)], [(source, "the Source file"), *(
+                (name, "a file the Source file references") for name in implementation.input_files(source)[1:])])
+            # Write 1D Part: a file's 1D part before its 3D table is written as a 1D LUT before the 3D one where the
+            # format holds that (docs/export.md, LUTs); else the grade is resampled on one 3D lattice.
+            parts = implementation.export_parts(source, path) if self.use_1d_part else None
+            table = parts.table if parts is not None else implementation.read_table(source)
             if not implementation.is_lut_file(path):
                 n = table.shape[0]
                 if n not in color.STRIP_SIZES:
@@ -68,9 +79,11 @@ class URP_OT_export_lut(bpy.types.Operator, ExportHelper):
                                       f"{' or '.join(map(str, color.STRIP_SIZES))} blocks; write a LUT file "
                                       "(.cube) instead")
         else:
+            parts = None
             table = implementation.lut.look_table(self.look, int(self.size), self.grading_mode)
-        implementation.export_lut(path, table, self.bl_label, self.grading_mode)
-        return f"{path} ({table.shape[0]}³ {'ACEScc ' if self.grading_mode == 'HDR' else ''}LUT)"
+        implementation.export_lut(path, table, self.bl_label, self.grading_mode, parts)
+        shaper = f"{len(parts.shaper)}-texel 1D LUT + " if parts is not None else ""
+        return f"{path} ({shaper}{table.shape[0]}³ {'ACEScc ' if self.grading_mode == 'HDR' else ''}LUT)"
 
 
 TOOLS = Tools(operators=(URP_OT_export_lut,))
