@@ -3,7 +3,7 @@
 
 import math
 
-from .compositing import mix
+from .compositing import lookup, mix
 from .spec import GroupSpec, Node, Socket, math_node
 
 
@@ -304,6 +304,10 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
     falloff = saturate(1 - depth / Falloff Distance). Samples past Samples weigh 0. With Downsample, URP's half
     resolution: each 2 x 2 block of pixels is one texel, its first pixel's depth, normal and ray, and its noise
     that of the half-resolution pixel; the samples still read the full-resolution depth, as URP's do.
+    ``downsample`` True computes it on a half-resolution buffer for real (``_half_resolution``: Occlusion is that
+    buffer, with the texel's depth, normal, 0..1 centre and view normal as the Texel outputs; View Normal stays one
+    per pixel of the frame); None (the general group) emulates it at full resolution, picked by the Downsample
+    input: every pixel takes its block's texel.
 
     ``source`` DEPTH (Unity: Source Depth) rebuilds the view normal from the depth pass instead, from 1, 5 or
     9 texels for ``normal_quality`` LOW, MEDIUM, HIGH (``_depth_normal``), and reads no Normal pass. The View
@@ -505,13 +509,38 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
         nodes = {key: node for key, node in nodes.items() if key not in block}
         links = [(a, b) for a, b in ((direct.get(a, a), b) for a, b in links)
                  if a.split(":")[0] not in block and b.split(":")[0] not in block]
+    elif downsample:  # half resolution for real: the pixels of a half-size buffer, each its block's texel
+        nodes, links = _half_resolution(nodes, links)
     variant = ", ".join(filter(None, [f"{samples} samples" if samples else "", NOISE_LABELS[noise],
                                       {None: "", False: "full resolution", True: "half resolution"}[downsample],
                                       _source_label(source, normal_quality)]))
+    half_outputs = [  # what the outer group reads of the half-resolution texel (``ambient_occlusion``)
+        Socket("Texel Depth", "FLOAT", description="The half-resolution texel's depth: its block's first pixel's"),
+        *([Socket("Texel Normal", "VECTOR", description="The texel's Normal pass value (world space), "
+                  "unnormalised")] if source != "DEPTH" else []),
+        Socket("Texel UV", "VECTOR", description="Its block's first pixel's centre, 0..1 (z 0)"),
+        Socket("Texel View Normal", "VECTOR", description="The texel's view normal (View Normal, per texel)")] \
+        if downsample else []
+    if downsample:
+        links += [("block_zr:Red", "out:Texel Depth"), ("block_uv:Vector", "out:Texel UV"),
+                  ("normal:Vector", "out:Texel View Normal")]
+        if source != "DEPTH":
+            links.append(("block_nv:Vector", "out:Texel Normal"))
+        # View Normal per pixel of the frame, as at full resolution: each its block's texel (read only when linked)
+        nodes.update({"vn_coords": Node("CompositorNodeImageCoordinates", frame="result", hide_unused=True),
+                      "vn_uv": _vmath("ADD", "z 1: Map UV multiplies by it", "result", Vector_001=(0.0, 0.0, 1.0)),
+                      "vn_read": Node("CompositorNodeMapUV", label="Each pixel its block's texel", frame="result",
+                                      inputs={"Interpolation": "Nearest"}),
+                      "vn_rgb": Node("CompositorNodeSeparateColor", frame="result", hide_unused=True),
+                      "vn": _xyz("View normal per pixel", "result")})
+        links = [link for link in links if link != ("normal:Vector", "out:View Normal")] + [
+            ("in:Depth", "vn_coords:Image"), ("vn_coords:Normalized", "vn_uv:Vector"),
+            ("normal:Vector", "vn_read:Image"), ("vn_uv:Vector", "vn_read:UV"), ("vn_read:Image", "vn_rgb:Image"), ("vn_rgb:Red", "vn:X"),
+            ("vn_rgb:Green", "vn:Y"), ("vn_rgb:Blue", "vn:Z"), ("vn:Vector", "out:View Normal")]
     return GroupSpec(
         name="URP Screen Space Ambient Occlusion" + (f" ({variant})" if variant else ""),
         tree_type="CompositorNodeTree",
-        version=5,
+        version=6,
         description="URP's SSAO computed from the depth and normal passes and the camera: samples in the normal's "
         "hemisphere within Radius, rotated per pixel by interleaved gradient or blue noise",
         inputs=[
@@ -550,15 +579,54 @@ def screen_space_ao(samples: int = 0, noise: str = "", downsample: bool | None =
             Socket("Camera Z Axis", "VECTOR", default=(0.0, 0.0, 1.0),
                    description="The camera's z axis in world space (it looks along -z)"),
         ],
-        outputs=[Socket("Occlusion", "FLOAT", description="URP's occlusion before the blur, 0..1"),
+        outputs=[Socket("Occlusion", "FLOAT", description="URP's occlusion before the blur, 0..1" + (
+                     ", a texel per 2 x 2 pixels (a half-resolution buffer)" if downsample else "")),
                  Socket("View Normal", "VECTOR", description="The view-space normal the samples use: the Normal "
-                        "pass's, or with Source Depth rebuilt from the depth pass")],
+                        "pass's, or with Source Depth rebuilt from the depth pass"), *half_outputs],
         frames={"camera": "The camera's view plane (once)", "pixel": "This pixel in view space",
                 "block": "Downsample: the 2 x 2 block's first texel",
                 "samples": "The samples, unrolled", "result": "Normalise, falloff, contrast"},
         nodes=nodes,
         links=links,
     )
+
+
+# The compositor runs a node on one input's domain (the first, by priority, that is not a single value) and
+# resamples its other inputs onto it; the Scale node only transforms its input, and the node after it realizes
+# that on a buffer of the transformed size (half the frame's each way at 0.5, centred on the frame). A half-size
+# buffer's pixels are then its own: a full-resolution image resampled onto it would be its middle quarter, so
+# every full-resolution pass reaches the half-resolution texels through Map UV (its Image is sampled at the UV,
+# over the image's own extent, not realized) at the block's first pixel. docs/recipes.md, ssao, Downsample.
+HALF_SCALE = 0.5
+
+
+def _half_resolution(nodes: dict, links: list) -> tuple[dict, list]:
+    """``screen_space_ao``'s pixels on a half-resolution buffer: the Depth pass scaled by ½ and realized (a
+    Separate Color), whose Image Coordinates give the texel (0..N/2 - 1, its noise); the block's first pixel is
+    twice it, and its depth, normal and 0..1 centre are read from the full-resolution passes there (the block
+    frame's Map UV reads), as the emulation at full resolution reads them. The samples read the full-resolution
+    depth (Map UV), as URP's do."""
+    block = {name: source for name, _label, _kind, _full, source in BLOCK_CHOICES}
+    direct = {f"{name}:Result_{kind}": block[name] for name, _label, kind, _full, _block in BLOCK_CHOICES}
+    direct["block_i:Vector"] = "coords:Pixel"  # the texel itself, not a block of full-resolution pixels
+    drop = {"k", "kk", "block_d", "block_i", *block}
+    nodes = {key: node for key, node in nodes.items() if key not in drop}
+    nodes["half"] = Node("CompositorNodeScale", label="Half resolution", frame="block",
+                         inputs={"Type": "Relative", "X": HALF_SCALE, "Y": HALF_SCALE})
+    nodes["half_buffer"] = Node("CompositorNodeSeparateColor", label="Realized: a half-size buffer", frame="block",
+                                hide_unused=True)
+    nodes["block_px"] = _vmath("MULTIPLY", "Its block's first pixel", "block",
+                               Vector_001=(1 / HALF_SCALE, 1 / HALF_SCALE, 1.0))
+
+    def source(a):  # through the choice, then the texel for the block's pixel
+        a = direct.get(a, a)
+        return direct.get(a, a)
+
+    links = [("half_buffer:Red", b) if (a, b) == ("in:Depth", "coords:Image") else (a, b)
+             for a, b in ((source(a), b) for a, b in links)
+             if a.split(":")[0] not in drop and b.split(":")[0] not in drop]
+    links += [("in:Depth", "half:Image"), ("half:Image", "half_buffer:Image")]
+    return nodes, links
 
 
 # Source Depth (Unity: Source, Normal Quality): the normal rebuilt from the depth pass as URP's ReconstructNormal
@@ -696,10 +764,11 @@ def pixel_weights(taps) -> list:
     return [weights.get(k, 0.0) for k in range(max(weights) + 1)]
 
 
-def _tap_blur(quality: str, source: str) -> tuple[dict, list, str]:
+def _tap_blur(quality: str, source: str, half: bool = False) -> tuple[dict, list, str]:
     """URP's ``quality`` blur of ``source`` (a node's output) as nearest-texel reads (Map UV) at whole-texel
     offsets, clamped to the frame, along x then y, twice as far apart with Downsample (URP blurs its half-resolution
-    texture). Returns the nodes, the links and the blurred value's output."""
+    texture). ``half``: ``source`` is a half-resolution buffer (the placed group's Downsample), blurred on its own
+    texels, one apart. Returns the nodes, the links and the blurred value's output."""
     f, q = "blur", quality.lower()
     weights = pixel_weights(BLUR_TAPS[quality])
     nodes = {
@@ -729,6 +798,12 @@ def _tap_blur(quality: str, source: str) -> tuple[dict, list, str]:
         (f"{q}_texel:Vector", f"{q}_lo:Vector"), (f"{q}_lo:Vector", f"{q}_hi:Vector#2"),
         ("in:Depth", f"{q}_coords:Image"),
     ]
+    if half:  # its own size and texels; one texel apart
+        links = [(f"{q}_tx:Value" if a == f"{q}_sx:Value" else f"{q}_ty:Value" if a == f"{q}_sy:Value" else
+                  source if a == "in:Depth" else a, b) for a, b in links
+                 if b.split(":")[0] not in (f"{q}_scale", f"{q}_sx", f"{q}_sy")]
+        for key in (f"{q}_scale", f"{q}_sx", f"{q}_sy"):
+            del nodes[key]
     for axis in ("x", "y"):
         p = f"{q}_{axis}"
         nodes[f"{p}_0"] = math_node("MULTIPLY", f"Centre × {weights[0]:.5f}", f, Value_001=weights[0])
@@ -766,10 +841,12 @@ _LIT_PASS = {"direct_amount", "direct_factor", "diffuse", "glossy", "direct", "l
              "glossy_lamps", "glossy_open"}
 
 
-def _one_surface_normal() -> tuple[dict, list, str]:
+def _one_surface_normal(center: str = "in:Normal", uv: str = "") -> tuple[dict, list, str]:
     """The Normal pass's normal where it is one surface's (length over GUIDE_UNIT_LENGTH), else that of the
     neighbour (left, right, down, up; one surface's first, then the nearest in direction): what the High blur is
-    guided by. Returns the nodes, the links and the normal's output."""
+    guided by. ``center`` and ``uv``: the pixel's Normal pass value and 0..1 centre where it is not this pixel
+    (the placed group's Downsample: the block's first pixel, read on the half-resolution buffer). Returns the
+    nodes, the links and the normal's output."""
     f = "blur"
     nodes = {
         "os_info": Node("CompositorNodeImageInfo", frame=f, hide_unused=True),
@@ -808,7 +885,7 @@ def _one_surface_normal() -> tuple[dict, list, str]:
             f"{t}_one": math_node("GREATER_THAN", "One surface's", f, Value_001=GUIDE_UNIT_LENGTH),
             f"{t}_score": math_node("MULTIPLY_ADD", "4 × one surface's + dot", f, Value_001=4.0),
         })
-        links += [("os_texel:Vector", f"{t}_uv:Vector"), ("os_coords:Normalized", f"{t}_uv:Vector#3"),
+        links += [("os_texel:Vector", f"{t}_uv:Vector"), (uv or "os_coords:Normalized", f"{t}_uv:Vector#3"),
                   (f"{t}_uv:Vector", f"{t}_lo:Vector"), ("os_lo:Vector", f"{t}_lo:Vector#2"),
                   (f"{t}_lo:Vector", f"{t}_in:Vector"), ("os_hi:Vector", f"{t}_in:Vector#2"),
                   ("in:Normal", f"{t}_read:Image"), (f"{t}_in:Vector", f"{t}_read:UV"),
@@ -830,6 +907,11 @@ def _one_surface_normal() -> tuple[dict, list, str]:
                   (f"{t}_score:Value", f"{t}_max:Value#2")]
         best, score = f"{t}_best:Result_Vector", f"{t}_max:Value"
     links.append((best, "os_pick:A_Vector"))
+    if center != "in:Normal" or uv:  # the pass's value at another pixel: that pixel's, the neighbours' reads kept
+        links = [(center if a == "in:Normal" and not b.endswith("_read:Image") and b != "os_info:Image" else a, b)
+                 for a, b in links if not (uv and b == "os_coords:Image")]
+        if uv:
+            del nodes["os_coords"]
     return nodes, links, "os_pick:Result_Vector"
 
 
@@ -878,8 +960,11 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
     The occlusion is URP's, computed here from the depth and normal passes (``screen_space_ao``), or with Use
     Engine Occlusion on, saturate((1 - AO pass) × Intensity) × saturate(1 - depth / Falloff Distance) from the
     engine's own AO pass. Either is blurred with the depth and normals as the guide (one surface's normal per
-    pixel: ``_one_surface_normal``) and is zero beyond Falloff Distance. Downsampled, URP's occlusion is computed a texel per 2 x 2 pixels, as URP's at half resolution,
-    and blurred over twice as many pixels (URP's blur runs at half resolution: the same reach on screen). As URP
+    pixel: ``_one_surface_normal``) and is zero beyond Falloff Distance. Downsampled, the placed group (``variant``)
+    computes URP's occlusion on a half-resolution buffer, a texel per 2 x 2 pixels, blurs it there (Blur Size in
+    its texels, the High blur guided by the block's first pixel's depth and normal) and brings it back to full
+    resolution bilinearly, as URP's lit pass samples its half-resolution texture; the general group emulates that
+    at full resolution (every pixel its block's texel, the blur's reach doubled), at full resolution's cost. As URP
     does in its lit pass, ambient light is multiplied by 1 - occlusion and the lights' light by 1 - Direct Lighting
     Strength × occlusion; emission is left alone. The lights' light = max(Diffuse Direct + Indirect - Ambient, 0)
     × Diffuse Color + the same for glossy (``_lights_and_after_opaque``: the same in both engines); the rest of
@@ -990,10 +1075,24 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
         ("alpha:Image", "out:Image"),
         ("occlusion:Value", "out:Occlusion"),
     ]
+    half = bool(downsample)  # the placed group's Downsample: blurred at half resolution, then brought back
+    if half:
+        nodes.update({
+            "up_coords": Node("CompositorNodeImageCoordinates", frame="blur", hide_unused=True),
+            "up_uv": _vmath("ADD", "z 1: Map UV multiplies by it", "blur", Vector_001=(0.0, 0.0, 1.0)),
+            "up": lookup("Back to full resolution, bilinear", "blur"),
+            "up_r": Node("CompositorNodeSeparateColor", frame="blur", hide_unused=True),
+        })
+        links = [("ssao:Texel Depth" if (a, b) == ("in:Depth", "log_depth:Value") else a, b) for a, b in links
+                 if b != "blur_size:Value" and not b.startswith("blur_size:Value#")]
+        links = [("in:Blur Size" if a == "blur_size:Value" else a, b) for a, b in links]
+        del nodes["blur_size"]
+        links += [("in:Depth", "up_coords:Image"), ("up_coords:Normalized", "up_uv:Vector"),
+                  ("up_uv:Vector", "up:UV"), ("up:Image", "up_r:Image"), ("up_r:Red", "occlusion:Value")]
     blurs = {}  # Blur Quality -> the blurred occlusion
     for quality in BLUR_QUALITIES[:2]:
         if blur in ("", quality):
-            more, wires, blurs[quality] = _tap_blur(quality, "amount:Result_Float")
+            more, wires, blurs[quality] = _tap_blur(quality, "amount:Result_Float", half)
             nodes.update(more)
             links += wires
     if blur in ("", "HIGH"):
@@ -1003,7 +1102,7 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
         nodes = {key: node for key, node in nodes.items() if key not in bilateral}
         links = [(a, b) for a, b in links if a.split(":")[0] not in bilateral and b.split(":")[0] not in bilateral]
     if blur:
-        links.append((blurs[blur], "occlusion:Value"))
+        links.append((blurs[blur], "up:Image" if half else "occlusion:Value"))
     else:  # the general group: all three, one picked by Blur Quality
         nodes.update({
             "is_medium": math_node("GREATER_THAN", "Medium or High", "blur", Value_001=0.5),
@@ -1019,9 +1118,9 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
                   (blurs["HIGH"], "picked:B_Float"), ("picked:Result_Float", "occlusion:Value")]
     if "normal_xyz" in nodes:  # the bilateral blur's guide normal: one surface's per pixel in both engines
         if normal_source == "DEPTH":  # no Normal pass: the normal rebuilt from depth
-            more, wires, guide = {}, [], "ssao:View Normal"
+            more, wires, guide = {}, [], "ssao:Texel View Normal" if half else "ssao:View Normal"
         else:
-            more, wires, guide = _one_surface_normal()
+            more, wires, guide = _one_surface_normal(*(("ssao:Texel Normal", "ssao:Texel UV") if half else ()))
         nodes.update(more)
         links = [(guide if (a, b) == ("in:Normal", "normal_xyz:Vector") else a, b) for a, b in links] + wires
     if normal_source == "DEPTH":  # no Normal pass
@@ -1041,7 +1140,7 @@ def ambient_occlusion(samples: int = 0, method: str = "", downsample: bool | Non
     return GroupSpec(
         name="URP Ambient Occlusion" + (f" ({variant})" if method else ""),
         tree_type="CompositorNodeTree",
-        version=7,
+        version=8,
         description="Screen-space ambient occlusion as URP's renderer feature computes and applies it: from the "
         "depth and normal passes and the camera (or the engine's AO pass), blurred, applied to indirect and "
         "direct light",

@@ -88,8 +88,9 @@ def crease(layers, dark):
 def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, falloff=100.02, blue=None,
               downsample=False):
     """The group's occlusion before its blur, worked out in numpy from the same passes (rows bottom first).
-    Downsampled, as URP at half resolution: a 2 x 2 block of pixels is one texel, its first pixel's depth, normal
-    and ray, its noise the half-resolution pixel's; the samples read the full-resolution depth."""
+    Downsampled, as URP at half resolution: the half-resolution texels (an H/2 x W/2 array), each a 2 x 2 block
+    of pixels with its first pixel's depth, normal and ray and the texel's own noise; the samples read the
+    full-resolution depth."""
     cam = scene.camera.data
     depth = layers["Depth"][::-1].astype(np.float64)
     normal = layers["Normal"][::-1].astype(np.float64)
@@ -101,7 +102,8 @@ def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, fallo
     cx, cy = cam.shift_x * full, cam.shift_y * full
     px, py = np.meshgrid(np.arange(width) + 0.0, np.arange(height) + 0.0)
     k = 2 if downsample else 1
-    qx, qy = px // k, py // k  # the (half-resolution) pixel: its noise
+    qx, qy = (np.meshgrid(np.arange(-(-width // 2)) + 0.0, np.arange(-(-height // 2)) + 0.0) if downsample
+              else (px, py))  # the (half-resolution) texel: its noise
     bx, by = qx * k, qy * k  # its first full-resolution pixel: its depth, normal and ray
     depth_b, normal_b = depth[by.astype(int), bx.astype(int)], normal[by.astype(int), bx.astype(int)]
 
@@ -116,7 +118,7 @@ def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, fallo
     # where it blends two surfaces; URP's normals texture decodes to unit normals)
     length = np.linalg.norm(normal_b, axis=-1, keepdims=True)
     n = np.where(length > 0, normal_b / np.where(length > 0, length, 1), 0) @ (axes / np.linalg.norm(axes, axis=0))
-    total = np.zeros_like(depth)
+    total = np.zeros_like(depth_b)
     for s in range(samples):
         c = post.sample_constants(s)
         noise = np.mod(np.mod(qx * post.IGN[0] + qy * post.IGN[1] + c["ign"], 1) * post.IGN[2], 1)
@@ -138,6 +140,43 @@ def reference(layers, scene, post, radius=0.13, samples=4, intensity=4.02, fallo
         total += a * (np.abs(point[..., 2] + there) < radius)
     fade = np.clip(1 - depth_b / falloff, 0, 1)
     return np.clip(total * radius * intensity / samples * fade, 0, 1) ** post.SSAO_CONTRAST
+
+
+def upsample(half, height, width):
+    """A half-resolution texture at full resolution as a bilinear, clamped sampler reads it at each pixel's centre
+    (URP's lit pass sampling its half-resolution AO texture)."""
+    def axis(n, m):  # each full pixel's position among the m texels: the two texels and the weight of the second
+        t = (np.arange(n) + 0.5) / n * m - 0.5
+        low = np.floor(t)
+        return np.clip(low, 0, m - 1).astype(int), np.clip(low + 1, 0, m - 1).astype(int), t - low
+
+    y0, y1, fy = axis(height, half.shape[0])
+    x0, x1, fx = axis(width, half.shape[1])
+    rows = half[y0] * (1 - fy)[:, None] + half[y1] * fy[:, None]
+    return rows[:, x0] * (1 - fx) + rows[:, x1] * fx
+
+
+def half_texels(scene, name, output="ssao:Occlusion", blur_size=0):
+    """The placed Downsample group's half-resolution buffer itself (its inner group's Occlusion, or the blurred
+    occlusion before it is brought back), routed to the group's Occlusion output: the composite holds it in its
+    middle, a texel per pixel (the compositor centres a smaller buffer on the frame). Returns the texels (rows
+    bottom first) and the composite outside them."""
+    tree = helpers.compat.compositor_tree(scene)
+    node = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeGroup")
+    node.inputs["Blur Size"].default_value = blur_size
+    group = node.node_tree
+    inner = next(n for n in group.nodes if n.bl_idname == "CompositorNodeGroup")
+    source = inner.outputs["Occlusion"] if output == "ssao:Occlusion" else next(
+        n for n in group.nodes if n.label == output).outputs[0]
+    out = next(n for n in group.nodes if n.bl_idname == "NodeGroupOutput")
+    group.links.new(source, out.inputs["Occlusion"])
+    tree.links.new(node.outputs["Occlusion"], helpers.compat.compositor_output(tree).inputs[0])
+    composite = helpers.render_layers(scene, "cycles", name, samples=8)["Composite"][..., 0][::-1]
+    height, width = composite.shape
+    rows, cols = slice(height // 4, height // 4 + height // 2), slice(width // 4, width // 4 + width // 2)
+    outside = composite.copy()
+    outside[rows, cols] = 0
+    return composite[rows, cols], outside
 
 
 def occlusion_only(scene, name, engine="cycles"):
@@ -170,27 +209,33 @@ def urp_blur(image, taps):
     return image
 
 
-@pytest.mark.parametrize("quality, downsample", [("low", False), ("medium", False), ("medium", True)],
-                         ids=["low", "medium", "medium-downsample"])
+@pytest.mark.parametrize("quality, downsample", [("low", False), ("medium", False), ("medium", True),
+                                                 ("low", True)],
+                         ids=["low", "medium", "medium-downsample", "low-downsample"])
 def test_medium_and_low_blur_the_occlusion_as_urps_gaussian_and_kawase(fresh, applying, registry, urp, quality,
                                                                          downsample):
     """Blur Quality Medium and Low: the occlusion the group puts out is the unblurred occlusion (the same
     render, no blur) through URP's Gaussian or Kawase blur as the numpy reference works it out, within 1e-4.
-    Downsampled, URP blurs its half-resolution texture: the reference blurs one texel per 2 x 2 block."""
+    Downsampled, URP blurs its half-resolution texture and its lit pass samples it bilinearly: the reference blurs
+    the group's half-resolution texels (taps a texel apart) and brings them to full resolution bilinearly."""
     import importlib
 
     post = importlib.import_module(urp.__name__ + ".node_groups.ssao")
     box_on_a_floor(fresh)
     recipe = registry.get("ssao")
     applying.apply_recipe(recipe, fresh, [], recipe.resolve({"downsample": downsample}))
-    _layers, raw = occlusion_only(fresh, f"blur_raw_{quality}")
+    layers, raw = occlusion_only(fresh, f"blur_raw_{quality}")
+    if downsample:
+        texels, _outside = half_texels(fresh, f"blur_texels_{quality}")
     applying.apply_recipe(recipe, fresh, [], recipe.resolve({"blur_quality": quality, "downsample": downsample}))
     node = next(n for n in helpers.compat.compositor_tree(fresh).nodes if n.bl_idname == "CompositorNodeGroup")
     # the placed group holds this blur alone (its name, cut at 63 characters on 4.5, says which)
     assert not any(n.bl_idname == "CompositorNodeBilateralblur" for n in node.node_tree.nodes)
     _layers, blurred = occlusion_only(fresh, f"blur_{quality}")
-    if downsample:  # SIZE is even: whole blocks
-        expected = np.repeat(np.repeat(urp_blur(raw[::2, ::2], post.BLUR_TAPS["MEDIUM"]), 2, 0), 2, 1)
+    if downsample:
+        near = layers["Depth"][::-1] < 100.02  # nothing beyond Falloff Distance, at full resolution
+        expected = upsample(urp_blur(texels, post.BLUR_TAPS[quality.upper()]), *raw.shape) * near
+        assert np.abs(upsample(texels, *raw.shape) * near - raw).max() < 1e-4  # the unblurred, brought back
     else:
         expected = urp_blur(raw, post.BLUR_TAPS[quality.upper()])
     diff = np.abs(blurred - expected)
@@ -232,8 +277,10 @@ def test_urp_ssao_darkens_the_crease_not_the_open_floor_as_the_algorithm_says(ss
 
 
 def test_downsampled_the_occlusion_is_urps_at_half_resolution(ssao, urp):
-    """Downsample: the occlusion of each 2 x 2 block is one half-resolution texel's, as the numpy reference works
-    it out, and the blur reaches twice as far; the crease still darkens and the open floor does not."""
+    """Downsample: the placed group computes the occlusion on a half-resolution buffer for real (the buffer is a
+    quarter of the frame: the composite holds it in its middle and nothing around it), each texel URP's as the
+    numpy reference works it out within 1e-4; the depth-guided blur runs on that buffer too; and the frame's
+    occlusion is that buffer brought back bilinearly (within 1e-4). The crease still darkens, the open floor not."""
     import importlib
 
     post = importlib.import_module(urp.__name__ + ".node_groups.ssao")
@@ -245,14 +292,24 @@ def test_downsampled_the_occlusion_is_urps_at_half_resolution(ssao, urp):
     assert near > far + 0.04 and far < 0.02
     scene = bpy.context.scene
     layers, occ = occlusion_only(scene, "half_occlusion")
-    half, full = reference(layers, scene, post, downsample=True), reference(layers, scene, post)
-    h, w = occ.shape[0] // 2 * 2, occ.shape[1] // 2 * 2
-    spread = np.ptp(occ[:h, :w].reshape(h // 2, 2, w // 2, 2), axis=(1, 3))
-    print(f"occlusion vs numpy at half resolution: max {np.abs(occ - half).max():.2e}; largest spread in a "
-          f"2 x 2 block {spread.max():.2e}; vs full resolution: max {np.abs(occ - full).max():.3f}")
-    assert np.abs(occ - half).max() < 2e-3
-    assert spread.max() < 1e-5  # one texel per block
+    texels, outside = half_texels(scene, "half_texels")
+    expected = reference(layers, scene, post, downsample=True)
+    height, width = occ.shape
+    assert texels.shape == expected.shape == (height // 2, width // 2)
+    in_range = np.abs(texels - expected) < 1e-4
+    print(f"half-resolution texels vs numpy: max {np.abs(texels - expected).max():.2e}, within 1e-4 "
+          f"{in_range.mean():.2%}; around them {np.abs(outside).max():.1e}")
+    assert np.abs(outside).max() == 0 and texels.max() > 0.2  # a buffer of a quarter of the frame's pixels
+    assert np.abs(texels - expected).max() < 1e-4
+    near_mask = layers["Depth"][::-1] < 100.02
+    brought_back = upsample(expected, height, width) * near_mask
+    full = reference(layers, scene, post)
+    print(f"frame's occlusion vs numpy brought back bilinearly: max {np.abs(occ - brought_back).max():.2e}; vs full "
+          f"resolution: max {np.abs(occ - full).max():.3f}")
+    assert np.abs(occ - brought_back).max() < 1e-4
     assert np.abs(occ - full).max() > 0.05  # not the full-resolution occlusion
+    blurred, outside = half_texels(scene, "half_blurred", "Blurred", blur_size=4)  # the depth-guided blur's output
+    assert np.abs(outside).max() == 0 and np.abs(blurred - texels).max() > 0.05  # blurred, on the half buffer
 
 
 def test_both_engines_give_the_same_urp_ssao(ssao):
@@ -354,15 +411,15 @@ def test_clear_takes_the_drivers_too_but_not_the_users(ssao):
 
 
 @pytest.mark.parametrize("values", [{}, {"quality": "high"}, {"method": "blue_noise", "quality": "medium"},
-                                    {"downsample": True}, {"method": "engine"}, {"blur_quality": "medium"},
-                                    {"blur_quality": "low", "downsample": True}],
-                         ids=["default", "high", "blue_noise-medium", "downsample", "engine", "blur_medium",
-                              "blur_low-downsample"])
+                                    {"method": "engine"}, {"blur_quality": "medium"}],
+                         ids=["default", "high", "blue_noise-medium", "engine", "blur_medium"])
 def test_the_placed_group_builds_only_the_chosen_options_and_renders_as_the_general_group(ssao, urp, values):
     """The apply places URP Ambient Occlusion built for its values alone (the chosen samples, one method, one
     resolution: the compositor evaluates every linked node, so the general group pays for all 12 samples, both
     noises and the engine's path at every pixel): the same image as the general group's, within 1e-4, from
-    fewer nodes."""
+    fewer nodes. Downsample is not among them: the placed group computes it at half resolution, the general group
+    emulates it at full resolution (docs/recipes.md, ssao; the half-resolution path is checked against numpy in
+    ``test_downsampled_the_occlusion_is_urps_at_half_resolution`` and the blur tests)."""
     import importlib
 
     post = importlib.import_module(urp.__name__ + ".node_groups.ssao")

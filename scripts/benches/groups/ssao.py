@@ -15,6 +15,10 @@ ssao, Source Depth, ...   the default's group with Source Depth: the normals reb
                           just before it in the same run
 ssao, max |default - all samples built|
                           the default's image against the general group's at Samples 4 (1e-4: the target)
+ssao, Downsample vs full resolution
+                          the Downsample row's time against the default's (full resolution), both measured above in
+                          the same run: the placed Downsample group computes and blurs the occlusion on a
+                          half-resolution buffer and brings it back bilinearly
 """
 
 from __future__ import annotations
@@ -28,6 +32,8 @@ from . import post
 
 ORDER = 41
 RECIPES = ("ssao",)
+DEFAULT = "ssao, interleaved gradient, Low (4), the default"
+DOWNSAMPLE = "ssao, interleaved gradient, Low (4), Downsample"
 
 
 def _per_pixel_nodes(group) -> int:
@@ -80,7 +86,7 @@ def run(ctx: Context) -> list[Figure]:
            lambda quality=quality: ssao.variant(4, gradient, False, source="DEPTH", normal_quality=quality),
            {"Samples": 4}) for quality in ssao.NORMAL_QUALITIES),
     ]
-    figures, images = [], {}
+    figures, images, took_by_name = [], {}, {}
     for name, factory, values in cases:
         plain, _ = post._compositor_scene(paths, {}, None)
         post._composite(plain)
@@ -95,6 +101,7 @@ def run(ctx: Context) -> list[Figure]:
             tree.links.new(source.outputs["Image"], node.inputs["Blue Noise Texture"])
         post._composite(scene)  # the first run compiles and caches
         took = ctx.measure(lambda: post._composite(scene))
+        took_by_name[name] = took
         figures.append(timing(name, took, "compositor, image only", anchor, width=post.POST_SIZE[0],
                               height=post.POST_SIZE[1], samples=values.get("Samples", 0),
                               nodes=_per_pixel_nodes(node.node_tree)))
@@ -103,5 +110,8 @@ def run(ctx: Context) -> list[Figure]:
     diff = float(np.abs(images["ssao, all samples built"]
                         - images["ssao, interleaved gradient, Low (4), the default"]).max())
     figures.append(Figure("ssao, max |default - all samples built|", diff, "target", 1e-4, ""))
+    figures.append(timing("ssao, Downsample vs full resolution", took_by_name[DOWNSAMPLE],
+                          "the default (full resolution)", took_by_name[DEFAULT], width=post.POST_SIZE[0],
+                          height=post.POST_SIZE[1], samples=4))
     shutil.rmtree(folder, ignore_errors=True)
     return figures
