@@ -113,6 +113,9 @@ class Param:
     # instead of one it reads
     output: bool = False
     object_types: tuple[str, ...] = ()  # OBJECT: accepted Blender object types ('MESH', ...); empty: any
+    # The settings it works with: ((param id, (value, ...)), ...). It acts only while each named parameter has one
+    # of its values, and the sidebar greys it out otherwise, as Blender greys an option another one turns off.
+    active_when: tuple[tuple[str, tuple], ...] = ()
 
     def __post_init__(self):
         if self.type not in PARAM_TYPES:
@@ -356,6 +359,14 @@ class Recipe:
         ids = [p.id for p in out]
         if len(set(ids)) != len(ids):
             raise TypeError(f"recipe {self.id}: parameter ids repeat: {ids}")
+        by_id = {p.id: p for p in out}
+        for p in out:
+            for other, values in p.active_when:
+                choices = [c[0] for c in by_id[other].choices] if other in by_id else []
+                if other == p.id or other not in by_id or not values or (
+                        choices and not set(values) <= set(choices)):
+                    raise TypeError(f"recipe {self.id}: parameter {p.id} is active_when {other} is one of "
+                                    f"{list(values)}, which is no other parameter's values")
         return out
 
     @property
@@ -437,6 +448,12 @@ class Recipe:
         for pid, choices in self.presets.items():
             out.update(choices.get(values.get(pid), {}))
         return out
+
+    def inactive(self, values: Mapping) -> set:
+        """The parameters that do nothing with ``values``: one whose ``active_when`` they do not meet (the sidebar
+        greys them, with those a preset chosen sets)."""
+        return {p.id for p in self.params
+                if any(values.get(other) not in wanted for other, wanted in p.active_when)}
 
     def socket_values(self, params: dict) -> dict:
         """Group input name -> value for the parameters that come from group inputs (colours get alpha 1)."""

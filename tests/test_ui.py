@@ -24,6 +24,8 @@ class Recorder:
     def __setattr__(self, name, value):
         if name == "log":
             object.__setattr__(self, name, value)
+        elif name == "active":  # greyed out (a row's, before its prop)
+            self.log.append(("active", value, None))
         # use_property_split and friends: layout flags, nothing to show
 
     def _record(self, kind, args, kwargs):
@@ -76,6 +78,38 @@ def test_each_recipe_section_shows_its_parameters_and_buttons(fresh, registry):
     # The tab lives in the 3D View sidebar under "URP".
     panel = bpy.types.VIEW3D_PT_urp
     assert (panel.bl_space_type, panel.bl_region_type, panel.bl_category) == ("VIEW_3D", "UI", "URP")
+
+
+def _greyed(log):
+    """The properties a section drew greyed out (a row made inactive just before them)."""
+    out, greyed = set(), False
+    for kind, args, _ in log:
+        if kind == "active":
+            greyed = not args
+        elif kind == "prop":
+            if greyed:
+                out.add(args[1])
+            greyed = False
+    return out
+
+
+def test_a_setting_that_another_turns_off_is_greyed_out(fresh, registry):
+    """Each parameter with active_when (Normal Quality with Source Depth Normals, a Lens setting in Mode Silhouette)
+    is drawn greyed out while the setting it works with has another value, and not once it has its value."""
+    context, checked = bpy.context, 0
+    for recipe in registry.recipes():
+        for p in recipe.params:
+            for other, values in p.active_when:
+                settings = getattr(context.scene.urp, recipe.id)
+                unused = next(c[0] for c in recipe.param(other).choices if c[0] not in values)
+                for value, greyed in ((unused, True), (values[0], False)):
+                    setattr(settings, other, value)
+                    log = _sections(_draw(bpy.types.VIEW3D_PT_urp, context))[recipe.id]
+                    assert (p.id in _greyed(log)) is greyed, (recipe.id, p.id, other, value)
+                    assert other not in _greyed(log)
+                setattr(settings, other, recipe.param(other).default)
+                checked += 1
+    assert checked >= 8  # ssao's Normal Quality, stencil_xray's seven mode settings
 
 
 def test_add_menu_offers_every_demo_scene(fresh, registry):

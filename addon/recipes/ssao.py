@@ -79,6 +79,7 @@ SSAO = register_recipe(
                   description="Unity: Source: Depth Normals reads the Normal pass; Depth rebuilds each pixel's "
                   "normal from the depth pass (Normal Quality) and reads no Normal pass"),
             Param("normal_quality", "Normal Quality", "ENUM", "MEDIUM", choices=QUALITY,
+                  active_when=(("source", ("DEPTH",)),),
                   description="Unity: Normal Quality, with Source Depth: depth texels read to rebuild a normal "
                   "(Low 1: next texel; Medium 5: the nearer neighbour; High 9: the better extrapolation)"),
             Param("after_opaque", "After Opaque", "BOOL", False,

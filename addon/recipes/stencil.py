@@ -40,6 +40,8 @@ MODES = (("LENS", "Lens", "A lens object reveals what the see-through collection
           "glass)"),
          ("SILHOUETTE", "Silhouette", "The silhouette collection's objects are drawn in a flat colour wherever "
           "other geometry hides them (the chapter's TUNIC character)"))
+# The settings of one mode (Param.active_when: greyed in the sidebar in the other mode).
+LENS_ONLY, SILHOUETTE_ONLY = (("mode", ("LENS",)),), (("mode", ("SILHOUETTE",)),)
 FULL_LAYER = "URP Silhouette Full"  # the chosen objects alone: their full coverage
 SEEN_LAYER = "URP Silhouette Seen"  # everything: the chosen objects' coverage where they are seen
 SILHOUETTE_INPUTS = ("Image", "Full", "Seen", "Color", "Outline", "Outline Color")
@@ -66,22 +68,22 @@ STENCIL_XRAY = register_recipe(
             Param("mode", "Mode", "ENUM", "LENS", choices=MODES,
                   description="Lens: a lens reveals what the see-through collection hides. Silhouette: the "
                   "silhouette collection is drawn in a flat colour where other geometry hides it"),
-            Param("lens", "Lens", "OBJECT", "", object_types=LENS_TYPES,
+            Param("lens", "Lens", "OBJECT", "", object_types=LENS_TYPES, active_when=LENS_ONLY,
                   description="The object whose outline reveals (Unity: the lens in the Mask layer); it is not "
                   "rendered itself"),
-            Param("see_through", "See-Through", "COLLECTION", "",
+            Param("see_through", "See-Through", "COLLECTION", "", active_when=LENS_ONLY,
                   description="The collection the lens sees through (Unity: the SeeThrough layer, the desk)"),
-            Param("compare", "Compare", "ENUM", "NOT_EQUAL", choices=COMPARE,
+            Param("compare", "Compare", "ENUM", "NOT_EQUAL", choices=COMPARE, active_when=LENS_ONLY,
                   description="Not Equal: hidden inside the lens. Equal: shown only inside it"),
-            Param("silhouette", "Silhouette", "COLLECTION", "",
+            Param("silhouette", "Silhouette", "COLLECTION", "", active_when=SILHOUETTE_ONLY,
                   description="Mode Silhouette: the collection whose objects show as a silhouette where other "
                   "geometry hides them (the character)"),
-            Param("color", "Color", "COLOR", SILHOUETTE_COLOR,
+            Param("color", "Color", "COLOR", SILHOUETTE_COLOR, active_when=SILHOUETTE_ONLY,
                   description="Mode Silhouette: the silhouette's flat colour"),
-            Param("outline", "Outline", "INT", 2, min=0, max=specs.OUTLINE_MAX,
+            Param("outline", "Outline", "INT", 2, min=0, max=specs.OUTLINE_MAX, active_when=SILHOUETTE_ONLY,
                   description="Mode Silhouette: width of the silhouette's outline in pixels, inside its edge "
                   "(0: none)"),
-            Param("outline_color", "Outline Color", "COLOR", OUTLINE_COLOR,
+            Param("outline_color", "Outline Color", "COLOR", OUTLINE_COLOR, active_when=SILHOUETTE_ONLY,
                   description="Mode Silhouette: the outline's colour"),
         ),
         target="SCENE",
