@@ -142,8 +142,30 @@ def render(scene, engine, samples=8, name="render"):
     path = _OUT / f"{name}_{engine}.exr"
     scene.render.filepath = str(path)
     scene.render.use_file_extension = False
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    with coarse_shadows(scene, engine):
+        bpy.ops.render.render(write_still=True, scene=scene.name)
     return read(path)
+
+
+# EEVEE's shadows at the tests' sizes: a light's Resolution Limit (shadow_maximum_resolution, 1 mm by default) makes
+# EEVEE render shadow tiles far finer than a test's pixels (centimetres at 96 px across a room), half of each
+# render's time on llvmpipe; at 1 cm the demo room's render changes by 0.0002 on average (docs/testing.md).
+SHADOW_LIMIT = 0.01
+
+
+@contextlib.contextmanager
+def coarse_shadows(scene, engine):
+    """During an EEVEE render of ``scene``, each light's Resolution Limit at least ``SHADOW_LIMIT``; restored after."""
+    lights = ({ob.data for ob in scene.objects if ob.type == "LIGHT" and hasattr(ob.data, "shadow_maximum_resolution")}
+              if engine == "eevee" else set())
+    before = {light: light.shadow_maximum_resolution for light in lights}
+    try:
+        for light, limit in before.items():
+            light.shadow_maximum_resolution = max(limit, SHADOW_LIMIT)
+        yield
+    finally:
+        for light, limit in before.items():
+            light.shadow_maximum_resolution = limit
 
 
 def render_layers(scene, engine, name, samples=4):
@@ -160,7 +182,8 @@ def render_layers(scene, engine, name, samples=4):
     path = _OUT / f"{name}_{engine}.exr"
     scene.render.filepath = str(path)
     scene.render.use_file_extension = False
-    bpy.ops.render.render(write_still=True, scene=scene.name)
+    with coarse_shadows(scene, engine):
+        bpy.ops.render.render(write_still=True, scene=scene.name)
     compat.set_file_format(settings, "OPEN_EXR")
     out = {}
     inp = oiio.ImageInput.open(str(path))

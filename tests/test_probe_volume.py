@@ -111,13 +111,13 @@ def test_applied_volume_covers_the_scene_at_the_spacing(corridor, applying, modu
 
 def test_bake_changes_the_render_survives_reload_and_clears(corridor, applying, module, tmp_path):
     scene, recipe = corridor
-    params = recipe.resolve({"spacing": "3M", "samples": 64})
+    params = recipe.resolve({"spacing": "3M", "samples": 16})
     applying.apply_recipe(recipe, scene, [], params)
-    unbaked = helpers.render(scene, "eevee", samples=2, name="probe_unbaked")
+    unbaked = helpers.render(scene, "eevee", samples=1, name="probe_unbaked")
     lines = []
     applying.run_bake(recipe, scene, params, report=lines.append)
     assert lines[-1].startswith("[2/2]")  # one step per scenario's volume
-    baked = helpers.render(scene, "eevee", samples=2, name="probe_baked")
+    baked = helpers.render(scene, "eevee", samples=1, name="probe_baked")
     change = np.abs(baked - unbaked)[..., :3].mean()
     print(f"mean change from the bake {change:.4f}")
     assert change > 0.005
@@ -125,9 +125,9 @@ def test_bake_changes_the_render_survives_reload_and_clears(corridor, applying, 
     bpy.ops.wm.save_as_mainfile(filepath=path)
     bpy.ops.wm.open_mainfile(filepath=path)
     scene = bpy.context.scene
-    assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_reloaded"), baked)
+    assert np.array_equal(helpers.render(scene, "eevee", samples=1, name="probe_reloaded"), baked)
     assert bpy.ops.urp.clear(recipe="probe_volume") == {"FINISHED"}
-    assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_cleared"), unbaked)
+    assert np.array_equal(helpers.render(scene, "eevee", samples=1, name="probe_cleared"), unbaked)
 
 
 def test_cancelled_bake_keeps_the_previous_one(corridor, applying, module):
@@ -135,18 +135,19 @@ def test_cancelled_bake_keeps_the_previous_one(corridor, applying, module):
     params = recipe.resolve({"spacing": "9M", "samples": 32})
     applying.apply_recipe(recipe, scene, [], params)
     applying.run_bake(recipe, scene, params, report=lambda line: None)
-    before = helpers.render(scene, "eevee", samples=2, name="probe_before")
+    before = helpers.render(scene, "eevee", samples=1, name="probe_before")
     names = sorted(ob.name for ob in scene.objects)
     steps = recipe.hooks.bake(scene, recipe.resolve({"spacing": "9M", "samples": 32, "sky_occlusion": False}))
     next(steps)  # one volume rebaked (into a copy) ...
     steps.close()  # ... then Esc
     assert sorted(ob.name for ob in scene.objects) == names
-    assert np.array_equal(helpers.render(scene, "eevee", samples=2, name="probe_after"), before)
+    assert np.array_equal(helpers.render(scene, "eevee", samples=1, name="probe_after"), before)
 
 
 # EEVEE's samples of the room's renders: they cost seconds each on llvmpipe, and the GI errors below move by under
-# 0.002 between 2 and 8 samples (docs/performance.md, Accuracy).
-ROOM_SAMPLES = 2
+# 0.002 between 1 and 8 samples (docs/performance.md, Accuracy; at 1: 0.0331 for the fix, 0.0294 with Rendering
+# Layers, 0.0437 for the 8 light probes; at 2: 0.0315, 0.0280, 0.0417).
+ROOM_SAMPLES = 1
 
 
 @pytest.fixture(scope="module")

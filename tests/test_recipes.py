@@ -105,6 +105,9 @@ class Demos:
         scene.cycles.use_denoising = False
         scene.cycles.seed = 0
         scene.eevee.taa_render_samples = EEVEE_SAMPLES
+        for ob in scene.objects:  # EEVEE's shadows at the tests' size, as helpers.render's (helpers.SHADOW_LIMIT)
+            if ob.type == "LIGHT" and hasattr(ob.data, "shadow_maximum_resolution"):
+                ob.data.shadow_maximum_resolution = max(ob.data.shadow_maximum_resolution, helpers.SHADOW_LIMIT)
         scene.render.image_settings.file_format = "PNG"
         scene.render.use_file_extension = False
         bpy.ops.wm.save_as_mainfile(filepath=str(blend))  # as it will render: handed over before rendering here

@@ -179,13 +179,13 @@ def half_texels(scene, name, output="ssao:Occlusion", blur_size=0):
     return composite[rows, cols], outside
 
 
-def occlusion_only(scene, name, engine="cycles"):
+def occlusion_only(scene, name, engine="cycles", samples=8):
     """Render the group's Occlusion output, unblurred, as the composite."""
     tree = helpers.compat.compositor_tree(scene)
     node = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeGroup")
     node.inputs["Blur Size"].default_value = 0
     tree.links.new(node.outputs["Occlusion"], helpers.compat.compositor_output(tree).inputs[0])
-    layers = helpers.render_layers(scene, engine, name, samples=8)
+    layers = helpers.render_layers(scene, engine, name, samples=samples)
     return layers, layers["Composite"][..., 0][::-1]
 
 
@@ -313,9 +313,11 @@ def test_downsampled_the_occlusion_is_urps_at_half_resolution(ssao, urp):
 
 
 def test_both_engines_give_the_same_urp_ssao(ssao):
-    """One EEVEE render (slow): the same group on the same passes, so the same darkening as in Cycles."""
+    """The same group on each engine's passes, so the same darkening in EEVEE as in Cycles. EEVEE at 1 sample
+    (about 1 s a sample here): its depth pass the pixel centre's, as Cycles' (tests/test_ssao_engines.py checks
+    each option at 8)."""
     cycles, dark_c = ssao("cycles", "agree")
-    eevee, dark_e = ssao("eevee", "agree")
+    eevee, dark_e = ssao("eevee", "agree", samples=1)
     (near_c, far_c), (near_e, far_e) = crease(cycles, dark_c), crease(eevee, dark_e)
     band, open_floor = regions(cycles)
     same = band & regions(eevee)[0]
@@ -326,7 +328,7 @@ def test_both_engines_give_the_same_urp_ssao(ssao):
     assert abs(far_e - far_c) < 0.02
     scene = bpy.context.scene
     cycles, occ_c = occlusion_only(scene, "agree_occlusion", "cycles")
-    eevee, occ_e = occlusion_only(scene, "agree_occlusion", "eevee")
+    eevee, occ_e = occlusion_only(scene, "agree_occlusion", "eevee", samples=1)
     band = regions(cycles)[0][::-1] & regions(eevee)[0][::-1]
     diff = np.abs(occ_e - occ_c)
     print(f"occlusion at the crease: cycles {occ_c[band].mean():.3f}, eevee {occ_e[band].mean():.3f}; "
