@@ -155,6 +155,37 @@ def test_a_dead_simulation_is_a_status_line_and_the_frame_goes_on(fresh, applyin
     assert len(_seen(ob, 5)["position"]) == 500 * 3
 
 
+def test_a_live_start_removes_the_maps_killed_processes_left(fresh, applying, registry, live):
+    """A Blender killed with SIGKILL leaves its frame map in /dev/shm (memory): the next live start removes the maps
+    whose process is gone, and keeps a running process's and any other file."""
+    import subprocess
+    import sys
+
+    folder = live.live.map_folder()
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()  # a pid no process has now (reused only after the kernel's pid range wraps)
+    names = {"dead": f"{live.live.MAP_PREFIX}{gone.pid}-killed{live.live.MAP_SUFFIX}",
+             "running": f"{live.live.MAP_PREFIX}{os.getppid()}-running{live.live.MAP_SUFFIX}",
+             "other": f"{live.live.MAP_PREFIX}{gone.pid}.notes"}
+    paths = {key: os.path.join(folder, name) for key, name in names.items()}
+    for path in paths.values():
+        with open(path, "wb") as fh:
+            fh.write(b"\0" * 64)
+    try:
+        recipe = registry.get("particles")
+        applying.apply_recipe(recipe, fresh, [], recipe.resolve({"count": 200}))
+        ob = helpers.system(fresh, "particles")
+        assert len(_seen(ob, 2)["position"]) == 200 * 3  # live: its process started, its map made
+        assert not os.path.exists(paths["dead"])
+        assert os.path.exists(paths["running"]) and os.path.exists(paths["other"])
+        own = live.SESSIONS[ob.session_uid].client.path
+        assert os.path.basename(own).startswith(f"{live.live.MAP_PREFIX}{os.getpid()}-") and os.path.exists(own)
+    finally:
+        for path in paths.values():
+            if os.path.exists(path):
+                os.remove(path)
+
+
 def test_a_live_system_saved_opens_and_renders_without_the_addon(fresh, applying, registry, tmp_path):
     """A file saved while a system is live holds no live state (its mesh is emptied while saving, filled again
     after): opened where the add-on is not installed it renders nothing of the system, and no error."""

@@ -169,6 +169,48 @@ def map_folder() -> str:
     return shm if os.path.isdir(shm) and os.access(shm, os.W_OK) else tempfile.gettempdir()
 
 
+# A map's name holds the process that made it (Blender's): MAP_PREFIX, its pid, "-", a random part, MAP_SUFFIX. A
+# Blender killed with SIGKILL (or by the OOM killer) cannot remove its maps, and /dev/shm is memory: the next
+# live start removes the maps whose process is gone (``sweep_maps``).
+MAP_PREFIX, MAP_SUFFIX = "urp_live-", ".frame"
+
+
+def _alive(pid: int) -> bool:
+    if os.name != "posix":  # Windows' os.kill(pid, 0) would end the process: there the maps lie in the temporary
+        return True         # folder (disk, not memory), which the system cleans
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # another user's process, or no way to tell: kept
+    return True
+
+
+def sweep_maps(folder: str | None = None) -> list:
+    """Remove the maps in ``folder`` (``map_folder()``) left by processes that are gone; returns their paths. A map
+    of a running process (this one's, another Blender's, another user's) is kept, and so is a file named otherwise."""
+    folder = folder or map_folder()
+    removed = []
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return removed
+    for name in names:
+        if not (name.startswith(MAP_PREFIX) and name.endswith(MAP_SUFFIX)):
+            continue
+        pid, dash, _rest = name[len(MAP_PREFIX):].partition("-")
+        if not (dash and pid.isdigit()) or _alive(int(pid)):
+            continue
+        path = os.path.join(folder, name)
+        try:
+            os.remove(path)
+        except OSError:
+            continue
+        removed.append(path)
+    return removed
+
+
 class Client:
     """One live simulation: its process, the mapped frame and the requests. ``argv``/``env`` start the process
     (Blender's Python running worker.py with "live"); ``job`` is the bake's job without frames and targets."""
@@ -181,7 +223,8 @@ class Client:
         skinned = bool(job.get("poses"))
         self.layout = layout(job["kind"], job["names"], self.count, skinned)
         size = map_bytes(job["kind"], job["names"], self.count, skinned)
-        fd, self.path = tempfile.mkstemp(prefix="urp_live-", suffix=".frame", dir=map_folder())
+        sweep_maps()
+        fd, self.path = tempfile.mkstemp(prefix=f"{MAP_PREFIX}{os.getpid()}-", suffix=MAP_SUFFIX, dir=map_folder())
         self.process = self.errors = None
         try:
             os.ftruncate(fd, size)
