@@ -312,6 +312,25 @@ def test_downsampled_the_occlusion_is_urps_at_half_resolution(ssao, urp):
     assert np.abs(outside).max() == 0 and np.abs(blurred - texels).max() > 0.05  # blurred, on the half buffer
 
 
+def test_a_changed_sky_is_split_as_applying_again_splits_it(fresh, applying, registry, urp):
+    """The light split's Ambient follows the world (drivers, simple expressions): after the sky changes colour and
+    strength, the render with no new apply is the render after applying again; Clear takes the drivers."""
+    box_on_a_floor(fresh)
+    recipe = registry.get("ssao")
+    applying.apply_recipe(recipe, fresh, [], recipe.resolve({}))
+    sky = fresh.world.node_tree.nodes["Background"]
+    sky.inputs["Color"].default_value, sky.inputs["Strength"].default_value = (0.9, 0.5, 0.3, 1.0), 2.5
+    driven = helpers.render_layers(fresh, "cycles", "sky_driven", samples=4)["Composite"]
+    tree = helpers.compat.compositor_tree(fresh)
+    node = next(n for n in tree.nodes if n.bl_idname == "CompositorNodeGroup")
+    assert tuple(node.inputs["Ambient"].default_value)[:3] == pytest.approx((2.25, 1.25, 0.75), abs=1e-6)
+    applying.apply_recipe(recipe, fresh, [], recipe.resolve({}))
+    again = helpers.render_layers(fresh, "cycles", "sky_again", samples=4)["Composite"]
+    assert np.abs(driven - again).max() < 1e-6
+    assert bpy.ops.urp.clear(recipe="ssao") == {"FINISHED"}
+    assert not (tree.animation_data and tree.animation_data.drivers)
+
+
 def test_both_engines_give_the_same_urp_ssao(ssao):
     """The same group on each engine's passes, so the same darkening in EEVEE as in Cycles. EEVEE at 1 sample
     (about 1 s a sample here): its depth pass the pixel centre's, as Cycles' (tests/test_ssao_engines.py checks
@@ -399,7 +418,7 @@ def test_clear_takes_the_drivers_too_but_not_the_users(ssao):
     ssao("cycles", "clear_before")
     scene = bpy.context.scene
     tree = helpers.compat.compositor_tree(scene)
-    assert len(tree.animation_data.drivers) == 17  # 7 camera values, perspective or not, 3 axes x 3
+    assert len(tree.animation_data.drivers) == 20  # 7 camera values, perspective or not, 3 axes x 3; Ambient's RGB
     mine = tree.nodes.new("CompositorNodeRGB" if hasattr(bpy.types, "CompositorNodeRGB") else "ShaderNodeRGB")
     curve = tree.driver_add(f'nodes["{mine.name}"].outputs[0].default_value', 0)
     variable = curve.driver.variables.new()

@@ -96,7 +96,8 @@ _CAMERA_DRIVERS = {
 _ORTHO = bpy.types.Camera.bl_rna.properties["type"].enum_items["ORTHO"].value
 
 
-DRIVER_VARIABLE = "urp_camera"  # the one variable of each driver ours: how Clear tells them from the user's
+# The first variable of each driver ours (a second one's name starts so too): how Clear tells them from the user's.
+DRIVER_VARIABLE = "urp_camera"
 
 
 def _drive(tree, node, name, index, scene, path, expression=""):
@@ -159,6 +160,7 @@ def _finish(scene, node, params):
     if tree.animation_data:  # this node's drivers from an earlier apply
         for fc in [fc for fc in tree.animation_data.drivers if fc.data_path.startswith(f'nodes["{node.name}"]')]:
             tree.animation_data.drivers.remove(fc)
+    _drive_ambient(tree, node, scene)
     if urp:
         _camera(tree, node, scene)
         if params["source"] == "DEPTH":  # the normals come from the depth pass: the Normal pass is not read
@@ -206,23 +208,51 @@ def _output(layers, name):
         return None
 
 
-def ambient(scene) -> tuple:
-    """The world's light on an open surface, URP's ambient of a uniform sky: the Background colour × Strength of
-    the world's output, or the world's viewport colour where a texture or other nodes make it; black without a
-    world. Set at the apply (apply again after changing the world)."""
+def _background(scene):
+    """The world's Background node whose Color and Strength give its light (unlinked, into the active output), or
+    None (no world, no nodes, or a texture or other nodes make the light)."""
     world = scene.world
-    if world is None:
-        return (0.0, 0.0, 0.0, 1.0)
-    tree = world.node_tree if compat.world_uses_nodes(world) else None
+    tree = world.node_tree if world is not None and compat.world_uses_nodes(world) else None
     out = next((n for n in tree.nodes if n.bl_idname == "ShaderNodeOutputWorld" and n.is_active_output), None) \
         if tree is not None else None
     links = out.inputs["Surface"].links if out is not None else ()
     node = links[0].from_node if links else None
     if node is not None and node.bl_idname == "ShaderNodeBackground" and not node.inputs["Color"].is_linked \
             and not node.inputs["Strength"].is_linked:
+        return node
+    return None
+
+
+def ambient(scene) -> tuple:
+    """The world's light on an open surface, URP's ambient of a uniform sky: the Background colour × Strength of
+    the world's output, or the world's viewport colour where a texture or other nodes make it; black without a
+    world. Set at the apply, then driven by the world (``_drive_ambient``)."""
+    if scene.world is None:
+        return (0.0, 0.0, 0.0, 1.0)
+    node = _background(scene)
+    if node is not None:
         strength = node.inputs["Strength"].default_value
         return (*(c * strength for c in node.inputs["Color"].default_value[:3]), 1.0)
-    return (*world.color[:3], 1.0)
+    return (*scene.world.color[:3], 1.0)
+
+
+def _drive_ambient(tree, node, scene):
+    """The group's Ambient follows the world's Background colour × Strength (or its viewport colour) through the
+    scene's world, so a changed sky needs no new apply; simple expressions, which need no Python to run."""
+    if scene.world is None:
+        return
+    background = _background(scene)
+    for row in range(3):
+        if background is None:
+            _drive(tree, node, "Ambient", row, scene, f"world.color[{row}]")
+            continue
+        base = f'world.node_tree.nodes["{bpy.utils.escape_identifier(background.name)}"].inputs'
+        _drive(tree, node, "Ambient", row, scene, f"{base}[0].default_value[{row}]",
+               f"{DRIVER_VARIABLE} * {DRIVER_VARIABLE}_strength")
+        var = tree.animation_data.drivers.find(shading.socket_path(node, "Ambient"), index=row).driver.variables.new()
+        var.name, var.type = f"{DRIVER_VARIABLE}_strength", "SINGLE_PROP"
+        var.targets[0].id_type, var.targets[0].id = "SCENE", scene
+        var.targets[0].data_path = f"{base}[1].default_value"
 
 
 def _clear(scene):
@@ -233,7 +263,9 @@ def _clear(scene):
         return
     for fc in list(tree.animation_data.drivers):
         name = fc.data_path.partition('nodes["')[2].partition('"]')[0]
-        ours = [v.name for v in fc.driver.variables] == [DRIVER_VARIABLE] or _earlier(fc.driver)
+        names = [v.name for v in fc.driver.variables]
+        ours = (names and names[0] == DRIVER_VARIABLE and all(n.startswith(DRIVER_VARIABLE) for n in names)) or \
+            _earlier(fc.driver)
         if name and name not in tree.nodes and ours:
             tree.animation_data.drivers.remove(fc)
 
