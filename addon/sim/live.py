@@ -35,7 +35,7 @@ import subprocess
 import sys
 import tempfile
 
-from . import bakefile, budget, worker
+from . import bakefile, budget, staging, worker
 
 MAX_STEPS = budget.MAX_FRAMES  # the frames a live run holds: as many as a bake
 # Below this many boids a live step runs numba's flock kernels on one thread: a single parallel step of 1000 boids
@@ -175,18 +175,6 @@ def map_folder() -> str:
 MAP_PREFIX, MAP_SUFFIX = "urp_live-", ".frame"
 
 
-def _alive(pid: int) -> bool:
-    if os.name != "posix":  # Windows' os.kill(pid, 0) would end the process: there the maps lie in the temporary
-        return True         # folder (disk, not memory), which the system cleans
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (PermissionError, OSError):
-        return True  # another user's process, or no way to tell: kept
-    return True
-
-
 def sweep_maps(folder: str | None = None) -> list:
     """Remove the maps in ``folder`` (``map_folder()``) left by processes that are gone; returns their paths. A map
     of a running process (this one's, another Blender's, another user's) is kept, and so is a file named otherwise."""
@@ -200,7 +188,9 @@ def sweep_maps(folder: str | None = None) -> list:
         if not (name.startswith(MAP_PREFIX) and name.endswith(MAP_SUFFIX)):
             continue
         pid, dash, _rest = name[len(MAP_PREFIX):].partition("-")
-        if not (dash and pid.isdigit()) or _alive(int(pid)):
+        # (Windows: nothing swept, as whether the process runs cannot be asked; the maps lie in the temporary
+        # folder there, on disk, which the system cleans.)
+        if not (dash and pid.isdigit()) or staging.process_alive(int(pid)) is not False:
             continue
         path = os.path.join(folder, name)
         try:

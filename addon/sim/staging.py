@@ -56,17 +56,26 @@ def scratch_folder() -> str:
     return _SCRATCH[0] if _SCRATCH else ""
 
 
+def process_alive(pid: int) -> bool | None:
+    """Whether process ``pid`` of this machine runs: True, False, or None where that cannot be asked (Windows, whose
+    os.kill(pid, 0) would end the process). Another user's process runs."""
+    if os.name == "nt":
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # another user's process: alive
+        return True
+    return True
+
+
 def alive(host: str, pid: int, path: str) -> bool:
     """Whether the bake that made a staging folder may still run: its process on this machine, else the folder
     changed in the last STALE_AFTER seconds."""
-    if host == socket.gethostname() and os.name != "nt":  # Windows' os.kill(pid, 0) would end the process
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            return False
-        except OSError:  # another user's process: alive
-            return True
-        return True
+    running = process_alive(pid) if host == socket.gethostname() else None
+    if running is not None:
+        return running
     try:
         changed = max(os.stat(os.path.join(path, d)).st_mtime for d in ("", "meta")
                       if os.path.isdir(os.path.join(path, d)))
