@@ -110,13 +110,13 @@ def draw_recipe(layout, context, recipe, settings):
     layout.use_property_split = True
     layout.use_property_decorate = False
     col = layout.column()
-    replaced = recipe.preset_sets({pid: getattr(settings, pid) for pid in recipe.presets})
     # Greyed, as Blender greys what another setting overrides or turns off: what the preset chosen replaces, and
     # what the other settings leave unused (Param.active_when).
-    replaced = {*replaced, *recipe.inactive({other: getattr(settings, other) for p in recipe.params
-                                             for other, _values in p.active_when})}
+    greyed = {*recipe.preset_sets({pid: getattr(settings, pid) for pid in recipe.presets}),
+              *recipe.inactive({other: getattr(settings, other) for p in recipe.params
+                                for other, _values in p.active_when})}
     for p in recipe.params:
-        if p.id in replaced:
+        if p.id in greyed:
             row = col.row()
             row.active = False
             row.prop(settings, p.id)

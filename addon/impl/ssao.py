@@ -100,7 +100,9 @@ _ORTHO = bpy.types.Camera.bl_rna.properties["type"].enum_items["ORTHO"].value
 DRIVER_VARIABLE = "urp_camera"
 
 
-def _drive(tree, node, name, index, scene, path, expression=""):
+def _drive(tree, node, name, index, scene, path, expression="", more=()):
+    """A driver on the node's input ``name`` (component ``index``) reading the scene at ``path`` as DRIVER_VARIABLE,
+    and at each of ``more``'s (suffix, path) as DRIVER_VARIABLE + suffix, combined by ``expression``."""
     fcurve = tree.driver_add(shading.socket_path(node, name), index) if index is not None else \
         tree.driver_add(shading.socket_path(node, name))
     drv = fcurve.driver
@@ -108,12 +110,13 @@ def _drive(tree, node, name, index, scene, path, expression=""):
     drv.expression = expression or DRIVER_VARIABLE
     while drv.variables:
         drv.variables.remove(drv.variables[0])
-    var = drv.variables.new()
-    var.name = DRIVER_VARIABLE
-    var.type = "SINGLE_PROP"
-    var.targets[0].id_type = "SCENE"
-    var.targets[0].id = scene
-    var.targets[0].data_path = path
+    for suffix, source in (("", path), *more):
+        var = drv.variables.new()
+        var.name = DRIVER_VARIABLE + suffix
+        var.type = "SINGLE_PROP"
+        var.targets[0].id_type = "SCENE"
+        var.targets[0].id = scene
+        var.targets[0].data_path = source
 
 
 def _camera(tree, node, scene):
@@ -248,11 +251,7 @@ def _drive_ambient(tree, node, scene):
             continue
         base = f'world.node_tree.nodes["{bpy.utils.escape_identifier(background.name)}"].inputs'
         _drive(tree, node, "Ambient", row, scene, f"{base}[0].default_value[{row}]",
-               f"{DRIVER_VARIABLE} * {DRIVER_VARIABLE}_strength")
-        var = tree.animation_data.drivers.find(shading.socket_path(node, "Ambient"), index=row).driver.variables.new()
-        var.name, var.type = f"{DRIVER_VARIABLE}_strength", "SINGLE_PROP"
-        var.targets[0].id_type, var.targets[0].id = "SCENE", scene
-        var.targets[0].data_path = f"{base}[1].default_value"
+               f"{DRIVER_VARIABLE} * {DRIVER_VARIABLE}_strength", more=(("_strength", f"{base}[1].default_value"),))
 
 
 def _clear(scene):
